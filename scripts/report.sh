@@ -13,5 +13,5 @@ done
 bash "$ROOT/scripts/setup.sh" > /dev/null
 # shellcheck source=env.sh
 source "$ROOT/scripts/env.sh"
-bash "$ROOT/scripts/ros2_run.sh" swarm_bag report "$BAG" --out "$OUT" "${ARGS[@]}"
+bash "$ROOT/scripts/ros2_run.sh" swarm_experiment report "$BAG" --out "$OUT" "${ARGS[@]}"
 echo "report: $OUT/report.md"

@@ -1,7 +1,8 @@
-"""Test harness for real ROS 2 node processes.
+"""Test harness for real ROS 2 node processes, over the product's own launcher.
 
-- Every process is started in its own session (process group) and all are stopped at the end
-  of the test, SIGINT first, then SIGKILL, whatever the test's outcome.
+- :class:`Graph` is :class:`swarm_experiment.processes.ProcessGraph` with the tests' ways to start
+  things: every process in its own session, stopped at the end of the test (SIGINT, then SIGKILL)
+  whatever its outcome, one log file each.
 - The test run has its own ``ROS_DOMAIN_ID`` and localhost-only discovery (set in conftest
   before rclpy is imported anywhere), inherited by every child.
 - :class:`Probe` is an rclpy node in the test process, on its own context and executor thread,
@@ -10,12 +11,7 @@
 """
 from __future__ import annotations
 
-import os
-import signal
-import subprocess
 import threading
-import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -25,97 +21,34 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
+from swarm_experiment.processes import NodeProcess, ProcessGraph, wait_until
+
+__all__ = ["ROOT", "ROS2_RUN", "Graph", "NodeProcess", "Probe", "wait_until"]
+
 ROOT = Path(__file__).resolve().parents[1]
 ROS2_RUN = ROOT / "scripts" / "ros2_run.sh"
+STOP_TIMEOUT = 10.0  # s a test's node may take to exit on SIGINT
 
 
-def wait_until(condition: Callable[[], Any], timeout: float, what: str, poll: float = 0.02) -> Any:
-    """Return the first truthy value of ``condition()``; AssertionError naming ``what`` on time-out."""
-    deadline = time.monotonic() + timeout
-    while True:
-        value = condition()
-        if value:
-            return value
-        if time.monotonic() > deadline:
-            raise AssertionError(f"timed out after {timeout:.1f} s waiting for {what}")
-        time.sleep(poll)
-
-
-class NodeProcess:
-    """One child process; its combined stdout and stderr go to a log file."""
-
-    def __init__(self, argv: list[str], log_path: Path, env: dict[str, str] | None = None):
-        self.argv = argv
-        self.log_path = log_path
-        self._log = open(log_path, "wb")
-        self.popen = subprocess.Popen(argv, stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                      cwd=ROOT, env=env, start_new_session=True)
-
-    @property
-    def pid(self) -> int:
-        return self.popen.pid
-
-    def output(self) -> str:
-        if not self._log.closed:
-            self._log.flush()
-        return self.log_path.read_text(errors="replace")
-
-    def wait_for_output(self, text: str, timeout: float = 20.0) -> None:
-        wait_until(lambda: text in self.output() or self.popen.poll() is not None, timeout,
-                   f"{text!r} in the output of {self.argv}")
-        assert text in self.output(), f"{self.argv} exited ({self.popen.returncode}) before printing {text!r}:\n{self.output()}"
-
-    def signal(self, sig: int) -> None:
-        """Send ``sig`` to the whole process group (ros2 run forks the node)."""
-        try:
-            os.killpg(self.popen.pid, sig)
-        except ProcessLookupError:
-            pass
-
-    def wait(self, timeout: float) -> int:
-        return self.popen.wait(timeout=timeout)
-
-    def stop(self, timeout: float = 10.0) -> int:
-        """SIGINT, then SIGKILL after ``timeout``; returns the exit code."""
-        if self.popen.poll() is None:
-            self.signal(signal.SIGINT)
-            try:
-                self.popen.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                self.signal(signal.SIGKILL)
-                self.popen.wait(timeout=5)
-        # Children that outlived the leader (e.g. under a real `ros2 run`) go too.
-        self.signal(signal.SIGKILL)
-        if not self._log.closed:
-            self._log.close()
-        return self.popen.returncode
-
-
-class Graph:
+class Graph(ProcessGraph):
     """Starts node processes for one test and guarantees they are all gone after it."""
 
     def __init__(self, log_dir: Path):
-        self.log_dir = log_dir
-        self.processes: list[NodeProcess] = []
+        super().__init__(log_dir, grace=STOP_TIMEOUT)
 
     def run(self, pkg: str, exe: str, *args: str, env: dict[str, str] | None = None) -> NodeProcess:
-        """``scripts/ros2_run.sh pkg exe args...``, as the project's scripts start nodes."""
-        return self.start(["bash", str(ROS2_RUN), pkg, exe, *args], f"{pkg}.{exe}", env)
+        """``scripts/ros2_run.sh pkg exe args...``, as a user starts nodes."""
+        return self.start_command(["bash", str(ROS2_RUN), pkg, exe, *args], self._label(f"{pkg}.{exe}"), env, ROOT)
 
     def run_python(self, script: Path, *args: str, env: dict[str, str] | None = None) -> NodeProcess:
         """A test fixture node that is not an installed executable."""
-        return self.start(["python", str(script), *args], script.stem, env)
+        return self.start_command(["python", str(script), *args], self._label(script.stem), env, ROOT)
 
-    def start(self, argv: list[str], label: str, env: dict[str, str] | None = None) -> NodeProcess:
-        """Any command, stopped and logged like the nodes."""
-        log = self.log_dir / f"{len(self.processes):02d}_{label}.log"
-        proc = NodeProcess(argv, log, env={**os.environ, **(env or {})})
-        self.processes.append(proc)
-        return proc
+    def _label(self, name: str) -> str:
+        return f"{len(self.processes):02d}_{name}"
 
     def stop_all(self) -> None:
-        for proc in reversed(self.processes):
-            proc.stop()
+        self.stop()
 
     def logs(self) -> str:
         return "\n".join(f"--- {p.argv}\n{p.output()[-4000:]}" for p in self.processes)

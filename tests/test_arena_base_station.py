@@ -5,7 +5,7 @@ import socket
 
 import pytest
 
-from arena_sim.base_station import SimulatedBaseStation, StopCommand
+from arena_sim.base_station import BaseStation, BaseStationParams, StopCommand, UdpBaseStation
 from backpack_radio.protocol import (Ack, AckResult, AddressMode, Channel, Frame, FrameDecoder, Heartbeat,
                                      StimulusBatch, StimulusCommand, StimState, StopAll, Telemetry, encode)
 from graph_harness import wait_until
@@ -13,8 +13,8 @@ from graph_harness import wait_until
 
 @pytest.fixture
 def station():
-    s = SimulatedBaseStation("127.0.0.1", 0, 4, telemetry_period=1.0, battery_start=4.1, drain_per_pulse=0.01,
-                             drain_per_second=0.001)
+    s = UdpBaseStation("127.0.0.1", 0, BaseStation(4, BaseStationParams(
+        telemetry_period=1.0, battery_start=4.1, battery_drain_per_pulse=0.01, battery_drain_per_second=0.001)))
     yield s
     s.close()
 
@@ -65,4 +65,4 @@ def test_stop_all_broadcast_and_unicast(station, driver):
 
 def test_only_loopback_is_served():
     with pytest.raises(ValueError, match="loopback only"):
-        SimulatedBaseStation("0.0.0.0", 0, 4, 1.0, 4.1, 0.0, 0.0)
+        UdpBaseStation("0.0.0.0", 0, BaseStation(4, BaseStationParams(1.0, 4.1, 0.0, 0.0)))

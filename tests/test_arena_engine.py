@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from arena_factory import arena, engine
-from arena_sim.engine import Channel, EventKind, Mode, wrap
+from arena_sim.engine import Channel, wrap
+from cyborg_common.contract import ArenaEventKind, Condition
 from arena_sim.mocap import MocapParams, ScriptedOcclusion
 
 
@@ -27,12 +28,12 @@ def test_free_walkers_stay_inside_the_walls_and_rarely_overlap():
         if round(e.t / e.dt) % 20 == 0:
             assert np.all((e.pos > 0) & (e.pos < (a.width, a.height)))
             d = np.hypot(*(e.pos[:, None, :] - e.pos[None, :, :]).transpose(2, 0, 1))
-            entangled = e.mode == Mode.ENTANGLED
+            entangled = e.mode == Condition.ENTANGLED
             close = np.triu(d < 0.02, 1) & ~(entangled[:, None] & entangled[None, :])
             overlapping += int(np.sum(close))   # centres closer than 2 cm, one on the other, not entangled
             samples += 1
     assert overlapping / samples < 0.1   # well under one overlapping pair per snapshot
-    starts = sum(ev.kind == EventKind.ENTANGLEMENT_START for ev in events)
+    starts = sum(ev.kind == ArenaEventKind.ENTANGLEMENT_START for ev in events)
     assert starts <= 3                    # 20 free insects, 5 minutes: entanglements are rare
     moved = np.hypot(*(e.pos - engine(20, seed=3).pos).T)
     assert np.median(moved) > 0.1         # and they do walk
@@ -44,16 +45,16 @@ def response(channel: int, seeds=range(120), amplitude: float = 2.0, **changes):
     out = []
     for seed in seeds:
         e = engine(1, seed=seed, name="open_field", scale=4.0, **changes)
-        e.place(0, 7.0, 7.0, 0.0, Mode.WALK)
+        e.place(0, 7.0, 7.0, 0.0, Condition.WALKING)
         run(e, 0.5)
         e.apply_stimulus(0, channel, amplitude, 0.5, 50.0)
-        while e.t < 1.0 and e.mode[0] != Mode.RESPOND:   # latency is at most 0.25 s
+        while e.t < 1.0 and e.mode[0] != Condition.RESPONDING:   # latency is at most 0.25 s
             e.step()
-        if e.mode[0] != Mode.RESPOND:
+        if e.mode[0] != Condition.RESPONDING:
             out.append(None)
             continue
         turn, p0, t0 = 0.0, e.pos[0].copy(), e.t
-        while e.mode[0] == Mode.RESPOND:
+        while e.mode[0] == Condition.RESPONDING:
             before = e.heading[0]
             e.step()
             turn += wrap(e.heading[0] - before)
@@ -87,7 +88,7 @@ def test_higher_voltage_turns_less():
 
 
 def response_rate(e, ids, channel=Channel.LEFT_ANTENNA) -> float:
-    while (e.mode[ids] == Mode.RESPOND).any():   # earlier responses run out first
+    while (e.mode[ids] == Condition.RESPONDING).any():   # earlier responses run out first
         e.step()
     for i in ids:
         e.apply_stimulus(int(i), channel, 2.0, 0.5, 50.0)
@@ -95,7 +96,7 @@ def response_rate(e, ids, channel=Channel.LEFT_ANTENNA) -> float:
     t_end = e.t + 0.4
     while e.t < t_end:
         e.step()
-        responded |= e.mode == Mode.RESPOND
+        responded |= e.mode == Condition.RESPONDING
     return float(responded[ids].mean())
 
 
@@ -125,7 +126,7 @@ def collide(seed: int, stimulate: bool) -> bool:
         e.apply_stimulus(0, Channel.CERCI, 2.5, 0.5, 50.0)
     events: list = []
     run(e, 3.0, events)
-    return any(ev.kind == EventKind.ENTANGLEMENT_START for ev in events)
+    return any(ev.kind == ArenaEventKind.ENTANGLEMENT_START for ev in events)
 
 
 def test_a_stimulated_insect_driven_into_a_neighbour_entangles_more_often_than_a_free_one():
@@ -143,7 +144,7 @@ def wedged_engine(seed: int):
         x += 0.002
     e.place(0, x, 1.68, math.pi / 2)
     events: list = []
-    while e.t < 20 and e.mode[0] != Mode.WEDGED:
+    while e.t < 20 and e.mode[0] != Condition.WEDGED:
         events += e.step().events
     return e, events
 
@@ -152,28 +153,28 @@ def test_a_wedged_insect_stays_wedged_until_pulled_or_turned_free():
     stayed, freed_by_pulses = [], []
     for seed in range(30):
         e, events = wedged_engine(seed)
-        assert e.mode[0] == Mode.WEDGED and any(ev.kind == EventKind.WEDGED for ev in events)
+        assert e.mode[0] == Condition.WEDGED and any(ev.kind == ArenaEventKind.WEDGED for ev in events)
         where = e.pos[0].copy()
         run(e, e.t + 10)
-        stayed.append(e.mode[0] == Mode.WEDGED and np.allclose(e.pos[0], where, atol=0.01))  # no walking off
+        stayed.append(e.mode[0] == Condition.WEDGED and np.allclose(e.pos[0], where, atol=0.01))  # no walking off
         pulsed: list = []
         for _ in range(6):      # then six turning pulses (it may catch again at once: the raised rate)
             e.apply_stimulus(0, Channel.RIGHT_ANTENNA, 2.0, 0.5, 50.0)
             run(e, e.t + 1.0, pulsed)
-        freed_by_pulses.append(any(ev.kind == EventKind.FREED for ev in pulsed))
+        freed_by_pulses.append(any(ev.kind == ArenaEventKind.FREED for ev in pulsed))
     assert np.mean(stayed) > 0.8                  # about 92 % stay 10 s on their own (1/120 per s)
     assert np.mean(freed_by_pulses) > 0.6         # each responded pulse frees with probability 0.4
 
 
 def recovery_time(seed: int, neighbour: bool) -> float:
     e = engine(2, seed=seed, name="open_field", scale=3.0)
-    e.place(0, 5.0, 5.0, 0.0, Mode.OVERTURNED)
-    e.place(1, 5.0 if neighbour else 8.0, 5.04, 0.0, Mode.REST)   # side by side, 4 cm apart
+    e.place(0, 5.0, 5.0, 0.0, Condition.OVERTURNED)
+    e.place(1, 5.0 if neighbour else 8.0, 5.04, 0.0, Condition.RESTING)   # side by side, 4 cm apart
     events: list = []
-    while e.mode[0] == Mode.OVERTURNED and e.t < 300:
-        e.mode[1] = Mode.REST   # the neighbour stays put, within reach or not
+    while e.mode[0] == Condition.OVERTURNED and e.t < 300:
+        e.mode[1] = Condition.RESTING   # the neighbour stays put, within reach or not
         events += e.step().events
-    assert any(ev.kind == EventKind.RECOVERY for ev in events)
+    assert any(ev.kind == ArenaEventKind.RECOVERY for ev in events)
     return e.t
 
 

@@ -88,7 +88,7 @@ def test_after_sigkill_the_mcap_is_readable_up_to_the_last_complete_chunk(graph,
 def test_a_full_disk_costs_messages_not_the_recorder(graph, probe, tmp_path):
     """A file-size limit (RLIMIT_FSIZE: writes beyond it fail with EFBIG, as on a full disk)."""
     probe.subscribe("/swarm/state", SwarmState, RELIABLE)
-    rec = graph.start(["bash", "-c", f'ulimit -f 48 && exec bash "{ROS2_RUN}" swarm_bag record /swarm/state '
+    rec = graph.start_command(["bash", "-c", f'ulimit -f 48 && exec bash "{ROS2_RUN}" swarm_bag record /swarm/state '
                        f'-o "{tmp_path / "bag"}" --flush 0.2'], "record_limited")
     rec.wait_for_output("recording")
     talk_until_recorded(graph, probe, 10, "--ros-args", "-p", "rate:=50.0")

@@ -10,7 +10,7 @@ from swarm_factory import swarm
 from tgi_planner.boids import BoidsFollower, BoidsParams
 from tgi_planner.individual import IndividualFollower, IndividualParams
 from tgi_planner.leader import GoalParams, GoalPlanner
-from tgi_planner.plan import PlanMode
+from cyborg_common.contract import PlanMode
 
 G = GoalParams(goal_radius=0.3, arrival_tolerance=0.1, speed_gain=1.0, stall_window=10.0, stall_progress=0.05,
                escape_angle=math.pi / 2, escape_duration=5.0, dt=0.1)

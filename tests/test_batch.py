@@ -18,8 +18,8 @@ import subprocess
 import pytest
 
 from graph_harness import ROOT
-from swarm_bag.batch import run_trial, summarise
-from swarm_bag.metrics import compute_metrics
+from swarm_experiment.batch import run_trial, summarise
+from swarm_experiment.metrics import compute_metrics
 
 pytestmark = pytest.mark.graph
 

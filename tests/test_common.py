@@ -8,7 +8,8 @@ import pytest
 
 from cyborg_common.config import from_section
 from cyborg_common.params import ParameterError, conform, load_defaults
-from cyborg_common.swarm import Role, SwarmDefinition
+from cyborg_common.contract import Role
+from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.topic_check import measured_rate
 
 

@@ -71,7 +71,7 @@ def test_harness_kills_a_process_that_ignores_sigint(graph):
 
 def test_probe_waits_fail_with_a_clear_message(probe):
     probe.subscribe("/nothing/here", SwarmState)
-    with pytest.raises(AssertionError, match="1 messages on /nothing/here"):
+    with pytest.raises(TimeoutError, match="1 messages on /nothing/here"):
         probe.wait_for_messages("/nothing/here", timeout=0.3)
 
 

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from cyborg_common.swarm_state import SwarmArrays
 from tgi_planner.boids import BoidsFollower, BoidsParams
 from tgi_planner.neighbourhood import TWO_PI
-from tgi_planner.plan import STEERED_MODES
+from cyborg_common.contract import STEERED_MODES
 from tgi_planner.tgi import TGIFollower, TGIParams
 
 P = TGIParams(sensing_range=1.0, free_range=0.25, free_threshold=3, sectors=18, leader_weight=19.0,

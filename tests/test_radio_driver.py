@@ -5,10 +5,12 @@ import math
 
 import pytest
 
-from backpack_radio.driver import DriverConfig, Kind, LinkError, LinkState, RadioDriver, Request, StopReason
+from backpack_radio.driver import DriverConfig, LinkError, RadioDriver, StopReason
 from backpack_radio.protocol import (Ack, Channel, Frame, FrameDecoder, Heartbeat, StimulusBatch, StopAll,
                                      Telemetry, StimState, encode)
-from backpack_radio.safety import ABSOLUTE_MAX_AMPLITUDE, Admitted, Refusal, SafetyConfig, SafetyLayer
+from cyborg_common.pulse import Pulse
+from cyborg_common.contract import MAX_AMPLITUDE_V, LinkState, StimulusKind
+from backpack_radio.safety import Admitted, Refusal, SafetyConfig, SafetyLayer
 
 SAFE = SafetyConfig(max_amplitude=2.5, duty_limit=0.5, duty_window=10.0, max_duration=1.0, max_frequency=100.0)
 LINK = DriverConfig(ack_timeout=0.5, link_timeout=1.0, command_timeout=2.0, heartbeat_period=0.2,
@@ -61,8 +63,8 @@ class FakeBaseStation:
         return sum(isinstance(f.body, StopAll) for f in self.frames)
 
 
-def req(cid=1, kind=Kind.LEFT, amplitude=2.0, duration=0.5, freq=50.0) -> Request:
-    return Request(cid, kind, amplitude, duration, freq)
+def req(cid=1, kind=StimulusKind.LEFT, amplitude=2.0, duration=0.5, freq=50.0) -> Pulse:
+    return Pulse(cid, kind, amplitude, duration, freq)
 
 
 def running(ids=range(5)) -> tuple[RadioDriver, FakeBaseStation]:
@@ -127,9 +129,9 @@ def test_duty_cycle_limit_over_a_sliding_window():
 
 def test_requests_of_one_tick_go_out_in_one_batch_frame_with_the_newest_per_backpack():
     d, base = running()
-    d.submit(req(1, Kind.LEFT), 0.06)
-    d.submit(req(2, Kind.ACCELERATE, 1.2), 0.06)
-    d.submit(req(1, Kind.RIGHT), 0.07)
+    d.submit(req(1, StimulusKind.LEFT), 0.06)
+    d.submit(req(2, StimulusKind.ACCELERATE, 1.2), 0.06)
+    d.submit(req(1, StimulusKind.RIGHT), 0.07)
     sent = d.tick(0.1)
     batches = [f for f in base.frames if isinstance(f.body, StimulusBatch)]
     assert len(batches) == 1
@@ -150,7 +152,7 @@ def test_ten_volts_leave_as_two_and_a_half():
     d, base = running()
     d.submit(req(3, amplitude=10.0), 0.06)
     (_, admitted), = d.tick(0.1)
-    assert admitted.amplitude == ABSOLUTE_MAX_AMPLITUDE and base.commands()[0].amplitude_mv == 2500
+    assert admitted.amplitude == MAX_AMPLITUDE_V and base.commands()[0].amplitude_mv == 2500
 
 
 def test_acks_and_drops_are_counted_per_backpack():

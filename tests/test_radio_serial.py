@@ -8,7 +8,9 @@ import threading
 import time
 from pathlib import Path
 
-from backpack_radio.driver import DriverConfig, Kind, RadioDriver, Request
+from backpack_radio.driver import DriverConfig, RadioDriver
+from cyborg_common.pulse import Pulse
+from cyborg_common.contract import StimulusKind
 from backpack_radio.protocol import Ack, Frame, FrameDecoder, StimulusBatch, Telemetry, StimState, encode
 from backpack_radio.safety import SafetyConfig, SafetyLayer
 from backpack_radio.transports import SerialTransport
@@ -70,7 +72,7 @@ def test_driver_over_a_pty_survives_the_port_vanishing_and_reappearing(tmp_path)
     peer = PtyPeer(port)
     driver = RadioDriver(LINK, SafetyLayer(SAFE, [0, 1, 2]), SerialTransport(str(port), 115200))
     run_until(driver, lambda: driver.link_up, 10, "link up over the pty")
-    driver.submit(Request(1, Kind.RIGHT, 2.0, 0.5, 50.0), time.monotonic())
+    driver.submit(Pulse(1, StimulusKind.RIGHT, 2.0, 0.5, 50.0), time.monotonic())
     run_until(driver, lambda: driver.backpacks[1].frames_acked >= 1, 10, "the stimulus acked")
     batch = next(f.body for f in peer.frames if isinstance(f.body, StimulusBatch))
     assert batch.commands[0].backpack_id == 1 and batch.commands[0].amplitude_mv == 2000
@@ -78,14 +80,14 @@ def test_driver_over_a_pty_survives_the_port_vanishing_and_reappearing(tmp_path)
 
     peer.vanish()  # the dongle is unplugged
     run_until(driver, lambda: not driver.link_up and not driver.open, 10, "link down after the unplug")
-    driver.submit(Request(1, Kind.LEFT, 2.0, 0.5, 50.0), time.monotonic())
+    driver.submit(Pulse(1, StimulusKind.LEFT, 2.0, 0.5, 50.0), time.monotonic())
     driver.tick(time.monotonic())
     assert driver.safety.counters[1].refused  # nothing sent or kept during the outage
 
     peer = PtyPeer(port)  # plugged back in, same name
     try:
         run_until(driver, lambda: driver.link_up, 10, "link up again after the replug")
-        driver.submit(Request(2, Kind.ACCELERATE, 1.5, 0.3, 50.0), time.monotonic())
+        driver.submit(Pulse(2, StimulusKind.ACCELERATE, 1.5, 0.3, 50.0), time.monotonic())
         run_until(driver, lambda: driver.backpacks[2].frames_acked >= 1, 10, "a stimulus acked after the replug")
         sent = [c for f in peer.frames if isinstance(f.body, StimulusBatch) for c in f.body.commands]
         assert [c.backpack_id for c in sent] == [2]  # the outage's request was not replayed late

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from swarm_factory import swarm
-from tgi_planner.plan import PlanMode
+from cyborg_common.contract import PlanMode
 from tgi_planner.tgi import TGIFollower, TGIParams
 
 # 4 sectors of 90 degrees: sector 0 is [0, 90) degrees left of the heading, 1 [90, 180), ...

@@ -7,7 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from stim_tracker.tracker import Kind, PlanInput, Tracker, TrackerParams, heading_error
+from cyborg_common.contract import StimulusKind
+from stim_tracker.tracker import PlanInput, Tracker, TrackerParams, heading_error
 from swarm_factory import swarm
 
 P = TrackerParams(theta_threshold=1.0, v_threshold=0.02, steer_amplitude=2.0, accel_gain=2.0, accel_min=1.0,
@@ -34,27 +35,27 @@ def test_hold_and_free_motion_get_nothing(mode):
 
 @pytest.mark.parametrize("mode", [MTC, GOAL, FLOCK])
 def test_every_steered_mode_is_tracked(mode):
-    assert decide(2.0, 0.0, 0.05, mode).kind is Kind.LEFT
+    assert decide(2.0, 0.0, 0.05, mode).kind is StimulusKind.LEFT
 
 
 def test_theta_exactly_at_the_threshold_steers_just_below_does_not():
-    assert decide(1.0, 0.0, 0.05).kind is Kind.LEFT
-    assert decide(-1.0, 0.0, 0.05).kind is Kind.RIGHT
+    assert decide(1.0, 0.0, 0.05).kind is StimulusKind.LEFT
+    assert decide(-1.0, 0.0, 0.05).kind is StimulusKind.RIGHT
     assert decide(1.0 - 1e-9, 0.0, 0.05) is None          # aligned enough and fast enough: nothing
-    assert decide(1.0 - 1e-9, 0.0, 0.0).kind is Kind.ACCELERATE
+    assert decide(1.0 - 1e-9, 0.0, 0.0).kind is StimulusKind.ACCELERATE
 
 
 def test_speed_exactly_at_the_threshold_accelerates_just_above_does_not():
-    assert decide(0.0, 0.0, 0.02).kind is Kind.ACCELERATE
+    assert decide(0.0, 0.0, 0.02).kind is StimulusKind.ACCELERATE
     assert decide(0.0, 0.0, 0.02 + 1e-9) is None
 
 
 @pytest.mark.parametrize("desired_deg, moving_deg, kind", [
-    (90, 0, Kind.LEFT), (-90, 0, Kind.RIGHT),             # first and fourth quadrants
-    (150, 60, Kind.LEFT), (-30, 60, Kind.RIGHT),          # second
-    (-120, 150, Kind.LEFT), (60, 150, Kind.RIGHT),        # third, across +-pi
-    (170, -170, Kind.RIGHT), (-170, 170, Kind.LEFT),      # small errors across +-pi ...
-    (120, -150, Kind.RIGHT), (-120, 150, Kind.LEFT),      # ... and larger ones
+    (90, 0, StimulusKind.LEFT), (-90, 0, StimulusKind.RIGHT),             # first and fourth quadrants
+    (150, 60, StimulusKind.LEFT), (-30, 60, StimulusKind.RIGHT),          # second
+    (-120, 150, StimulusKind.LEFT), (60, 150, StimulusKind.RIGHT),        # third, across +-pi
+    (170, -170, StimulusKind.RIGHT), (-170, 170, StimulusKind.LEFT),      # small errors across +-pi ...
+    (120, -150, StimulusKind.RIGHT), (-120, 150, StimulusKind.LEFT),      # ... and larger ones
 ])
 def test_left_and_right_in_all_quadrants_and_across_pi(desired_deg, moving_deg, kind):
     pulse = decide(math.radians(desired_deg), math.radians(moving_deg), 0.05, params=TrackerParams(
@@ -100,7 +101,7 @@ def test_duty_cycle_limit_under_a_stream_of_plans():
         in_window = sum(p.duration for ts, p in pulses if start <= ts < start + 10)
         assert in_window <= 0.3 * 10 + 1e-9
     assert t.counters[3].stimulated_time == pytest.approx(len(pulses) * 0.5)
-    assert t.counters[3].pulses[Kind.LEFT] == len(pulses)
+    assert t.counters[3].pulses[StimulusKind.LEFT] == len(pulses)
     assert t.autonomy(3, 60.0) == pytest.approx(1 - len(pulses) * 0.5 / 59.9, abs=0.01)
 
 

@@ -12,7 +12,8 @@ import numpy as np
 import yaml
 
 from arena_factory import CONFIG, engine
-from stim_tracker.tracker import Kind, PlanInput, Tracker, TrackerParams
+from cyborg_common.contract import StimulusKind
+from stim_tracker.tracker import PlanInput, Tracker, TrackerParams
 
 WAYPOINTS = [(2.5, 1.75), (2.5, 2.75), (1.2, 2.75), (1.2, 1.0), (2.6, 1.0)]  # a left loop, then a right turn
 TOLERANCE, TIME_PER_WAYPOINT, GO_TO_GOAL = 0.15, 150.0, 3
@@ -48,5 +49,5 @@ def test_tracker_steers_an_insect_through_waypoints_both_ways():
     complete = [r for r, _ in results if len(r) == len(WAYPOINTS)]
     assert len(complete) >= 4, [len(r) for r, _ in results]   # individual variability: one may fail
     counters = [c for _, c in results]
-    assert all(c.pulses[Kind.LEFT] > 0 and c.pulses[Kind.RIGHT] > 0 and c.pulses[Kind.ACCELERATE] > 0
+    assert all(c.pulses[StimulusKind.LEFT] > 0 and c.pulses[StimulusKind.RIGHT] > 0 and c.pulses[StimulusKind.ACCELERATE] > 0
                for c in counters)

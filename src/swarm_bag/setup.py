@@ -17,9 +17,6 @@ setup(
             "record = swarm_bag.recorder:main",
             "play = swarm_bag.player:main",
             "info = swarm_bag.info:main",
-            "report = swarm_bag.report:main",
-            "batch = swarm_bag.batch:main",
-            "monitor = swarm_bag.monitor:main",
         ],
     },
 )

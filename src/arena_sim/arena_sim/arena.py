@@ -77,6 +77,11 @@ class Arena:
                 raise ValueError("a rock needs at least 3 vertices")
         self._build_fields()
 
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """m, (x_min, x_max, y_min, y_max) of the field: what mocap_bridge's arena_bounds should be."""
+        return (0.0, self.width, 0.0, self.height)
+
     # --- loading --------------------------------------------------------------------------------
 
     @classmethod

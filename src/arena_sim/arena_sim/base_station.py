@@ -1,22 +1,29 @@
-"""The simulated radio base station: what a real one does, on UDP loopback.
+"""The simulated radio base station: what a real one does with the frames backpack_radio sends.
 
-It receives exactly the frames backpack_radio sends (backpack_radio.protocol), acks every
-frame to its sender, reports each backpack's telemetry (battery, link quality, last sequence,
-stimulation state) every ``telemetry_period``, and hands the decoded pulses to the arena. It is
-the only way stimuli reach the simulated insects. Addressing: a unicast STOP_ALL stops one
-backpack; simulated backpack i belongs to group bit i % 32.
+:class:`BaseStation` is the station itself, transport-free: it decodes exactly the frames of
+backpack_radio.protocol, acks every frame, reports each backpack's telemetry (battery, link
+quality, last sequence, stimulation state) every ``telemetry_period``, and hands the decoded
+pulses to the arena, the only way stimuli reach the simulated insects. Addressing: a unicast
+STOP_ALL stops one backpack; simulated backpack i belongs to group bit i % 32.
+
+:class:`UdpBaseStation` serves it on UDP loopback, for the node; the headless batch connects the
+radio driver to the same station in memory (``swarm_experiment.headless``).
 """
 from __future__ import annotations
 
 import ipaddress
 import math
 import socket
+from collections.abc import Hashable
 from dataclasses import dataclass
 
 from backpack_radio.protocol import (Ack, AckResult, AddressMode, Frame, FrameDecoder, Stimulus, StimulusBatch,
                                      StimulusCommand, StimState, StopAll, Telemetry, encode)
 
+__all__ = ["BaseStation", "BaseStationParams", "StopCommand", "UdpBaseStation"]
+
 _STATE_OF_CHANNEL = (StimState.LEFT_ANTENNA, StimState.RIGHT_ANTENNA, StimState.CERCI)
+TELEMETRY_PER_DATAGRAM = 8  # telemetry frames batched in one datagram, as a real station does
 
 
 @dataclass(frozen=True)
@@ -24,21 +31,26 @@ class StopCommand:
     backpack_ids: list[int] | None  # None: every backpack
 
 
-class SimulatedBaseStation:
-    def __init__(self, host: str, port: int, n_backpacks: int, telemetry_period: float, battery_start: float,
-                 drain_per_pulse: float, drain_per_second: float):
-        if not ipaddress.ip_address(socket.gethostbyname(host)).is_loopback:
-            raise ValueError(f"the simulated base station listens on loopback only, not {host}")
+@dataclass(frozen=True)
+class BaseStationParams:
+    telemetry_period: float          # s between a backpack's telemetry frames
+    battery_start: float             # V of a charged backpack
+    battery_drain_per_pulse: float   # V per pulse train
+    battery_drain_per_second: float  # V per s
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.telemetry_period) and self.telemetry_period > 0):
+            raise ValueError(f"base_station.telemetry_period must be > 0 s, got {self.telemetry_period}")
+
+
+Command = StimulusCommand | StopCommand
+
+
+class BaseStation:
+    def __init__(self, n_backpacks: int, params: BaseStationParams):
         self.n = n_backpacks
-        self.telemetry_period = telemetry_period
-        self.battery_start, self.drain_per_pulse, self.drain_per_second = battery_start, drain_per_pulse, drain_per_second
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        self.sock.bind((host, port))
-        self.sock.setblocking(False)
-        self.port = self.sock.getsockname()[1]
-        self.peer: tuple[str, int] | None = None
-        self._decoders: dict[tuple[str, int], FrameDecoder] = {}
+        self.params = params
+        self._decoders: dict[Hashable, FrameDecoder] = {}
         self._sequence = 0
         self.last_sequence = 0
         self.pulses = [0] * n_backpacks
@@ -46,37 +58,42 @@ class SimulatedBaseStation:
         self.stim_state = [StimState.IDLE] * n_backpacks
         self._next_telemetry = 0.0
         self.frames_received = 0
-        self.foreign_dropped = 0
 
-    def close(self) -> None:
-        self.sock.close()
+    def receive(self, data: bytes, now: float, source: Hashable = None) -> tuple[list[Command], list[bytes]]:
+        """Bytes from one sender at ``now`` (sim s): the commands to apply and the replies (acks)."""
+        commands: list[Command] = []
+        replies: list[bytes] = []
+        for frame in self._decoders.setdefault(source, FrameDecoder()).feed(data):
+            self.frames_received += 1
+            self.last_sequence = frame.sequence
+            done, result = self._handle(frame, now)
+            commands += done
+            replies.append(encode(self._frame(Ack(frame.sequence, result=result))))
+        return commands, replies
 
-    def poll(self, now: float) -> list[StimulusCommand | StopCommand]:
-        """Read every pending datagram, ack each frame, and return the commands to apply now (sim s)."""
-        commands: list[StimulusCommand | StopCommand] = []
-        while True:
-            try:
-                data, source = self.sock.recvfrom(65535)
-            except (BlockingIOError, ConnectionRefusedError):
-                break
-            if not ipaddress.ip_address(source[0]).is_loopback:
-                self.foreign_dropped += 1
-                continue
-            self.peer = source
-            for frame in self._decoders.setdefault(source, FrameDecoder()).feed(data):
-                self.frames_received += 1
-                self.last_sequence = frame.sequence
-                commands += self._handle(frame, source, now)
-        self._telemetry(now)
-        return commands
+    def telemetry(self, now: float) -> list[bytes]:
+        """The telemetry datagrams due at ``now``: every backpack's, when a period has passed."""
+        if now < self._next_telemetry:
+            return []
+        self._next_telemetry = now + self.params.telemetry_period
+        frames = []
+        for i in range(self.n):
+            state = self.stim_state[i] if now < self.stim_until[i] else StimState.IDLE
+            frames.append(encode(self._frame(Telemetry(i, max(0, round(self.battery(i, now) * 1000)), 230,
+                                                       self.last_sequence, state))))
+        return [b"".join(frames[k:k + TELEMETRY_PER_DATAGRAM]) for k in range(0, len(frames), TELEMETRY_PER_DATAGRAM)]
 
-    def _handle(self, frame: Frame, source: tuple[str, int], now: float) -> list[StimulusCommand | StopCommand]:
+    def battery(self, i: int, now: float) -> float:
+        """V, a LiPo draining with time and pulses."""
+        p = self.params
+        return p.battery_start - p.battery_drain_per_pulse * self.pulses[i] - p.battery_drain_per_second * now
+
+    def _handle(self, frame: Frame, now: float) -> tuple[list[Command], AckResult]:
         body = frame.body
-        out: list[StimulusCommand | StopCommand] = []
+        out: list[Command] = []
         result = AckResult.OK
         if isinstance(body, (Stimulus, StimulusBatch)):
-            cmds = [body.command] if isinstance(body, Stimulus) else list(body.commands)
-            for c in cmds:
+            for c in [body.command] if isinstance(body, Stimulus) else list(body.commands):
                 if not 0 <= c.backpack_id < self.n:
                     result = AckResult.UNKNOWN_BACKPACK
                     continue
@@ -88,8 +105,7 @@ class SimulatedBaseStation:
             out.append(StopCommand(self._addressed(frame)))
             for i in self._addressed(frame) or range(self.n):
                 self.stim_until[i] = now
-        self._send(Ack(frame.sequence, result=result), source)
-        return out
+        return out, result
 
     def _addressed(self, frame: Frame) -> list[int] | None:
         if frame.address_mode == AddressMode.UNICAST:
@@ -98,31 +114,52 @@ class SimulatedBaseStation:
             return [i for i in range(self.n) if frame.address >> (i % 32) & 1]
         return None
 
-    def battery(self, i: int, now: float) -> float:
-        """V, a LiPo draining with time and pulses."""
-        return self.battery_start - self.drain_per_pulse * self.pulses[i] - self.drain_per_second * now
-
-    def _telemetry(self, now: float) -> None:
-        if self.peer is None or now < self._next_telemetry:
-            return
-        self._next_telemetry = now + self.telemetry_period
-        frames = []
-        for i in range(self.n):
-            state = self.stim_state[i] if now < self.stim_until[i] else StimState.IDLE
-            frames.append(encode(self._frame(Telemetry(i, max(0, round(self.battery(i, now) * 1000)), 230,
-                                                       self.last_sequence, state))))
-        # several telemetry frames per datagram, as a real base station would batch them
-        for k in range(0, len(frames), 8):
-            self._raw(b"".join(frames[k:k + 8]), self.peer)
-
     def _frame(self, body) -> Frame:
         self._sequence = (self._sequence + 1) & 0xFFFF
         return Frame(self._sequence, body)
 
-    def _send(self, body, destination: tuple[str, int]) -> None:
-        self._raw(encode(self._frame(body)), destination)
 
-    def _raw(self, data: bytes, destination: tuple[str, int]) -> None:
+class UdpBaseStation:
+    """A :class:`BaseStation` on a UDP loopback socket: replies go to each frame's sender,
+    telemetry to the last sender."""
+
+    def __init__(self, host: str, port: int, station: BaseStation):
+        if not ipaddress.ip_address(socket.gethostbyname(host)).is_loopback:
+            raise ValueError(f"the simulated base station listens on loopback only, not {host}")
+        self.station = station
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        self.sock.bind((host, port))
+        self.sock.setblocking(False)
+        self.port = self.sock.getsockname()[1]
+        self.peer: tuple[str, int] | None = None
+        self.foreign_dropped = 0
+
+    def close(self) -> None:
+        self.sock.close()
+
+    def poll(self, now: float) -> list[Command]:
+        """Read every pending datagram, ack each frame, and return the commands to apply now (sim s)."""
+        commands: list[Command] = []
+        while True:
+            try:
+                data, source = self.sock.recvfrom(65535)
+            except (BlockingIOError, ConnectionRefusedError):
+                break
+            if not ipaddress.ip_address(source[0]).is_loopback:
+                self.foreign_dropped += 1
+                continue
+            self.peer = source
+            done, replies = self.station.receive(data, now, source)
+            commands += done
+            for reply in replies:
+                self._send(reply, source)
+        if self.peer is not None:
+            for datagram in self.station.telemetry(now):
+                self._send(datagram, self.peer)
+        return commands
+
+    def _send(self, data: bytes, destination: tuple[str, int]) -> None:
         try:
             self.sock.sendto(data, destination)
         except OSError:

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import IntEnum
 
 import numpy as np
 import pymunk
@@ -32,6 +31,7 @@ import pymunk.batch as batch
 from scipy.spatial import cKDTree
 
 from backpack_radio.protocol import Channel  # the backpack's stimulation channels
+from cyborg_common.contract import MAX_AMPLITUDE_V, ArenaEventKind, Condition
 from cyborg_common.swarm_state import SwarmArrays
 
 from .arena import Arena
@@ -41,36 +41,13 @@ from .model import Individuals, InsectModel
 INSECT, OBSTACLE = 1, 2  # pymunk collision types
 
 
-class Mode(IntEnum):
-    """What an insect is doing; values match cyborg_msgs/SwarmState CONDITION_*."""
-
-    WALK = 0
-    REST = 1
-    RESPOND = 2
-    ENTANGLED = 3
-    WEDGED = 4
-    OVERTURNED = 5
-
-
 # Plain ints for the hot paths (an IntEnum attribute lookup costs about a microsecond).
-WALK, REST, RESPOND, ENTANGLED, WEDGED, OVERTURNED = (int(m) for m in Mode)
-
-
-class EventKind(IntEnum):
-    """Values match cyborg_msgs/ArenaEvent."""
-
-    ENTANGLEMENT_START = 0
-    ENTANGLEMENT_END = 1
-    OVERTURN = 2
-    RECOVERY = 3
-    WEDGED = 4
-    FREED = 5
-    REACHED_GOAL = 6
+WALK, REST, RESPOND, ENTANGLED, WEDGED, OVERTURNED = (int(m) for m in Condition)
 
 
 @dataclass(frozen=True)
 class Event:
-    kind: EventKind
+    kind: ArenaEventKind
     time: float                  # s
     ids: tuple[int, ...]
     position: tuple[float, float]
@@ -101,7 +78,7 @@ class ArenaEngine:
         self.ind = Individuals.draw(m, n, self.rng)
         self.pos = arena.start_positions(n, self.rng, spacing=m.body_length_max + 0.01)
         self.heading = self.rng.uniform(-math.pi, math.pi, n)
-        self.mode = np.where(self.rng.random(n) < 0.5, int(Mode.WALK), int(Mode.REST)).astype(np.int8)
+        self.mode = np.where(self.rng.random(n) < 0.5, WALK, REST).astype(np.int8)
         self.noise = np.zeros(n)                       # OU turning state, rad/s
         self.velocity = np.zeros((n, 2))               # m/s, measured from the motion
         self.habituation = np.zeros(n)                 # recent pulses, decaying with habituation_tau
@@ -196,7 +173,7 @@ class ArenaEngine:
         else:
             self.pending_time[ids] = math.inf
 
-    def place(self, i: int, x: float, y: float, heading: float, mode: int = Mode.WALK) -> None:
+    def place(self, i: int, x: float, y: float, heading: float, mode: int = WALK) -> None:
         """Put insect ``i`` somewhere (test set-ups and scripted scenarios)."""
         self.pos[i] = (x, y)
         self.heading[i] = heading
@@ -280,11 +257,11 @@ class ArenaEngine:
             if self.mode[i] == WEDGED:
                 if rng.random() >= m.wedge_free_probability:
                     continue
-                events.append(self._event(EventKind.FREED, [i]))
+                events.append(self._event(ArenaEventKind.FREED, [i]))
             extra = amplitude - 1.0
             r = self.responsiveness[i]
             if channel == Channel.CERCI:
-                speed = self.ind.accel_speed[i] * (0.8 + 0.2 * amplitude / 2.5)
+                speed = self.ind.accel_speed[i] * (0.8 + 0.2 * amplitude / MAX_AMPLITUDE_V)
                 self.resp_turn[i] = 0.0
                 self.resp_speed[i] = speed
                 self.resp_until[i] = self.t + self.ind.accel_distance[i] * (0.6 + 0.4 * r) / speed
@@ -374,7 +351,7 @@ class ArenaEngine:
             if self.mode[i] != ENTANGLED:
                 continue  # ended with its partner just before
             pair = [i, int(self.partner[i])]
-            events.append(self._event(EventKind.ENTANGLEMENT_END, pair))
+            events.append(self._event(ArenaEventKind.ENTANGLEMENT_END, pair))
             for k in pair:
                 self.mode[k], self.partner[k], self.disentangled_at[k] = WALK, -1, self.t
         # entanglements start: insects in contact, one driven into the other
@@ -389,7 +366,7 @@ class ArenaEngine:
                 until = self.t + m.entangle_duration_median * math.exp(rng.normal(0, m.entangle_duration_sigma))
                 for k, other in ((i, j), (j, i)):
                     self.mode[k], self.entangled_until[k], self.partner[k] = ENTANGLED, until, other
-                events.append(self._event(EventKind.ENTANGLEMENT_START, [i, j]))
+                events.append(self._event(ArenaEventKind.ENTANGLEMENT_START, [i, j]))
             elif responding[i] or responding[j]:
                 for k in (i, j):
                     if self.mode[k] != OVERTURNED and rng.random() < m.collision_overturn_rate * dt:
@@ -401,11 +378,11 @@ class ArenaEngine:
         caught = touching & ((self.mode == WALK) | responding) & (rng.random(self.n) < m.wedge_rate * dt)
         for i in np.flatnonzero(caught):
             self.mode[i] = WEDGED
-            events.append(self._event(EventKind.WEDGED, [int(i)]))
+            events.append(self._event(ArenaEventKind.WEDGED, [int(i)]))
         freed = (self.mode == WEDGED) & (rng.random(self.n) < m.wedge_self_free_rate * dt)
         for i in np.flatnonzero(freed):
             self.mode[i] = WALK
-            events.append(self._event(EventKind.FREED, [i]))
+            events.append(self._event(ArenaEventKind.FREED, [i]))
         # overturns on steep slopes
         steep = np.hypot(self._slope[:, 0], self._slope[:, 1]) - m.overturn_slope
         moving = (self.mode == WALK) | responding
@@ -421,17 +398,17 @@ class ArenaEngine:
                 mean = m.recovery_aided_mean if aided else m.recovery_self_mean
                 if rng.random() < dt / mean:
                     self.mode[i] = WALK
-                    events.append(self._event(EventKind.RECOVERY, [i]))
+                    events.append(self._event(ArenaEventKind.RECOVERY, [i]))
         # the goal
         arrived = self.arena.in_goal(self.pos) & ~self.reached_goal
         for i in np.flatnonzero(arrived):
             self.reached_goal[i] = True
-            events.append(self._event(EventKind.REACHED_GOAL, [i]))
+            events.append(self._event(ArenaEventKind.REACHED_GOAL, [i]))
 
     def _overturn(self, i: int, events: list[Event]) -> None:
         self.mode[i] = OVERTURNED
-        events.append(self._event(EventKind.OVERTURN, [i]))
+        events.append(self._event(ArenaEventKind.OVERTURN, [i]))
 
-    def _event(self, kind: EventKind, ids: list[int]) -> Event:
+    def _event(self, kind: ArenaEventKind, ids: list[int]) -> Event:
         p = self.pos[ids].mean(axis=0)
         return Event(kind, self.t, tuple(int(i) for i in ids), (float(p[0]), float(p[1])))

@@ -11,6 +11,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from cyborg_common.contract import MAX_AMPLITUDE_V
+
 
 @dataclass(frozen=True)
 class InsectModel:
@@ -82,8 +84,8 @@ class InsectModel:
             v = getattr(self, f.name)
             if not (isinstance(v, (int, float)) and math.isfinite(v)):
                 raise ValueError(f"model.{f.name} must be a finite number, got {v!r}")
-        if not 0 < self.max_amplitude <= 2.5:
-            raise ValueError("model.max_amplitude (the simulated backpack's clamp) must be in (0, 2.5] V")
+        if not 0 < self.max_amplitude <= MAX_AMPLITUDE_V:
+            raise ValueError(f"model.max_amplitude (the simulated backpack's clamp) must be in (0, {MAX_AMPLITUDE_V}] V")
         if not 0 < self.response_probability < 1:
             raise ValueError("model.response_probability must be in (0, 1): insects do not always respond")
         if not (self.body_length_min <= self.body_length_max and self.walk_speed_min <= self.walk_speed_max):

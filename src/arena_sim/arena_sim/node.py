@@ -19,29 +19,26 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import replace
 
 import numpy as np
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import Point, PoseStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from visualization_msgs.msg import Marker, MarkerArray
 
-from cyborg_common.config import from_section
 from cyborg_common.node_main import main_for
-from cyborg_common.params import (ParameterError, ParamSpec, declare_parameters, declare_swarm,
-                                  load_defaults, non_negative, positive)
+from cyborg_common.params import (ParameterError, ParamSpec, declare_parameters, declare_swarm, non_negative,
+                                  positive)
 from cyborg_common.qos import LATCHED, MOCAP, RELIABLE
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import fill_msg
 from cyborg_msgs.msg import ArenaEvent, SwarmState
 
-from .arena import Arena, arena_file
-from .base_station import SimulatedBaseStation, StopCommand
-from .engine import ArenaEngine, Event
-from .mocap import MocapParams, parse_scripted
-from .model import InsectModel
+from .base_station import UdpBaseStation
+from .engine import Event
+from .markers import MarkerFactory
+from .world import DEFAULTS, apply_commands, build_world
 
 MAX_STEPS_PER_TICK = 50
 TICK = 0.01  # s of wall time between attempts to catch up
@@ -77,24 +74,16 @@ class ArenaSim(Node):
     def __init__(self) -> None:
         super().__init__("arena_sim")
         self.swarm = declare_swarm(self)
-        defaults = load_defaults("arena_sim.yaml", "arena_sim")
-        v = declare_parameters(self, SPECS, defaults)
+        defaults = DEFAULTS.load()
         model_specs = [ParamSpec(k, f"insect model: {k.split('.', 1)[1]} (see arena_sim README)")
                        for k in defaults if k.startswith("model.")]
-        mv = declare_parameters(self, model_specs, defaults)
+        v = declare_parameters(self, (*SPECS, *model_specs), defaults)
         try:
-            model = from_section(InsectModel, mv, "model.", float)
-            self.arena = Arena.load(arena_file(v["arena"]))
-            mocap = replace(from_section(MocapParams, v, "mocap."),
-                            scripted=tuple(parse_scripted(v["mocap.scripted_occlusions"], self.swarm.bodies)))
-            self.engine = ArenaEngine(self.arena, model, self.swarm.size, v["seed"], dt=v["physics_dt"],
-                                      mocap=mocap, leader_id=self.swarm.leader_id)
-            self.base = SimulatedBaseStation(
-                v["base_station.host"], v["base_station.port"], self.swarm.size, v["base_station.telemetry_period"],
-                v["base_station.battery_start"], v["base_station.battery_drain_per_pulse"],
-                v["base_station.battery_drain_per_second"])
+            world = build_world(v, self.swarm)
+            self.base = UdpBaseStation(v["base_station.host"], v["base_station.port"], world.station)
         except (ValueError, OSError) as exc:
             raise ParameterError(str(exc)) from None
+        self.arena, self.engine = world.arena, world.engine
         self.rtf = v["real_time_factor"]
         self.frame_id = v["mocap.frame_id"]
         self.truth_period = 1.0 / v["truth_rate"]
@@ -109,7 +98,8 @@ class ArenaSim(Node):
         self.events_pub = self.create_publisher(ArenaEvent, "/arena/events", RELIABLE)
         # latched: a late RViz or Foxglove gets the last full picture (static geometry and insects)
         self.markers_pub = self.create_publisher(MarkerArray, "/arena/markers", LATCHED)
-        self._static = self._static_markers()
+        self.marker_factory = MarkerFactory(Marker, MarkerArray, Point, self.frame_id)
+        self._static = self.marker_factory.static(self.arena)
         self.start_subscribers = v["start.mocap_subscribers"]
         self._wall_start: float | None = None  # monotonic s the world started; None while it holds at t = 0
         self._last_report = -math.inf
@@ -151,12 +141,7 @@ class ArenaSim(Node):
         return True
 
     def _step(self) -> None:
-        for command in self.base.poll(self.engine.t):
-            if isinstance(command, StopCommand):
-                self.engine.stop_all(None if command.backpack_ids is None else np.array(command.backpack_ids, int))
-            else:
-                self.engine.apply_stimulus(command.backpack_id, int(command.channel), command.amplitude_mv / 1000,
-                                           command.duration_ms / 1000, command.frequency_hz)
+        apply_commands(self.engine, self.base.poll(self.engine.t))
         result = self.engine.step()
         clock = ClockMsg()
         clock.clock.sec, clock.clock.nanosec = to_parts(self.engine.t)
@@ -170,7 +155,7 @@ class ArenaSim(Node):
             self.truth_pub.publish(self._truth_msg())
         if self.engine.t >= self._next_markers:
             self._next_markers += self.markers_period
-            self.markers_pub.publish(self._markers())
+            self.markers_pub.publish(self.marker_factory.insects(self._static, self.engine))
 
     def _publish_frame(self, frame) -> None:
         sec, nanosec = to_parts(frame.stamp)
@@ -197,54 +182,6 @@ class ArenaSim(Node):
         msg.header.frame_id = self.frame_id
         msg.position.x, msg.position.y = event.position
         return msg
-
-    # --- markers --------------------------------------------------------------------------------
-
-    def _marker(self, ns: str, mid: int, kind: int, rgba: tuple[float, float, float, float]) -> Marker:
-        m = Marker(ns=ns, id=mid, type=kind, action=Marker.ADD)
-        m.header.frame_id = self.frame_id
-        m.pose.orientation.w = 1.0
-        m.color.r, m.color.g, m.color.b, m.color.a = rgba
-        return m
-
-    def _static_markers(self) -> MarkerArray:
-        from geometry_msgs.msg import Point
-
-        a = self.arena
-        out = MarkerArray()
-        walls = self._marker("walls", 0, Marker.LINE_STRIP, (0.4, 0.4, 0.4, 1.0))
-        walls.scale.x = 0.02
-        walls.points = [Point(x=float(x), y=float(y)) for x, y in ((0, 0), (a.width, 0), (a.width, a.height), (0, a.height), (0, 0))]
-        out.markers.append(walls)
-        for k, rock in enumerate(a.rocks):
-            m = self._marker("rocks", k, Marker.LINE_STRIP, (0.5, 0.35, 0.2, 1.0))
-            m.scale.x = 0.015
-            m.points = [Point(x=float(x), y=float(y)) for x, y in (*rock, rock[0])]
-            out.markers.append(m)
-        for k, hill in enumerate(a.hills):
-            m = self._marker("hills", k, Marker.CYLINDER, (0.8, 0.7, 0.4, 0.4))
-            m.pose.position.x, m.pose.position.y = hill.center
-            m.scale.x = m.scale.y = 4 * hill.sigma
-            m.scale.z = hill.height
-            out.markers.append(m)
-        goal = self._marker("goal", 0, Marker.CYLINDER, (0.1, 0.8, 0.1, 0.3))
-        goal.pose.position.x, goal.pose.position.y = a.goal_center
-        goal.scale.x = goal.scale.y = 2 * a.goal_radius
-        goal.scale.z = 0.005
-        out.markers.append(goal)
-        return out
-
-    def _markers(self) -> MarkerArray:
-        out = MarkerArray(markers=list(self._static.markers))
-        for i in range(self.engine.n):
-            leader = i == self.swarm.leader_id
-            m = self._marker("insects", i, Marker.CUBE, (0.9, 0.7, 0.1, 1.0) if leader else (0.2, 0.4, 0.9, 1.0))
-            m.pose.position.x, m.pose.position.y = float(self.engine.pos[i, 0]), float(self.engine.pos[i, 1])
-            yaw = float(self.engine.heading[i])
-            m.pose.orientation.z, m.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
-            m.scale.x, m.scale.y, m.scale.z = float(self.engine.ind.length[i]), self.engine.model.body_width, 0.02
-            out.markers.append(m)
-        return out
 
     def destroy_node(self) -> None:
         self.base.close()

@@ -4,13 +4,13 @@ Each control tick (:meth:`RadioDriver.tick`) the driver:
 
 1. reads what the base station sent (acks, telemetry) and updates the link;
 2. reconnects a closed transport, with exponential back-off;
-3. sends one STIMULUS_BATCH frame (split at the protocol's 26 commands) with the newest request
-   per backpack since the last tick, each admitted by the safety layer; requests made while the
+3. sends one STIMULUS_BATCH frame (split at the protocol's 26 commands) with the newest pulse
+   per backpack since the last tick, each admitted by the safety layer; pulses made while the
    link is down or the e-stop is set are refused, never kept for later;
 4. sends a heartbeat when nothing else was sent for ``heartbeat_period``, so the link is known
    alive between commands (the base station acks every frame);
 5. sends STOP_ALL when the e-stop is set (repeated every ``estop_repeat_period``), when no
-   request came for ``command_timeout`` (once per silence), and when the link is lost (no ack
+   pulse came for ``command_timeout`` (once per silence), and when the link is lost (no ack
    for ``link_timeout``).
 
 Frames not acked within ``ack_timeout`` count as dropped for the backpacks they addressed.
@@ -19,12 +19,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import Enum, IntEnum
+from enum import Enum
 from typing import Protocol
+
+from cyborg_common.config import Defaults, from_section
+from cyborg_common.contract import LinkState, StimulusKind
+from cyborg_common.pulse import Pulse
 
 from .protocol import (BROADCAST_ADDRESS, Ack, AckResult, AddressMode, Channel, Frame, FrameDecoder, Heartbeat,
                        StimulusBatch, StimulusCommand, StopAll, Telemetry, encode)
-from .safety import Admitted, SafetyLayer
+from .safety import Admitted, SafetyConfig, SafetyLayer
+
+DEFAULTS = Defaults("backpack_radio.yaml", "backpack_radio")
 
 
 class LinkError(OSError):
@@ -38,43 +44,16 @@ class Transport(Protocol):
     def read(self) -> bytes: ...   # what arrived since the last call, b"" if nothing; never blocks
 
 
-class LinkState(IntEnum):
-    """Values match cyborg_msgs/BackpackStatus LINK_*."""
-
-    UNKNOWN = 0
-    UP = 1
-    DOWN = 2
-
-
-class Kind(IntEnum):
-    """Values match cyborg_msgs/Stimulus KIND_*."""
-
-    LEFT = 0
-    RIGHT = 1
-    ACCELERATE = 2
-
-
-CHANNEL_OF = {Kind.LEFT: Channel.LEFT_ANTENNA, Kind.RIGHT: Channel.RIGHT_ANTENNA, Kind.ACCELERATE: Channel.CERCI}
-
-
-@dataclass(frozen=True)
-class Request:
-    """A stimulus as the tracker asked for it (cyborg_msgs/Stimulus)."""
-
-    cyborg_id: int
-    kind: Kind
-    amplitude: float        # V
-    duration: float         # s
-    pulse_frequency: float  # Hz
-    heading_error: float = 0.0  # rad
-    speed: float = 0.0          # m/s
+CHANNEL_OF = {StimulusKind.LEFT: Channel.LEFT_ANTENNA, StimulusKind.RIGHT: Channel.RIGHT_ANTENNA,
+              StimulusKind.ACCELERATE: Channel.CERCI}
+"""The backpack channel that carries each kind of stimulus."""
 
 
 @dataclass(frozen=True)
 class DriverConfig:
     ack_timeout: float          # s, a frame not acked by then is dropped
     link_timeout: float         # s without any ack: the link is down
-    command_timeout: float      # s without a request: stop-all (once)
+    command_timeout: float      # s without a pulse: stop-all (once)
     heartbeat_period: float     # s
     estop_repeat_period: float  # s
     reconnect_min: float        # s, first back-off
@@ -120,22 +99,22 @@ class RadioDriver:
         self.stops_sent: dict[StopReason, int] = {r: 0 for r in StopReason}
         self.link_losses = 0
         self._sequence = 0
-        self._pending: dict[int, Request] = {}
+        self._pending: dict[int, Pulse] = {}
         self._awaiting: dict[int, tuple[float, list[int]]] = {}  # seq -> (sent s, backpack ids)
         self._last_ack = -math.inf
         self._last_sent = -math.inf
-        self._last_request = -math.inf
-        self._watchdog_fired = True      # nothing to stop before the first request
+        self._last_pulse = -math.inf
+        self._watchdog_fired = True      # nothing to stop before the first pulse
         self._last_estop_stop = -math.inf
         self._next_reconnect = -math.inf
         self._backoff = config.reconnect_min
 
     # --- inputs ---------------------------------------------------------------------------------
 
-    def submit(self, request: Request, now: float) -> None:
-        """Queue for the next tick; a newer request for the same backpack replaces an older one."""
-        self._pending[request.cyborg_id] = request
-        self._last_request = now
+    def submit(self, pulse: Pulse, now: float) -> None:
+        """Queue for the next tick; a newer pulse for the same backpack replaces an older one."""
+        self._pending[pulse.cyborg_id] = pulse
+        self._last_pulse = now
         self._watchdog_fired = False
 
     def set_estop(self, on: bool, now: float) -> None:
@@ -147,8 +126,8 @@ class RadioDriver:
 
     # --- the tick -------------------------------------------------------------------------------
 
-    def tick(self, now: float) -> list[tuple[Request, Admitted]]:
-        """One control tick; returns what was really sent (request, admitted amplitude)."""
+    def tick(self, now: float) -> list[tuple[Pulse, Admitted]]:
+        """One control tick; returns what was really sent (pulse, admitted amplitude)."""
         self.poll(now)
         if not self.open and now >= self._next_reconnect:
             self._reconnect(now)
@@ -161,7 +140,7 @@ class RadioDriver:
         if self.estop and now - self._last_estop_stop >= self.config.estop_repeat_period:
             self._send_stop(StopReason.ESTOP, now)
             self._last_estop_stop = now
-        if not self._watchdog_fired and now - self._last_request > self.config.command_timeout:
+        if not self._watchdog_fired and now - self._last_pulse > self.config.command_timeout:
             self._watchdog_fired = True
             self._send_stop(StopReason.WATCHDOG_COMMANDS, now)
         if self.open and now - self._last_sent >= self.config.heartbeat_period:
@@ -203,15 +182,15 @@ class RadioDriver:
 
     # --- internals ------------------------------------------------------------------------------
 
-    def _flush(self, now: float) -> list[tuple[Request, Admitted]]:
-        requests, self._pending = list(self._pending.values()), {}
-        admitted: list[tuple[Request, Admitted]] = []
-        for r in requests:
+    def _flush(self, now: float) -> list[tuple[Pulse, Admitted]]:
+        pulses, self._pending = list(self._pending.values()), {}
+        admitted: list[tuple[Pulse, Admitted]] = []
+        for r in pulses:
             decision = self.safety.admit(r.cyborg_id, r.amplitude, r.duration, r.pulse_frequency, now,
                                          estop=self.estop, link_up=self.link_up and self.open)
             if isinstance(decision, Admitted):
                 admitted.append((r, decision))
-        sent: list[tuple[Request, Admitted]] = []
+        sent: list[tuple[Pulse, Admitted]] = []
         for k in range(0, len(admitted), StimulusBatch.MAX_COMMANDS):
             chunk = admitted[k:k + StimulusBatch.MAX_COMMANDS]
             commands = tuple(StimulusCommand(r.cyborg_id, CHANNEL_OF[r.kind], round(a.amplitude * 1000),
@@ -285,3 +264,11 @@ class RadioDriver:
         self._pending.clear()
         self._next_reconnect = now + self._backoff
         self._backoff = min(self._backoff * 2, self.config.reconnect_max)
+
+
+def driver_from_values(values: dict, backpack_ids: list[int], transport: Transport) -> RadioDriver:
+    """The driver and its safety layer from the node's parameter values (``safety.*``, ``link.*``);
+    ValueError names a bad one."""
+    safety = SafetyLayer(from_section(SafetyConfig, values, "safety."), backpack_ids)
+    return RadioDriver(from_section(DriverConfig, values, "link."), safety, transport,
+                       telemetry_timeout=values["link.telemetry_timeout"])

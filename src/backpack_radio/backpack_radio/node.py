@@ -10,21 +10,24 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_srvs.srv import SetBool
 
-from cyborg_common.config import from_section
+from cyborg_common import pulse as pulse_msg
 from cyborg_common.node_main import main_for
-from cyborg_common.params import (ParameterError, ParamSpec, declare_parameters, declare_swarm, load_defaults,
-                                  positive)
+from cyborg_common.params import ParameterError, ParamSpec, declare_parameters, declare_swarm, positive
 from cyborg_common.qos import RELIABLE
 from cyborg_msgs.msg import BackpackStatus, Stimulus
 
-from .driver import DriverConfig, Kind, LinkState, RadioDriver, Request
-from .safety import Admitted, Refusal, SafetyConfig, SafetyLayer
+from cyborg_common.contract import LinkState
+from cyborg_common.pulse import Pulse
+
+from .driver import DEFAULTS, driver_from_values
+from .safety import Admitted, Refusal
 from .transports import DryRunTransport, SerialTransport, UdpTransport
 
 TRANSPORTS = ("serial", "udp", "dry_run")
@@ -59,15 +62,13 @@ class BackpackRadio(Node):
     def __init__(self) -> None:
         super().__init__("backpack_radio")
         swarm = declare_swarm(self)
-        v = declare_parameters(self, SPECS, load_defaults("backpack_radio.yaml", "backpack_radio"))
+        v = declare_parameters(self, SPECS, DEFAULTS.load())
+        self.transport = self._transport(v)
         try:
-            safety = SafetyLayer(from_section(SafetyConfig, v, "safety."), list(swarm.ids))
-            config = from_section(DriverConfig, v, "link.")
+            self.driver = driver_from_values(v, list(swarm.ids), self.transport)
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
-        self.transport = self._transport(v)
-        self.driver = RadioDriver(config, safety, self.transport, telemetry_timeout=v["link.telemetry_timeout"])
-        self.safety = safety
+        self.safety = safety = self.driver.safety
         self.malformed = 0
 
         self.applied_pub = self.create_publisher(Stimulus, "/radio/applied", RELIABLE)
@@ -91,14 +92,12 @@ class BackpackRadio(Node):
 
     def _on_stimulus(self, msg: Stimulus) -> None:
         try:
-            kind = Kind(msg.kind)
-        except ValueError:
+            pulse = pulse_msg.from_msg(msg)
+        except ValueError as exc:
             self.malformed += 1
-            self.get_logger().warning(f"refused a stimulus of unknown kind {msg.kind} ({self.malformed} so far)",
-                                      throttle_duration_sec=5.0)
+            self.get_logger().warning(f"refused a stimulus: {exc} ({self.malformed} so far)", throttle_duration_sec=5.0)
             return
-        self.driver.submit(Request(msg.cyborg_id, kind, msg.amplitude, msg.duration, msg.pulse_frequency,
-                                   msg.heading_error, msg.speed), time.monotonic())
+        self.driver.submit(pulse, time.monotonic())
 
     def _tick(self) -> None:
         was_up = self.driver.link_up
@@ -113,9 +112,8 @@ class BackpackRadio(Node):
             self.applied_pub.publish(self._applied(request, admitted, stamp))
 
     @staticmethod
-    def _applied(r: Request, a: Admitted, stamp) -> Stimulus:
-        msg = Stimulus(cyborg_id=r.cyborg_id, kind=int(r.kind), amplitude=a.amplitude, duration=r.duration,
-                       pulse_frequency=r.pulse_frequency, heading_error=r.heading_error, speed=r.speed)
+    def _applied(pulse: Pulse, admitted: Admitted, stamp) -> Stimulus:
+        msg = pulse_msg.fill_msg(Stimulus(), replace(pulse, amplitude=admitted.amplitude))
         msg.header.stamp = stamp
         return msg
 

@@ -8,7 +8,7 @@ Every command goes through :meth:`SafetyLayer.admit`, whatever asked for it:
 - refused when it would take the backpack's stimulated time over ``duty_limit`` of the last
   ``duty_window`` seconds;
 - amplitude clamped to ``max_amplitude`` (V), which can be configured lower than 2.5 V but never
-  higher: :class:`SafetyConfig` refuses to exist above ``ABSOLUTE_MAX_AMPLITUDE``.
+  higher: :class:`SafetyConfig` refuses to exist above ``MAX_AMPLITUDE_V``.
 
 Each clamp and refusal is counted per backpack.
 """
@@ -19,10 +19,8 @@ from collections import Counter
 from dataclasses import dataclass, field
 from enum import Enum
 
+from cyborg_common.contract import MAX_AMPLITUDE_V
 from cyborg_common.duty import DutyWindow
-
-ABSOLUTE_MAX_AMPLITUDE = 2.5  # V: what G. portentosa backpacks may ever apply
-
 
 class Refusal(str, Enum):
     ESTOP = "estop"
@@ -41,9 +39,9 @@ class SafetyConfig:
     max_frequency: float      # Hz
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.max_amplitude) and 0 < self.max_amplitude <= ABSOLUTE_MAX_AMPLITUDE):
-            raise ValueError(f"max_amplitude must be in (0, {ABSOLUTE_MAX_AMPLITUDE}] V: it can be lowered, never "
-                             f"raised above {ABSOLUTE_MAX_AMPLITUDE} V; got {self.max_amplitude}")
+        if not (math.isfinite(self.max_amplitude) and 0 < self.max_amplitude <= MAX_AMPLITUDE_V):
+            raise ValueError(f"max_amplitude must be in (0, {MAX_AMPLITUDE_V}] V: it can be lowered, never "
+                             f"raised above {MAX_AMPLITUDE_V} V; got {self.max_amplitude}")
         if not 0 < self.duty_limit <= 1:
             raise ValueError(f"duty_limit must be in (0, 1], got {self.duty_limit}")
         for name in ("duty_window", "max_duration", "max_frequency"):

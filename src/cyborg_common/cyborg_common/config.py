@@ -9,10 +9,11 @@ import os
 from collections.abc import Callable, Mapping
 from dataclasses import MISSING, fields
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, NamedTuple, TypeVar
 
 import yaml
 
+__all__ = ["ConfigError", "Defaults", "config_dir", "from_section", "load_defaults", "params_file_values"]
 
 T = TypeVar("T")
 
@@ -60,14 +61,34 @@ def _flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
 
 
 def load_defaults(file_name: str, section: str) -> dict[str, Any]:
-    """Flat ``{name: value}`` of ``/**`` and ``section`` in a parameter file (section wins)."""
-    path = config_dir() / file_name
+    """Flat ``{name: value}`` of ``/**`` and ``section`` in a parameter file of ``config/``
+    (section wins)."""
+    return params_file_values(config_dir() / file_name, section)
+
+
+def params_file_values(path: str | Path, node: str) -> dict[str, Any]:
+    """Flat ``{name: value}`` that rcl's ``--params-file`` gives the node named ``node``: the
+    sections ``/**``, ``node`` and ``/node``, later ones winning."""
+    path = Path(path)
     try:
         doc = yaml.safe_load(path.read_text()) or {}
     except (OSError, yaml.YAMLError) as exc:
-        raise ConfigError(f"cannot read default parameters from {path}: {exc}") from None
+        raise ConfigError(f"cannot read parameters from {path}: {exc}") from exc
+    if not isinstance(doc, Mapping):
+        raise ConfigError(f"{path} is not a ROS 2 parameter file (no node sections)")
     values: dict[str, Any] = {}
-    for key in ("/**", section):
+    for key in ("/**", node, f"/{node}"):
         block = doc.get(key) or {}
-        values.update(_flatten(block.get("ros__parameters") or {}))
+        values.update(_flatten(block.get("ros__parameters") or {}) if isinstance(block, Mapping) else {})
     return values
+
+
+class Defaults(NamedTuple):
+    """Where a node's defaults live in ``config/``: the file and the node's section."""
+
+    file: str
+    section: str
+
+    def load(self) -> dict[str, Any]:
+        """The flat default values (see :func:`load_defaults`)."""
+        return load_defaults(self.file, self.section)

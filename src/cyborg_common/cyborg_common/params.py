@@ -16,7 +16,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
 from .config import ConfigError, load_defaults  # noqa: F401  (load_defaults re-exported for the nodes)
-from .swarm import SwarmDefinition
+from .swarm import SwarmDefinition, swarm_from_values
 
 
 class ParameterError(ConfigError):
@@ -108,7 +108,6 @@ def declare_swarm(node: Node) -> SwarmDefinition:
     """Declare the shared ``swarm.*`` parameters (config/swarm.yaml) and build the definition."""
     v = declare_parameters(node, SWARM_PARAMS, load_defaults("swarm.yaml", node.get_name()))
     try:
-        return SwarmDefinition(size=v["swarm.size"], leader_id=v["swarm.leader_id"],
-                               body_name_format=v["swarm.body_name_format"])
+        return swarm_from_values(v)
     except ValueError as exc:
         raise ParameterError(str(exc)) from None

@@ -7,14 +7,13 @@ One definition serves every node; it comes from the ``swarm.*`` parameters of
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import IntEnum
+from collections.abc import Mapping
+from typing import Any
 
+from .config import Defaults
+from .contract import Role
 
-class Role(IntEnum):
-    """Values match cyborg_msgs/SwarmState ROLE_* constants."""
-
-    LEADER = 0
-    FOLLOWER = 1
+DEFAULTS = Defaults("swarm.yaml", "/**")  # every node's: the swarm.* parameters
 
 
 @dataclass(frozen=True)
@@ -56,3 +55,9 @@ class SwarmDefinition:
     @property
     def follower_ids(self) -> list[int]:
         return [i for i in self.ids if i != self.leader_id]
+
+
+def swarm_from_values(values: Mapping[str, Any]) -> SwarmDefinition:
+    """The definition from the ``swarm.*`` parameter values; ValueError names a bad one."""
+    return SwarmDefinition(size=values["swarm.size"], leader_id=values["swarm.leader_id"],
+                           body_name_format=values["swarm.body_name_format"])

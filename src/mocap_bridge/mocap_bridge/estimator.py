@@ -27,8 +27,11 @@ from enum import Enum
 
 import numpy as np
 
+from cyborg_common.config import Defaults, from_section
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays
+
+DEFAULTS = Defaults("mocap_bridge.yaml", "mocap_bridge")
 
 
 class Rejection(str, Enum):
@@ -164,6 +167,11 @@ class SwarmEstimator:
         """Valid poses per second over the last second (Hz)."""
         return float(sum(1 for t in self.tracks[body].receive_times if t > now - 1.0))
 
+    @property
+    def seen_any(self) -> bool:
+        """Whether any body has a valid pose: before that there is no state to speak of."""
+        return any(t.samples for t in self.tracks.values())
+
     def snapshot(self, now: float) -> SwarmArrays:
         """The swarm state at bridge time ``now``; stamped with the newest valid pose time."""
         n = self.swarm.size
@@ -182,3 +190,9 @@ class SwarmEstimator:
         s.speed[:] = np.hypot(s.vx, s.vy)
         s.moving_direction[:] = np.where(s.speed > self.params.min_direction_speed, np.arctan2(s.vy, s.vx), s.heading)
         return s
+
+
+def estimator_from_values(values: dict, swarm: SwarmDefinition) -> SwarmEstimator:
+    """The estimator from the node's parameter values; ValueError names a bad one."""
+    params = from_section(BridgeParams, {**values, "arena_bounds": tuple(values["arena_bounds"])})
+    return SwarmEstimator(swarm, params, values["frame_id"])

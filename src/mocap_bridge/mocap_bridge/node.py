@@ -14,16 +14,15 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 
-from cyborg_common.config import from_section
 from cyborg_common.node_main import main_for
-from cyborg_common.params import (ParameterError, ParamSpec, declare_parameters, declare_swarm, load_defaults,
+from cyborg_common.params import (ParameterError, ParamSpec, declare_parameters, declare_swarm,
                                   non_negative, positive)
 from cyborg_common.qos import MOCAP, RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import fill_msg
 from cyborg_msgs.msg import SwarmState
 
-from .estimator import BridgeParams, Rejection, SwarmEstimator
+from .estimator import DEFAULTS, Rejection, estimator_from_values
 
 SPECS = (
     ParamSpec("topic_pattern", "pose topic of each rigid body; {body} is replaced by the body name",
@@ -52,12 +51,11 @@ class MocapBridge(Node):
     def __init__(self) -> None:
         super().__init__("mocap_bridge")
         self.swarm = declare_swarm(self)
-        v = declare_parameters(self, SPECS, load_defaults("mocap_bridge.yaml", "mocap_bridge"))
+        v = declare_parameters(self, SPECS, DEFAULTS.load())
         try:
-            params = from_section(BridgeParams, {**v, "arena_bounds": tuple(v["arena_bounds"])})  # floats: conform
+            self.estimator = estimator_from_values(v, self.swarm)
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
-        self.estimator = SwarmEstimator(self.swarm, params, v["frame_id"])
         self.expected_rate = tuple(v["expected_rate"])
         self.pattern = v["topic_pattern"]
         self.on_frame = v["publish_on_frame"]
@@ -107,8 +105,8 @@ class MocapBridge(Node):
             self._frame_published = True
 
     def _publish(self) -> None:
-        if not any(t.samples for t in self.estimator.tracks.values()):
-            return  # nothing seen yet: no state to speak of
+        if not self.estimator.seen_any:
+            return
         self.state_pub.publish(fill_msg(SwarmState(), self.estimator.snapshot(self._now())))
 
     def _warn(self, body: str, reason: Rejection) -> None:

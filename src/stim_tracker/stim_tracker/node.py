@@ -11,15 +11,16 @@ from dataclasses import fields
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
-from cyborg_common.config import from_section
+from cyborg_common import pulse as pulse_msg
 from cyborg_common.node_main import main_for
-from cyborg_common.params import (ParameterError, ParamSpec, declare_parameters, declare_swarm, load_defaults,
-                                  positive)
+from cyborg_common.params import (ParameterError, ParamSpec, declare_parameters, declare_swarm, positive)
 from cyborg_common.qos import RELIABLE
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmState
 
-from .tracker import Kind, PlanInput, Pulse, Tracker, TrackerParams
+from cyborg_common.contract import StimulusKind
+
+from .tracker import DEFAULTS, PlanInput, TrackerParams, tracker_from_values
 
 FIELDS = tuple(f.name for f in fields(TrackerParams))
 DESCRIPTIONS = {
@@ -46,9 +47,9 @@ class StimTracker(Node):
     def __init__(self) -> None:
         super().__init__("stim_tracker")
         swarm = declare_swarm(self)
-        v = declare_parameters(self, SPECS, load_defaults("stim_tracker.yaml", "stim_tracker"))
+        v = declare_parameters(self, SPECS, DEFAULTS.load())
         try:
-            self.tracker = Tracker(from_section(TrackerParams, v, "tracker.", float), list(swarm.ids))
+            self.tracker = tracker_from_values(v, list(swarm.ids))
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         self._state: SwarmArrays | None = None
@@ -82,28 +83,23 @@ class StimTracker(Node):
     def _tick(self) -> None:
         stamp = self.get_clock().now().to_msg()
         for pulse in self.tracker.step(self._state, self._state_received, self._now()):
-            self.stim_pub.publish(to_msg(pulse, stamp))
+            msg = pulse_msg.fill_msg(Stimulus(), pulse)
+            msg.header.stamp = stamp
+            self.stim_pub.publish(msg)
 
     def _publish_diagnostics(self) -> None:
         now = self._now()
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         for cid, c in self.tracker.counters.items():
-            values = {"pulses_left": c.pulses[Kind.LEFT], "pulses_right": c.pulses[Kind.RIGHT],
-                      "pulses_accelerate": c.pulses[Kind.ACCELERATE], "stimulated_time_s": f"{c.stimulated_time:.2f}",
+            values = {"pulses_left": c.pulses[StimulusKind.LEFT], "pulses_right": c.pulses[StimulusKind.RIGHT],
+                      "pulses_accelerate": c.pulses[StimulusKind.ACCELERATE], "stimulated_time_s": f"{c.stimulated_time:.2f}",
                       "last_stimulus_s": f"{c.last_stimulus:.2f}" if c.last_stimulus > -math.inf else "never",
                       "autonomy": f"{self.tracker.autonomy(cid, now):.3f}"}
             arr.status.append(DiagnosticStatus(level=DiagnosticStatus.OK, name=f"stim_tracker: cyborg {cid}",
                                                hardware_id=str(cid), message="",
                                                values=[KeyValue(key=k, value=str(x)) for k, x in values.items()]))
         self.diag_pub.publish(arr)
-
-
-def to_msg(p: Pulse, stamp) -> Stimulus:
-    msg = Stimulus(cyborg_id=p.cyborg_id, kind=int(p.kind), amplitude=p.amplitude, duration=p.duration,
-                   pulse_frequency=p.pulse_frequency, heading_error=p.heading_error, speed=p.speed)
-    msg.header.stamp = stamp
-    return msg
 
 
 def main() -> None:

@@ -7,27 +7,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from enum import IntEnum
-
 import numpy as np
 
+from cyborg_common.config import Defaults, from_section
+from cyborg_common.contract import MAX_AMPLITUDE_V, STEERED_MODES, StimulusKind
 from cyborg_common.duty import DutyWindow
+from cyborg_common.pulse import Pulse
 from cyborg_common.swarm_state import SwarmArrays
 
-ABSOLUTE_MAX_AMPLITUDE = 2.5  # V
-
-# MotionPlan modes that carry a desired motion (values match cyborg_msgs/MotionPlan MODE_*):
-# MOVE_TOWARD_CROWD, GO_TO_GOAL, FLOCK. HOLD and FREE_MOTION never get a stimulus.
-STEERED_MODES = frozenset({2, 3, 4})
-
-
-class Kind(IntEnum):
-    """Values match cyborg_msgs/Stimulus KIND_*. LEFT stimulates the left antenna: the insect turns left."""
-
-    LEFT = 0
-    RIGHT = 1
-    ACCELERATE = 2
-
+DEFAULTS = Defaults("stim_tracker.yaml", "stim_tracker")
 
 @dataclass(frozen=True)
 class TrackerParams:
@@ -46,8 +34,8 @@ class TrackerParams:
     plan_timeout: float      # s: older plan gets nothing
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.max_amplitude) and 0 < self.max_amplitude <= ABSOLUTE_MAX_AMPLITUDE):
-            raise ValueError(f"max_amplitude must be in (0, {ABSOLUTE_MAX_AMPLITUDE}] V, got {self.max_amplitude}")
+        if not (math.isfinite(self.max_amplitude) and 0 < self.max_amplitude <= MAX_AMPLITUDE_V):
+            raise ValueError(f"max_amplitude must be in (0, {MAX_AMPLITUDE_V}] V, got {self.max_amplitude}")
         if not 0 < self.accel_min <= self.max_amplitude:
             raise ValueError("accel_min must be in (0, max_amplitude]")
         if not 0 < self.steer_amplitude:
@@ -77,20 +65,9 @@ class PlanInput:
     received: float                      # s, tracker clock
 
 
-@dataclass(frozen=True)
-class Pulse:
-    cyborg_id: int
-    kind: Kind
-    amplitude: float      # V
-    duration: float       # s
-    pulse_frequency: float  # Hz
-    heading_error: float  # rad, theta_i
-    speed: float          # m/s, v_i
-
-
 @dataclass
 class CyborgCounters:
-    pulses: dict[Kind, int] = field(default_factory=lambda: {k: 0 for k in Kind})
+    pulses: dict[StimulusKind, int] = field(default_factory=lambda: {k: 0 for k in StimulusKind})
     stimulated_time: float = 0.0   # s, sum of pulse durations
     last_stimulus: float = -math.inf  # s, start of the last pulse
 
@@ -149,13 +126,14 @@ class Tracker:
         v = float(state.speed[k])
         # 5. steer when the heading error reaches the threshold
         if abs(theta) >= p.theta_threshold:
-            return Pulse(cid, Kind.LEFT if theta > 0 else Kind.RIGHT, min(p.steer_amplitude, p.max_amplitude),
+            return Pulse(cid, StimulusKind.LEFT if theta > 0 else StimulusKind.RIGHT,
+                         min(p.steer_amplitude, p.max_amplitude),
                          p.pulse_duration, p.pulse_frequency, theta, v)
         # 6. otherwise accelerate when slow, in proportion to the distance to the target
         if v <= p.v_threshold:
             d = math.hypot(plan.target_position[0] - state.x[k], plan.target_position[1] - state.y[k])
             amplitude = float(np.clip(p.accel_gain * d, p.accel_min, p.max_amplitude))
-            return Pulse(cid, Kind.ACCELERATE, amplitude, p.pulse_duration, p.pulse_frequency, theta, v)
+            return Pulse(cid, StimulusKind.ACCELERATE, amplitude, p.pulse_duration, p.pulse_frequency, theta, v)
         return None
 
     def _record(self, pulse: Pulse, now: float) -> None:
@@ -171,3 +149,8 @@ class Tracker:
         if self.started is None or now <= self.started:
             return 1.0
         return max(0.0, 1.0 - self.counters[cid].stimulated_time / (now - self.started))
+
+
+def tracker_from_values(values: dict, cyborg_ids: list[int]) -> Tracker:
+    """The tracker from the node's parameter values (``tracker.*``); ValueError names a bad one."""
+    return Tracker(from_section(TrackerParams, values, "tracker.", float), cyborg_ids)

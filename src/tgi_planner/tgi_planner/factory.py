@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any, Protocol
 
-from cyborg_common.config import ConfigError
+from cyborg_common.config import ConfigError, Defaults
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays
 
@@ -15,6 +15,10 @@ from .plan import Plan
 from .tgi import TGIFollower, TGIParams
 
 ALGORITHMS = ("tgi", "boids", "individual")
+CONFIG = "tgi_planner.yaml"
+LEADER_DEFAULTS = Defaults(CONFIG, "leader_planner")
+FOLLOWER_DEFAULTS = Defaults(CONFIG, "follower_planner")
+HOST_DEFAULTS = Defaults(CONFIG, "swarm_planners")  # many followers in one process
 
 
 class Planner(Protocol):
@@ -59,3 +63,19 @@ def build_leader(leader_id: int, v: dict[str, Any]) -> GoalPlanner:
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     return GoalPlanner(leader_id, params, tuple(v["goal.position"]))
+
+
+class PlanningRound:
+    """One control tick of a set of planners: each plans on the newest state, and only when that
+    state is newer than the one they last planned on (no plans on stale data)."""
+
+    def __init__(self, planners: list[Planner]):
+        self.planners = planners
+        self._planned_stamp: float | None = None
+
+    def plan(self, state: SwarmArrays | None) -> list[Plan]:
+        """The plans for ``state``, or none when it is not newer than the last one planned on."""
+        if state is None or state.stamp == self._planned_stamp:
+            return []
+        self._planned_stamp = state.stamp
+        return [planner.plan(state) for planner in self.planners]

@@ -13,7 +13,9 @@ import numpy as np
 from cyborg_common.swarm_state import SwarmArrays
 
 from .leader import Arrival, check_arrival, go_to
-from .plan import Plan, PlanMode
+from cyborg_common.contract import PlanMode
+
+from .plan import Plan
 
 ALGORITHM = "individual"
 

@@ -20,7 +20,9 @@ import numpy as np
 
 from cyborg_common.swarm_state import SwarmArrays
 
-from .plan import Plan, PlanMode, steer
+from cyborg_common.contract import PlanMode
+
+from .plan import Plan, steer
 
 ALGORITHM = "leader"
 

@@ -19,17 +19,16 @@ from rclpy.node import Node
 
 from cyborg_common.node_main import main_for
 from cyborg_common.params import (ParameterError, ParamSpec, declare_parameters, declare_swarm, finite,
-                                  load_defaults, non_negative, positive)
+                                  non_negative, positive)
 from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_msgs.msg import MotionPlan, SwarmState
 
-from .factory import ALGORITHMS, Planner, build_follower, build_leader
+from .factory import (ALGORITHMS, FOLLOWER_DEFAULTS, HOST_DEFAULTS, LEADER_DEFAULTS, Planner, PlanningRound,
+                      build_follower, build_leader)
 from .plan import Plan
-
-CONFIG = "tgi_planner.yaml"
 
 ALGORITHM_SPEC = ParamSpec("algorithm", "follower algorithm: tgi, boids or individual",
                            lambda v: v in ALGORITHMS, "one of " + ", ".join(ALGORITHMS))
@@ -84,12 +83,11 @@ def plan_to_msg(plan: Plan, state: SwarmArrays) -> MotionPlan:
                      target_sector=plan.target_sector, target_cyborg_id=plan.target_cyborg_id)
     msg.header.stamp.sec, msg.header.stamp.nanosec = to_parts(state.stamp)
     msg.header.frame_id = state.frame_id
-    if plan.target_position is not None:
-        msg.target_position.x, msg.target_position.y = plan.target_position
+    msg.target_position.x, msg.target_position.y = plan.message_target
+    msg.desired_orientation = plan.message_orientation
     if plan.desired_velocity is not None:
         msg.desired_velocity.x, msg.desired_velocity.y = plan.desired_velocity
         msg.desired_position.x, msg.desired_position.y = plan.desired_position
-        msg.desired_orientation = plan.desired_heading
     return msg
 
 
@@ -110,19 +108,16 @@ class PlanningNode(Node):
         if standalone:
             self.feed = StateFeed(self, [self], self.control_rate)
 
-    def publish_plan(self, state: SwarmArrays) -> None:
-        self.plans_pub.publish(plan_to_msg(self.planner.plan(state), state))
-
 
 class StateFeed:
-    """Subscribes /swarm/state on ``node`` and, once per control tick, hands the newest state to
-    each planner node, only when it is newer than the last one planned on."""
+    """Subscribes /swarm/state on ``node`` and, once per control tick, has each planner node plan
+    on the newest state (:class:`PlanningRound`: only on a state newer than the last)."""
 
     def __init__(self, node: Node, planners: list[PlanningNode], control_rate: float):
         self.node = node
         self.planners = planners
+        self.round = PlanningRound([p.planner for p in planners])
         self._latest: SwarmState | None = None
-        self._planned_stamp: tuple[int, int] | None = None
         self.bad_states = 0
         node.create_subscription(SwarmState, "/swarm/state", self._on_state, RELIABLE)
         node.create_timer(1.0 / control_rate, self._tick)
@@ -131,13 +126,9 @@ class StateFeed:
         self._latest = msg
 
     def _tick(self) -> None:
-        msg = self._latest
+        msg, self._latest = self._latest, None
         if msg is None:
             return
-        stamp = (msg.header.stamp.sec, msg.header.stamp.nanosec)
-        if stamp == self._planned_stamp:
-            return
-        self._planned_stamp = stamp
         try:
             state = from_msg(msg)
         except ValueError as exc:
@@ -145,14 +136,14 @@ class StateFeed:
             self.node.get_logger().warning(f"dropped a malformed swarm state ({self.bad_states} so far): {exc}",
                                            throttle_duration_sec=5.0)
             return
-        for planner in self.planners:
-            planner.publish_plan(state)
+        for planner, plan in zip(self.planners, self.round.plan(state)):
+            planner.plans_pub.publish(plan_to_msg(plan, state))
 
 
 def configure_follower(follower_id: int | None) -> Configure:
     """Parameters of a follower planner; ``follower_id`` None reads the ``follower_id`` parameter."""
     def configure(node: Node) -> tuple[Planner, float]:
-        defaults = load_defaults(CONFIG, "follower_planner")
+        defaults = FOLLOWER_DEFAULTS.load()
         swarm = declare_swarm(node)
         cyborg_id = follower_id
         if cyborg_id is None:
@@ -192,7 +183,7 @@ class LeaderPlannerNode(PlanningNode):
 
     def _configure(self, node: Node) -> tuple[Planner, float]:
         swarm = declare_swarm(node)
-        v = declare_parameters(node, COMMON + GOAL + LEADER, load_defaults(CONFIG, "leader_planner"))
+        v = declare_parameters(node, COMMON + GOAL + LEADER, LEADER_DEFAULTS.load())
         return build_leader(swarm.leader_id, v), v["control_rate"]
 
     def _on_goal(self, msg: PointStamped) -> None:
@@ -215,7 +206,7 @@ def swarm_main() -> None:
         nodes: list[Node] = [host]
         try:
             swarm = declare_swarm(host)
-            v = declare_parameters(host, (FOLLOWERS_SPEC,) + COMMON, load_defaults(CONFIG, "swarm_planners"))
+            v = declare_parameters(host, (FOLLOWERS_SPEC,) + COMMON, HOST_DEFAULTS.load())
             for i in parse_followers(v["followers"], swarm):
                 nodes.append(PlanningNode(f"follower_planner_{i:02d}", configure_follower(i), standalone=False))
             StateFeed(host, nodes[1:], v["control_rate"])

@@ -3,23 +3,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import IntEnum
-
 import numpy as np
 
+from cyborg_common.contract import PlanMode
 
-class PlanMode(IntEnum):
-    """Values match cyborg_msgs/MotionPlan MODE_*."""
-
-    HOLD = 0
-    FREE_MOTION = 1
-    MOVE_TOWARD_CROWD = 2
-    GO_TO_GOAL = 3
-    FLOCK = 4
-
-
-# Modes that carry a desired motion; in the others the tracker applies no stimulus.
-STEERED_MODES = frozenset({PlanMode.MOVE_TOWARD_CROWD, PlanMode.GO_TO_GOAL, PlanMode.FLOCK})
 
 # Below this |V_des| (m/s) there is no direction to steer in.
 MIN_DESIRED_SPEED = 1e-9
@@ -45,6 +32,17 @@ class Plan:
         vx, vy = self.desired_velocity
         n = math.hypot(vx, vy)
         return (vx / n, vy / n)
+
+    @property
+    def message_orientation(self) -> float:
+        """MotionPlan.desired_orientation (rad): the angle of o_des, 0 without desired motion."""
+        heading = self.desired_heading
+        return 0.0 if heading is None else heading
+
+    @property
+    def message_target(self) -> tuple[float, float]:
+        """MotionPlan.target_position (m): p_target or p_goal, the origin when there is none."""
+        return (0.0, 0.0) if self.target_position is None else self.target_position
 
     @property
     def desired_heading(self) -> float | None:

@@ -44,7 +44,9 @@ import numpy as np
 from cyborg_common.swarm_state import SwarmArrays
 
 from .neighbourhood import MIN_TERM_DISTANCE, TWO_PI, Neighbourhood, sense
-from .plan import Plan, PlanMode, steer
+from cyborg_common.contract import PlanMode
+
+from .plan import Plan, steer
 
 ALGORITHM = "tgi"
 

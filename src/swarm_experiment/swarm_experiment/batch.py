@@ -2,12 +2,10 @@
 
     batch --trials N --algorithms tgi,boids,individual [--arena NAME] [--duration S] [--jobs J] --out DIR
 
-Each trial runs the same cores as the ROS graph, wired without ROS: arena_sim's engine (with
-its mocap emulation) -> mocap_bridge's estimator (20 Hz) -> the leader's and followers'
-planners (10 Hz) -> stim_tracker's tracker (10 Hz) -> backpack_radio's safety layer -> the
-engine. Parameters come from ``config/`` exactly as the nodes read them. The only difference
-from the graph is transport: no DDS delay, no lost datagram. ``--graph`` runs each trial
-through scripts/sim_run.sh instead.
+Each trial is the graph of :func:`swarm_experiment.graph.sim_graph` on the headless transport
+(:mod:`swarm_experiment.headless`): the nodes' cores, built from the values the nodes would run
+with, stepped in their order on simulated time; only DDS is missing. ``--graph`` runs each trial
+through the ``sim_run`` executable instead, over real DDS.
 
 Writes DIR/summary.json ({"trials", "algorithms": {name: {"mean", "std", "runs"}}}),
 DIR/summary.md and DIR/autonomy.png, DIR/entanglements.png, DIR/<algorithm>_paths.png.
@@ -24,89 +22,19 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from arena_sim.arena import Arena, arena_file
-from arena_sim.engine import ArenaEngine
-from arena_sim.mocap import MocapParams
-from arena_sim.model import InsectModel
-from backpack_radio.safety import Admitted, SafetyConfig, SafetyLayer
-from cyborg_common.config import from_section, load_defaults
-from cyborg_common.swarm import SwarmDefinition
-from mocap_bridge.estimator import BridgeParams, SwarmEstimator
-from stim_tracker.tracker import PlanInput, Tracker, TrackerParams
-from tgi_planner.factory import build_follower, build_leader
+from cyborg_common.ros2_run import command
 
 from . import figures
+from .graph import SimExperiment, sim_graph
+from .headless import HeadlessGraph
 from .metrics import RunData, compute_metrics
-
-STATE_PERIOD, CONTROL_PERIOD = 0.05, 0.1  # s: mocap_bridge at 20 Hz, planners and tracker at 10 Hz
 
 
 def run_trial(algorithm: str, seed: int, arena: str = "paper", duration: float = 300.0, cyborgs: int = 20,
               stop_when_arrived: bool = True) -> RunData:
     """One headless trial; the record of what happened, for metrics and figures."""
-    swarm = SwarmDefinition(size=cyborgs)
-    sim = load_defaults("arena_sim.yaml", "arena_sim")
-    a = Arena.load(arena_file(arena))
-    goal = (a.goal_center[0], a.goal_center[1], a.goal_radius)
-    model = from_section(InsectModel, sim, "model.", float)
-    mocap = from_section(MocapParams, sim, "mocap.")
-    engine = ArenaEngine(a, model, cyborgs, seed, dt=sim["physics_dt"], mocap=mocap, leader_id=swarm.leader_id)
-
-    b = load_defaults("mocap_bridge.yaml", "mocap_bridge")
-    estimator = SwarmEstimator(swarm, from_section(BridgeParams, {**b, "arena_bounds": (0.0, a.width, 0.0, a.height)}))
-
-    goal_values = {"goal.position": [goal[0], goal[1]], "goal.radius": goal[2]}
-    leader = build_leader(swarm.leader_id, {**load_defaults("tgi_planner.yaml", "leader_planner"), **goal_values})
-    fv = {**load_defaults("tgi_planner.yaml", "follower_planner"), **goal_values}
-    followers = [build_follower(algorithm, i, swarm, fv) for i in swarm.follower_ids]
-
-    tv = load_defaults("stim_tracker.yaml", "stim_tracker")
-    tracker = Tracker(from_section(TrackerParams, tv, "tracker.", float), list(swarm.ids))
-    rv = load_defaults("backpack_radio.yaml", "backpack_radio")
-    safety = SafetyLayer(from_section(SafetyConfig, rv, "safety."), list(swarm.ids))
-
-    times, xs, ys, tracked, applied, events = [], [], [], [], [], []
-    next_state = next_control = 0.0
-    state = None
-    while engine.t < duration - 1e-9:
-        result = engine.step()
-        events += [(e.time, int(e.kind), e.ids) for e in result.events]
-        for frame in result.mocap:
-            for i in np.flatnonzero(frame.visible):
-                estimator.add_pose(swarm.bodies[i], frame.stamp, frame.stamp, tuple(frame.position[i]),
-                                   tuple(frame.orientation[i]))
-        t = engine.t
-        if t + 1e-9 >= next_state:
-            next_state += STATE_PERIOD
-            state = estimator.snapshot(t)
-            times.append(state.stamp)
-            xs.append(state.x.copy())
-            ys.append(state.y.copy())
-            tracked.append(state.tracked.copy())
-        if state is not None and t + 1e-9 >= next_control:
-            next_control += CONTROL_PERIOD
-            for planner in (leader, *followers):
-                plan = planner.plan(state)
-                heading = plan.desired_heading
-                tracker.update_plan(PlanInput(plan.cyborg_id, int(plan.mode), 0.0 if heading is None else heading,
-                                              plan.target_position or (0.0, 0.0), t))
-            for pulse in tracker.step(state, t, t):
-                decision = safety.admit(pulse.cyborg_id, pulse.amplitude, pulse.duration, pulse.pulse_frequency, t,
-                                        estop=False, link_up=True)
-                if isinstance(decision, Admitted):
-                    engine.apply_stimulus(pulse.cyborg_id, int(pulse.kind), decision.amplitude, pulse.duration,
-                                          pulse.pulse_frequency)
-                    applied.append((t, pulse.cyborg_id, pulse.duration, int(pulse.kind)))
-            if stop_when_arrived and _arrived(engine, a, swarm.leader_id):
-                break
-    return RunData(algorithm, seed, np.array(list(swarm.ids)), swarm.leader_id, np.array(times), np.array(xs),
-                   np.array(ys), np.array(tracked), goal, applied, events)
-
-
-def _arrived(engine: ArenaEngine, arena: Arena, leader_id: int) -> bool:
-    """The leader and 90 % of the swarm inside the goal region."""
-    inside = arena.in_goal(engine.pos)
-    return bool(inside[leader_id] and inside.mean() >= 0.9)
+    exp = SimExperiment(algorithm=algorithm, cyborgs=cyborgs, seed=seed, arena=arena, duration=duration)
+    return HeadlessGraph(sim_graph(exp), algorithm, seed).run(duration, stop_when_arrived)
 
 
 def _trial(job: tuple[str, int, str, float]) -> tuple[dict, RunData]:
@@ -118,9 +46,9 @@ def _trial(job: tuple[str, int, str, float]) -> tuple[dict, RunData]:
 def _graph_trial(job: tuple[str, int, str, float], out: Path) -> tuple[dict, None]:
     algorithm, seed, arena, duration = job
     run_dir = out / "graph" / f"{algorithm}_{seed:03d}"
-    root = Path(__file__).resolve().parents[3]
-    subprocess.run(["bash", str(root / "scripts/sim_run.sh"), "--algorithm", algorithm, "--seed", str(seed),
-                    "--arena", arena, "--duration", str(duration), "--out", str(run_dir), "--quiet"], check=True)
+    subprocess.run(command("swarm_experiment", "sim_run", ["--algorithm", algorithm, "--seed", str(seed),
+                                                           "--arena", arena, "--duration", str(duration),
+                                                           "--out", str(run_dir), "--quiet"]), check=True)
     return json.loads((run_dir / "report" / "metrics.json").read_text()), None
 
 
@@ -197,10 +125,9 @@ def main(argv: list[str] | None = None) -> None:
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     figures.autonomy_bars(autonomy_groups, out / "autonomy.png")
     figures.entanglement_box({a: [r["entanglements"] for r in results[a]] for a in algorithms}, out / "entanglements.png")
-    import yaml
-    doc = yaml.safe_load(arena_file(args.arena).read_text())
+    arena = SimExperiment(arena=args.arena).load_arena()
     for a, run in first_run.items():
-        figures.paths(run, out / f"{a}_paths.png", doc.get("rocks", []), tuple(doc["size"]))
+        figures.paths(run, out / f"{a}_paths.png", arena.rocks, (arena.width, arena.height))
     (out / "summary.md").write_text(summary_markdown(summary))
     print(summary_markdown(summary))
     print(f"summary: {out / 'summary.json'}")

@@ -20,7 +20,7 @@ from cyborg_common.config import load_defaults
 from cyborg_common.stamps import seconds
 
 from . import figures
-from .bag import Bag, BagError
+from swarm_bag.bag import Bag, BagError
 from .metrics import RunData, compute_metrics
 
 KEYS = ("algorithm", "seed", "cyborgs", "duration_s", "autonomy_leader", "autonomy_followers",

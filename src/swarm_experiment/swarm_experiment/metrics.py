@@ -12,7 +12,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.distance import pdist
 
-ENTANGLEMENT_START, OVERTURN = 0, 2   # cyborg_msgs/ArenaEvent kinds
+from cyborg_common.contract import ArenaEventKind
+
+from .arrival import in_goal
+
 
 
 @dataclass
@@ -65,11 +68,6 @@ def min_pair_distance_series(run: RunData) -> np.ndarray:
     return out
 
 
-def in_goal(run: RunData, k: int) -> np.ndarray:
-    gx, gy, r = run.goal
-    return np.hypot(run.x[k] - gx, run.y[k] - gy) <= r
-
-
 def compute_metrics(run: RunData) -> dict:
     if len(run.times) < 2:
         raise ValueError("a run needs at least two swarm states")
@@ -77,7 +75,7 @@ def compute_metrics(run: RunData) -> dict:
     followers = [i for i in ids if i != run.leader_id]
     leader_col = ids.index(run.leader_id)
     reached = [k for k in range(len(run.times))
-               if run.tracked[k, leader_col] and in_goal(run, k)[leader_col]]
+               if run.tracked[k, leader_col] and in_goal(run.x[k], run.y[k], run.goal)[leader_col]]
     untracked_s = float(np.sum(~run.tracked[:-1] * np.diff(run.times)[:, None]))
     stim_followers = [stimulated_time(run, i) for i in followers]
     return {
@@ -89,10 +87,10 @@ def compute_metrics(run: RunData) -> dict:
         "autonomy_followers": round(float(np.mean([autonomy(run, i) for i in followers])), 4) if followers else None,
         "stimulated_time_followers_s": round(float(np.mean(stim_followers)), 3) if followers else None,
         "pulses_total": len(run.applied),
-        "entanglements": sum(1 for _, kind, _ in run.events if kind == ENTANGLEMENT_START),
-        "arrived_fraction": round(float(np.mean(in_goal(run, len(run.times) - 1))), 4),
+        "entanglements": sum(1 for _, kind, _ in run.events if kind == ArenaEventKind.ENTANGLEMENT_START),
+        "arrived_fraction": round(float(np.mean(in_goal(run.x[-1], run.y[-1], run.goal))), 4),
         "leader_time_to_goal_s": round(float(run.times[reached[0]] - run.times[0]), 3) if reached else None,
         "min_pair_distance_m": round(float(np.min(min_pair_distance_series(run))), 4),
-        "overturns": sum(1 for _, kind, _ in run.events if kind == OVERTURN),
+        "overturns": sum(1 for _, kind, _ in run.events if kind == ArenaEventKind.OVERTURN),
         "mocap_loss_s": round(untracked_s, 3),
     }

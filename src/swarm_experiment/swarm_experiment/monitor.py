@@ -1,10 +1,10 @@
 """monitor: a run's progress (simulated time, cyborgs at the goal) until it is over.
 
-    monitor --duration S --goal X Y R [--arrived 0.9] [--publish-goal] [--quiet]
+    monitor --duration S --goal X Y R [--arrived F] [--publish-goal] [--quiet]
 
 Follows /clock and /arena/truth (or, without arena_sim, /swarm/state); exits 0 when the
 simulated duration has passed or when the leader and ``--arrived`` of the swarm are in the goal
-region, printing why. With ``--publish-goal`` it is also the operator: it publishes the goal on
+region (:mod:`swarm_experiment.arrival`, the batch's rule too), printing why. With ``--publish-goal`` it is also the operator: it publishes the goal on
 /swarm/goal (latched), so the run's goal is in its bag. scripts/sim_run.sh waits on it, then
 stops the graph.
 """
@@ -21,9 +21,12 @@ from geometry_msgs.msg import PointStamped
 from rosgraph_msgs.msg import Clock
 from tqdm import tqdm
 
+from cyborg_common.contract import Role
 from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_msgs.msg import SwarmState
+
+from .arrival import ARRIVED_FRACTION, arrived, in_goal
 
 
 class Monitor(Node):
@@ -31,7 +34,7 @@ class Monitor(Node):
         super().__init__("swarm_monitor")
         self.args = args
         self.sim_time = 0.0
-        self.at_goal, self.n, self.leader_in = 0, 0, False
+        self.at_goal, self.n, self.arrived = 0, 0, False
         self.create_subscription(Clock, "/clock", self._on_clock, 10)
         for topic in ("/arena/truth", "/swarm/state"):
             self.create_subscription(SwarmState, topic, self._on_state, RELIABLE)
@@ -46,22 +49,17 @@ class Monitor(Node):
         self.sim_time = seconds(msg.clock)
 
     def _on_state(self, msg: SwarmState) -> None:
-        gx, gy, r = self.args.goal
-        inside = np.hypot(np.asarray(msg.x) - gx, np.asarray(msg.y) - gy) <= r
-        roles = np.asarray(msg.role)
+        inside = in_goal(msg.x, msg.y, tuple(self.args.goal))
         self.n, self.at_goal = len(inside), int(inside.sum())
-        self.leader_in = bool(np.any(inside & (roles == 0)))
-
-    @property
-    def arrived(self) -> bool:
-        return self.n > 0 and self.leader_in and self.at_goal >= self.args.arrived * self.n
+        self.arrived = arrived(inside, np.asarray(msg.role) == Role.LEADER, self.args.arrived)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(prog="monitor")
     ap.add_argument("--duration", type=float, required=True)
     ap.add_argument("--goal", nargs=3, type=float, required=True)
-    ap.add_argument("--arrived", type=float, default=0.9)
+    ap.add_argument("--arrived", type=float, default=ARRIVED_FRACTION,
+                    help="share of the swarm in the goal region, with the leader, that ends the run")
     ap.add_argument("--quiet", action="store_true")
     ap.add_argument("--publish-goal", action="store_true", help="publish the goal on /swarm/goal (latched)")
     ap.add_argument("--startup-timeout", type=float, default=60.0, help="s of wall time to wait for /clock")

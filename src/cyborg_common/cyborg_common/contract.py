@@ -1,0 +1,75 @@
+"""The interface contract's constants, defined once for every core (pure: no rclpy).
+
+Each enum mirrors the constants of one ``cyborg_msgs`` message (named in its docstring);
+``tests/test_contract.py`` checks every member against the generated message class, so a
+``.msg`` change cannot silently disagree with the cores.
+"""
+from __future__ import annotations
+
+from enum import IntEnum
+
+__all__ = ["MAX_AMPLITUDE_V", "ArenaEventKind", "Condition", "LinkState", "PlanMode", "Role",
+           "StimulusKind", "STEERED_MODES"]
+
+MAX_AMPLITUDE_V = 2.5
+"""V: the highest amplitude a G. portentosa backpack may ever apply (the paper's bound)."""
+
+
+class StimulusKind(IntEnum):
+    """cyborg_msgs/Stimulus ``KIND_*``: which electrodes a pulse train drives."""
+
+    LEFT = 0        # left antenna: the insect turns left
+    RIGHT = 1       # right antenna: the insect turns right
+    ACCELERATE = 2  # cerci: the insect runs forward
+
+
+class PlanMode(IntEnum):
+    """cyborg_msgs/MotionPlan ``MODE_*``."""
+
+    HOLD = 0
+    FREE_MOTION = 1
+    MOVE_TOWARD_CROWD = 2
+    GO_TO_GOAL = 3
+    FLOCK = 4
+
+
+STEERED_MODES = frozenset({PlanMode.MOVE_TOWARD_CROWD, PlanMode.GO_TO_GOAL, PlanMode.FLOCK})
+"""Plan modes that carry a desired motion; in the others no stimulus is applied."""
+
+
+class Role(IntEnum):
+    """cyborg_msgs/SwarmState ``ROLE_*``."""
+
+    LEADER = 0
+    FOLLOWER = 1
+
+
+class Condition(IntEnum):
+    """cyborg_msgs/SwarmState ``CONDITION_*``: what a simulated insect is doing."""
+
+    WALKING = 0
+    RESTING = 1
+    RESPONDING = 2
+    ENTANGLED = 3
+    WEDGED = 4
+    OVERTURNED = 5
+
+
+class LinkState(IntEnum):
+    """cyborg_msgs/BackpackStatus ``LINK_*``."""
+
+    UNKNOWN = 0
+    UP = 1
+    DOWN = 2
+
+
+class ArenaEventKind(IntEnum):
+    """cyborg_msgs/ArenaEvent kinds."""
+
+    ENTANGLEMENT_START = 0
+    ENTANGLEMENT_END = 1
+    OVERTURN = 2
+    RECOVERY = 3
+    WEDGED = 4
+    FREED = 5
+    REACHED_GOAL = 6

@@ -1,0 +1,25 @@
+from setuptools import find_packages, setup
+
+PACKAGE = "swarm_experiment"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    entry_points={
+        "console_scripts": [
+            "sim_run = swarm_experiment.sim_run:main",
+            "real_run = swarm_experiment.real_run:main",
+            "replay = swarm_experiment.replay:main",
+            "batch = swarm_experiment.batch:main",
+            "report = swarm_experiment.report:main",
+            "monitor = swarm_experiment.monitor:main",
+        ],
+    },
+)

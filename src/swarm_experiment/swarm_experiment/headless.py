@@ -1,0 +1,224 @@
+"""The graph's cores in one process: the headless transport of the same graph.
+
+:class:`HeadlessGraph` takes the node list of :func:`swarm_experiment.graph.sim_graph`, builds
+each node's core from the values that node would run with (:meth:`NodeSpec.values`), with the
+builders the nodes themselves call, and steps them on simulated time in the order the nodes'
+callbacks run:
+
+1. arena_sim, each physics step: the base station's commands reach the insects, the engine
+   steps, its mocap frames go to the bridge (``on_pose``), telemetry goes back to the radio;
+2. the nodes' timers, each at its configured rate: the bridge publishes a state (or once per
+   frame with ``publish_on_frame``), the leader and the followers plan on a state newer than
+   the last, the tracker decides pulses, the radio driver sends them through the same wire
+   protocol to the same base station.
+
+What it drops is only the transport between them: no DDS delay or loss, and the radio frames go
+through memory (:class:`LoopbackLink`) instead of UDP. Topics are recorded as the bag would
+hold them: /swarm/state, /radio/applied (what the driver sent), /arena/events.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from arena_sim.base_station import BaseStation, Command
+from arena_sim.engine import StepResult
+from arena_sim.world import apply_commands, build_world
+from backpack_radio.driver import driver_from_values
+from cyborg_common.contract import Role
+from cyborg_common.pulse import Pulse
+from cyborg_common.swarm import swarm_from_values
+from cyborg_common.swarm_state import SwarmArrays
+from mocap_bridge.estimator import estimator_from_values
+from stim_tracker.tracker import PlanInput, tracker_from_values
+from tgi_planner.factory import FOLLOWER_DEFAULTS, PlanningRound, build_follower, build_leader
+
+from .arrival import arrived, in_goal
+from .graph import ARENA_SIM, BRIDGE, LEADER, PLANNERS, RADIO, TRACKER, NodeSpec, goal_of
+from .metrics import RunData
+
+__all__ = ["HeadlessGraph", "LoopbackLink", "Timer"]
+
+EPS = 1e-9  # s: timers due "at" a step's time fire on it despite float rounding
+
+
+class LoopbackLink:
+    """The radio driver's transport, connected in memory to a base station instead of by UDP."""
+
+    def __init__(self, station: BaseStation):
+        self.station = station
+        self.now = 0.0                   # s, set by the loop before the driver runs
+        self._inbox = bytearray()
+        self._commands: list[Command] = []
+        self.peer_known = False          # the station sends telemetry once it has heard the driver
+
+    def open(self) -> None:
+        """Nothing to open: the station is always there."""
+
+    def close(self) -> None:
+        """Nothing to close."""
+
+    def write(self, data: bytes) -> None:
+        """A frame to the station: its commands wait for the arena, its acks for the driver."""
+        commands, replies = self.station.receive(data, self.now)
+        self._commands += commands
+        self._inbox += b"".join(replies)
+        self.peer_known = True
+
+    def read(self) -> bytes:
+        """What the station sent since the last call."""
+        data = bytes(self._inbox)
+        self._inbox.clear()
+        return data
+
+    def take_commands(self) -> list[Command]:
+        """The commands the station received, for the arena to apply (its poll)."""
+        commands, self._commands = self._commands, []
+        return commands
+
+    def send_telemetry(self, now: float) -> None:
+        """The station's telemetry due at ``now``, once it knows where the driver is."""
+        if self.peer_known:
+            self._inbox += b"".join(self.station.telemetry(now))
+
+
+@dataclass
+class Timer:
+    """A node timer on simulated time: due at 0, period, 2 period, ..."""
+
+    period: float        # s
+    next_due: float = 0.0
+
+    def due(self, now: float) -> bool:
+        """Whether it fires at ``now`` (and, if so, schedule the next)."""
+        if now + EPS < self.next_due:
+            return False
+        self.next_due += self.period
+        return True
+
+
+@dataclass
+class Recording:
+    """What a recorder would keep of a headless run."""
+
+    times: list[float] = field(default_factory=list)
+    x: list[np.ndarray] = field(default_factory=list)
+    y: list[np.ndarray] = field(default_factory=list)
+    tracked: list[np.ndarray] = field(default_factory=list)
+    applied: list[tuple[float, int, float, int]] = field(default_factory=list)  # (t s, id, duration s, kind)
+    events: list[tuple[float, int, tuple[int, ...]]] = field(default_factory=list)
+    pulses: list[tuple[float, Pulse]] = field(default_factory=list)  # the tracker's /swarm/stimulus
+
+    def state(self, s: SwarmArrays) -> None:
+        self.times.append(s.stamp)
+        self.x.append(s.x.copy())
+        self.y.append(s.y.copy())
+        self.tracked.append(s.tracked.copy())
+
+
+class HeadlessGraph:
+    """The cores of ``nodes`` (a :func:`~swarm_experiment.graph.sim_graph` list), wired in memory."""
+
+    def __init__(self, nodes: Sequence[NodeSpec], algorithm: str, seed: int):
+        spec = {n.name: n for n in nodes}
+        self.algorithm, self.seed = algorithm, seed
+        sim = spec[ARENA_SIM].values()
+        self.swarm = swarm_from_values(sim)
+        world = build_world(sim, self.swarm)
+        self.arena, self.engine = world.arena, world.engine
+        self.link = LoopbackLink(world.station)
+        self.truth_timer = Timer(1.0 / sim["truth_rate"])
+
+        bridge = spec[BRIDGE].values()
+        self.estimator = estimator_from_values(bridge, self.swarm)
+        self.publish_on_frame = bridge["publish_on_frame"]
+        self.state_timer = Timer(1.0 / bridge["publish_rate"])
+
+        lv = spec[LEADER].values()
+        fv = spec[PLANNERS].values(FOLLOWER_DEFAULTS)
+        self.leader_round = PlanningRound([build_leader(self.swarm.leader_id, lv)])
+        self.follower_round = PlanningRound([build_follower(fv["algorithm"], i, self.swarm, fv)
+                                             for i in self.swarm.follower_ids])
+        self.leader_timer = Timer(1.0 / lv["control_rate"])
+        self.follower_timer = Timer(1.0 / fv["control_rate"])
+        self.goal = goal_of(spec[LEADER])
+
+        tv = spec[TRACKER].values()
+        self.tracker = tracker_from_values(tv, list(self.swarm.ids))
+        self.tracker_timer = Timer(1.0 / tv["control_rate"])
+
+        rv = spec[RADIO].values()
+        self.driver = driver_from_values(rv, list(self.swarm.ids), self.link)
+        self.radio_timer = Timer(1.0 / rv["tick_rate"])
+
+        self.state: SwarmArrays | None = None      # the newest /swarm/state
+        self.state_received = -np.inf              # s, when the tracker got it
+        self.record = Recording()
+
+    # --- one physics step and the timers due after it ----------------------------------------------
+
+    def step(self) -> StepResult:
+        """arena_sim's step, then every node timer that is due, in the nodes' order."""
+        engine = self.engine
+        apply_commands(engine, self.link.take_commands())
+        result = engine.step()
+        t = engine.t
+        self.link.send_telemetry(t)
+        self.record.events += [(e.time, int(e.kind), e.ids) for e in result.events]
+        for frame in result.mocap:
+            for i in np.flatnonzero(frame.visible):
+                self.estimator.add_pose(self.swarm.bodies[i], frame.stamp, t, tuple(frame.position[i]),
+                                        tuple(frame.orientation[i]))
+            if self.publish_on_frame:
+                self._publish_state(t)
+        if not self.publish_on_frame and self.state_timer.due(t):
+            self._publish_state(t)
+        if self.leader_timer.due(t):
+            self._plan(self.leader_round, t)
+        if self.follower_timer.due(t):
+            self._plan(self.follower_round, t)
+        if self.tracker_timer.due(t):
+            for pulse in self.tracker.step(self.state, self.state_received, t):
+                self.record.pulses.append((t, pulse))
+                self.driver.submit(pulse, t)
+        if self.radio_timer.due(t):
+            self.link.now = t
+            for pulse, admitted in self.driver.tick(t):
+                self.record.applied.append((t, pulse.cyborg_id, pulse.duration, int(pulse.kind)))
+        return result
+
+    def _publish_state(self, t: float) -> None:
+        if not self.estimator.seen_any:
+            return
+        self.state = self.estimator.snapshot(t)
+        self.state_received = t
+        self.record.state(self.state)
+
+    def _plan(self, planning: PlanningRound, t: float) -> None:
+        for plan in planning.plan(self.state):
+            self.tracker.update_plan(PlanInput(plan.cyborg_id, int(plan.mode), plan.message_orientation,
+                                               plan.message_target, t))
+
+    # --- a trial ------------------------------------------------------------------------------
+
+    def arrived(self) -> bool:
+        """The monitor's stop rule, on the true positions (it follows /arena/truth)."""
+        inside = in_goal(self.engine.pos[:, 0], self.engine.pos[:, 1], self.goal)
+        return arrived(inside, np.array([self.swarm.role(i) is Role.LEADER for i in self.swarm.ids]))
+
+    def run(self, duration: float, stop_when_arrived: bool = True) -> RunData:
+        """Step until ``duration`` s of simulated time or, if asked, until the swarm has arrived."""
+        while self.engine.t < duration - EPS:
+            self.step()
+            if stop_when_arrived and self.truth_timer.due(self.engine.t) and self.arrived():
+                break
+        return self.run_data()
+
+    def run_data(self) -> RunData:
+        """The recording so far, as the metrics take it."""
+        r = self.record
+        return RunData(self.algorithm, self.seed, np.array(list(self.swarm.ids)), self.swarm.leader_id,
+                       np.array(r.times), np.array(r.x), np.array(r.y), np.array(r.tracked), self.goal,
+                       list(r.applied), list(r.events))

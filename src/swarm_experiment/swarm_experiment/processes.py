@@ -1,0 +1,166 @@
+"""The graph as node processes: started through ``ros2 run`` (or its ament-index lookup), each in
+its own session with one log file, stopped in reverse start order.
+
+Stopping is SIGINT to the process group (every node exits cleanly on it), then SIGKILL after a
+grace period, naming the node that needed it; one by one, so the recorder (started first)
+closes its bag last, on a quiet machine. A :class:`ProcessGraph` is a context manager: whatever
+ends the block (an error, Ctrl-C, SIGTERM through :func:`stop_on_sigterm`), no child outlives it.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+from cyborg_common.ros2_run import command
+
+from .graph import NodeSpec
+
+__all__ = ["GraphError", "NodeProcess", "ProcessGraph", "stop_on_sigterm", "wait_until"]
+
+STOP_GRACE = 20.0  # s a node may take to exit after SIGINT before it is killed
+READY_TIMEOUT = 30.0  # s a node may take to say it is up
+
+
+class GraphError(RuntimeError):
+    """A node did not start, or exited before it was up."""
+
+
+def wait_until(condition: Callable[[], Any], timeout: float, what: str, poll: float = 0.02) -> Any:
+    """The first truthy value of ``condition()``; TimeoutError naming ``what`` after ``timeout`` s."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = condition()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"timed out after {timeout:.1f} s waiting for {what}")
+        time.sleep(poll)
+
+
+class NodeProcess:
+    """One child process in its own session; its stdout and stderr go to ``log_path``."""
+
+    def __init__(self, argv: Sequence[str], log_path: Path, label: str, env: dict[str, str] | None = None,
+                 cwd: Path | None = None):
+        self.argv, self.log_path, self.label = list(argv), log_path, label
+        self.killed = False
+        self._log = open(log_path, "wb")
+        self.popen = subprocess.Popen(self.argv, stdout=self._log, stderr=subprocess.STDOUT,
+                                      stdin=subprocess.DEVNULL, env=env, cwd=cwd, start_new_session=True)
+
+    @property
+    def pid(self) -> int:
+        return self.popen.pid
+
+    @property
+    def running(self) -> bool:
+        return self.popen.poll() is None
+
+    def output(self) -> str:
+        """Everything it printed so far."""
+        if not self._log.closed:
+            self._log.flush()
+        return self.log_path.read_text(errors="replace")
+
+    def wait_for_output(self, text: str, timeout: float = READY_TIMEOUT) -> None:
+        """Return once ``text`` is in its output; GraphError if it exits first or time runs out."""
+        try:
+            wait_until(lambda: text in self.output() or not self.running, timeout, f"{text!r} from {self.label}")
+        except TimeoutError as exc:
+            raise GraphError(f"{self.label} did not start within {timeout:g} s; its log:\n{self.tail()}") from exc
+        if text not in self.output():
+            raise GraphError(f"{self.label} exited ({self.popen.returncode}) before it was up; its log:\n{self.tail()}")
+
+    def tail(self, lines: int = 20) -> str:
+        return "\n".join(self.output().splitlines()[-lines:])
+
+    def signal(self, sig: int) -> None:
+        """Send ``sig`` to its whole process group (``ros2 run`` forks the node)."""
+        try:
+            os.killpg(self.popen.pid, sig)
+        except ProcessLookupError:
+            pass
+
+    def wait(self, timeout: float) -> int:
+        """Its exit code once it exits (subprocess.TimeoutExpired after ``timeout`` s)."""
+        return self.popen.wait(timeout=timeout)
+
+    def stop(self, timeout: float = STOP_GRACE) -> int:
+        """SIGINT, then SIGKILL after ``timeout`` s (``killed`` then says so); the exit code.
+        Stopping a stopped process only returns its code."""
+        if self._log.closed:
+            return self.popen.returncode
+        if self.running:
+            self.signal(signal.SIGINT)
+            try:
+                self.popen.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                self.killed = True
+                self.signal(signal.SIGKILL)
+                self.popen.wait(timeout=5)
+        self.signal(signal.SIGKILL)  # children that outlived the leader (e.g. under a real `ros2 run`)
+        if not self._log.closed:
+            self._log.close()
+        return self.popen.returncode
+
+
+class ProcessGraph:
+    """Starts node processes, logs each to ``log_dir/<name>.log``, and stops them all at the end."""
+
+    def __init__(self, log_dir: Path, env: dict[str, str] | None = None, grace: float = STOP_GRACE):
+        self.log_dir = Path(log_dir)
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        self.env = {**os.environ, **(env or {})}
+        self.grace = grace
+        self.processes: list[NodeProcess] = []
+
+    def start(self, spec: NodeSpec) -> NodeProcess:
+        """Start one node of the graph as ``ros2 run`` would."""
+        return self.start_command(command(spec.package, spec.executable, spec.argv()), spec.name)
+
+    def start_command(self, argv: Sequence[str], label: str, env: dict[str, str] | None = None,
+                      cwd: Path | None = None) -> NodeProcess:
+        """Any command, logged and stopped like the nodes (``env`` adds to the graph's)."""
+        proc = NodeProcess(argv, self.log_dir / f"{label}.log", label, {**self.env, **(env or {})}, cwd)
+        self.processes.append(proc)
+        return proc
+
+    def start_all(self, specs: Sequence[NodeSpec], timeout: float = READY_TIMEOUT) -> list[NodeProcess]:
+        """Start every node, then wait until each says it is up."""
+        started = [self.start(spec) for spec in specs]
+        for spec, proc in zip(specs, started):
+            if spec.ready:
+                proc.wait_for_output(spec.ready, timeout)
+        return started
+
+    def stop(self) -> list[str]:
+        """Stop every process in reverse start order; the labels of those that had to be killed."""
+        killed = []
+        for proc in reversed(self.processes):
+            was_killed = proc.killed
+            proc.stop(self.grace)
+            if proc.killed and not was_killed:
+                killed.append(proc.label)
+        for label in killed:
+            print(f"{label} did not stop within {self.grace:g} s of SIGINT; killed", file=sys.stderr)
+        return killed
+
+    def __enter__(self) -> ProcessGraph:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+
+def stop_on_sigterm() -> None:
+    """Make SIGTERM end the program like Ctrl-C does, so every ``with ProcessGraph`` block stops its nodes."""
+    def handler(signum: int, _frame: FrameType | None) -> None:
+        raise KeyboardInterrupt(f"signal {signum}")
+    signal.signal(signal.SIGTERM, handler)

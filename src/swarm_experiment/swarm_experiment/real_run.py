@@ -1,0 +1,109 @@
+"""real_run: the same graph against the lab: mocap from its driver, radio to real backpacks.
+
+    real_run [--mocap-params FILE] [--radio-params FILE] [--algorithm A] [--duration S]
+             [--max-bag-duration S] [--out DIR]
+
+Defaults: config/mocap_vrpn.yaml (vrpn_mocap topics) and config/radio_serial.yaml (a dongle on
+/dev/ttyACM0). Refuses to start unless the leader's mocap topic is live at 50 Hz or more (its
+topic read from the mocap parameter file as rcl reads it) and the radio's safety limits load.
+Runs until --duration (wall s) passes or Ctrl-C; then stops the graph and reports the bag.
+--max-bag-duration S starts a new bag file every S s (a crash then loses at most the file in
+progress). Start the mocap driver yourself; e-stop at any time: SetBool true on /radio/estop.
+"""
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from cyborg_common.config import ConfigError, config_dir
+from cyborg_common.ros2_run import command
+from cyborg_common.swarm import swarm_from_values
+from swarm_bag.bag import Bag, BagError
+
+from .graph import BRIDGE, LEADER, RADIO, NodeSpec, goal_of, real_graph
+from .processes import GraphError, ProcessGraph, stop_on_sigterm
+from .report import run_from_bag, write_report
+
+__all__ = ["leader_mocap_topic", "main"]
+
+EXIT_FAILED = 1
+MIN_MOCAP_RATE = 50.0   # Hz the leader's mocap topic must reach before anything starts
+FEED_TIMEOUT = 10.0     # s to wait for it
+
+
+def leader_mocap_topic(bridge: NodeSpec) -> str:
+    """The topic the bridge will read the leader's poses from, with its parameter files applied."""
+    values = bridge.values()
+    swarm = swarm_from_values(values)
+    return values["topic_pattern"].format(body=swarm.body_name(swarm.leader_id))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the graph on the lab's feeds; the exit code."""
+    ap = argparse.ArgumentParser(prog="real_run", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--mocap-params", type=Path, default=config_dir() / "mocap_vrpn.yaml")
+    ap.add_argument("--radio-params", type=Path, default=config_dir() / "radio_serial.yaml")
+    ap.add_argument("--algorithm", default="tgi")
+    ap.add_argument("--duration", type=float, default=0.0, help="wall s to run (default 0: until Ctrl-C)")
+    ap.add_argument("--max-bag-duration", type=float, default=0.0, help="s per bag file (default 0: one file)")
+    ap.add_argument("--out", type=Path)
+    args = ap.parse_args(argv)
+    out = args.out or Path.cwd() / "runs" / f"real-{time.strftime('%Y%m%d-%H%M%S')}-{args.algorithm}"
+    nodes = real_graph(args.algorithm, out / "bag", args.mocap_params.resolve(), args.radio_params.resolve(),
+                       args.max_bag_duration)
+    by_name = {n.name: n for n in nodes}
+    try:
+        topic = leader_mocap_topic(by_name[BRIDGE])
+    except (ConfigError, KeyError, ValueError) as exc:
+        print(f"real_run: cannot read the mocap parameters {args.mocap_params}: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    print(f"real_run: checking the mocap feed on {topic}", flush=True)
+    check = command("cyborg_common", "topic_check", [topic, "--timeout", f"{FEED_TIMEOUT:g}",
+                                                     "--min-rate", f"{MIN_MOCAP_RATE:g}"])
+    if subprocess.run(check).returncode != 0:
+        print("real_run: the mocap feed is not live; start the mocap driver first", file=sys.stderr)
+        return EXIT_FAILED
+    stop_on_sigterm()
+    code = 0
+    try:
+        with ProcessGraph(out / "logs") as graph:
+            try:
+                graph.start_all([by_name[RADIO]])
+            except GraphError as exc:
+                print(f"real_run: the radio refused to start: {exc}", file=sys.stderr)
+                return EXIT_FAILED
+            graph.start_all([n for n in nodes if n.name != RADIO])
+            print(f"real_run: running ({args.algorithm}); Ctrl-C to stop. Logs: {out / 'logs'}", flush=True)
+            deadline = time.monotonic() + args.duration if args.duration > 0 else float("inf")
+            while time.monotonic() < deadline and all(p.running for p in graph.processes):
+                time.sleep(0.1)
+            stopped = [p.label for p in graph.processes if not p.running]
+            if stopped:
+                print(f"real_run: {', '.join(stopped)} exited; stopping the graph", file=sys.stderr)
+                code = EXIT_FAILED
+    except GraphError as exc:
+        print(f"real_run: {exc}", file=sys.stderr)
+        code = EXIT_FAILED
+    except KeyboardInterrupt:
+        print("real_run: stopped", file=sys.stderr)
+    return report(out, args.algorithm, goal_of(by_name[LEADER])) or code
+
+
+def report(out: Path, algorithm: str, goal: tuple[float, float, float]) -> int:
+    """Every run that recorded is reported; the exit code of that."""
+    if not (out / "bag" / "metadata.yaml").exists():
+        return 0
+    try:
+        write_report(run_from_bag(Bag(out / "bag"), goal, algorithm, None), out / "report")
+    except (BagError, ValueError) as exc:
+        print(f"real_run: report failed: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    print(f"report: {out / 'report' / 'report.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,103 @@
+"""replay: play a recorded run; with --replan, decide it anew from its recorded mocap.
+
+    replay BAG [--rate R] [--replan] [--algorithm tgi|boids|individual] [--out DIR]
+
+Without --replan the whole bag is played with /clock, for RViz, Foxglove or other nodes. With
+--replan only /clock, /swarm/goal and the bag's mocap poses are played into a fresh bridge,
+planners and tracker (radio in dry run); their /swarm/state, /swarm/plans, /swarm/stimulus and
+/radio/applied go to DIR (default BAG_replan) with a report, so a planner change can be tried on
+a recorded real experiment. The bridge reads the mocap topics the bag holds, whatever driver
+named them.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from cyborg_common.ros2_run import command
+from cyborg_common.swarm import DEFAULTS as SWARM_DEFAULTS
+from cyborg_common.swarm import swarm_from_values
+from swarm_bag.bag import Bag, BagError
+
+from .graph import LEADER, goal_of, replan_graph
+from .processes import GraphError, ProcessGraph, stop_on_sigterm
+from .report import run_from_bag, write_report
+
+__all__ = ["main", "mocap_pattern"]
+
+EXIT_FAILED, EXIT_USAGE = 1, 2
+POSE_TYPE = "geometry_msgs/msg/PoseStamped"
+BODY = "{body}"
+
+
+def mocap_pattern(topics: dict[str, str], bodies: list[str]) -> str | None:
+    """The bridge's topic pattern that names the bag's pose topics (``{topic: type}``) of the
+    swarm's ``bodies``, e.g. '/vrpn_mocap/{body}/pose' or '/vicon/{body}/{body}'; None if the bag has none."""
+    for topic in sorted(t for t, kind in topics.items() if kind == POSE_TYPE):
+        parts = topic.split("/")
+        if any(body in parts for body in bodies):
+            name = next(body for body in bodies if body in parts)
+            return "/".join(BODY if part == name else part for part in parts)
+    return None
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Play or replan a bag; the exit code."""
+    ap = argparse.ArgumentParser(prog="replay", description=__doc__.split("\n\n")[0])
+    ap.add_argument("bag", type=Path)
+    ap.add_argument("--rate", type=float, default=1.0)
+    ap.add_argument("--replan", action="store_true", help="decide anew from the bag's mocap")
+    ap.add_argument("--algorithm", default="tgi")
+    ap.add_argument("--out", type=Path, help="default BAG_replan")
+    args = ap.parse_args(argv)
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    bag_path = Path(str(args.bag).rstrip("/"))
+    play = ["swarm_bag", "play", str(bag_path), "--rate", f"{args.rate:g}", "--clock"]
+    if not args.replan:
+        argv_play = command(play[0], play[1], play[2:])
+        os.execvp(argv_play[0], argv_play)
+    out = args.out or bag_path.with_name(bag_path.name + "_replan")
+    if (out / "bag").exists():
+        print(f"replay: {out / 'bag'} exists already", file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        bag = Bag(bag_path)
+    except BagError as exc:
+        print(f"replay: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    topics = {name: t.msgtype for name, t in bag.topics.items()}
+    pattern = mocap_pattern(topics, swarm_from_values(SWARM_DEFAULTS.load()).bodies)
+    if pattern is None:
+        print(f"replay: {bag_path} holds no mocap pose topics to replan from", file=sys.stderr)
+        return EXIT_USAGE
+    played = [t for t, kind in topics.items() if kind == POSE_TYPE] + [t for t in ("/swarm/goal",) if t in topics]
+    nodes = replan_graph(args.algorithm, out / "bag", pattern)
+    stop_on_sigterm()
+    try:
+        with ProcessGraph(out / "logs") as graph:
+            graph.start_all(nodes)
+            # the bridge on every pose topic, the leader on /swarm/goal
+            argv_play = command(play[0], play[1], [*play[2:], "--topics", *played, "--wait-for-subscribers", "1"])
+            if subprocess.run(argv_play).returncode != 0:
+                print("replay: playing the bag failed", file=sys.stderr)
+                return EXIT_FAILED
+    except GraphError as exc:
+        print(f"replay: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        return 130
+    leader = next(n for n in nodes if n.name == LEADER)
+    try:
+        write_report(run_from_bag(Bag(out / "bag"), goal_of(leader), args.algorithm, None), out / "report")
+    except (BagError, ValueError) as exc:
+        print(f"replay: report failed: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    print(f"replanned decisions: {out / 'bag'} (report: {out / 'report' / 'report.md'}), original: {bag_path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,41 @@
+"""Every contract enum of cyborg_common.contract against the constants of its generated message
+class: a .msg change that the cores did not follow fails here."""
+from __future__ import annotations
+
+from enum import IntEnum
+
+import pytest
+
+from cyborg_common import contract
+from cyborg_msgs.msg import ArenaEvent, BackpackStatus, MotionPlan, Stimulus, SwarmState
+
+# enum -> (message class, prefix of its constants)
+CASES = {
+    contract.StimulusKind: (Stimulus, "KIND_"),
+    contract.PlanMode: (MotionPlan, "MODE_"),
+    contract.Role: (SwarmState, "ROLE_"),
+    contract.Condition: (SwarmState, "CONDITION_"),
+    contract.LinkState: (BackpackStatus, "LINK_"),
+    contract.ArenaEventKind: (ArenaEvent, ""),
+}
+
+
+def message_constants(cls: type, prefix: str) -> dict[str, int]:
+    names = [n for n in dir(cls) if n.isupper() and n.startswith(prefix) and not n.startswith("_")]
+    return {n[len(prefix):]: getattr(cls, n) for n in names if isinstance(getattr(cls, n), int)}
+
+
+@pytest.mark.parametrize("enum", list(CASES), ids=lambda e: e.__name__)
+def test_enum_matches_the_message_constants(enum: type[IntEnum]):
+    msg, prefix = CASES[enum]
+    assert {m.name: int(m) for m in enum} == message_constants(msg, prefix)
+
+
+def test_every_contract_enum_is_checked():
+    enums = {v for v in vars(contract).values() if isinstance(v, type) and issubclass(v, IntEnum) and v is not IntEnum}
+    assert enums == set(CASES)
+
+
+def test_steered_modes_are_the_modes_with_a_desired_motion():
+    assert contract.STEERED_MODES == {contract.PlanMode.MOVE_TOWARD_CROWD, contract.PlanMode.GO_TO_GOAL,
+                                      contract.PlanMode.FLOCK}
