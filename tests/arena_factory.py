@@ -10,7 +10,7 @@ from arena_sim.arena import Arena
 from arena_sim.engine import ArenaEngine
 from arena_sim.mocap import MocapParams
 from arena_sim.model import InsectModel
-from cyborg_common.config import from_section
+from cyborg_common.parameter import from_values
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
 
@@ -21,7 +21,7 @@ def params() -> dict:
 
 
 def model(**changes) -> InsectModel:
-    return from_section(InsectModel, {**params()["model"], **changes}, convert=float)
+    return from_values(InsectModel, {f"model.{k}": v for k, v in {**params()["model"], **changes}.items()})
 
 
 @lru_cache

@@ -3,11 +3,13 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from typing import ClassVar
 
 import pytest
 
-from cyborg_common.config import from_section
-from cyborg_common.params import ParameterError, conform, load_defaults
+from cyborg_common.parameter import POSITIVE, ParamSpec, check_fields, from_values, in_range, param, specs_of
+from cyborg_common.config import load_defaults
+from cyborg_common.params import ParameterError, conform
 from cyborg_common.contract import Role
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.topic_check import measured_rate
@@ -44,18 +46,26 @@ def test_defaults_section_overrides_wildcard(tmp_path, monkeypatch):
     assert load_defaults("x.yaml", "other") == {"a": 1, "g.b": 2}
 
 
-def test_from_section_builds_a_core_dataclass_from_its_config_section():
+def test_parameter_facts_declare_build_and_check_a_core_from_one_declaration():
     @dataclass(frozen=True)
     class Core:
-        rate: float
-        limit: float
-        extra: tuple = ()
+        SECTION: ClassVar[str] = "core."
+        rate: float = param("Hz, how often", POSITIVE)
+        limit: float = param("V, how much", in_range(0, 2.5, closed_low=False), name="safety.limit")
+        dt: float = 0.1  # derived, no parameter
 
-    values = {"core.rate": 20, "core.limit": "0.5", "core.unrelated": 1, "rate": 99}
-    assert from_section(Core, values, "core.", float) == Core(20.0, 0.5)
-    assert from_section(Core, {**values, "core.extra": (1,)}, "core.", None) == Core(20, "0.5", (1,))
-    with pytest.raises(ValueError, match="parameters missing: core.limit"):
-        from_section(Core, {"core.rate": 1.0}, "core.")
+        def __post_init__(self) -> None:
+            check_fields(self)
+
+    assert specs_of(Core) == (ParamSpec("core.rate", "Hz, how often"), ParamSpec("safety.limit", "V, how much"))
+    values = {"core.rate": 20, "safety.limit": 0.5, "core.unrelated": 1, "rate": 99}
+    assert from_values(Core, values, dt=0.05) == Core(20, 0.5, 0.05)
+    with pytest.raises(ValueError, match="parameters missing: safety.limit"):
+        from_values(Core, {"core.rate": 1.0})
+    with pytest.raises(ValueError, match=re.escape("'safety.limit' = 3.0 is invalid: must be in (0, 2.5]")):
+        from_values(Core, {**values, "safety.limit": 3.0})
+    with pytest.raises(ValueError, match="'core.rate' = 'fast' is invalid: must be > 0"):
+        Core("fast", 1.0)
 
 
 @pytest.mark.parametrize("value, default, expected", [

@@ -7,7 +7,7 @@ import time
 import numpy as np
 import pytest
 
-from cyborg_common.params import load_defaults
+from cyborg_common.config import load_defaults
 from cyborg_common.qos import RELIABLE
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import fill_msg
@@ -93,7 +93,7 @@ def test_no_plans_without_new_states(graph, probe):
 
 @pytest.mark.parametrize("args, message", [
     (["-p", "follower_id:=0"], "follower_id must be a follower's id"),
-    (["-p", "follower_id:=4", "-p", "tgi.free_range:=2.0"], "free_range must be > 0 and < sensing_range"),
+    (["-p", "follower_id:=4", "-p", "tgi.free_range:=2.0"], "'tgi.free_range' = 2.0 is invalid: must be < tgi.sensing_range"),
     (["-p", "follower_id:=4", "-p", "algorithm:=magic"], "'algorithm' = 'magic' is invalid"),
     (["-p", "follower_id:=4", "-p", "tgi.sectors:=1"], "'tgi.sectors' = 1 is invalid"),
     (["-p", "follower_id:=4.5"], "'follower_id' = 4.5 has the wrong type: must be an integer"),

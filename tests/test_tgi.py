@@ -194,8 +194,8 @@ def test_untracked_or_absent_follower_holds():
 @pytest.mark.parametrize("change, message", [
     (dict(free_range=1.0), "free_range"), (dict(free_range=0.0), "free_range"),
     (dict(sectors=1), "sectors"), (dict(free_threshold=-1), "free_threshold"),
-    (dict(free_threshold=2.5), "free_threshold"), (dict(k_m=math.inf), "k_m must be finite"),
-    (dict(k_r=math.nan), "k_r must be finite"), (dict(leader_weight=0.5), "leader_weight"),
+    (dict(free_threshold=2.5), "free_threshold"), (dict(k_m=math.inf), "'tgi.k_m' = inf is invalid: must be finite"),
+    (dict(k_r=math.nan), "'tgi.k_r' = nan is invalid: must be finite"), (dict(leader_weight=0.5), "leader_weight"),
 ])
 def test_invalid_parameters_are_refused(change, message):
     with pytest.raises(ValueError, match=message):

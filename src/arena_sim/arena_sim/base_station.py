@@ -16,6 +16,9 @@ import math
 import socket
 from collections.abc import Hashable
 from dataclasses import dataclass
+from typing import ClassVar
+
+from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, check_fields, param
 
 from backpack_radio.protocol import (Ack, AckResult, AddressMode, Frame, FrameDecoder, Stimulus, StimulusBatch,
                                      StimulusCommand, StimState, StopAll, Telemetry, encode)
@@ -33,14 +36,15 @@ class StopCommand:
 
 @dataclass(frozen=True)
 class BaseStationParams:
-    telemetry_period: float          # s between a backpack's telemetry frames
-    battery_start: float             # V of a charged backpack
-    battery_drain_per_pulse: float   # V per pulse train
-    battery_drain_per_second: float  # V per s
+    SECTION: ClassVar[str] = "base_station."
+
+    telemetry_period: float = param("s between a backpack's telemetry frames", POSITIVE)
+    battery_start: float = param("V of a charged backpack", POSITIVE)
+    battery_drain_per_pulse: float = param("V per pulse train", NON_NEGATIVE)
+    battery_drain_per_second: float = param("V per s", NON_NEGATIVE)
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.telemetry_period) and self.telemetry_period > 0):
-            raise ValueError(f"base_station.telemetry_period must be > 0 s, got {self.telemetry_period}")
+        check_fields(self)
 
 
 Command = StimulusCommand | StopCommand

@@ -11,8 +11,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
+
+from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, check_fields, param
 
 
 @dataclass(frozen=True)
@@ -37,12 +40,17 @@ def parse_scripted(text: str, bodies: list[str]) -> list[ScriptedOcclusion]:
 
 @dataclass(frozen=True)
 class MocapParams:
-    rate: float             # Hz
-    position_noise: float   # m, std
-    yaw_noise: float        # rad, std
-    occlusion_rate: float   # 1/s per body
-    occlusion_mean: float   # s
-    scripted: tuple[ScriptedOcclusion, ...] = ()
+    SECTION: ClassVar[str] = "mocap."
+
+    rate: float = param("Hz, mocap frame rate", POSITIVE)
+    position_noise: float = param("m, std of the position noise", NON_NEGATIVE)
+    yaw_noise: float = param("rad, std of the yaw noise", NON_NEGATIVE)
+    occlusion_rate: float = param("1/s per body: random marker dropouts", NON_NEGATIVE)
+    occlusion_mean: float = param("s, mean dropout duration", POSITIVE)
+    scripted: tuple[ScriptedOcclusion, ...] = ()  # from mocap.scripted_occlusions
+
+    def __post_init__(self) -> None:
+        check_fields(self)
 
 
 @dataclass(frozen=True)
@@ -56,8 +64,6 @@ class MocapFrame:
 class MocapEmulator:
     def __init__(self, n: int, params: MocapParams, rng: np.random.Generator):
         p = params
-        if p.rate <= 0 or p.position_noise < 0 or p.yaw_noise < 0 or p.occlusion_rate < 0 or p.occlusion_mean <= 0:
-            raise ValueError("mocap: rate and occlusion_mean must be > 0, noises and occlusion_rate >= 0")
         if any(not 0 <= s.body_index < n for s in p.scripted):
             raise ValueError("mocap: a scripted occlusion names a body that does not exist")
         self.n, self.period = n, 1.0 / p.rate

@@ -28,16 +28,18 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from visualization_msgs.msg import Marker, MarkerArray
 
 from cyborg_common.node_main import main_for
-from cyborg_common.params import (ParameterError, ParamSpec, declare_parameters, declare_swarm, non_negative,
-                                  positive)
+from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, Check, ParamSpec, in_range, specs_of
+from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.qos import LATCHED, MOCAP, RELIABLE
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import fill_msg
 from cyborg_msgs.msg import ArenaEvent, SwarmState
 
-from .base_station import UdpBaseStation
+from .base_station import BaseStationParams, UdpBaseStation
 from .engine import Event
 from .markers import MarkerFactory
+from .mocap import MocapFrame, MocapParams
+from .model import InsectModel
 from .world import DEFAULTS, apply_commands, build_world
 
 MAX_STEPS_PER_TICK = 50
@@ -46,27 +48,21 @@ TICK = 0.01  # s of wall time between attempts to catch up
 SPECS = (
     ParamSpec("arena", "arena: a name in config/arenas/ (paper, open_field, dense_obstacles) or a YAML path"),
     ParamSpec("seed", "seed of every random draw: the same seed and inputs give the same run"),
-    ParamSpec("real_time_factor", "simulated s per wall s", positive, "> 0"),
-    ParamSpec("physics_dt", "s, engine step", positive, "> 0"),
+    ParamSpec("real_time_factor", "simulated s per wall s", POSITIVE),
+    ParamSpec("physics_dt", "s, engine step", POSITIVE),
     ParamSpec("start.mocap_subscribers", "hold the world at t = 0 until every mocap topic has this many "
-              "subscribers (0: start at once)", non_negative, ">= 0"),
-    ParamSpec("truth_rate", "Hz of /arena/truth", positive, "> 0"),
-    ParamSpec("markers_rate", "Hz of the insects on /arena/markers", positive, "> 0"),
-    ParamSpec("mocap.topic_pattern", "pose topic per body; {body} is the body name", lambda v: "{body}" in v,
-              "a string containing {body}"),
+              "subscribers (0: start at once)", NON_NEGATIVE),
+    ParamSpec("truth_rate", "Hz of /arena/truth", POSITIVE),
+    ParamSpec("markers_rate", "Hz of the insects on /arena/markers", POSITIVE),
+    ParamSpec("mocap.topic_pattern", "pose topic per body; {body} is the body name",
+              Check(lambda v: "{body}" in v, "a string containing {body}")),
     ParamSpec("mocap.frame_id", "frame of the emulated poses"),
-    ParamSpec("mocap.rate", "Hz, mocap frame rate", positive, "> 0"),
-    ParamSpec("mocap.position_noise", "m, std of the position noise"),
-    ParamSpec("mocap.yaw_noise", "rad, std of the yaw noise"),
-    ParamSpec("mocap.occlusion_rate", "1/s per body: random marker dropouts"),
-    ParamSpec("mocap.occlusion_mean", "s, mean dropout duration", positive, "> 0"),
+    *specs_of(MocapParams),
     ParamSpec("mocap.scripted_occlusions", "e.g. 'cyborg00@60+6': body, start s, duration s; '' for none"),
     ParamSpec("base_station.host", "UDP address of the simulated base station (loopback only)"),
-    ParamSpec("base_station.port", "UDP port", lambda v: 0 <= v < 65536, "in 0..65535"),
-    ParamSpec("base_station.telemetry_period", "s between a backpack's telemetry", positive, "> 0"),
-    ParamSpec("base_station.battery_start", "V of a charged backpack"),
-    ParamSpec("base_station.battery_drain_per_pulse", "V per pulse train"),
-    ParamSpec("base_station.battery_drain_per_second", "V per s"),
+    ParamSpec("base_station.port", "UDP port", in_range(0, 65535)),
+    *specs_of(BaseStationParams),
+    *specs_of(InsectModel),
 )
 
 
@@ -74,10 +70,7 @@ class ArenaSim(Node):
     def __init__(self) -> None:
         super().__init__("arena_sim")
         self.swarm = declare_swarm(self)
-        defaults = DEFAULTS.load()
-        model_specs = [ParamSpec(k, f"insect model: {k.split('.', 1)[1]} (see arena_sim README)")
-                       for k in defaults if k.startswith("model.")]
-        v = declare_parameters(self, (*SPECS, *model_specs), defaults)
+        v = declare_parameters(self, SPECS, DEFAULTS.load())
         try:
             world = build_world(v, self.swarm)
             self.base = UdpBaseStation(v["base_station.host"], v["base_station.port"], world.station)
@@ -157,17 +150,9 @@ class ArenaSim(Node):
             self._next_markers += self.markers_period
             self.markers_pub.publish(self.marker_factory.insects(self._static, self.engine))
 
-    def _publish_frame(self, frame) -> None:
-        sec, nanosec = to_parts(frame.stamp)
+    def _publish_frame(self, frame: MocapFrame) -> None:
         for i in np.flatnonzero(frame.visible):
-            msg = PoseStamped()
-            msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
-            msg.header.frame_id = self.frame_id
-            p, q = frame.position[i], frame.orientation[i]
-            msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = float(p[0]), float(p[1]), float(p[2])
-            o = msg.pose.orientation
-            o.x, o.y, o.z, o.w = float(q[0]), float(q[1]), float(q[2]), float(q[3])
-            self.pose_pubs[i].publish(msg)
+            self.pose_pubs[i].publish(pose_msg(frame, i, self.frame_id))
 
     def _truth_msg(self) -> SwarmState:
         msg = fill_msg(SwarmState(), self.engine.truth())
@@ -186,6 +171,18 @@ class ArenaSim(Node):
     def destroy_node(self) -> None:
         self.base.close()
         super().destroy_node()
+
+
+def pose_msg(frame: MocapFrame, i: int, frame_id: str) -> PoseStamped:
+    """Body ``i`` of a mocap frame as a driver publishes it: stamped with the frame time."""
+    msg = PoseStamped()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = to_parts(frame.stamp)
+    msg.header.frame_id = frame_id
+    p, q = frame.position[i], frame.orientation[i]
+    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = float(p[0]), float(p[1]), float(p[2])
+    o = msg.pose.orientation
+    o.x, o.y, o.z, o.w = float(q[0]), float(q[1]), float(q[2]), float(q[3])
+    return msg
 
 
 def main() -> None:

@@ -7,12 +7,13 @@ each step, in both.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from cyborg_common.config import Defaults, from_section
+from cyborg_common.config import Defaults
+from cyborg_common.parameter import from_values
 from cyborg_common.swarm import SwarmDefinition
 
 from .arena import Arena, arena_file
@@ -35,13 +36,13 @@ class World:
 
 def build_world(values: Mapping[str, Any], swarm: SwarmDefinition) -> World:
     """The world the parameter values describe; ValueError names a bad value."""
-    model = from_section(InsectModel, values, "model.", float)
+    model = from_values(InsectModel, values)
     arena = Arena.load(arena_file(values["arena"]))
-    mocap = replace(from_section(MocapParams, values, "mocap."),
-                    scripted=tuple(parse_scripted(values["mocap.scripted_occlusions"], swarm.bodies)))
+    mocap = from_values(MocapParams, values,
+                        scripted=tuple(parse_scripted(values["mocap.scripted_occlusions"], swarm.bodies)))
     engine = ArenaEngine(arena, model, swarm.size, values["seed"], dt=values["physics_dt"], mocap=mocap,
                          leader_id=swarm.leader_id)
-    station = BaseStation(swarm.size, from_section(BaseStationParams, values, "base_station."))
+    station = BaseStation(swarm.size, from_values(BaseStationParams, values))
     return World(arena, engine, station)
 
 

@@ -19,11 +19,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 from enum import Enum
 from typing import Protocol
 
-from cyborg_common.config import Defaults, from_section
+from cyborg_common.config import Defaults
 from cyborg_common.contract import LinkState, StimulusKind
+from cyborg_common.parameter import POSITIVE, check_fields, from_values, param
 from cyborg_common.pulse import Pulse
 
 from .protocol import (BROADCAST_ADDRESS, Ack, AckResult, AddressMode, Channel, Frame, FrameDecoder, Heartbeat,
@@ -51,20 +53,20 @@ CHANNEL_OF = {StimulusKind.LEFT: Channel.LEFT_ANTENNA, StimulusKind.RIGHT: Chann
 
 @dataclass(frozen=True)
 class DriverConfig:
-    ack_timeout: float          # s, a frame not acked by then is dropped
-    link_timeout: float         # s without any ack: the link is down
-    command_timeout: float      # s without a pulse: stop-all (once)
-    heartbeat_period: float     # s
-    estop_repeat_period: float  # s
-    reconnect_min: float        # s, first back-off
-    reconnect_max: float        # s, longest back-off
+    SECTION: ClassVar[str] = "link."
+
+    ack_timeout: float = param("s, a frame not acked by then counts as dropped", POSITIVE)
+    link_timeout: float = param("s without any ack: link down, stop-all", POSITIVE)
+    command_timeout: float = param("s without a stimulus request: stop-all (once)", POSITIVE)
+    heartbeat_period: float = param("s, heartbeat when nothing else was sent", POSITIVE)
+    estop_repeat_period: float = param("s between repeated stop-all frames while the e-stop is set", POSITIVE)
+    reconnect_min: float = param("s, first reconnect back-off", POSITIVE)
+    reconnect_max: float = param("s, longest reconnect back-off (>= link.reconnect_min)", POSITIVE)
 
     def __post_init__(self) -> None:
-        for name, v in self.__dict__.items():
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be finite and > 0, got {v}")
+        check_fields(self)
         if self.reconnect_min > self.reconnect_max:
-            raise ValueError("reconnect_min must not exceed reconnect_max")
+            raise ValueError("link.reconnect_min must not exceed link.reconnect_max")
 
 
 class StopReason(str, Enum):
@@ -269,6 +271,6 @@ class RadioDriver:
 def driver_from_values(values: dict, backpack_ids: list[int], transport: Transport) -> RadioDriver:
     """The driver and its safety layer from the node's parameter values (``safety.*``, ``link.*``);
     ValueError names a bad one."""
-    safety = SafetyLayer(from_section(SafetyConfig, values, "safety."), backpack_ids)
-    return RadioDriver(from_section(DriverConfig, values, "link."), safety, transport,
+    safety = SafetyLayer(from_values(SafetyConfig, values), backpack_ids)
+    return RadioDriver(from_values(DriverConfig, values), safety, transport,
                        telemetry_timeout=values["link.telemetry_timeout"])

@@ -19,42 +19,33 @@ from std_srvs.srv import SetBool
 
 from cyborg_common import pulse as pulse_msg
 from cyborg_common.node_main import main_for
-from cyborg_common.params import ParameterError, ParamSpec, declare_parameters, declare_swarm, positive
+from cyborg_common.parameter import POSITIVE, ParamSpec, in_range, one_of, specs_of
+from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.qos import RELIABLE
 from cyborg_msgs.msg import BackpackStatus, Stimulus
 
 from cyborg_common.contract import LinkState
 from cyborg_common.pulse import Pulse
 
-from .driver import DEFAULTS, driver_from_values
-from .safety import Admitted, Refusal
+from .driver import DEFAULTS, DriverConfig, driver_from_values
+from .safety import Admitted, Refusal, SafetyConfig
 from .transports import DryRunTransport, SerialTransport, UdpTransport
 
 TRANSPORTS = ("serial", "udp", "dry_run")
 SPECS = (
     ParamSpec("transport", "serial (a radio dongle), udp (a networked or simulated base station) or dry_run",
-              lambda v: v in TRANSPORTS, "one of " + ", ".join(TRANSPORTS)),
+              one_of(*TRANSPORTS)),
     ParamSpec("serial.port", "serial device of the base station"),
-    ParamSpec("serial.baud", "baud rate", positive, "> 0"),
+    ParamSpec("serial.baud", "baud rate", POSITIVE),
     ParamSpec("udp.remote_host", "address of the base station"),
-    ParamSpec("udp.remote_port", "UDP port of the base station", lambda v: 0 < v < 65536, "in 1..65535"),
+    ParamSpec("udp.remote_port", "UDP port of the base station", in_range(1, 65535)),
     ParamSpec("udp.local_host", "address to bind; loopback unless a real networked base station needs more"),
-    ParamSpec("udp.local_port", "UDP port to bind (0: any free port)", lambda v: 0 <= v < 65536, "in 0..65535"),
-    ParamSpec("tick_rate", "Hz; one radio frame serves the swarm per tick", positive, "> 0"),
-    ParamSpec("status_rate", "Hz of /radio/status and /diagnostics", positive, "> 0"),
-    ParamSpec("safety.max_amplitude", "V, amplitudes above are clamped; can be lowered, never above 2.5"),
-    ParamSpec("safety.duty_limit", "share of safety.duty_window a backpack may be stimulated"),
-    ParamSpec("safety.duty_window", "s"),
-    ParamSpec("safety.max_duration", "s, longest accepted pulse train"),
-    ParamSpec("safety.max_frequency", "Hz, highest accepted pulse frequency"),
-    ParamSpec("link.ack_timeout", "s, a frame not acked by then counts as dropped"),
-    ParamSpec("link.link_timeout", "s without any ack: link down, stop-all"),
-    ParamSpec("link.command_timeout", "s without a stimulus request: stop-all"),
-    ParamSpec("link.heartbeat_period", "s, heartbeat when nothing else was sent"),
-    ParamSpec("link.estop_repeat_period", "s between repeated stop-all frames while the e-stop is set"),
-    ParamSpec("link.reconnect_min", "s, first reconnect back-off"),
-    ParamSpec("link.reconnect_max", "s, longest reconnect back-off"),
-    ParamSpec("link.telemetry_timeout", "s without telemetry from a backpack: its link is down", positive, "> 0"),
+    ParamSpec("udp.local_port", "UDP port to bind (0: any free port)", in_range(0, 65535)),
+    ParamSpec("tick_rate", "Hz; one radio frame serves the swarm per tick", POSITIVE),
+    ParamSpec("status_rate", "Hz of /radio/status and /diagnostics", POSITIVE),
+    *specs_of(SafetyConfig),
+    *specs_of(DriverConfig),
+    ParamSpec("link.telemetry_timeout", "s without telemetry from a backpack: its link is down", POSITIVE),
 )
 
 

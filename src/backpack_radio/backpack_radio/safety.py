@@ -17,10 +17,12 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import ClassVar
 from enum import Enum
 
 from cyborg_common.contract import MAX_AMPLITUDE_V
 from cyborg_common.duty import DutyWindow
+from cyborg_common.parameter import POSITIVE, UNIT_INTERVAL, Check, check_fields, param
 
 class Refusal(str, Enum):
     ESTOP = "estop"
@@ -30,24 +32,23 @@ class Refusal(str, Enum):
     BAD_COMMAND = "bad_command"   # non-finite or non-positive values, or beyond duration/frequency limits
 
 
+# A backpack's amplitude may be configured lower than the contract's maximum, never higher.
+AMPLITUDE_LIMIT = Check(lambda v: isinstance(v, (int, float)) and math.isfinite(v) and 0 < v <= MAX_AMPLITUDE_V,
+                        f"in (0, {MAX_AMPLITUDE_V:g}] V: it can be lowered, never raised above {MAX_AMPLITUDE_V:g} V")
+
+
 @dataclass(frozen=True)
 class SafetyConfig:
-    max_amplitude: float      # V, <= 2.5
-    duty_limit: float         # share of duty_window a backpack may be stimulated, (0, 1]
-    duty_window: float        # s
-    max_duration: float       # s, longest single pulse train
-    max_frequency: float      # Hz
+    SECTION: ClassVar[str] = "safety."
+
+    max_amplitude: float = param("V, amplitudes above are clamped", AMPLITUDE_LIMIT)
+    duty_limit: float = param("share of safety.duty_window a backpack may be stimulated", UNIT_INTERVAL)
+    duty_window: float = param("s over which safety.duty_limit holds", POSITIVE)
+    max_duration: float = param("s, longest accepted pulse train", POSITIVE)
+    max_frequency: float = param("Hz, highest accepted pulse frequency", POSITIVE)
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.max_amplitude) and 0 < self.max_amplitude <= MAX_AMPLITUDE_V):
-            raise ValueError(f"max_amplitude must be in (0, {MAX_AMPLITUDE_V}] V: it can be lowered, never "
-                             f"raised above {MAX_AMPLITUDE_V} V; got {self.max_amplitude}")
-        if not 0 < self.duty_limit <= 1:
-            raise ValueError(f"duty_limit must be in (0, 1], got {self.duty_limit}")
-        for name in ("duty_window", "max_duration", "max_frequency"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be finite and > 0, got {v}")
+        check_fields(self)
 
 
 @dataclass(frozen=True)

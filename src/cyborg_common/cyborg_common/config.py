@@ -7,32 +7,18 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Mapping
-from dataclasses import MISSING, fields
 from pathlib import Path
 from typing import Any, NamedTuple, TypeVar
 
 import yaml
 
-__all__ = ["ConfigError", "Defaults", "config_dir", "from_section", "load_defaults", "params_file_values"]
+__all__ = ["ConfigError", "Defaults", "config_dir", "load_defaults", "params_file_values"]
 
 T = TypeVar("T")
 
 
 class ConfigError(ValueError):
     """A configuration file is missing or unreadable, or a value in it is invalid."""
-
-
-def from_section(cls: type[T], values: Mapping[str, Any], prefix: str = "",
-                 convert: Callable[[Any], Any] | None = None) -> T:
-    """The dataclass ``cls`` from the parameters named ``prefix`` + field (``tracker.v_threshold``):
-    one mapping from a config section to a core's parameters, for its node and for batch runs.
-    A field without a default and without a value is a ValueError; ``convert`` maps each value."""
-    present = [f.name for f in fields(cls) if prefix + f.name in values]
-    missing = [f.name for f in fields(cls)
-               if f.name not in present and f.default is MISSING and f.default_factory is MISSING]
-    if missing:
-        raise ValueError(f"parameters missing: {', '.join(prefix + name for name in missing)}")
-    return cls(**{name: convert(values[prefix + name]) if convert else values[prefix + name] for name in present})
 
 
 def config_dir() -> Path:

@@ -7,28 +7,19 @@ checked at start-up and a bad one stops the node with a :class:`ParameterError` 
 """
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
-from .config import ConfigError, load_defaults  # noqa: F401  (load_defaults re-exported for the nodes)
-from .swarm import SwarmDefinition, swarm_from_values
+from .config import ConfigError, load_defaults
+from .parameter import ParamSpec, at_least
+from .swarm import DEFAULTS, SwarmDefinition, swarm_from_values
 
 
 class ParameterError(ConfigError):
     """A parameter is missing or invalid; the node cannot start."""
-
-
-@dataclass(frozen=True)
-class ParamSpec:
-    name: str
-    description: str
-    check: Callable[[Any], bool] | None = None
-    requirement: str = ""  # what `check` demands, for the error message, e.g. "> 0"
 
 
 def declare_parameters(node: Node, specs: Iterable[ParamSpec], defaults: Mapping[str, Any]) -> dict[str, Any]:
@@ -42,9 +33,8 @@ def declare_parameters(node: Node, specs: Iterable[ParamSpec], defaults: Mapping
         descriptor = ParameterDescriptor(description=spec.description, dynamic_typing=True)
         default = defaults[spec.name]
         value = conform(spec.name, node.declare_parameter(spec.name, default, descriptor).value, default)
-        if spec.check is not None and not _passes(spec.check, value):
-            raise ParameterError(
-                f"parameter '{spec.name}' = {value!r} is invalid: must be {spec.requirement or 'valid'}")
+        if spec.check is not None and not spec.check.passes(value):
+            raise ParameterError(f"parameter '{spec.name}' = {value!r} is invalid: must be {spec.check.requirement}")
         values[spec.name] = value
     return values
 
@@ -77,27 +67,8 @@ def _widen(v: Any, default: Any) -> Any:
     return float(v) if isinstance(default, float) and isinstance(v, int) and not isinstance(v, bool) else v
 
 
-def _passes(check: Callable[[Any], bool], value: Any) -> bool:
-    try:
-        return bool(check(value))
-    except (TypeError, ValueError):
-        return False
-
-
-def positive(v: Any) -> bool:
-    return isinstance(v, (int, float)) and math.isfinite(v) and v > 0
-
-
-def non_negative(v: Any) -> bool:
-    return isinstance(v, (int, float)) and math.isfinite(v) and v >= 0
-
-
-def finite(v: Any) -> bool:
-    return isinstance(v, (int, float)) and math.isfinite(v)
-
-
 SWARM_PARAMS = (
-    ParamSpec("swarm.size", "number of cyborgs, ids 0 .. size-1", positive, "an integer >= 1"),
+    ParamSpec("swarm.size", "number of cyborgs, ids 0 .. size-1", at_least(1)),
     ParamSpec("swarm.leader_id", "id of the leader cyborg (the one that knows the goal)"),
     ParamSpec("swarm.body_name_format",
               "mocap rigid-body name of cyborg {id}, a Python format string such as 'cyborg{id:02d}'"),
@@ -106,7 +77,7 @@ SWARM_PARAMS = (
 
 def declare_swarm(node: Node) -> SwarmDefinition:
     """Declare the shared ``swarm.*`` parameters (config/swarm.yaml) and build the definition."""
-    v = declare_parameters(node, SWARM_PARAMS, load_defaults("swarm.yaml", node.get_name()))
+    v = declare_parameters(node, SWARM_PARAMS, load_defaults(DEFAULTS.file, node.get_name()))
     try:
         return swarm_from_values(v)
     except ValueError as exc:

@@ -13,3 +13,9 @@ def to_parts(t: float) -> tuple[int, int]:
 def seconds(stamp) -> float:
     """s of anything with ``sec`` and ``nanosec`` (an rclpy or a rosbags Time)."""
     return stamp.sec + stamp.nanosec * 1e-9
+
+
+def wire_time(t: float) -> float:
+    """``t`` s as a builtin_interfaces/Time carries it (whole nanoseconds)."""
+    sec, nanosec = to_parts(t)
+    return sec + nanosec * 1e-9

@@ -27,7 +27,8 @@ from enum import Enum
 
 import numpy as np
 
-from cyborg_common.config import Defaults, from_section
+from cyborg_common.config import Defaults
+from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, Check, check_fields, from_values, in_range, param
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays
 
@@ -44,28 +45,24 @@ class Rejection(str, Enum):
     UNKNOWN_BODY = "unknown_body"          # not in the swarm definition
 
 
+BOUNDS = Check(lambda v: len(v) == 4 and all(map(math.isfinite, v)) and v[0] < v[1] and v[2] < v[3],
+               "finite [x_min, x_max, y_min, y_max] with x_min < x_max and y_min < y_max")
+
+
 @dataclass(frozen=True)
 class BridgeParams:
-    tracking_timeout: float       # s
-    max_speed: float              # m/s, a faster jump is a mocap error
-    jump_tolerance: float         # m allowed beyond max_speed * dt: marker noise between close frames
-    arena_bounds: tuple[float, float, float, float]  # m, (x_min, x_max, y_min, y_max)
-    arena_margin: float           # m, tolerated outside the bounds
-    velocity_window: float        # s
-    min_direction_speed: float    # m/s
-    quaternion_tolerance: float   # accepted |norm - 1|
+    tracking_timeout: float = param("s without a valid pose after which a body is untracked", POSITIVE)
+    max_speed: float = param("m/s; a pose implying a faster jump is dropped", POSITIVE)
+    jump_tolerance: float = param("m allowed beyond max_speed * dt, for marker noise between close frames",
+                                  NON_NEGATIVE)
+    arena_bounds: tuple[float, float, float, float] = param("m, [x_min, x_max, y_min, y_max] of the arena", BOUNDS)
+    arena_margin: float = param("m tolerated outside arena_bounds", NON_NEGATIVE)
+    velocity_window: float = param("s of poses the velocity regression uses", POSITIVE)
+    min_direction_speed: float = param("m/s below which the moving direction is the heading", NON_NEGATIVE)
+    quaternion_tolerance: float = param("accepted |norm - 1| of an orientation", in_range(0, 1, False, False))
 
     def __post_init__(self) -> None:
-        x0, x1, y0, y1 = self.arena_bounds
-        if not (x0 < x1 and y0 < y1 and all(map(math.isfinite, self.arena_bounds))):
-            raise ValueError(f"arena_bounds must be finite [x_min, x_max, y_min, y_max], got {self.arena_bounds}")
-        for name in ("tracking_timeout", "max_speed", "velocity_window"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0")
-        if not (self.arena_margin >= 0 and self.min_direction_speed >= 0 and self.jump_tolerance >= 0
-                and 0 < self.quaternion_tolerance < 1):
-            raise ValueError("arena_margin, jump_tolerance and min_direction_speed must be >= 0, "
-                             "quaternion_tolerance in (0, 1)")
+        check_fields(self)
 
 
 def yaw_of(qx: float, qy: float, qz: float, qw: float) -> float:
@@ -194,5 +191,5 @@ class SwarmEstimator:
 
 def estimator_from_values(values: dict, swarm: SwarmDefinition) -> SwarmEstimator:
     """The estimator from the node's parameter values; ValueError names a bad one."""
-    params = from_section(BridgeParams, {**values, "arena_bounds": tuple(values["arena_bounds"])})
+    params = from_values(BridgeParams, {**values, "arena_bounds": tuple(values["arena_bounds"])})
     return SwarmEstimator(swarm, params, values["frame_id"])

@@ -15,34 +15,25 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 
 from cyborg_common.node_main import main_for
-from cyborg_common.params import (ParameterError, ParamSpec, declare_parameters, declare_swarm,
-                                  non_negative, positive)
+from cyborg_common.parameter import POSITIVE, Check, ParamSpec, specs_of
+from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.qos import MOCAP, RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import fill_msg
 from cyborg_msgs.msg import SwarmState
 
-from .estimator import DEFAULTS, Rejection, estimator_from_values
+from .estimator import DEFAULTS, BridgeParams, Rejection, estimator_from_values
 
 SPECS = (
     ParamSpec("topic_pattern", "pose topic of each rigid body; {body} is replaced by the body name",
-              lambda v: "{body}" in v, "a string containing {body}"),
+              Check(lambda v: "{body}" in v, "a string containing {body}")),
     ParamSpec("frame_id", "frame of the published swarm state (the mocap's world frame)"),
-    ParamSpec("publish_rate", "Hz, swarm state rate when publish_on_frame is false", positive, "> 0"),
+    ParamSpec("publish_rate", "Hz, swarm state rate when publish_on_frame is false", POSITIVE),
     ParamSpec("publish_on_frame", "publish once per mocap frame instead of at publish_rate"),
-    ParamSpec("tracking_timeout", "s without a valid pose after which a body is untracked", positive, "> 0"),
-    ParamSpec("max_speed", "m/s; a pose implying a faster jump is dropped", positive, "> 0"),
-    ParamSpec("jump_tolerance", "m allowed beyond max_speed * dt, for marker noise between close frames",
-              non_negative, ">= 0"),
-    ParamSpec("arena_bounds", "m, [x_min, x_max, y_min, y_max] of the arena",
-              lambda v: len(v) == 4, "four numbers"),
-    ParamSpec("arena_margin", "m tolerated outside arena_bounds", non_negative, ">= 0"),
-    ParamSpec("velocity_window", "s of poses the velocity regression uses", positive, "> 0"),
-    ParamSpec("min_direction_speed", "m/s below which the moving direction is the heading", non_negative, ">= 0"),
-    ParamSpec("quaternion_tolerance", "accepted |norm - 1| of an orientation", positive, "in (0, 1)"),
+    *specs_of(BridgeParams),
     ParamSpec("expected_rate", "Hz, [min, max] band of each body's mocap rate; outside it is a warning",
-              lambda v: len(v) == 2 and 0 <= v[0] <= v[1], "[min, max] with 0 <= min <= max"),
-    ParamSpec("diagnostics_rate", "Hz of /diagnostics", positive, "> 0"),
+              Check(lambda v: len(v) == 2 and 0 <= v[0] <= v[1], "[min, max] with 0 <= min <= max")),
+    ParamSpec("diagnostics_rate", "Hz of /diagnostics", POSITIVE),
 )
 WARN_EVERY = 5.0  # s between warnings for one body and reason
 
@@ -79,14 +70,13 @@ class MocapBridge(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_pose(self, body: str, msg: PoseStamped) -> None:
-        stamp = seconds(msg.header.stamp)
+        stamp, position, orientation = pose_of(msg)
         if self.on_frame and stamp > self._frame_stamp and not self._frame_published:
             # A newer frame begins before the last one completed: publish what the last one had,
             # before this pose enters the estimate (bodies' topics may deliver out of order).
             self._publish()
             self._frame_published = True
-        p, q = msg.pose.position, msg.pose.orientation
-        reason = self.estimator.add_pose(body, stamp, self._now(), (p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
+        reason = self.estimator.add_pose(body, stamp, self._now(), position, orientation)
         if reason is not None:
             self._warn(body, reason)
             return
@@ -157,6 +147,12 @@ class MocapBridge(Node):
             message=", ".join(unknown) if unknown else "none",
             values=[KeyValue(key=b, value=str(n)) for b, n in sorted(self.estimator.unknown.items())]))
         self.diag_pub.publish(arr)
+
+
+def pose_of(msg: PoseStamped) -> tuple[float, tuple[float, float, float], tuple[float, float, float, float]]:
+    """A pose message as the estimator takes it: stamp (s), position (m), quaternion (x, y, z, w)."""
+    p, q = msg.pose.position, msg.pose.orientation
+    return seconds(msg.header.stamp), (p.x, p.y, p.z), (q.x, q.y, q.z, q.w)
 
 
 def main() -> None:

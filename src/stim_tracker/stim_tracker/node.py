@@ -6,14 +6,14 @@ clock (simulated time with ``use_sim_time``). Stale or untracked cyborgs get not
 from __future__ import annotations
 
 import math
-from dataclasses import fields
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
 from cyborg_common import pulse as pulse_msg
 from cyborg_common.node_main import main_for
-from cyborg_common.params import (ParameterError, ParamSpec, declare_parameters, declare_swarm, positive)
+from cyborg_common.parameter import POSITIVE, ParamSpec, specs_of
+from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.qos import RELIABLE
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmState
@@ -22,25 +22,9 @@ from cyborg_common.contract import StimulusKind
 
 from .tracker import DEFAULTS, PlanInput, TrackerParams, tracker_from_values
 
-FIELDS = tuple(f.name for f in fields(TrackerParams))
-DESCRIPTIONS = {
-    "theta_threshold": "rad: steer (left/right) when |theta_i| >= it",
-    "v_threshold": "m/s: accelerate when v_i <= it and no steering is needed",
-    "steer_amplitude": "V of a steering pulse",
-    "accel_gain": "V/m: accelerate amplitude per m of distance to the target",
-    "accel_min": "V, lowest accelerate amplitude",
-    "max_amplitude": "V, highest amplitude of any pulse (at most 2.5)",
-    "pulse_duration": "s of one pulse train",
-    "pulse_frequency": "Hz, pulse frequency within a train",
-    "refractory": "s after a pulse ends before the next may start",
-    "duty_limit": "share of duty_window a cyborg may be stimulated",
-    "duty_window": "s",
-    "state_timeout": "s: a state (or a pose in it) older than this gets no stimulus",
-    "plan_timeout": "s: a plan older than this gets no stimulus",
-}
-SPECS = (ParamSpec("control_rate", "Hz of tracker decisions", positive, "> 0"),
-         ParamSpec("diagnostics_rate", "Hz of /diagnostics", positive, "> 0"),
-         *(ParamSpec(f"tracker.{k}", DESCRIPTIONS[k]) for k in FIELDS))
+SPECS = (ParamSpec("control_rate", "Hz of tracker decisions", POSITIVE),
+         ParamSpec("diagnostics_rate", "Hz of /diagnostics", POSITIVE),
+         *specs_of(TrackerParams))
 
 
 class StimTracker(Node):
@@ -77,8 +61,7 @@ class StimTracker(Node):
         self._state_received = self._now()
 
     def _on_plan(self, msg: MotionPlan) -> None:
-        self.tracker.update_plan(PlanInput(msg.cyborg_id, msg.mode, msg.desired_orientation,
-                                           (msg.target_position.x, msg.target_position.y), self._now()))
+        self.tracker.update_plan(plan_input(msg, self._now()))
 
     def _tick(self) -> None:
         stamp = self.get_clock().now().to_msg()
@@ -100,6 +83,12 @@ class StimTracker(Node):
                                                hardware_id=str(cid), message="",
                                                values=[KeyValue(key=k, value=str(x)) for k, x in values.items()]))
         self.diag_pub.publish(arr)
+
+
+def plan_input(msg: MotionPlan, received: float) -> PlanInput:
+    """What the tracker takes of a MotionPlan received at ``received`` (s)."""
+    return PlanInput(msg.cyborg_id, msg.mode, msg.desired_orientation, (msg.target_position.x, msg.target_position.y),
+                     received)
 
 
 def main() -> None:

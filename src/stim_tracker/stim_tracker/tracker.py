@@ -7,11 +7,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 import numpy as np
 
-from cyborg_common.config import Defaults, from_section
+from cyborg_common.config import Defaults
 from cyborg_common.contract import MAX_AMPLITUDE_V, STEERED_MODES, StimulusKind
 from cyborg_common.duty import DutyWindow
+from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, UNIT_INTERVAL, check_fields, from_values, in_range, param
 from cyborg_common.pulse import Pulse
 from cyborg_common.swarm_state import SwarmArrays
 
@@ -19,39 +21,29 @@ DEFAULTS = Defaults("stim_tracker.yaml", "stim_tracker")
 
 @dataclass(frozen=True)
 class TrackerParams:
-    theta_threshold: float   # rad: steer when |theta_i| >= it
-    v_threshold: float       # m/s: accelerate when v_i <= it (and no steering is needed)
-    steer_amplitude: float   # V of a steering pulse
-    accel_gain: float        # V/m: accelerate amplitude = accel_gain * distance to the target ...
-    accel_min: float         # V ... bounded below by this ...
-    max_amplitude: float     # V ... and above by this (<= 2.5)
-    pulse_duration: float    # s
-    pulse_frequency: float   # Hz
-    refractory: float        # s after a pulse ends before the next may start
-    duty_limit: float        # share of duty_window a cyborg may be stimulated
-    duty_window: float       # s
-    state_timeout: float     # s: older state (or an untracked cyborg) gets nothing
-    plan_timeout: float      # s: older plan gets nothing
+    SECTION: ClassVar[str] = "tracker."
+
+    theta_threshold: float = param("rad: steer (left/right) when |theta_i| >= it", in_range(0, math.pi, False, False))
+    v_threshold: float = param("m/s: accelerate when v_i <= it and no steering is needed", NON_NEGATIVE)
+    steer_amplitude: float = param("V of a steering pulse (capped at max_amplitude)", POSITIVE)
+    accel_gain: float = param("V/m: accelerate amplitude per m of distance to the target", NON_NEGATIVE)
+    accel_min: float = param("V, lowest accelerate amplitude (at most max_amplitude)", POSITIVE)
+    max_amplitude: float = param(f"V, highest amplitude of any pulse (at most {MAX_AMPLITUDE_V})",
+                                 in_range(0, MAX_AMPLITUDE_V, closed_low=False))
+    pulse_duration: float = param("s of one pulse train", POSITIVE)
+    pulse_frequency: float = param("Hz, pulse frequency within a train", POSITIVE)
+    refractory: float = param("s after a pulse ends before the next may start", NON_NEGATIVE)
+    duty_limit: float = param("share of duty_window a cyborg may be stimulated", UNIT_INTERVAL)
+    duty_window: float = param("s over which duty_limit holds", POSITIVE)
+    state_timeout: float = param("s: a state (or a pose in it) older than this gets no stimulus", POSITIVE)
+    plan_timeout: float = param("s: a plan older than this gets no stimulus", POSITIVE)
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.max_amplitude) and 0 < self.max_amplitude <= MAX_AMPLITUDE_V):
-            raise ValueError(f"max_amplitude must be in (0, {MAX_AMPLITUDE_V}] V, got {self.max_amplitude}")
-        if not 0 < self.accel_min <= self.max_amplitude:
-            raise ValueError("accel_min must be in (0, max_amplitude]")
-        if not 0 < self.steer_amplitude:
-            raise ValueError("steer_amplitude must be > 0 (it is capped at max_amplitude)")
-        if not 0 < self.theta_threshold < math.pi:
-            raise ValueError("theta_threshold must be in (0, pi)")
-        if not 0 < self.duty_limit <= 1:
-            raise ValueError("duty_limit must be in (0, 1]")
-        for name in ("v_threshold", "accel_gain", "refractory"):
-            if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
-                raise ValueError(f"{name} must be finite and >= 0")
-        for name in ("pulse_duration", "pulse_frequency", "duty_window", "state_timeout", "plan_timeout"):
-            if not (math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
-                raise ValueError(f"{name} must be finite and > 0")
+        check_fields(self)
+        if self.accel_min > self.max_amplitude:
+            raise ValueError("parameter 'tracker.accel_min' must not exceed tracker.max_amplitude")
         if self.pulse_duration > self.duty_limit * self.duty_window:
-            raise ValueError("one pulse_duration must fit within duty_limit * duty_window")
+            raise ValueError("one tracker.pulse_duration must fit within tracker.duty_limit * tracker.duty_window")
 
 
 @dataclass(frozen=True)
@@ -153,4 +145,4 @@ class Tracker:
 
 def tracker_from_values(values: dict, cyborg_ids: list[int]) -> Tracker:
     """The tracker from the node's parameter values (``tracker.*``); ValueError names a bad one."""
-    return Tracker(from_section(TrackerParams, values, "tracker.", float), cyborg_ids)
+    return Tracker(from_values(TrackerParams, values), cyborg_ids)

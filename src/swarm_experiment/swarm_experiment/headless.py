@@ -25,15 +25,18 @@ import numpy as np
 
 from arena_sim.base_station import BaseStation, Command
 from arena_sim.engine import StepResult
+from arena_sim.mocap import MocapFrame
 from arena_sim.world import apply_commands, build_world
 from backpack_radio.driver import driver_from_values
 from cyborg_common.contract import Role
 from cyborg_common.pulse import Pulse
+from cyborg_common.stamps import wire_time
 from cyborg_common.swarm import swarm_from_values
 from cyborg_common.swarm_state import SwarmArrays
 from mocap_bridge.estimator import estimator_from_values
 from stim_tracker.tracker import PlanInput, tracker_from_values
 from tgi_planner.factory import FOLLOWER_DEFAULTS, PlanningRound, build_follower, build_leader
+from tgi_planner.plan import Plan
 
 from .arrival import arrived, in_goal
 from .graph import ARENA_SIM, BRIDGE, LEADER, PLANNERS, RADIO, TRACKER, NodeSpec, goal_of
@@ -126,6 +129,7 @@ class HeadlessGraph:
         self.algorithm, self.seed = algorithm, seed
         sim = spec[ARENA_SIM].values()
         self.swarm = swarm_from_values(sim)
+        self.bodies = self.swarm.bodies
         world = build_world(sim, self.swarm)
         self.arena, self.engine = world.arena, world.engine
         self.link = LoopbackLink(world.station)
@@ -169,8 +173,8 @@ class HeadlessGraph:
         self.record.events += [(e.time, int(e.kind), e.ids) for e in result.events]
         for frame in result.mocap:
             for i in np.flatnonzero(frame.visible):
-                self.estimator.add_pose(self.swarm.bodies[i], frame.stamp, t, tuple(frame.position[i]),
-                                        tuple(frame.orientation[i]))
+                stamp, position, orientation = self.deliver_pose(frame, i)
+                self.estimator.add_pose(self.bodies[i], stamp, t, position, orientation)
             if self.publish_on_frame:
                 self._publish_state(t)
         if not self.publish_on_frame and self.state_timer.due(t):
@@ -182,7 +186,7 @@ class HeadlessGraph:
         if self.tracker_timer.due(t):
             for pulse in self.tracker.step(self.state, self.state_received, t):
                 self.record.pulses.append((t, pulse))
-                self.driver.submit(pulse, t)
+                self.driver.submit(self.deliver_pulse(pulse), t)
         if self.radio_timer.due(t):
             self.link.now = t
             for pulse, admitted in self.driver.tick(t):
@@ -192,14 +196,32 @@ class HeadlessGraph:
     def _publish_state(self, t: float) -> None:
         if not self.estimator.seen_any:
             return
-        self.state = self.estimator.snapshot(t)
+        self.state = self.deliver_state(self.estimator.snapshot(t))
         self.state_received = t
         self.record.state(self.state)
 
     def _plan(self, planning: PlanningRound, t: float) -> None:
         for plan in planning.plan(self.state):
-            self.tracker.update_plan(PlanInput(plan.cyborg_id, int(plan.mode), plan.message_orientation,
-                                               plan.message_target, t))
+            self.tracker.update_plan(self.deliver_plan(plan, self.state, t))
+
+    # --- the hops between nodes: in memory here; a subclass may put each through its message ---
+
+    def deliver_pose(self, frame: MocapFrame, i: int) -> tuple[float, tuple, tuple]:
+        """Body ``i`` of a mocap frame as the bridge receives it: stamp (s, in whole nanoseconds as a
+        message carries it), position (m), quaternion."""
+        return wire_time(frame.stamp), tuple(frame.position[i]), tuple(frame.orientation[i])
+
+    def deliver_state(self, state: SwarmArrays) -> SwarmArrays:
+        """A published swarm state as its subscribers receive it."""
+        return state
+
+    def deliver_plan(self, plan: Plan, state: SwarmArrays, received: float) -> PlanInput:
+        """A plan as the tracker takes it, received at ``received`` (s)."""
+        return PlanInput(plan.cyborg_id, int(plan.mode), plan.message_orientation, plan.message_target, received)
+
+    def deliver_pulse(self, pulse: Pulse) -> Pulse:
+        """A tracker's pulse as the radio receives it."""
+        return pulse
 
     # --- a trial ------------------------------------------------------------------------------
 

@@ -17,13 +17,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
+from cyborg_common.contract import PlanMode
+from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, check_fields, param
 from cyborg_common.swarm_state import SwarmArrays
 
 from .neighbourhood import MIN_TERM_DISTANCE, sense
-from cyborg_common.contract import PlanMode
 
 from .plan import Plan, steer
 
@@ -32,24 +34,23 @@ ALGORITHM = "boids"
 
 @dataclass(frozen=True)
 class BoidsParams:
-    sensing_range: float     # m
-    separation_range: float  # m, neighbours closer than this push apart
-    w_separation: float
-    w_alignment: float
-    w_cohesion: float
-    w_leader: float
-    speed: float             # m/s, |V_des| of a unit-weight steering vector
-    dt: float                # s
+    SECTION: ClassVar[str] = "boids."
+
+    sensing_range: float = param("m, neighbours within it steer a BOIDS follower", POSITIVE)
+    separation_range: float = param("m, neighbours closer than this push apart (< sensing_range)", POSITIVE)
+    w_separation: float = param("weight of separation", NON_NEGATIVE)
+    w_alignment: float = param("weight of alignment", NON_NEGATIVE)
+    w_cohesion: float = param("weight of cohesion", NON_NEGATIVE)
+    w_leader: float = param("weight of leader following", NON_NEGATIVE)
+    speed: float = param("m/s, |V_des| of one unit-weight steering vector", POSITIVE)
+    dt: float  # s, q_des = q_i + V_des dt: one control period
 
     def __post_init__(self) -> None:
-        if not 0 < self.separation_range < self.sensing_range:
-            raise ValueError("BOIDS parameters: separation_range must be > 0 and < sensing_range")
-        for name in ("w_separation", "w_alignment", "w_cohesion", "w_leader"):
-            w = getattr(self, name)
-            if not (math.isfinite(w) and w >= 0):
-                raise ValueError(f"BOIDS parameters: {name} must be finite and >= 0")
-        if not (self.speed > 0 and self.dt > 0):
-            raise ValueError("BOIDS parameters: speed and dt must be > 0")
+        check_fields(self)
+        if not self.separation_range < self.sensing_range:
+            raise ValueError("parameter 'boids.separation_range' must be < boids.sensing_range")
+        if not self.dt > 0:
+            raise ValueError(f"the control period dt must be > 0 s, got {self.dt}")
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

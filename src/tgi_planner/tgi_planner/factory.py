@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any, Protocol
 
 from cyborg_common.config import ConfigError, Defaults
+from cyborg_common.parameter import from_values
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays
 
@@ -33,36 +34,25 @@ def build_follower(algorithm: str, cyborg_id: int, swarm: SwarmDefinition, v: di
     """The pure planner for one follower from declared parameter values."""
     try:
         if algorithm == "tgi":
+            # the paper counts the leader as N followers: tgi.leader_weight 0 says so
             weight = v["tgi.leader_weight"] or float(len(swarm.follower_ids))
-            return TGIFollower(cyborg_id, swarm.leader_id, TGIParams(
-                sensing_range=v["tgi.sensing_range"], free_range=v["tgi.free_range"],
-                free_threshold=v["tgi.free_threshold"], sectors=v["tgi.sectors"], leader_weight=max(weight, 1.0),
-                k_m=v["tgi.k_m"], k_r=v["tgi.k_r"], dt=_dt(v)))
+            params = from_values(TGIParams, {**v, "tgi.leader_weight": weight}, dt=_dt(v))
+            return TGIFollower(cyborg_id, swarm.leader_id, params)
         if algorithm == "boids":
-            return BoidsFollower(cyborg_id, swarm.leader_id, BoidsParams(
-                sensing_range=v["boids.sensing_range"], separation_range=v["boids.separation_range"],
-                w_separation=v["boids.w_separation"], w_alignment=v["boids.w_alignment"],
-                w_cohesion=v["boids.w_cohesion"], w_leader=v["boids.w_leader"], speed=v["boids.speed"], dt=_dt(v)))
+            return BoidsFollower(cyborg_id, swarm.leader_id, from_values(BoidsParams, v, dt=_dt(v)))
         if algorithm == "individual":
-            return IndividualFollower(cyborg_id, IndividualParams(
-                goal_radius=v["goal.radius"], arrival_tolerance=v["goal.arrival_tolerance"],
-                speed_gain=v["goal.speed_gain"], dt=_dt(v)),
-                goal=tuple(v["goal.position"]))
+            return IndividualFollower(cyborg_id, from_values(IndividualParams, v, dt=_dt(v)), tuple(v["goal.position"]))
     except ValueError as exc:
-        raise ConfigError(str(exc)) from None
+        raise ConfigError(str(exc)) from exc
     raise ConfigError(f"algorithm must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
 
 
 def build_leader(leader_id: int, v: dict[str, Any]) -> GoalPlanner:
+    """The leader's goal planner from declared parameter values."""
     try:
-        params = GoalParams(goal_radius=v["goal.radius"], arrival_tolerance=v["goal.arrival_tolerance"],
-                            speed_gain=v["goal.speed_gain"],
-                            stall_window=v["leader.stall_window"], stall_progress=v["leader.stall_progress"],
-                            escape_angle=v["leader.escape_angle"], escape_duration=v["leader.escape_duration"],
-                            dt=_dt(v))
+        return GoalPlanner(leader_id, from_values(GoalParams, v, dt=_dt(v)), tuple(v["goal.position"]))
     except ValueError as exc:
-        raise ConfigError(str(exc)) from None
-    return GoalPlanner(leader_id, params, tuple(v["goal.position"]))
+        raise ConfigError(str(exc)) from exc
 
 
 class PlanningRound:

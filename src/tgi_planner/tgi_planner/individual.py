@@ -12,8 +12,9 @@ import numpy as np
 
 from cyborg_common.swarm_state import SwarmArrays
 
-from .leader import Arrival, check_arrival, go_to
+from .leader import Arrival, arrival_tolerance_param, check_arrival, go_to, goal_radius_param, speed_gain_param
 from cyborg_common.contract import PlanMode
+from cyborg_common.parameter import check_fields
 
 from .plan import Plan
 
@@ -22,15 +23,16 @@ ALGORITHM = "individual"
 
 @dataclass(frozen=True)
 class IndividualParams:
-    goal_radius: float        # m
-    arrival_tolerance: float  # m, as the leader's
-    speed_gain: float         # 1/s
-    dt: float                 # s
+    goal_radius: float = goal_radius_param()
+    arrival_tolerance: float = arrival_tolerance_param()
+    speed_gain: float = speed_gain_param()
+    dt: float  # s, q_des = q + V_des dt: one control period
 
     def __post_init__(self) -> None:
-        check_arrival(self.arrival_tolerance, self.goal_radius, "individual")
-        if not (self.speed_gain > 0 and self.dt > 0):
-            raise ValueError("individual parameters: speed_gain and dt must be > 0")
+        check_fields(self)
+        check_arrival(self.arrival_tolerance, self.goal_radius)
+        if not self.dt > 0:
+            raise ValueError(f"the control period dt must be > 0 s, got {self.dt}")
 
 
 class IndividualFollower:

@@ -18,9 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cyborg_common.swarm_state import SwarmArrays
-
 from cyborg_common.contract import PlanMode
+from cyborg_common.parameter import POSITIVE, check_fields, in_range, param
+from cyborg_common.swarm_state import SwarmArrays
 
 from .plan import Plan, steer
 
@@ -45,33 +45,50 @@ class Arrival:
         return self.arrived
 
 
-def check_arrival(arrival_tolerance: float, goal_radius: float, who: str) -> None:
-    if not (math.isfinite(goal_radius) and goal_radius > 0):
-        raise ValueError(f"{who} parameters: goal_radius must be finite and > 0, got {goal_radius}")
-    if not (math.isfinite(arrival_tolerance) and 0 < arrival_tolerance <= goal_radius):
-        raise ValueError(f"{who} parameters: arrival_tolerance must be in (0, goal_radius = {goal_radius}], "
-                         f"got {arrival_tolerance}")
+def goal_radius_param() -> float:
+    """The goal.radius field of a goal-driven planner's parameters."""
+    return param("m, radius of the goal region; an arrived goal-driven cyborg holds inside it", POSITIVE,
+                 name="goal.radius")
+
+
+def arrival_tolerance_param() -> float:
+    """The goal.arrival_tolerance field (in (0, goal.radius], checked by :func:`check_arrival`)."""
+    return param("m, a goal-driven cyborg is steered to the goal point until this close", POSITIVE,
+                 name="goal.arrival_tolerance")
+
+
+def speed_gain_param() -> float:
+    """The goal.speed_gain field."""
+    return param("1/s, V_des = speed_gain * (p_goal - q)", POSITIVE, name="goal.speed_gain")
+
+
+def check_arrival(arrival_tolerance: float, goal_radius: float) -> None:
+    """The arrival tolerance lies within the goal region."""
+    if not arrival_tolerance <= goal_radius:
+        raise ValueError(f"parameter 'goal.arrival_tolerance' = {arrival_tolerance!r} is invalid: must be "
+                         f"<= goal.radius ({goal_radius:g} m)")
 
 
 @dataclass(frozen=True)
 class GoalParams:
-    goal_radius: float       # m, the goal region around the goal point
-    arrival_tolerance: float  # m, driven to the goal point until this close, then holds in the region
-    speed_gain: float        # 1/s, V_des = speed_gain * (p_goal - q)
-    stall_window: float      # s, how far back progress is measured
-    stall_progress: float    # m, less progress than this over the window is a stall
-    escape_angle: float      # rad, how far from the goal direction an escape steers
-    escape_duration: float   # s
-    dt: float                # s, q_des = q + V_des dt
+    goal_radius: float = goal_radius_param()
+    arrival_tolerance: float = arrival_tolerance_param()
+    speed_gain: float = speed_gain_param()
+    stall_window: float = param("s, how far back the leader's progress is measured", POSITIVE,
+                                name="leader.stall_window")
+    stall_progress: float = param("m, less progress toward the goal over the window is a stall", POSITIVE,
+                                  name="leader.stall_progress")
+    escape_angle: float = param("rad, how far from the goal direction an escape steers", in_range(0, math.pi, False),
+                                name="leader.escape_angle")
+    escape_duration: float = param("s, how long an escape lasts before retrying the goal", POSITIVE,
+                                   name="leader.escape_duration")
+    dt: float  # s, q_des = q + V_des dt: one control period, not a parameter of its own
 
     def __post_init__(self) -> None:
-        check_arrival(self.arrival_tolerance, self.goal_radius, "leader")
-        for name in ("speed_gain", "stall_window", "stall_progress", "escape_duration", "dt"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"leader parameters: {name} must be finite and > 0, got {v}")
-        if not (math.isfinite(self.escape_angle) and 0 < self.escape_angle <= math.pi):
-            raise ValueError(f"leader parameters: escape_angle must be in (0, pi], got {self.escape_angle}")
+        check_fields(self)
+        check_arrival(self.arrival_tolerance, self.goal_radius)
+        if not self.dt > 0:
+            raise ValueError(f"the control period dt must be > 0 s, got {self.dt}")
 
 
 def go_to(cyborg_id: int, algorithm: str, q: np.ndarray, goal: np.ndarray, gain: float, dt: float,

@@ -18,8 +18,8 @@ from geometry_msgs.msg import PointStamped
 from rclpy.node import Node
 
 from cyborg_common.node_main import main_for
-from cyborg_common.params import (ParameterError, ParamSpec, declare_parameters, declare_swarm, finite,
-                                  non_negative, positive)
+from cyborg_common.parameter import POSITIVE, Check, ParamSpec, one_of, specs_of
+from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm import SwarmDefinition
@@ -28,53 +28,24 @@ from cyborg_msgs.msg import MotionPlan, SwarmState
 
 from .factory import (ALGORITHMS, FOLLOWER_DEFAULTS, HOST_DEFAULTS, LEADER_DEFAULTS, Planner, PlanningRound,
                       build_follower, build_leader)
+from .boids import BoidsParams
+from .individual import IndividualParams
+from .leader import GoalParams
 from .plan import Plan
+from .tgi import TGIParams
 
-ALGORITHM_SPEC = ParamSpec("algorithm", "follower algorithm: tgi, boids or individual",
-                           lambda v: v in ALGORITHMS, "one of " + ", ".join(ALGORITHMS))
+ALGORITHM_SPEC = ParamSpec("algorithm", "follower algorithm: tgi, boids or individual", one_of(*ALGORITHMS))
 FOLLOWER_ID_SPEC = ParamSpec("follower_id", "id of the follower this node plans for")
 FOLLOWERS_SPEC = ParamSpec("followers", "follower ids hosted in this process: 'all' or e.g. '1-5,9'")
-COMMON = (
-    ParamSpec("control_rate", "Hz, how often a plan is made on the newest swarm state", positive, "> 0"),
-)
-GOAL = (
-    ParamSpec("goal.position", "m, [x, y] of the goal in the arena frame (until /swarm/goal says otherwise)",
-              lambda v: len(v) == 2 and all(map(finite, v)), "two finite numbers"),
-    ParamSpec("goal.radius", "m, radius of the goal region; an arrived goal-driven cyborg holds inside it",
-              positive, "> 0"),
-    ParamSpec("goal.arrival_tolerance", "m, a goal-driven cyborg is steered to the goal point until this close",
-              positive, "> 0 and <= goal.radius"),
-    ParamSpec("goal.speed_gain", "1/s, V_des = speed_gain * (p_goal - q)", positive, "> 0"),
-)
-TGI = (
-    ParamSpec("tgi.sensing_range", "m, r_s: a follower senses cyborgs within it", positive, "> 0"),
-    ParamSpec("tgi.free_range", "m, r_free < r_s: neighbours within it count toward m_i", positive, "> 0"),
-    ParamSpec("tgi.free_threshold", "M: free motion when m_i > M", non_negative, "an integer >= 0"),
-    ParamSpec("tgi.sectors", "s: sectors the sensing range is divided into", lambda v: v >= 2, "an integer >= 2"),
-    ParamSpec("tgi.leader_weight", "followers the leader counts as in m_i and in sectors; 0 means N, "
-              "the number of followers, as the paper counts it", non_negative, ">= 0"),
-    ParamSpec("tgi.k_m", "1/s, weight k_m of the attraction f_m = p_target - q_i", finite, "finite"),
-    ParamSpec("tgi.k_r", "m^2/s, weight k_r of the repulsion f_r (0 disables it)", finite, "finite"),
-)
-BOIDS = (
-    ParamSpec("boids.sensing_range", "m, neighbours within it steer a BOIDS follower", positive, "> 0"),
-    ParamSpec("boids.separation_range", "m, neighbours closer than this push apart", positive, "> 0"),
-    ParamSpec("boids.w_separation", "weight of separation", non_negative, ">= 0"),
-    ParamSpec("boids.w_alignment", "weight of alignment", non_negative, ">= 0"),
-    ParamSpec("boids.w_cohesion", "weight of cohesion", non_negative, ">= 0"),
-    ParamSpec("boids.w_leader", "weight of leader following", non_negative, ">= 0"),
-    ParamSpec("boids.speed", "m/s, |V_des| of one unit-weight steering vector", positive, "> 0"),
-)
-LEADER = (
-    ParamSpec("leader.stall_window", "s, how far back the leader's progress is measured", positive, "> 0"),
-    ParamSpec("leader.stall_progress", "m, less progress toward the goal over the window is a stall", positive, "> 0"),
-    ParamSpec("leader.escape_angle", "rad, how far from the goal direction an escape steers", positive, "in (0, pi]"),
-    ParamSpec("leader.escape_duration", "s, how long an escape lasts before retrying the goal", positive, "> 0"),
-)
+COMMON = (ParamSpec("control_rate", "Hz, how often a plan is made on the newest swarm state", POSITIVE),)
+GOAL_POSITION = ParamSpec("goal.position", "m, [x, y] of the goal in the arena frame (until /swarm/goal says otherwise)",
+                          Check(lambda v: len(v) == 2 and all(map(math.isfinite, v)), "two finite numbers"))
 
 
 def specs_for(algorithm: str) -> tuple[ParamSpec, ...]:
-    return COMMON + {"tgi": TGI, "boids": BOIDS, "individual": GOAL}.get(algorithm, ())
+    """The parameters a follower of ``algorithm`` declares."""
+    return COMMON + {"tgi": specs_of(TGIParams), "boids": specs_of(BoidsParams),
+                     "individual": (GOAL_POSITION, *specs_of(IndividualParams))}.get(algorithm, ())
 
 
 def plan_to_msg(plan: Plan, state: SwarmArrays) -> MotionPlan:
@@ -183,7 +154,7 @@ class LeaderPlannerNode(PlanningNode):
 
     def _configure(self, node: Node) -> tuple[Planner, float]:
         swarm = declare_swarm(node)
-        v = declare_parameters(node, COMMON + GOAL + LEADER, LEADER_DEFAULTS.load())
+        v = declare_parameters(node, (*COMMON, GOAL_POSITION, *specs_of(GoalParams)), LEADER_DEFAULTS.load())
         return build_leader(swarm.leader_id, v), v["control_rate"]
 
     def _on_goal(self, msg: PointStamped) -> None:

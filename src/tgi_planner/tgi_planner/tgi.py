@@ -38,13 +38,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
+from cyborg_common.contract import PlanMode
+from cyborg_common.parameter import FINITE, POSITIVE, Check, at_least, check_fields, param
 from cyborg_common.swarm_state import SwarmArrays
 
 from .neighbourhood import MIN_TERM_DISTANCE, TWO_PI, Neighbourhood, sense
-from cyborg_common.contract import PlanMode
 
 from .plan import Plan, steer
 
@@ -53,29 +55,25 @@ ALGORITHM = "tgi"
 
 @dataclass(frozen=True)
 class TGIParams:
-    sensing_range: float   # m, r_s
-    free_range: float      # m, r_free < r_s
-    free_threshold: int    # M: free motion when m_i > M
-    sectors: int           # s >= 2
-    leader_weight: float   # the leader counts as this many followers (the paper: N)
-    k_m: float             # 1/s, weight of the attraction f_m
-    k_r: float             # m^2/s, weight of the repulsion f_r (0 disables it)
-    dt: float              # s, the step of q_des = q_i + V_des dt
+    SECTION: ClassVar[str] = "tgi."
+
+    sensing_range: float = param("m, r_s: a follower senses cyborgs within it", POSITIVE)
+    free_range: float = param("m, r_free < r_s: neighbours within it count toward m_i", POSITIVE)
+    free_threshold: int = param("M: free motion when m_i > M", at_least(0))
+    sectors: int = param("s: sectors the sensing range is divided into", at_least(2))
+    leader_weight: float = param("followers the leader counts as in m_i and in sectors; 0 means N, the number of "
+                                 "followers, as the paper counts it", Check(lambda v: v >= 1, ">= 1 (or 0 for N)"))
+    k_m: float = param("1/s, weight k_m of the attraction f_m = p_target - q_i", FINITE)
+    k_r: float = param("m^2/s, weight k_r of the repulsion f_r (0 disables it)", FINITE)
+    dt: float  # s, q_des = q_i + V_des dt: one control period
 
     def __post_init__(self) -> None:
-        checks = [
-            (self.sensing_range > 0, "sensing_range must be > 0"),
-            (0 < self.free_range < self.sensing_range, "free_range must be > 0 and < sensing_range"),
-            (self.free_threshold >= 0 and float(self.free_threshold).is_integer(), "free_threshold (M) must be an integer >= 0"),
-            (self.sectors >= 2 and float(self.sectors).is_integer(), "sectors (s) must be an integer >= 2"),
-            (self.leader_weight >= 1, "leader_weight must be >= 1 (the leader weighs at least a follower)"),
-            (self.dt > 0, "dt must be > 0"),
-        ]
-        for field in ("sensing_range", "free_range", "leader_weight", "k_m", "k_r", "dt"):
-            checks.append((math.isfinite(getattr(self, field)), f"{field} must be finite"))
-        for ok, message in checks:
-            if not ok:
-                raise ValueError(f"TGI parameters: {message}")
+        check_fields(self)
+        if not self.free_range < self.sensing_range:
+            raise ValueError(f"parameter 'tgi.free_range' = {self.free_range!r} is invalid: must be < tgi.sensing_range "
+                             f"({self.sensing_range:g} m)")
+        if not self.dt > 0:
+            raise ValueError(f"the control period dt must be > 0 s, got {self.dt}")
 
 
 def weighted_count(neighbours: Neighbourhood, leader_weight: float) -> float:

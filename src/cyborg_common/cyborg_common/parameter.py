@@ -1,0 +1,118 @@
+"""Parameter facts, written once (pure: no rclpy).
+
+A core's parameters are the fields of its dataclass. Each field says, with :func:`param`, its
+description (unit first), the check its value must pass, and, where it is not the class's
+``SECTION`` prefix plus the field name, the name it has in ``config/``;
+from that one declaration the node declares its ROS parameters (:func:`specs_of`), the core
+builds itself from a config section (:func:`from_values`), and the dataclass validates its values
+(:func:`check_fields`, called by its ``__post_init__``), so a value is checked in one place
+whichever way it arrives. Checks that relate two fields stay in the ``__post_init__``.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import MISSING, Field, dataclass, field, fields
+from typing import Any, TypeVar
+
+__all__ = ["FINITE", "NON_NEGATIVE", "POSITIVE", "UNIT_INTERVAL", "Check", "ParamSpec", "at_least", "check_fields",
+           "config_name", "from_values", "in_range", "one_of", "param", "specs_of"]
+
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class Check:
+    """A condition on a value and what it demands, for the error message (e.g. "> 0")."""
+
+    test: Callable[[Any], bool]
+    requirement: str
+
+    def passes(self, value: Any) -> bool:
+        """Whether ``value`` meets it (a value of the wrong type does not)."""
+        try:
+            return bool(self.test(value))
+        except (TypeError, ValueError):
+            return False
+
+
+def _number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+POSITIVE = Check(lambda v: _number(v) and v > 0, "> 0")
+NON_NEGATIVE = Check(lambda v: _number(v) and v >= 0, ">= 0")
+FINITE = Check(_number, "finite")
+UNIT_INTERVAL = Check(lambda v: _number(v) and 0 < v <= 1, "in (0, 1]")
+
+
+def in_range(lo: float, hi: float, closed_low: bool = True, closed_high: bool = True) -> Check:
+    """A number in [lo, hi], with open ends where asked."""
+    def test(v: Any) -> bool:
+        return _number(v) and (lo <= v if closed_low else lo < v) and (v <= hi if closed_high else v < hi)
+    return Check(test, f"in {'[' if closed_low else '('}{lo:g}, {hi:g}{']' if closed_high else ')'}")
+
+
+def at_least(lo: int) -> Check:
+    """An integer (a whole number) >= ``lo``."""
+    return Check(lambda v: _number(v) and float(v).is_integer() and v >= lo, f"an integer >= {lo}")
+
+
+def one_of(*choices: Any) -> Check:
+    return Check(lambda v: v in choices, "one of " + ", ".join(map(str, choices)))
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One ROS parameter a node declares: its name, description and (optional) check."""
+
+    name: str
+    description: str
+    check: Check | None = None
+
+
+def param(description: str, check: Check | None = None, *, name: str | None = None, default: Any = MISSING) -> Any:
+    """A dataclass field that is a parameter: ``description`` (unit first, as 'm/s: ...'), its
+    ``check``, and its ``name`` in config/ when that is not the section prefix plus the field name."""
+    metadata = {"description": description, "check": check, "name": name}
+    return field(metadata=metadata) if default is MISSING else field(default=default, metadata=metadata)
+
+
+def _parameters(cls: type) -> list[Field]:
+    return [f for f in fields(cls) if "description" in f.metadata]
+
+
+def config_name(cls: type, f: Field) -> str:
+    """The field's parameter name: its own, or the class's ``SECTION`` prefix + its field name."""
+    return f.metadata.get("name") or getattr(cls, "SECTION", "") + f.name
+
+
+def specs_of(cls: type) -> tuple[ParamSpec, ...]:
+    """The node's declarations of ``cls``'s parameters (checked by ``cls`` itself when built)."""
+    return tuple(ParamSpec(config_name(cls, f), f.metadata["description"]) for f in _parameters(cls))
+
+
+def from_values(cls: type[T], values: Mapping[str, Any], **derived: Any) -> T:
+    """``cls`` from parameter values (by each field's parameter name) and the ``derived`` fields
+    that are no parameters; ValueError names what is missing or bad."""
+    kwargs = dict(derived)
+    missing = []
+    for f in _parameters(cls):
+        key = config_name(cls, f)
+        if key in values:
+            kwargs[f.name] = values[key]
+        elif f.default is MISSING and f.default_factory is MISSING:
+            missing.append(key)
+    if missing:
+        raise ValueError(f"parameters missing: {', '.join(missing)}")
+    return cls(**kwargs)
+
+
+def check_fields(obj: Any) -> None:
+    """ValueError naming the first parameter field of ``obj`` whose value fails its check."""
+    cls = type(obj)
+    for f in _parameters(cls):
+        check: Check | None = f.metadata["check"]
+        value = getattr(obj, f.name)
+        if check is not None and not check.passes(value):
+            raise ValueError(f"parameter '{config_name(cls, f)}' = {value!r} is invalid: must be {check.requirement}")

@@ -1,0 +1,92 @@
+"""One wiring: the headless transport equals the nodes' message path.
+
+The batch's :class:`HeadlessGraph` hands each hop's value straight to the next core. Here a
+subclass puts every hop through the message the nodes exchange, serialised to CDR and back as
+DDS carries it, with the nodes' own conversion functions (arena_sim's pose message, the bridge's
+reading of it, the swarm state's and the plan's messages, the tracker's plan input, the
+stimulus). Same seed, same configuration (with a scripted marker loss, which the nodes apply):
+the tracker must decide the same pulses for the first simulated minute: the same cyborgs, kinds,
+amplitudes and times, and the values it reports of the state that caused it (heading error,
+speed) to the precision of the Stimulus message's float32 fields.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+from rclpy.serialization import deserialize_message, serialize_message
+
+from arena_sim.node import pose_msg
+from cyborg_common import pulse as pulse_msg
+from cyborg_common.swarm_state import fill_msg, from_msg
+from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmState
+from geometry_msgs.msg import PoseStamped
+from mocap_bridge.node import pose_of
+from stim_tracker.node import plan_input
+from swarm_experiment.graph import ARENA_SIM, SimExperiment, sim_graph
+from swarm_experiment.headless import HeadlessGraph
+from tgi_planner.nodes import plan_to_msg
+
+MINUTE = 60.0  # s
+LEADER_LOSS = "cyborg00@20+6"  # the leader's marker lost at 20 s for 6 s, as in the paper's Exp 2
+
+
+def decisions(pulses) -> list[tuple]:
+    """What a pulse decides: when, for whom, which kind, how strong (V, to the wire's float32), how long."""
+    return [(t, p.cyborg_id, p.kind, round(p.amplitude, 6), p.duration, p.pulse_frequency) for t, p in pulses]
+
+
+def over_the_wire(msg):
+    return deserialize_message(serialize_message(msg), type(msg))
+
+
+class MessageWiring(HeadlessGraph):
+    """Every hop through its message, as between the node processes."""
+
+    def deliver_pose(self, frame, i):
+        return pose_of(over_the_wire(pose_msg(frame, i, "world")))
+
+    def deliver_state(self, state):
+        return from_msg(over_the_wire(fill_msg(SwarmState(), state)))
+
+    def deliver_plan(self, plan, state, received):
+        return plan_input(over_the_wire(plan_to_msg(plan, state)), received)
+
+    def deliver_pulse(self, pulse):
+        return pulse_msg.from_msg(over_the_wire(pulse_msg.fill_msg(Stimulus(), pulse)))
+
+
+def graph(algorithm: str) -> list:
+    nodes = sim_graph(SimExperiment(algorithm=algorithm, seed=3, duration=MINUTE))
+    return [replace(n, parameters={**n.parameters, "mocap.scripted_occlusions": LEADER_LOSS})
+            if n.name == ARENA_SIM else n for n in nodes]
+
+
+def test_headless_and_message_wiring_decide_identical_pulses_for_a_minute():
+    for algorithm in ("tgi", "boids"):
+        headless = HeadlessGraph(graph(algorithm), algorithm, 3)
+        wired = MessageWiring(graph(algorithm), algorithm, 3)
+        headless.run(MINUTE, stop_when_arrived=False)
+        wired.run(MINUTE, stop_when_arrived=False)
+        assert len(headless.record.pulses) > 100, algorithm
+        assert decisions(headless.record.pulses) == decisions(wired.record.pulses), algorithm
+        for (_, a), (_, b) in zip(headless.record.pulses, wired.record.pulses):
+            assert abs(a.heading_error - b.heading_error) < 1e-6 and abs(a.speed - b.speed) < 1e-8
+        assert headless.record.applied == wired.record.applied, algorithm
+
+
+def test_the_nodes_scripted_marker_loss_reaches_the_headless_bridge():
+    g = HeadlessGraph(graph("tgi"), "tgi", 3)
+    g.run(30.0, stop_when_arrived=False)
+    run = g.run_data()
+    leader = list(run.ids).index(run.leader_id)
+    lost = [t for t, seen in zip(run.times, run.tracked[:, leader]) if not seen]
+    # untracked from the tracking timeout (0.5 s) after the loss until the marker is back at 26 s
+    assert lost and 20.4 < min(lost) < 20.6 and 25.9 < max(lost) < 26.0
+
+
+def test_a_pose_message_carries_what_the_bridge_reads():
+    msg = PoseStamped()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 12, 500_000_000
+    msg.pose.position.x, msg.pose.orientation.w = 1.25, 1.0
+    stamp, position, orientation = pose_of(msg)
+    assert stamp == 12.5 and position == (1.25, 0.0, 0.0) and orientation == (0.0, 0.0, 0.0, 1.0)
