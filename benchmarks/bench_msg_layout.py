@@ -8,6 +8,7 @@ serialize, deserialize, back to numpy arrays, as a publisher and a subscriber do
 
     python benchmarks/bench_msg_layout.py [--sizes 20,100,1000] [--repeat N]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -23,10 +24,12 @@ from cyborg_msgs.msg import SwarmState
 
 
 def arrays_cycle(state: SwarmArrays) -> None:
+    """One publish-and-take cycle of the primitive-array SwarmState."""
     from_msg(deserialize_message(serialize_message(fill_msg(SwarmState(), state)), SwarmState))
 
 
 def nested_cycle(state: SwarmArrays) -> None:
+    """The same cycle through a nested sequence (geometry_msgs/PoseArray)."""
     msg = PoseArray()
     poses = []
     for x, y, h in zip(state.x.tolist(), state.y.tolist(), state.heading.tolist()):
@@ -40,6 +43,7 @@ def nested_cycle(state: SwarmArrays) -> None:
 
 
 def per_message_us(fn, state: SwarmArrays, repeat: int) -> float:
+    """Microseconds per cycle of ``fn``, the best of ``repeat`` runs."""
     fn(state)
     best = float("inf")
     for _ in range(5):  # best of 5 batches: the least disturbed by other load
@@ -51,6 +55,7 @@ def per_message_us(fn, state: SwarmArrays, repeat: int) -> float:
 
 
 def main() -> None:
+    """Measure both layouts at each size and print the figures."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", default="20,100,1000")
     ap.add_argument("--repeat", type=int, default=200)
@@ -60,7 +65,16 @@ def main() -> None:
     print(f"{'cyborgs':>8} {'arrays us':>10} {'nested us':>10} {'nested/arrays':>14}")
     for n in map(int, args.sizes.split(",")):
         s = SwarmArrays.empty(n)
-        for name in ("x", "y", "heading", "vx", "vy", "speed", "moving_direction", "last_valid_pose_time"):
+        for name in (
+            "x",
+            "y",
+            "heading",
+            "vx",
+            "vy",
+            "speed",
+            "moving_direction",
+            "last_valid_pose_time",
+        ):
             getattr(s, name)[:] = rng.normal(size=n)
         repeat = max(5, args.repeat * 20 // n)
         a = per_message_us(arrays_cycle, s, repeat)

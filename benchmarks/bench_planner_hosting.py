@@ -7,6 +7,7 @@ summed resident set size.
 
     python benchmarks/bench_planner_hosting.py [--followers 19] [--seconds 10]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -31,11 +32,15 @@ TICKS = os.sysconf("SC_CLK_TCK")
 
 
 def proc_tree(pid: int) -> list[int]:
-    out = subprocess.run(["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True, text=True).stdout.split()
+    """``pid`` and all its descendants."""
+    out = subprocess.run(
+        ["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True, text=True
+    ).stdout.split()
     return [pid] + [q for c in map(int, out) for q in proc_tree(c)]
 
 
 def cpu_seconds(pids: list[int]) -> float:
+    """User plus system CPU seconds of the processes, from /proc."""
     total = 0
     for pid in pids:
         fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
@@ -44,6 +49,7 @@ def cpu_seconds(pids: list[int]) -> float:
 
 
 def rss_mb(pids: list[int]) -> float:
+    """Summed resident set size (MB) of the processes."""
     kb = 0
     for pid in pids:
         for line in Path(f"/proc/{pid}/status").read_text().splitlines():
@@ -53,14 +59,26 @@ def rss_mb(pids: list[int]) -> float:
 
 
 def measure(mode: str, followers: int, seconds: float, log_dir: Path) -> dict:
+    """CPU, memory and plan rate of one way of hosting the planners."""
     graph, probe = Graph(log_dir), Probe("bench_probe")
     try:
         plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
         pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
         size = ["-p", f"swarm.size:={followers + 1}"]
         if mode == "processes":
-            procs = [graph.run("tgi_planner", "follower_planner", "--ros-args", *size, "-p", f"follower_id:={i}",
-                               "-r", f"__node:=follower_planner_{i:02d}") for i in range(1, followers + 1)]
+            procs = [
+                graph.run(
+                    "tgi_planner",
+                    "follower_planner",
+                    "--ros-args",
+                    *size,
+                    "-p",
+                    f"follower_id:={i}",
+                    "-r",
+                    f"__node:=follower_planner_{i:02d}",
+                )
+                for i in range(1, followers + 1)
+            ]
         else:
             procs = [graph.run("tgi_planner", "swarm_planners", "--ros-args", *size)]
         probe.wait_for_subscribers("/swarm/state", len(procs), timeout=120)
@@ -72,7 +90,9 @@ def measure(mode: str, followers: int, seconds: float, log_dir: Path) -> dict:
             pub.publish(fill_msg(SwarmState(), swarm(cyborgs, stamp=stamp[0])))
 
         t_next = time.monotonic()
-        wait_until(lambda: tick() or len({p.cyborg_id for p in plans}) >= followers, 60, "plans from all")
+        wait_until(
+            lambda: tick() or len({p.cyborg_id for p in plans}) >= followers, 60, "plans from all"
+        )
         pids = [q for p in procs for q in proc_tree(p.pid)]
         cpu0, t0, n0 = cpu_seconds(pids), time.monotonic(), len(plans)
         while time.monotonic() - t0 < seconds:
@@ -80,24 +100,35 @@ def measure(mode: str, followers: int, seconds: float, log_dir: Path) -> dict:
             tick()
             time.sleep(max(0.0, t_next - time.monotonic()))
         elapsed = time.monotonic() - t0
-        return {"cpu_cores": round((cpu_seconds(pids) - cpu0) / elapsed, 3), "rss_mb": round(rss_mb(pids), 1),
-                "plans_per_s": round((len(plans) - n0) / elapsed, 1), "processes": len(pids)}
+        return {
+            "cpu_cores": round((cpu_seconds(pids) - cpu0) / elapsed, 3),
+            "rss_mb": round(rss_mb(pids), 1),
+            "plans_per_s": round((len(plans) - n0) / elapsed, 1),
+            "processes": len(pids),
+        }
     finally:
         graph.stop_all()
         probe.close()
 
 
 def main() -> None:
+    """Measure both hostings and print the figures."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--followers", type=int, default=19)
     ap.add_argument("--seconds", type=float, default=10.0)
     args = ap.parse_args()
     log_dir = Path(os.environ.get("TMPDIR", "/tmp")) / "bench_planner_hosting"
     log_dir.mkdir(exist_ok=True)
-    results = {mode: measure(mode, args.followers, args.seconds, log_dir) for mode in ("processes", "one_process")}
+    results = {
+        mode: measure(mode, args.followers, args.seconds, log_dir)
+        for mode in ("processes", "one_process")
+    }
     for mode, r in results.items():
-        print(f"{mode:>12}: {r['cpu_cores']:.2f} cores, {r['rss_mb']:.0f} MB, {r['plans_per_s']:.0f} plans/s, "
-              f"{r['processes']} processes")
+        print(
+            f"{mode:>12}: {r['cpu_cores']:.2f} cores, {r['rss_mb']:.0f} MB, "
+            f"{r['plans_per_s']:.0f} plans/s, "
+            f"{r['processes']} processes"
+        )
     print(json.dumps({"planner_hosting": results}))
 
 

@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Source this file to get the built workspace in a shell: the venv (or /opt/ros/jazzy) plus install/.
 #   source scripts/env.sh
 # Every other script sources it. CYBORG_ENV_NO_INSTALL=1 skips install/ (used while building it).

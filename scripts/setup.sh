@@ -145,29 +145,31 @@ print(f"[setup] rewrote {fixed} CMake files")
 PY
 fi
 
-CURRENT_STEP="colcon build"
-step "colcon build"
-(
-  # shellcheck source=env.sh
-  CYBORG_ENV_NO_INSTALL=1 source "$ROOT/scripts/env.sh"
-  cd "$ROOT"
+build() {
+  # colcon build of the workspace with any extra colcon arguments, in a subshell.
   # (colcon warns that the venv on AMENT_PREFIX_PATH has no local_setup files: harmless, and
   #  rosidl finds its typesupports through that path, so it must stay.)
-  colcon --log-base "$ROOT/log" build --symlink-install \
-    --base-paths "$ROOT/src" --build-base "$ROOT/build" --install-base "$ROOT/install" \
-    --cmake-args -DBUILD_TESTING=OFF -DPython3_EXECUTABLE="$VENV/bin/python" \
-    --event-handlers console_cohesion- summary+
-)
+  (
+    # shellcheck source=env.sh
+    CYBORG_ENV_NO_INSTALL=1 source "$ROOT/scripts/env.sh"
+    cd "$ROOT"
+    colcon --log-base "$ROOT/log" build --symlink-install \
+      --base-paths "$ROOT/src" --build-base "$ROOT/build" --install-base "$ROOT/install" \
+      --event-handlers console_cohesion- summary+ "$@" \
+      --cmake-args -DBUILD_TESTING=OFF -DPython3_EXECUTABLE="$VENV/bin/python"
+  )
+}
+
+CURRENT_STEP="colcon build"
+step "colcon build"
+build
 
 CURRENT_STEP="verify"
 step "verifying: cyborg_msgs imports, node executables in place"
 if ! (verify); then
   # Seen once with the PyPI wheels: a first build installed only the typesupport libraries.
   step "verification failed; rebuilding cyborg_msgs once"
-  (CYBORG_ENV_NO_INSTALL=1 source "$ROOT/scripts/env.sh"; cd "$ROOT"
-   colcon --log-base "$ROOT/log" build --symlink-install --packages-select cyborg_msgs \
-     --base-paths "$ROOT/src" --build-base "$ROOT/build" --install-base "$ROOT/install" \
-     --cmake-args -DBUILD_TESTING=OFF -DPython3_EXECUTABLE="$VENV/bin/python" --cmake-force-configure)
+  build --packages-select cyborg_msgs --cmake-force-configure
   (verify) || fail "cyborg_msgs does not import or executables are missing after a rebuild"
 fi
 echo "$HASH" > "$STAMP"

@@ -1,4 +1,5 @@
 """Engines for tests, built from the shipped config so tests pin the documented model."""
+
 from __future__ import annotations
 
 from functools import lru_cache
@@ -21,7 +22,9 @@ def params() -> dict:
 
 
 def model(**changes) -> InsectModel:
-    return from_values(InsectModel, {f"model.{k}": v for k, v in {**params()["model"], **changes}.items()})
+    return from_values(
+        InsectModel, {f"model.{k}": v for k, v in {**params()["model"], **changes}.items()}
+    )
 
 
 @lru_cache
@@ -30,6 +33,14 @@ def arena(name: str = "paper", scale: float = 1.0) -> Arena:
     return a if scale == 1.0 else a.scaled(scale)
 
 
-def engine(n: int = 20, seed: int = 1, name: str = "paper", scale: float = 1.0, mocap: MocapParams | None = None,
-           **model_changes) -> ArenaEngine:
-    return ArenaEngine(arena(name, scale), model(**model_changes), n, seed, dt=params()["physics_dt"], mocap=mocap)
+def engine(
+    n: int = 20,
+    seed: int = 1,
+    name: str = "paper",
+    scale: float = 1.0,
+    mocap: MocapParams | None = None,
+    **model_changes,
+) -> ArenaEngine:
+    return ArenaEngine(
+        arena(name, scale), model(**model_changes), n, seed, dt=params()["physics_dt"], mocap=mocap
+    )

@@ -1,5 +1,7 @@
 """Shared fixtures. Isolation first: this test run gets its own ROS domain, localhost-only
-discovery and its own log directory, before anything imports rclpy."""
+discovery and its own log directory, before anything imports rclpy.
+"""
+
 from __future__ import annotations
 
 import os
@@ -8,7 +10,9 @@ import tempfile
 from pathlib import Path
 
 # One domain per test run (valid Fast DDS domains are 0..232); children inherit the environment.
-os.environ["ROS_DOMAIN_ID"] = str(int(os.environ.get("CYBORG_TEST_DOMAIN_ID", 100 + os.getpid() % 100)))
+os.environ["ROS_DOMAIN_ID"] = str(
+    int(os.environ.get("CYBORG_TEST_DOMAIN_ID", 100 + os.getpid() % 100))
+)
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_LOCALHOST_ONLY", None)  # deprecated in Jazzy; the range above replaces it
 os.environ.setdefault("ROS_LOG_DIR", tempfile.mkdtemp(prefix="cyborg_ros_logs_"))

@@ -9,6 +9,7 @@
   to publish into the graph and wait for what comes out. Waits poll a condition with a
   deadline; nothing sleeps a fixed time.
 """
+
 from __future__ import annotations
 
 import threading
@@ -38,11 +39,17 @@ class Graph(ProcessGraph):
 
     def run(self, pkg: str, exe: str, *args: str, env: dict[str, str] | None = None) -> NodeProcess:
         """``scripts/ros2_run.sh pkg exe args...``, as a user starts nodes."""
-        return self.start_command(["bash", str(ROS2_RUN), pkg, exe, *args], self._label(f"{pkg}.{exe}"), env, ROOT)
+        return self.start_command(
+            ["bash", str(ROS2_RUN), pkg, exe, *args], self._label(f"{pkg}.{exe}"), env, ROOT
+        )
 
-    def run_python(self, script: Path, *args: str, env: dict[str, str] | None = None) -> NodeProcess:
+    def run_python(
+        self, script: Path, *args: str, env: dict[str, str] | None = None
+    ) -> NodeProcess:
         """A test fixture node that is not an installed executable."""
-        return self.start_command(["python", str(script), *args], self._label(script.stem), env, ROOT)
+        return self.start_command(
+            ["python", str(script), *args], self._label(script.stem), env, ROOT
+        )
 
     def _label(self, name: str) -> str:
         return f"{len(self.processes):02d}_{name}"
@@ -93,15 +100,27 @@ class Probe:
 
     def wait_for_messages(self, topic: str, count: int = 1, timeout: float = 20.0) -> list[Any]:
         bucket = self.received[topic]
-        wait_until(lambda: len(bucket) >= count, timeout, f"{count} messages on {topic} (got {len(bucket)})")
+        wait_until(
+            lambda: len(bucket) >= count,
+            timeout,
+            f"{count} messages on {topic} (got {len(bucket)})",
+        )
         with self._lock:
             return list(bucket)
 
     def wait_for_publishers(self, topic: str, count: int = 1, timeout: float = 20.0) -> None:
-        wait_until(lambda: self.node.count_publishers(topic) >= count, timeout, f"{count} publishers on {topic}")
+        wait_until(
+            lambda: self.node.count_publishers(topic) >= count,
+            timeout,
+            f"{count} publishers on {topic}",
+        )
 
     def wait_for_subscribers(self, topic: str, count: int = 1, timeout: float = 20.0) -> None:
-        wait_until(lambda: self.node.count_subscribers(topic) >= count, timeout, f"{count} subscribers on {topic}")
+        wait_until(
+            lambda: self.node.count_subscribers(topic) >= count,
+            timeout,
+            f"{count} subscribers on {topic}",
+        )
 
     def close(self) -> None:
         self.node.destroy_node()

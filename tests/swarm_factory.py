@@ -1,4 +1,5 @@
 """Hand-made swarm states for unit tests."""
+
 from __future__ import annotations
 
 import numpy as np

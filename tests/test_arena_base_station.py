@@ -1,4 +1,5 @@
 """arena_sim's simulated base station over real UDP sockets on loopback."""
+
 from __future__ import annotations
 
 import socket
@@ -6,15 +7,39 @@ import socket
 import pytest
 
 from arena_sim.base_station import BaseStation, BaseStationParams, StopCommand, UdpBaseStation
-from backpack_radio.protocol import (Ack, AckResult, AddressMode, Channel, Frame, FrameDecoder, Heartbeat,
-                                     StimulusBatch, StimulusCommand, StimState, StopAll, Telemetry, encode)
+from backpack_radio.protocol import (
+    Ack,
+    AckResult,
+    AddressMode,
+    Channel,
+    Frame,
+    FrameDecoder,
+    Heartbeat,
+    StimState,
+    StimulusBatch,
+    StimulusCommand,
+    StopAll,
+    Telemetry,
+    encode,
+)
 from graph_harness import wait_until
 
 
 @pytest.fixture
 def station():
-    s = UdpBaseStation("127.0.0.1", 0, BaseStation(4, BaseStationParams(
-        telemetry_period=1.0, battery_start=4.1, battery_drain_per_pulse=0.01, battery_drain_per_second=0.001)))
+    s = UdpBaseStation(
+        "127.0.0.1",
+        0,
+        BaseStation(
+            4,
+            BaseStationParams(
+                telemetry_period=1.0,
+                battery_start=4.1,
+                battery_drain_per_pulse=0.01,
+                battery_drain_per_second=0.001,
+            ),
+        ),
+    )
     yield s
     s.close()
 
@@ -34,11 +59,15 @@ def receive(sock, decoder: FrameDecoder) -> list[Frame]:
 
 
 def test_frames_are_acked_commands_returned_and_telemetry_reported(station, driver):
-    batch = StimulusBatch((StimulusCommand(1, Channel.CERCI, 2000, 500, 50),
-                           StimulusCommand(9, Channel.LEFT_ANTENNA, 2000, 500, 50)))
+    batch = StimulusBatch(
+        (
+            StimulusCommand(1, Channel.CERCI, 2000, 500, 50),
+            StimulusCommand(9, Channel.LEFT_ANTENNA, 2000, 500, 50),
+        )
+    )
     driver.sendto(encode(Frame(41, batch)), ("127.0.0.1", station.port))
     commands = wait_until(lambda: station.poll(now=10.0), 5, "the batch at the base station")
-    assert [c.backpack_id for c in commands] == [1]            # backpack 9 does not exist
+    assert [c.backpack_id for c in commands] == [1]  # backpack 9 does not exist
     decoder, frames = FrameDecoder(), []
     while not any(isinstance(f.body, Telemetry) for f in frames):
         frames += receive(driver, decoder)
@@ -52,8 +81,12 @@ def test_frames_are_acked_commands_returned_and_telemetry_reported(station, driv
 
 
 def test_stop_all_broadcast_and_unicast(station, driver):
-    driver.sendto(encode(Frame(1, StopAll())) + encode(Frame(2, StopAll(), AddressMode.UNICAST, 2))
-                  + encode(Frame(3, Heartbeat(5))), ("127.0.0.1", station.port))
+    driver.sendto(
+        encode(Frame(1, StopAll()))
+        + encode(Frame(2, StopAll(), AddressMode.UNICAST, 2))
+        + encode(Frame(3, Heartbeat(5))),
+        ("127.0.0.1", station.port),
+    )
     commands = wait_until(lambda: station.poll(now=0.0), 5, "the stop-all frames")
     assert commands == [StopCommand(None), StopCommand([2])]
     acks = []

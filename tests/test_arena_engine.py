@@ -1,4 +1,5 @@
 """arena_sim's engine: the behaviour that matters, with statistics over many seeded insects."""
+
 from __future__ import annotations
 
 import math
@@ -8,8 +9,8 @@ import pytest
 
 from arena_factory import arena, engine
 from arena_sim.engine import Channel, wrap
-from cyborg_common.contract import ArenaEventKind, Condition
 from arena_sim.mocap import MocapParams, ScriptedOcclusion
+from cyborg_common.contract import ArenaEventKind, Condition
 
 
 def run(e, seconds: float, events: list | None = None) -> None:
@@ -30,25 +31,28 @@ def test_free_walkers_stay_inside_the_walls_and_rarely_overlap():
             d = np.hypot(*(e.pos[:, None, :] - e.pos[None, :, :]).transpose(2, 0, 1))
             entangled = e.mode == Condition.ENTANGLED
             close = np.triu(d < 0.02, 1) & ~(entangled[:, None] & entangled[None, :])
-            overlapping += int(np.sum(close))   # centres closer than 2 cm, one on the other, not entangled
+            overlapping += int(
+                np.sum(close)
+            )  # centres closer than 2 cm, one on the other, not entangled
             samples += 1
-    assert overlapping / samples < 0.1   # well under one overlapping pair per snapshot
+    assert overlapping / samples < 0.1  # well under one overlapping pair per snapshot
     starts = sum(ev.kind == ArenaEventKind.ENTANGLEMENT_START for ev in events)
-    assert starts <= 3                    # 20 free insects, 5 minutes: entanglements are rare
+    assert starts <= 3  # 20 free insects, 5 minutes: entanglements are rare
     moved = np.hypot(*(e.pos - engine(20, seed=3).pos).T)
-    assert np.median(moved) > 0.1         # and they do walk
+    assert np.median(moved) > 0.1  # and they do walk
 
 
 def response(channel: int, seeds=range(120), amplitude: float = 2.0, **changes):
     """Heading change (rad, left positive) and mean speed (m/s) during the response to one pulse,
-    per seed, for single insects in the middle of a large open field; None where none came."""
+    per seed, for single insects in the middle of a large open field; None where none came.
+    """
     out = []
     for seed in seeds:
         e = engine(1, seed=seed, name="open_field", scale=4.0, **changes)
         e.place(0, 7.0, 7.0, 0.0, Condition.WALKING)
         run(e, 0.5)
         e.apply_stimulus(0, channel, amplitude, 0.5, 50.0)
-        while e.t < 1.0 and e.mode[0] != Condition.RESPONDING:   # latency is at most 0.25 s
+        while e.t < 1.0 and e.mode[0] != Condition.RESPONDING:  # latency is at most 0.25 s
             e.step()
         if e.mode[0] != Condition.RESPONDING:
             out.append(None)
@@ -66,19 +70,21 @@ def response(channel: int, seeds=range(120), amplitude: float = 2.0, **changes):
 def test_antennal_pulses_turn_the_documented_way_and_amount(channel, sign):
     results = response(channel)
     responders = [r for r in results if r is not None]
-    assert 0.7 <= len(responders) / len(results) <= 0.97          # response probability 0.85, not 1
+    assert 0.7 <= len(responders) / len(results) <= 0.97  # response probability 0.85, not 1
     turns = np.degrees([t for t, _ in responders]) * sign
-    assert np.mean(turns > 0) > 0.95                               # left turns left, right turns right
-    assert 70 <= np.median(turns) <= 150                           # 80 to 150 degrees, less at higher voltage
+    assert np.mean(turns > 0) > 0.95  # left turns left, right turns right
+    assert 70 <= np.median(turns) <= 150  # 80 to 150 degrees, less at higher voltage
 
 
 def test_cercal_pulse_accelerates():
-    free = [s for s in (r for r in response(Channel.CERCI, amplitude=0.1)) if s is None]  # below threshold: none respond
+    free = [
+        s for s in (r for r in response(Channel.CERCI, amplitude=0.1)) if s is None
+    ]  # below threshold: none respond
     assert len(free) == 120
     results = [r for r in response(Channel.CERCI) if r is not None]
     speeds = [s for _, s in results]
-    assert 0.035 <= np.median(speeds) <= 0.065                     # 4 to 6 cm/s, against about 3 free
-    assert np.median(np.abs(np.degrees([t for t, _ in results]))) < 40   # mostly straight on
+    assert 0.035 <= np.median(speeds) <= 0.065  # 4 to 6 cm/s, against about 3 free
+    assert np.median(np.abs(np.degrees([t for t, _ in results]))) < 40  # mostly straight on
 
 
 def test_higher_voltage_turns_less():
@@ -88,7 +94,7 @@ def test_higher_voltage_turns_less():
 
 
 def response_rate(e, ids, channel=Channel.LEFT_ANTENNA) -> float:
-    while (e.mode[ids] == Condition.RESPONDING).any():   # earlier responses run out first
+    while (e.mode[ids] == Condition.RESPONDING).any():  # earlier responses run out first
         e.step()
     for i in ids:
         e.apply_stimulus(int(i), channel, 2.0, 0.5, 50.0)
@@ -104,14 +110,14 @@ def test_habituation_lowers_the_response_and_rest_restores_it():
     e = engine(60, seed=5, name="open_field", scale=2.0)
     ids = np.arange(60)
     fresh = e.responsiveness.copy()
-    for _ in range(120):   # a pulse every 0.5 s for a minute
+    for _ in range(120):  # a pulse every 0.5 s for a minute
         for i in ids:
             e.apply_stimulus(int(i), Channel.CERCI, 2.0, 0.5, 50.0)
         run(e, e.t + 0.5)
     tired = e.responsiveness.copy()
     assert np.all(tired < 0.75 * fresh)
     tired_rate = response_rate(e, ids)
-    run(e, e.t + 600)      # ten minutes of rest
+    run(e, e.t + 600)  # ten minutes of rest
     assert np.all(e.responsiveness > 0.9)
     rested_rate = response_rate(e, ids)
     assert rested_rate > tired_rate + 0.15
@@ -137,9 +143,10 @@ def test_a_stimulated_insect_driven_into_a_neighbour_entangles_more_often_than_a
 
 def wedged_engine(seed: int):
     """An insect walking along the first rock of the paper arena, its side against it, until it
-    catches on the edge (the wedge rate raised so the scene sets itself quickly)."""
+    catches on the edge (the wedge rate raised so the scene sets itself quickly).
+    """
     e = engine(1, seed=seed, wedge_rate=2.0, rest_bout_mean=1e-3, walk_bout_mean=1e6)
-    x = 1.30   # west of the rock at y = 1.68; step east until the body touches it
+    x = 1.30  # west of the rock at y = 1.68; step east until the body touches it
     while e.arena.rock_distance(np.array([[x, 1.68]]))[0] > e.model.body_width / 2 + 0.004:
         x += 0.002
     e.place(0, x, 1.68, math.pi / 2)
@@ -153,26 +160,30 @@ def test_a_wedged_insect_stays_wedged_until_pulled_or_turned_free():
     stayed, freed_by_pulses = [], []
     for seed in range(30):
         e, events = wedged_engine(seed)
-        assert e.mode[0] == Condition.WEDGED and any(ev.kind == ArenaEventKind.WEDGED for ev in events)
+        assert e.mode[0] == Condition.WEDGED and any(
+            ev.kind == ArenaEventKind.WEDGED for ev in events
+        )
         where = e.pos[0].copy()
         run(e, e.t + 10)
-        stayed.append(e.mode[0] == Condition.WEDGED and np.allclose(e.pos[0], where, atol=0.01))  # no walking off
+        stayed.append(
+            e.mode[0] == Condition.WEDGED and np.allclose(e.pos[0], where, atol=0.01)
+        )  # no walking off
         pulsed: list = []
-        for _ in range(6):      # then six turning pulses (it may catch again at once: the raised rate)
+        for _ in range(6):  # then six turning pulses (it may catch again at once: the raised rate)
             e.apply_stimulus(0, Channel.RIGHT_ANTENNA, 2.0, 0.5, 50.0)
             run(e, e.t + 1.0, pulsed)
         freed_by_pulses.append(any(ev.kind == ArenaEventKind.FREED for ev in pulsed))
-    assert np.mean(stayed) > 0.8                  # about 92 % stay 10 s on their own (1/120 per s)
-    assert np.mean(freed_by_pulses) > 0.6         # each responded pulse frees with probability 0.4
+    assert np.mean(stayed) > 0.8  # about 92 % stay 10 s on their own (1/120 per s)
+    assert np.mean(freed_by_pulses) > 0.6  # each responded pulse frees with probability 0.4
 
 
 def recovery_time(seed: int, neighbour: bool) -> float:
     e = engine(2, seed=seed, name="open_field", scale=3.0)
     e.place(0, 5.0, 5.0, 0.0, Condition.OVERTURNED)
-    e.place(1, 5.0 if neighbour else 8.0, 5.04, 0.0, Condition.RESTING)   # side by side, 4 cm apart
+    e.place(1, 5.0 if neighbour else 8.0, 5.04, 0.0, Condition.RESTING)  # side by side, 4 cm apart
     events: list = []
     while e.mode[0] == Condition.OVERTURNED and e.t < 300:
-        e.mode[1] = Condition.RESTING   # the neighbour stays put, within reach or not
+        e.mode[1] = Condition.RESTING  # the neighbour stays put, within reach or not
         events += e.step().events
     assert any(ev.kind == ArenaEventKind.RECOVERY for ev in events)
     return e.t
@@ -181,7 +192,7 @@ def recovery_time(seed: int, neighbour: bool) -> float:
 def test_a_neighbour_helps_an_overturned_insect_recover():
     aided = np.mean([recovery_time(s, True) for s in range(40)])
     alone = np.mean([recovery_time(s, False) for s in range(40)])
-    assert aided < 8 and alone > 15 and alone > 3 * aided   # a few seconds against tens of seconds
+    assert aided < 8 and alone > 15 and alone > 3 * aided  # a few seconds against tens of seconds
 
 
 def test_hills_slow_uphill_walkers():
@@ -189,7 +200,7 @@ def test_hills_slow_uphill_walkers():
     hill = a.hills[1]
     p = np.array([[hill.center[0] - hill.sigma, hill.center[1]]])
     _, slope = a.terrain(p)
-    assert slope[0, 0] > 0.1                    # climbing east there
+    assert slope[0, 0] > 0.1  # climbing east there
     e = engine(1, seed=0, rest_bout_mean=1e-6 * 0 + 1e6, walk_bout_mean=1e6, turn_noise=0.0)
     e.place(0, float(p[0, 0]) - 0.05, float(p[0, 1]), 0.0)
     run(e, 2.0)
@@ -205,6 +216,7 @@ def test_same_seed_same_run_and_another_seed_another():
                 e.apply_stimulus(int(rng.integers(20)), int(rng.integers(3)), 2.0, 0.5, 50.0)
             e.step()
         return np.concatenate((e.pos.ravel(), e.heading, e.habituation))
+
     assert np.array_equal(trajectory(7), trajectory(7))
     assert not np.allclose(trajectory(7), trajectory(8))
 
@@ -219,8 +231,14 @@ def test_the_simulated_backpack_clamps_to_2_5_volts_and_ignores_nonsense():
 
 
 def test_mocap_frames_at_the_rate_with_scripted_gaps_and_never_zeros():
-    mocap = MocapParams(rate=100.0, position_noise=0.001, yaw_noise=0.005, occlusion_rate=0.0, occlusion_mean=0.3,
-                        scripted=(ScriptedOcclusion(0, 2.0, 1.5),))
+    mocap = MocapParams(
+        rate=100.0,
+        position_noise=0.001,
+        yaw_noise=0.005,
+        occlusion_rate=0.0,
+        occlusion_mean=0.3,
+        scripted=(ScriptedOcclusion(0, 2.0, 1.5),),
+    )
     e = engine(5, seed=2, mocap=mocap)
     frames = []
     while e.t < 5.0 - 1e-9:
@@ -238,10 +256,12 @@ def test_mocap_frames_at_the_rate_with_scripted_gaps_and_never_zeros():
 
 
 def test_random_occlusions_are_short_gaps():
-    mocap = MocapParams(rate=100.0, position_noise=0.0, yaw_noise=0.0, occlusion_rate=0.2, occlusion_mean=0.3)
+    mocap = MocapParams(
+        rate=100.0, position_noise=0.0, yaw_noise=0.0, occlusion_rate=0.2, occlusion_mean=0.3
+    )
     e = engine(20, seed=2, mocap=mocap)
     seen = []
     while e.t < 60 - 1e-9:
         seen += [f.visible for f in e.step().mocap]
     hidden = 1 - np.mean(seen)
-    assert 0.02 < hidden < 0.12   # rate 0.2/s x 0.3 s: about 6 % of frames
+    assert 0.02 < hidden < 0.12  # rate 0.2/s x 0.3 s: about 6 % of frames

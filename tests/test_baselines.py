@@ -1,4 +1,5 @@
 """The leader's goal planner, BOIDS and individual control on hand-made configurations."""
+
 from __future__ import annotations
 
 import math
@@ -6,15 +7,23 @@ import math
 import numpy as np
 import pytest
 
+from cyborg_common.contract import PlanMode
 from swarm_factory import swarm
 from tgi_planner.boids import BoidsFollower, BoidsParams
 from tgi_planner.individual import IndividualFollower, IndividualParams
 from tgi_planner.leader import GoalParams, GoalPlanner
-from cyborg_common.contract import PlanMode
 
-G = GoalParams(goal_radius=0.3, arrival_tolerance=0.1, speed_gain=1.0, stall_window=10.0, stall_progress=0.05,
-               escape_angle=math.pi / 2, escape_duration=5.0, dt=0.1)
-I = IndividualParams(goal_radius=0.3, arrival_tolerance=0.1, speed_gain=1.0, dt=0.1)
+G = GoalParams(
+    goal_radius=0.3,
+    arrival_tolerance=0.1,
+    speed_gain=1.0,
+    stall_window=10.0,
+    stall_progress=0.05,
+    escape_angle=math.pi / 2,
+    escape_duration=5.0,
+    dt=0.1,
+)
+INDIVIDUAL = IndividualParams(goal_radius=0.3, arrival_tolerance=0.1, speed_gain=1.0, dt=0.1)
 GOAL = (3.0, 1.0)
 
 
@@ -23,6 +32,7 @@ def direction(plan) -> float:
 
 
 # --- leader ------------------------------------------------------------------------------------
+
 
 def test_leader_steers_to_the_goal_point_then_holds_while_inside_the_goal_region():
     g = GoalPlanner(0, G, GOAL)
@@ -33,7 +43,10 @@ def test_leader_steers_to_the_goal_point_then_holds_while_inside_the_goal_region
     p = g.plan(swarm([(0, 2.8, 1.0)], stamp=1.0))
     assert p.mode is PlanMode.GO_TO_GOAL and direction(p) == pytest.approx(0.0)
     # within 0.1 m: arrived, and it holds wherever it wanders inside the region ...
-    modes = [g.plan(swarm([(0, x, 1.0)], stamp=2.0 + k)).mode for k, x in enumerate((2.91, 2.8, 2.71, 3.29))]
+    modes = [
+        g.plan(swarm([(0, x, 1.0)], stamp=2.0 + k)).mode
+        for k, x in enumerate((2.91, 2.8, 2.71, 3.29))
+    ]
     assert modes == [PlanMode.HOLD] * 4
     # ... until it leaves it; then it is steered back to the point
     p = g.plan(swarm([(0, 3.31, 1.0)], stamp=7.0))
@@ -45,26 +58,38 @@ def test_a_new_goal_means_arriving_again():
     g = GoalPlanner(0, G, GOAL)
     assert g.plan(swarm([(0, 3.0, 1.0)])).mode is PlanMode.HOLD
     g.set_goal((3.0, 1.2))
-    assert g.plan(swarm([(0, 3.0, 1.0)], stamp=1.0)).mode is PlanMode.GO_TO_GOAL   # 0.2 m from the new point
+    assert (
+        g.plan(swarm([(0, 3.0, 1.0)], stamp=1.0)).mode is PlanMode.GO_TO_GOAL
+    )  # 0.2 m from the new point
 
 
 @pytest.mark.parametrize("tolerance", [0.0, 0.31, math.nan])
 def test_the_arrival_tolerance_must_lie_within_the_goal_region(tolerance):
     with pytest.raises(ValueError, match="arrival_tolerance"):
-        GoalParams(goal_radius=0.3, arrival_tolerance=tolerance, speed_gain=1.0, stall_window=10.0,
-                   stall_progress=0.05, escape_angle=math.pi / 2, escape_duration=5.0, dt=0.1)
+        GoalParams(
+            goal_radius=0.3,
+            arrival_tolerance=tolerance,
+            speed_gain=1.0,
+            stall_window=10.0,
+            stall_progress=0.05,
+            escape_angle=math.pi / 2,
+            escape_duration=5.0,
+            dt=0.1,
+        )
     with pytest.raises(ValueError, match="arrival_tolerance"):
         IndividualParams(goal_radius=0.3, arrival_tolerance=tolerance, speed_gain=1.0, dt=0.1)
 
 
 def test_a_stalled_leader_turns_away_then_retries_on_alternating_sides():
     g = GoalPlanner(0, G, GOAL)
-    headings = [(t, direction(g.plan(swarm([(0, 1.0, 1.0)], stamp=t)))) for t in np.arange(0, 40, 0.5)]
+    headings = [
+        (t, direction(g.plan(swarm([(0, 1.0, 1.0)], stamp=t)))) for t in np.arange(0, 40, 0.5)
+    ]
     by_time = dict(headings)
-    assert by_time[5.0] == pytest.approx(0.0)          # not yet stalled
-    assert by_time[12.0] == pytest.approx(-90.0)       # stalled at t = 10: first escape to the right
-    assert by_time[16.0] == pytest.approx(0.0)         # escape over at t = 15: retry the goal
-    assert by_time[27.0] == pytest.approx(90.0)        # stalled again at t = 25: now to the left
+    assert by_time[5.0] == pytest.approx(0.0)  # not yet stalled
+    assert by_time[12.0] == pytest.approx(-90.0)  # stalled at t = 10: first escape to the right
+    assert by_time[16.0] == pytest.approx(0.0)  # escape over at t = 15: retry the goal
+    assert by_time[27.0] == pytest.approx(90.0)  # stalled again at t = 25: now to the left
 
 
 def test_a_progressing_leader_never_escapes():
@@ -78,13 +103,15 @@ def test_leader_restarts_its_stall_clock_when_time_goes_back():
     g = GoalPlanner(0, G, GOAL)
     for t in np.arange(0, 9.5, 0.5):
         g.plan(swarm([(0, 1.0, 1.0)], stamp=100 + t))
-    p = g.plan(swarm([(0, 1.0, 1.0)], stamp=0.0))     # a replay restarted
+    p = g.plan(swarm([(0, 1.0, 1.0)], stamp=0.0))  # a replay restarted
     assert direction(p) == pytest.approx(0.0)
     assert direction(g.plan(swarm([(0, 1.0, 1.0)], stamp=5.0))) == pytest.approx(0.0)
     for t in np.arange(100, 103, 0.5):  # stalled at once (no progress since t = 5) and escaping ...
         p = g.plan(swarm([(0, 1.0, 1.0)], stamp=t))
     assert direction(p) != pytest.approx(0.0)
-    assert direction(g.plan(swarm([(0, 1.0, 1.0)], stamp=1.0))) == pytest.approx(0.0)  # ... until a restart
+    assert direction(g.plan(swarm([(0, 1.0, 1.0)], stamp=1.0))) == pytest.approx(
+        0.0
+    )  # ... until a restart
 
 
 def test_untracked_leader_holds_and_new_goal_is_used():
@@ -103,14 +130,24 @@ def test_goal_parameters_are_validated():
 
 # --- BOIDS -------------------------------------------------------------------------------------
 
-B = BoidsParams(sensing_range=1.0, separation_range=0.15, w_separation=1.5, w_alignment=1.0, w_cohesion=1.0,
-                w_leader=1.0, speed=0.05, dt=0.1)
+B = BoidsParams(
+    sensing_range=1.0,
+    separation_range=0.15,
+    w_separation=1.5,
+    w_alignment=1.0,
+    w_cohesion=1.0,
+    w_leader=1.0,
+    speed=0.05,
+    dt=0.1,
+)
 
 
 def test_boids_separation_acts_on_a_close_pair():
     p = BoidsFollower(3, 0, B).plan(swarm([(3, 1.0, 1.0), (4, 1.08, 1.0)]))
     assert p.mode is PlanMode.FLOCK
-    assert p.desired_velocity[0] < 0  # separation (1.5) beats cohesion (1.0): pushed away, i.e. stimulated
+    assert (
+        p.desired_velocity[0] < 0
+    )  # separation (1.5) beats cohesion (1.0): pushed away, i.e. stimulated
 
 
 def test_boids_without_close_neighbours_gathers():
@@ -120,7 +157,8 @@ def test_boids_without_close_neighbours_gathers():
 
 def test_boids_aligns_and_follows_the_leader():
     p = BoidsFollower(3, 0, BoidsParams(**{**B.__dict__, "w_cohesion": 0.0, "w_leader": 0.0})).plan(
-        swarm([(3, 1.0, 1.0), (4, 1.5, 1.0, 0.0, True, 0.0, 0.03)]))
+        swarm([(3, 1.0, 1.0), (4, 1.5, 1.0, 0.0, True, 0.0, 0.03)])
+    )
     assert direction(p) == pytest.approx(90.0)
     p = BoidsFollower(3, 0, B).plan(swarm([(3, 1.0, 1.0), (0, 1.0, 1.6)]))
     assert direction(p) == pytest.approx(90.0) and p.target_cyborg_id == 0
@@ -132,10 +170,13 @@ def test_boids_alone_holds():
 
 # --- individual control ------------------------------------------------------------------------
 
+
 def test_individual_control_always_steers_at_the_goal():
-    f = IndividualFollower(7, I, GOAL)
-    p = f.plan(swarm([(7, 3.0, 0.0), (8, 3.05, 0.0)]))   # a neighbour at 5 cm changes nothing
+    f = IndividualFollower(7, INDIVIDUAL, GOAL)
+    p = f.plan(swarm([(7, 3.0, 0.0), (8, 3.05, 0.0)]))  # a neighbour at 5 cm changes nothing
     assert p.mode is PlanMode.GO_TO_GOAL and direction(p) == pytest.approx(90.0)
-    assert f.plan(swarm([(7, 3.0, 0.8)])).mode is PlanMode.GO_TO_GOAL   # in the region, not yet arrived
+    assert (
+        f.plan(swarm([(7, 3.0, 0.8)])).mode is PlanMode.GO_TO_GOAL
+    )  # in the region, not yet arrived
     assert f.plan(swarm([(7, 3.0, 0.95)])).mode is PlanMode.HOLD
-    assert f.plan(swarm([(7, 3.0, 0.8)])).mode is PlanMode.HOLD         # arrived: stays
+    assert f.plan(swarm([(7, 3.0, 0.8)])).mode is PlanMode.HOLD  # arrived: stays

@@ -1,5 +1,7 @@
 """Every contract enum of cyborg_common.contract against the constants of its generated message
-class: a .msg change that the cores did not follow fails here."""
+class: a .msg change that the cores did not follow fails here.
+"""
+
 from __future__ import annotations
 
 from enum import IntEnum
@@ -22,7 +24,7 @@ CASES = {
 
 def message_constants(cls: type, prefix: str) -> dict[str, int]:
     names = [n for n in dir(cls) if n.isupper() and n.startswith(prefix) and not n.startswith("_")]
-    return {n[len(prefix):]: getattr(cls, n) for n in names if isinstance(getattr(cls, n), int)}
+    return {n[len(prefix) :]: getattr(cls, n) for n in names if isinstance(getattr(cls, n), int)}
 
 
 @pytest.mark.parametrize("enum", list(CASES), ids=lambda e: e.__name__)
@@ -32,10 +34,17 @@ def test_enum_matches_the_message_constants(enum: type[IntEnum]):
 
 
 def test_every_contract_enum_is_checked():
-    enums = {v for v in vars(contract).values() if isinstance(v, type) and issubclass(v, IntEnum) and v is not IntEnum}
+    enums = {
+        v
+        for v in vars(contract).values()
+        if isinstance(v, type) and issubclass(v, IntEnum) and v is not IntEnum
+    }
     assert enums == set(CASES)
 
 
 def test_steered_modes_are_the_modes_with_a_desired_motion():
-    assert contract.STEERED_MODES == {contract.PlanMode.MOVE_TOWARD_CROWD, contract.PlanMode.GO_TO_GOAL,
-                                      contract.PlanMode.FLOCK}
+    assert contract.STEERED_MODES == {
+        contract.PlanMode.MOVE_TOWARD_CROWD,
+        contract.PlanMode.GO_TO_GOAL,
+        contract.PlanMode.FLOCK,
+    }

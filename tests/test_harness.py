@@ -1,4 +1,5 @@
 """The graph harness and the shared node runner, with real processes over Fast DDS."""
+
 from __future__ import annotations
 
 import signal
@@ -30,9 +31,21 @@ def test_messages_cross_processes_with_their_values(graph, probe):
 
 
 def test_topic_check_through_ros2_run_sees_live_and_dead_topics(graph):
-    graph.run_python(TALKER, "--ros-args", "-p", "rate:=40")  # an integer for a float parameter is taken
-    check = graph.run("cyborg_common", "topic_check", "/swarm/state", "/no/such/topic",
-                      "--timeout", "15", "--window", "3", "--min-rate", "20")  # 3 s: a stall averages out
+    graph.run_python(
+        TALKER, "--ros-args", "-p", "rate:=40"
+    )  # an integer for a float parameter is taken
+    check = graph.run(
+        "cyborg_common",
+        "topic_check",
+        "/swarm/state",
+        "/no/such/topic",
+        "--timeout",
+        "15",
+        "--window",
+        "3",
+        "--min-rate",
+        "20",
+    )  # 3 s: a stall averages out
     assert check.wait(timeout=60) == 1
     out = check.output()
     assert "OK   /swarm/state" in out, out

@@ -1,5 +1,7 @@
 """cyborg_msgs: every message survives rclpy's CDR round trip, and an independent CDR reader
-(rosbags' typestore, built from the .msg text alone) decodes the same bytes to the same values."""
+(rosbags' typestore, built from the .msg text alone) decodes the same bytes to the same values.
+"""
+
 from __future__ import annotations
 
 import dataclasses
@@ -44,9 +46,15 @@ def sample_swarm_state() -> SwarmState:
 
 
 def sample_plan() -> MotionPlan:
-    m = MotionPlan(cyborg_id=4, mode=MotionPlan.MODE_MOVE_TOWARD_CROWD, algorithm="tgi",
-                   weighted_neighbour_count=3.5, target_sector=17, target_cyborg_id=0,
-                   desired_orientation=-2.5)
+    m = MotionPlan(
+        cyborg_id=4,
+        mode=MotionPlan.MODE_MOVE_TOWARD_CROWD,
+        algorithm="tgi",
+        weighted_neighbour_count=3.5,
+        target_sector=17,
+        target_cyborg_id=0,
+        desired_orientation=-2.5,
+    )
     m.header.stamp.sec, m.header.stamp.nanosec = 3, 500_000_000
     m.target_position.x, m.target_position.y = 1.0, 2.0
     m.desired_position.x, m.desired_position.y = 0.5, 0.25
@@ -55,14 +63,31 @@ def sample_plan() -> MotionPlan:
 
 
 def sample_stimulus() -> Stimulus:
-    return Stimulus(cyborg_id=19, kind=Stimulus.KIND_ACCELERATE, amplitude=2.5, duration=0.5,
-                    pulse_frequency=50.0, heading_error=-0.25, speed=0.015625)
+    return Stimulus(
+        cyborg_id=19,
+        kind=Stimulus.KIND_ACCELERATE,
+        amplitude=2.5,
+        duration=0.5,
+        pulse_frequency=50.0,
+        heading_error=-0.25,
+        speed=0.015625,
+    )
 
 
 def sample_status() -> BackpackStatus:
-    return BackpackStatus(cyborg_id=2, link_state=BackpackStatus.LINK_UP, battery=3.75, link_quality=0.5,
-                          frames_sent=100, frames_acked=98, frames_dropped=2, commands_clamped=1,
-                          commands_refused=4, stimulated_time=12.5, estop=True)
+    return BackpackStatus(
+        cyborg_id=2,
+        link_state=BackpackStatus.LINK_UP,
+        battery=3.75,
+        link_quality=0.5,
+        frames_sent=100,
+        frames_acked=98,
+        frames_dropped=2,
+        commands_clamped=1,
+        commands_refused=4,
+        stimulated_time=12.5,
+        estop=True,
+    )
 
 
 def sample_event() -> ArenaEvent:
@@ -96,8 +121,11 @@ def plain(v):
     if hasattr(v, "get_fields_and_field_types"):  # rclpy
         return {f: plain(getattr(v, f)) for f in v.get_fields_and_field_types()}
     if dataclasses.is_dataclass(v):  # rosbags
-        return {f.name: plain(getattr(v, f.name)) for f in dataclasses.fields(v)
-                if f.name != "__msgtype__" and not f.name.isupper()}  # constants are fields there
+        return {
+            f.name: plain(getattr(v, f.name))
+            for f in dataclasses.fields(v)
+            if f.name != "__msgtype__" and not f.name.isupper()
+        }  # constants are fields there
     if isinstance(v, (str, bytes)):
         return v
     if hasattr(v, "__len__"):

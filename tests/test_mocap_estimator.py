@@ -1,4 +1,5 @@
 """mocap_bridge's estimator: heading, speed, bad input, tracking loss (pure, no ROS)."""
+
 from __future__ import annotations
 
 import math
@@ -9,8 +10,16 @@ import pytest
 from cyborg_common.swarm import SwarmDefinition
 from mocap_bridge.estimator import BridgeParams, Rejection, SwarmEstimator, yaw_of
 
-P = BridgeParams(tracking_timeout=0.5, max_speed=0.5, jump_tolerance=0.02, arena_bounds=(0.0, 3.5, 0.0, 3.5), arena_margin=0.1,
-                 velocity_window=0.5, min_direction_speed=0.005, quaternion_tolerance=0.05)
+P = BridgeParams(
+    tracking_timeout=0.5,
+    max_speed=0.5,
+    jump_tolerance=0.02,
+    arena_bounds=(0.0, 3.5, 0.0, 3.5),
+    arena_margin=0.1,
+    velocity_window=0.5,
+    min_direction_speed=0.005,
+    quaternion_tolerance=0.05,
+)
 SWARM = SwarmDefinition(size=3)
 
 
@@ -43,19 +52,23 @@ def test_turning_track_heading_follows_and_velocity_lags_half_a_window():
     omega, r = 0.5, 0.4  # rad/s, m: 0.2 m/s around (1.75, 1.75)
     t = np.arange(0, 6, 0.01)
     angle = omega * t
-    feed(est, "cyborg02", t, 1.75 + r * np.cos(angle), 1.75 + r * np.sin(angle), angle + math.pi / 2)
+    feed(
+        est, "cyborg02", t, 1.75 + r * np.cos(angle), 1.75 + r * np.sin(angle), angle + math.pi / 2
+    )
     s = est.snapshot(now=t[-1])
     assert s.heading[2] == pytest.approx(math.remainder(angle[-1] + math.pi / 2, 2 * math.pi))
     lagged_direction = angle[-1] + math.pi / 2 - omega * P.velocity_window / 2
-    assert math.remainder(s.moving_direction[2] - lagged_direction, 2 * math.pi) == pytest.approx(0.0, abs=0.01)
+    assert math.remainder(s.moving_direction[2] - lagged_direction, 2 * math.pi) == pytest.approx(
+        0.0, abs=0.01
+    )
     assert s.speed[2] == pytest.approx(omega * r, rel=0.01)
 
 
 def test_noise_and_jittered_timing_still_give_the_speed():
     rng = np.random.default_rng(1)
     est = SwarmEstimator(SWARM, P)
-    t = np.cumsum(rng.uniform(0.004, 0.016, size=400))          # 60 to 250 Hz, irregular
-    noise = rng.normal(0, 0.001, size=(2, len(t)))               # 1 mm
+    t = np.cumsum(rng.uniform(0.004, 0.016, size=400))  # 60 to 250 Hz, irregular
+    noise = rng.normal(0, 0.001, size=(2, len(t)))  # 1 mm
     feed(est, "cyborg01", t, 1.0 + 0.03 * t + noise[0], 1.0 + noise[1], np.zeros_like(t))
     s = est.snapshot(now=t[-1])
     assert s.vx[1] == pytest.approx(0.03, abs=0.004) and s.vy[1] == pytest.approx(0.0, abs=0.004)
@@ -66,20 +79,25 @@ def test_slow_body_moves_in_the_direction_it_faces():
     t = np.arange(0, 1, 0.01)
     feed(est, "cyborg01", t, np.full_like(t, 1.0), np.full_like(t, 1.0), np.full_like(t, -2.0))
     s = est.snapshot(now=1.0)
-    assert s.speed[1] == pytest.approx(0.0, abs=1e-9) and s.moving_direction[1] == pytest.approx(-2.0)
+    assert s.speed[1] == pytest.approx(0.0, abs=1e-9) and s.moving_direction[1] == pytest.approx(
+        -2.0
+    )
 
 
-@pytest.mark.parametrize("position, orientation, reason", [
-    ((math.nan, 1.0, 0.0), quat(0), Rejection.NON_FINITE),
-    ((1.0, math.inf, 0.0), quat(0), Rejection.NON_FINITE),
-    ((1.0, 1.0, 0.0), (0.0, 0.0, math.nan, 1.0), Rejection.NON_FINITE),
-    ((0.0, 0.0, 0.0), quat(0), Rejection.ZERO_POSE),
-    ((1.0, 1.0, 0.0), (0.0, 0.0, 0.0, 0.0), Rejection.BAD_QUATERNION),
-    ((1.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.2), Rejection.BAD_QUATERNION),
-    ((3.7, 1.0, 0.0), quat(0), Rejection.OUTSIDE_ARENA),
-    ((1.0, -0.2, 0.0), quat(0), Rejection.OUTSIDE_ARENA),
-    ((1.3, 1.0, 0.0), quat(0), Rejection.JUMP),         # 0.3 m in 0.1 s: 3 m/s
-])
+@pytest.mark.parametrize(
+    "position, orientation, reason",
+    [
+        ((math.nan, 1.0, 0.0), quat(0), Rejection.NON_FINITE),
+        ((1.0, math.inf, 0.0), quat(0), Rejection.NON_FINITE),
+        ((1.0, 1.0, 0.0), (0.0, 0.0, math.nan, 1.0), Rejection.NON_FINITE),
+        ((0.0, 0.0, 0.0), quat(0), Rejection.ZERO_POSE),
+        ((1.0, 1.0, 0.0), (0.0, 0.0, 0.0, 0.0), Rejection.BAD_QUATERNION),
+        ((1.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.2), Rejection.BAD_QUATERNION),
+        ((3.7, 1.0, 0.0), quat(0), Rejection.OUTSIDE_ARENA),
+        ((1.0, -0.2, 0.0), quat(0), Rejection.OUTSIDE_ARENA),
+        ((1.3, 1.0, 0.0), quat(0), Rejection.JUMP),  # 0.3 m in 0.1 s: 3 m/s
+    ],
+)
 def test_bad_poses_are_dropped_counted_and_do_not_move_the_body(position, orientation, reason):
     est = SwarmEstimator(SWARM, P)
     assert est.add_pose("cyborg01", 1.0, 1.0, (1.0, 1.0, 0.0), quat(0.5)) is None
@@ -92,8 +110,12 @@ def test_bad_poses_are_dropped_counted_and_do_not_move_the_body(position, orient
 def test_stamps_going_backwards_or_repeating_are_dropped():
     est = SwarmEstimator(SWARM, P)
     est.add_pose("cyborg01", 2.0, 2.0, (1.0, 1.0, 0.0), quat(0))
-    assert est.add_pose("cyborg01", 1.9, 2.01, (1.0, 1.0, 0.0), quat(0)) is Rejection.STAMP_NOT_NEWER
-    assert est.add_pose("cyborg01", 2.0, 2.02, (1.0, 1.0, 0.0), quat(0)) is Rejection.STAMP_NOT_NEWER
+    assert (
+        est.add_pose("cyborg01", 1.9, 2.01, (1.0, 1.0, 0.0), quat(0)) is Rejection.STAMP_NOT_NEWER
+    )
+    assert (
+        est.add_pose("cyborg01", 2.0, 2.02, (1.0, 1.0, 0.0), quat(0)) is Rejection.STAMP_NOT_NEWER
+    )
     assert est.tracks["cyborg01"].rejected[Rejection.STAMP_NOT_NEWER] == 2
 
 
@@ -106,7 +128,10 @@ def test_unknown_bodies_are_counted():
 def test_a_slightly_non_unit_quaternion_is_accepted_with_its_yaw():
     assert yaw_of(*(2 * c for c in quat(1.2))) == pytest.approx(1.2)
     est = SwarmEstimator(SWARM, P)
-    assert est.add_pose("cyborg01", 1.0, 1.0, (1.0, 1.0, 0.0), tuple(1.03 * c for c in quat(-2.5))) is None
+    assert (
+        est.add_pose("cyborg01", 1.0, 1.0, (1.0, 1.0, 0.0), tuple(1.03 * c for c in quat(-2.5)))
+        is None
+    )
     assert est.snapshot(1.0).heading[1] == pytest.approx(-2.5)
 
 
@@ -118,7 +143,9 @@ def test_loss_keeps_the_last_pose_and_reacquisition_restores_tracking():
     assert est.snapshot(now=last_t + 0.49).tracked[0]
     lost = est.snapshot(now=last_t + 0.51)
     assert not lost.tracked[0]
-    assert lost.x[0] == pytest.approx(1.0 + 0.03 * last_t) and lost.last_valid_pose_time[0] == pytest.approx(last_t)
+    assert lost.x[0] == pytest.approx(1.0 + 0.03 * last_t) and lost.last_valid_pose_time[
+        0
+    ] == pytest.approx(last_t)
     assert lost.vx[0] == 0.0  # no velocity is claimed for a body that is not seen
     # re-acquired 6 s later, 0.5 m away (allowed: it was unseen), and the velocity restarts
     t2 = last_t + 6 + np.arange(0, 0.2, 0.01)
@@ -155,5 +182,7 @@ def test_parameters_are_validated():
 def test_jump_allowance_is_max_speed_times_dt_plus_tolerance(dx, ok):
     est = SwarmEstimator(SWARM, P)
     est.add_pose("cyborg01", 1.0, 1.0, (1.0, 1.0, 0.0), quat(0))
-    result = est.add_pose("cyborg01", 1.1, 1.1, (1.0 + dx, 1.0, 0.0), quat(0))  # allowed 0.5 * 0.1 + 0.02 m
+    result = est.add_pose(
+        "cyborg01", 1.1, 1.1, (1.0 + dx, 1.0, 0.0), quat(0)
+    )  # allowed 0.5 * 0.1 + 0.02 m
     assert (result is None) == ok

@@ -1,4 +1,5 @@
 """mocap_bridge as a process: 20 pose topics in, one swarm state out; loss and re-acquisition."""
+
 from __future__ import annotations
 
 import math
@@ -24,10 +25,14 @@ def truth(k: int, t: float) -> tuple[float, float, float]:
 
 
 class MocapFeed:
-    """Publishes PoseStamped for every body at 100 Hz (stamps on the test's clock) on its own thread."""
+    """Publishes PoseStamped for every body at 100 Hz (stamps on the test's clock) on its own
+    thread."""
 
     def __init__(self, probe, pattern: str = "/mocap/{body}/pose"):
-        self.pubs = [probe.publisher(pattern.format(body=f"cyborg{k:02d}"), PoseStamped, MOCAP) for k in range(N)]
+        self.pubs = [
+            probe.publisher(pattern.format(body=f"cyborg{k:02d}"), PoseStamped, MOCAP)
+            for k in range(N)
+        ]
         self.silent: set[int] = set()
         self.bad: dict[int, PoseStamped] = {}
         self.t0 = time.time()
@@ -69,27 +74,38 @@ def test_twenty_bodies_become_one_swarm_state_with_loss_and_reacquisition(graph,
         def latest():
             return from_msg(states[-1]) if states else None
 
-        s = wait_until(lambda: (x := latest()) is not None and x.tracked.all() and x, 30, "all 20 tracked")
+        s = wait_until(
+            lambda: (x := latest()) is not None and x.tracked.all() and x, 30, "all 20 tracked"
+        )
         assert len(s) == N and s.role[0] == 0 and (s.role[1:] == 1).all()
         stamp_lag = time.time() - s.stamp
         assert 0 <= stamp_lag < 1.0  # stamped with pose time (the feed's clock), not anything else
         for k in range(N):
-            # a state taken mid-frame holds some bodies' previous frame: each body is at its own pose
+            # a state taken mid-frame holds some bodies' previous frame: each body is at its own
+            # pose
             # time, which for a tracked body is at most about the tracking timeout (0.5 s) old
             assert 0 <= s.stamp - s.last_valid_pose_time[k] < 0.5
             x, y, yaw = truth(k, s.last_valid_pose_time[k] - feed.t0)
             assert s.x[k] == pytest.approx(x, abs=1e-4) and s.y[k] == pytest.approx(y, abs=1e-6)
             assert s.heading[k] == pytest.approx(yaw, abs=1e-6)
-        wait_until(lambda: abs(latest().vx[19] - 0.2) < 0.01, 10, "velocity of body 19 near 0.2 m/s")
+        wait_until(
+            lambda: abs(latest().vx[19] - 0.2) < 0.01, 10, "velocity of body 19 near 0.2 m/s"
+        )
 
         # the leader's marker vanishes: untracked within the 0.5 s timeout, last pose kept
         feed.silent.add(0)
         t_lost = time.monotonic()
-        lost = wait_until(lambda: (x := latest()) is not None and not x.tracked[0] and x, 5, "leader untracked")
-        assert time.monotonic() - t_lost < 0.5 + 1.0  # timeout, one publish period, transport, a loaded machine
+        lost = wait_until(
+            lambda: (x := latest()) is not None and not x.tracked[0] and x, 5, "leader untracked"
+        )
+        assert (
+            time.monotonic() - t_lost < 0.5 + 1.0
+        )  # timeout, one publish period, transport, a loaded machine
         assert lost.tracked[1:].all()
         last_x = lost.x[0]
-        assert truth(0, lost.last_valid_pose_time[0] - feed.t0)[0] == pytest.approx(last_x, abs=1e-6)
+        assert truth(0, lost.last_valid_pose_time[0] - feed.t0)[0] == pytest.approx(
+            last_x, abs=1e-6
+        )
         probe.wait_for_messages("/swarm/state", len(states) + 5)  # the marker stays lost a while
         assert latest().x[0] == last_x and not latest().tracked[0]
 
@@ -111,8 +127,11 @@ def test_twenty_bodies_become_one_swarm_state_with_loss_and_reacquisition(graph,
                         if values["dropped_zero_pose"] == "1":
                             return values
             return None
+
         values = wait_until(zero_counted, 10, "dropped_zero_pose counted on /diagnostics")
-        assert 30 <= float(values["rate_hz"]) <= 150   # the feed's ~100 Hz (slower on a loaded machine)
+        assert (
+            30 <= float(values["rate_hz"]) <= 150
+        )  # the feed's ~100 Hz (slower on a loaded machine)
         assert latest().x[5] > 0.5
     finally:
         feed.close()
@@ -125,12 +144,14 @@ def test_publish_on_frame_gives_one_state_per_mocap_frame(graph, probe):
     graph.run("mocap_bridge", "mocap_bridge", "--ros-args", "-p", "publish_on_frame:=true")
     feed = MocapFeed(probe)
     try:
-        wait_until(lambda: len(states) > 5 and from_msg(states[-1]).tracked.all(), 30, "all tracked")
+        wait_until(
+            lambda: len(states) > 5 and from_msg(states[-1]).tracked.all(), 30, "all tracked"
+        )
         n0, t0 = len(states), time.monotonic()
         probe.wait_for_messages("/swarm/state", n0 + 100, timeout=10)
         rate = (len(states) - n0) / (time.monotonic() - t0)
         stamps = [(m.header.stamp.sec, m.header.stamp.nanosec) for m in states[n0:]]
     finally:
         feed.close()
-    assert 30 < rate < 150, rate           # the feed's ~100 Hz frames (fewer under load), not 20 Hz
+    assert 30 < rate < 150, rate  # the feed's ~100 Hz frames (fewer under load), not 20 Hz
     assert len(set(stamps)) == len(stamps)  # each frame once

@@ -1,4 +1,5 @@
 """Planner processes fed a swarm state publish the plans the pure core computes."""
+
 from __future__ import annotations
 
 import math
@@ -34,10 +35,24 @@ def defaults(section: str):
 def test_planner_processes_publish_the_core_plans(graph, probe):
     plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
     pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
-    graph.run("tgi_planner", "follower_planner", "--ros-args", "-p", "follower_id:=3",
-              "-r", "__node:=follower_planner_03")
-    graph.run("tgi_planner", "swarm_planners", "--ros-args", "-p", "followers:=1-2,10-19",
-              "-p", "tgi.free_threshold:=4")
+    graph.run(
+        "tgi_planner",
+        "follower_planner",
+        "--ros-args",
+        "-p",
+        "follower_id:=3",
+        "-r",
+        "__node:=follower_planner_03",
+    )
+    graph.run(
+        "tgi_planner",
+        "swarm_planners",
+        "--ros-args",
+        "-p",
+        "followers:=1-2,10-19",
+        "-p",
+        "tgi.free_threshold:=4",
+    )
     graph.run("tgi_planner", "leader_planner")
     probe.wait_for_subscribers("/swarm/state", count=3, timeout=60)  # follower, host, leader
 
@@ -47,6 +62,7 @@ def test_planner_processes_publish_the_core_plans(graph, probe):
         stamp[0] += 0.05
         pub.publish(fill_msg(SwarmState(), scene(stamp[0])))
         return {p.cyborg_id for p in plans} >= {0, 1, 2, 3} | set(range(10, 20))
+
     wait_until(publish_and_count, 60, "plans from every planner", poll=0.05)
 
     swarm_def = SwarmDefinition(size=20)
@@ -64,10 +80,15 @@ def test_planner_processes_publish_the_core_plans(graph, probe):
         expected = core.plan(state)
         assert msg.mode == expected.mode, msg.cyborg_id
         assert msg.algorithm == expected.algorithm
-        assert msg.target_cyborg_id == expected.target_cyborg_id and msg.target_sector == expected.target_sector
+        assert (
+            msg.target_cyborg_id == expected.target_cyborg_id
+            and msg.target_sector == expected.target_sector
+        )
         assert msg.weighted_neighbour_count == pytest.approx(expected.weighted_neighbour_count)
         if expected.desired_velocity is not None:
-            np.testing.assert_allclose((msg.desired_velocity.x, msg.desired_velocity.y), expected.desired_velocity)
+            np.testing.assert_allclose(
+                (msg.desired_velocity.x, msg.desired_velocity.y), expected.desired_velocity
+            )
             assert msg.desired_orientation == pytest.approx(expected.desired_heading)
         checked.add(msg.cyborg_id)
     modes = {p.mode for p in plans}
@@ -83,22 +104,42 @@ def test_no_plans_without_new_states(graph, probe):
     probe.wait_for_subscribers("/swarm/state")
     # The same state (same stamp) for 1.5 s, about 15 control ticks at 10 Hz ...
     start = time.monotonic()
-    wait_until(lambda: pub.publish(fill_msg(SwarmState(), scene(5.0))) or time.monotonic() - start > 1.5,
-               10, "1.5 s of repeated states", poll=0.02)
+    wait_until(
+        lambda: pub.publish(fill_msg(SwarmState(), scene(5.0))) or time.monotonic() - start > 1.5,
+        10,
+        "1.5 s of repeated states",
+        poll=0.02,
+    )
     # ... then a new one: once its plan is here, every plan made on the old one is here too.
-    wait_until(lambda: pub.publish(fill_msg(SwarmState(), scene(6.0))) or any(
-        p.header.stamp.sec == 6 for p in plans), 20, "the plan for the new state", poll=0.05)
+    wait_until(
+        lambda: (
+            pub.publish(fill_msg(SwarmState(), scene(6.0)))
+            or any(p.header.stamp.sec == 6 for p in plans)
+        ),
+        20,
+        "the plan for the new state",
+        poll=0.05,
+    )
     assert sum(p.header.stamp.sec == 5 for p in plans) == 1
 
 
-@pytest.mark.parametrize("args, message", [
-    (["-p", "follower_id:=0"], "follower_id must be a follower's id"),
-    (["-p", "follower_id:=4", "-p", "tgi.free_range:=2.0"], "'tgi.free_range' = 2.0 is invalid: must be < tgi.sensing_range"),
-    (["-p", "follower_id:=4", "-p", "algorithm:=magic"], "'algorithm' = 'magic' is invalid"),
-    (["-p", "follower_id:=4", "-p", "tgi.sectors:=1"], "'tgi.sectors' = 1 is invalid"),
-    (["-p", "follower_id:=4.5"], "'follower_id' = 4.5 has the wrong type: must be an integer"),
-    (["-p", "follower_id:=4", "-p", "tgi.sectors:=18.0"], "'tgi.sectors' = 18.0 has the wrong type"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["-p", "follower_id:=0"], "follower_id must be a follower's id"),
+        (
+            ["-p", "follower_id:=4", "-p", "tgi.free_range:=2.0"],
+            "'tgi.free_range' = 2.0 is invalid: must be < tgi.sensing_range",
+        ),
+        (["-p", "follower_id:=4", "-p", "algorithm:=magic"], "'algorithm' = 'magic' is invalid"),
+        (["-p", "follower_id:=4", "-p", "tgi.sectors:=1"], "'tgi.sectors' = 1 is invalid"),
+        (["-p", "follower_id:=4.5"], "'follower_id' = 4.5 has the wrong type: must be an integer"),
+        (
+            ["-p", "follower_id:=4", "-p", "tgi.sectors:=18.0"],
+            "'tgi.sectors' = 18.0 has the wrong type",
+        ),
+    ],
+)
 def test_bad_parameters_stop_the_planner_with_a_clear_error(graph, args, message):
     proc = graph.run("tgi_planner", "follower_planner", "--ros-args", *args)
     assert proc.wait(timeout=30) == 2
@@ -116,12 +157,15 @@ def test_leader_takes_a_new_goal_from_the_topic(graph, probe):
     graph.run("tgi_planner", "leader_planner")
     probe.wait_for_subscribers("/swarm/goal")
     goal = PointStamped()
-    goal.point.x, goal.point.y = 1.6, 3.0    # straight up from the leader at (1.6, 1.75)
+    goal.point.x, goal.point.y = 1.6, 3.0  # straight up from the leader at (1.6, 1.75)
     goal_pub.publish(goal)
     stamp = [0.0]
 
     def heading_north() -> bool:
         stamp[0] += 0.05
         state_pub.publish(fill_msg(SwarmState(), scene(stamp[0])))
-        return any(p.cyborg_id == 0 and abs(p.desired_orientation - math.pi / 2) < 1e-6 for p in plans)
+        return any(
+            p.cyborg_id == 0 and abs(p.desired_orientation - math.pi / 2) < 1e-6 for p in plans
+        )
+
     wait_until(heading_north, 30, "a leader plan toward the new goal", poll=0.05)

@@ -1,4 +1,5 @@
 """Properties of the planners over random swarms (hypothesis)."""
+
 from __future__ import annotations
 
 import math
@@ -7,23 +8,41 @@ import numpy as np
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from cyborg_common.contract import STEERED_MODES
 from cyborg_common.swarm_state import SwarmArrays
 from tgi_planner.boids import BoidsFollower, BoidsParams
 from tgi_planner.neighbourhood import TWO_PI
-from cyborg_common.contract import STEERED_MODES
 from tgi_planner.tgi import TGIFollower, TGIParams
 
-P = TGIParams(sensing_range=1.0, free_range=0.25, free_threshold=3, sectors=18, leader_weight=19.0,
-              k_m=1.0, k_r=0.01, dt=0.1)
-B = BoidsParams(sensing_range=1.0, separation_range=0.15, w_separation=1.5, w_alignment=1.0, w_cohesion=1.0,
-                w_leader=1.0, speed=0.05, dt=0.1)
+P = TGIParams(
+    sensing_range=1.0,
+    free_range=0.25,
+    free_threshold=3,
+    sectors=18,
+    leader_weight=19.0,
+    k_m=1.0,
+    k_r=0.01,
+    dt=0.1,
+)
+B = BoidsParams(
+    sensing_range=1.0,
+    separation_range=0.15,
+    w_separation=1.5,
+    w_alignment=1.0,
+    w_cohesion=1.0,
+    w_leader=1.0,
+    speed=0.05,
+    dt=0.1,
+)
 
 coord = st.floats(0.0, 3.5, allow_nan=False)
-swarms = st.integers(2, 25).flatmap(lambda n: st.tuples(
-    st.lists(st.tuples(coord, coord), min_size=n, max_size=n),
-    st.lists(st.floats(-math.pi, math.pi), min_size=n, max_size=n),
-    st.lists(st.booleans(), min_size=n, max_size=n),
-))
+swarms = st.integers(2, 25).flatmap(
+    lambda n: st.tuples(
+        st.lists(st.tuples(coord, coord), min_size=n, max_size=n),
+        st.lists(st.floats(-math.pi, math.pi), min_size=n, max_size=n),
+        st.lists(st.booleans(), min_size=n, max_size=n),
+    )
+)
 
 
 def build(data) -> SwarmArrays:
@@ -53,7 +72,9 @@ def test_desired_orientation_is_unit_or_absent_and_targets_are_sensed(data):
             if plan.target_cyborg_id >= 0:
                 j = s.index_of(plan.target_cyborg_id)
                 assert s.tracked[j] and plan.target_cyborg_id != cid
-                assert 0 < math.dist(s.positions[j], s.positions[s.index_of(cid)]) <= P.sensing_range
+                assert (
+                    0 < math.dist(s.positions[j], s.positions[s.index_of(cid)]) <= P.sensing_range
+                )
 
 
 def rotate(s: SwarmArrays, angle: float, shift: np.ndarray) -> SwarmArrays:
@@ -86,8 +107,14 @@ def test_rotating_and_translating_the_swarm_rotates_the_plan(data, angle, dx, dy
     for cid in range(1, len(s)):
         assume(generic(s, cid))
         a, b = TGIFollower(cid, 0, P).plan(s), TGIFollower(cid, 0, P).plan(moved)
-        assert (a.mode, a.target_sector, a.target_cyborg_id) == (b.mode, b.target_sector, b.target_cyborg_id)
+        assert (a.mode, a.target_sector, a.target_cyborg_id) == (
+            b.mode,
+            b.target_sector,
+            b.target_cyborg_id,
+        )
         assert math.isclose(a.weighted_neighbour_count, b.weighted_neighbour_count)
         if a.desired_velocity is not None:
             vx, vy = a.desired_velocity
-            np.testing.assert_allclose(b.desired_velocity, (c * vx - si * vy, si * vx + c * vy), atol=1e-9)
+            np.testing.assert_allclose(
+                b.desired_velocity, (c * vx - si * vy, si * vx + c * vy), atol=1e-9
+            )

@@ -1,4 +1,5 @@
 """backpack_radio's safety layer and driver logic against a fake base station (no ROS, no OS)."""
+
 from __future__ import annotations
 
 import math
@@ -6,15 +7,34 @@ import math
 import pytest
 
 from backpack_radio.driver import DriverConfig, LinkError, RadioDriver, StopReason
-from backpack_radio.protocol import (Ack, Channel, Frame, FrameDecoder, Heartbeat, StimulusBatch, StopAll,
-                                     Telemetry, StimState, encode)
-from cyborg_common.pulse import Pulse
-from cyborg_common.contract import MAX_AMPLITUDE_V, LinkState, StimulusKind
+from backpack_radio.protocol import (
+    Ack,
+    Channel,
+    Frame,
+    FrameDecoder,
+    Heartbeat,
+    StimState,
+    StimulusBatch,
+    StopAll,
+    Telemetry,
+    encode,
+)
 from backpack_radio.safety import Admitted, Refusal, SafetyConfig, SafetyLayer
+from cyborg_common.contract import MAX_AMPLITUDE_V, LinkState, StimulusKind
+from cyborg_common.pulse import Pulse
 
-SAFE = SafetyConfig(max_amplitude=2.5, duty_limit=0.5, duty_window=10.0, max_duration=1.0, max_frequency=100.0)
-LINK = DriverConfig(ack_timeout=0.5, link_timeout=1.0, command_timeout=2.0, heartbeat_period=0.2,
-                    estop_repeat_period=0.2, reconnect_min=0.5, reconnect_max=4.0)
+SAFE = SafetyConfig(
+    max_amplitude=2.5, duty_limit=0.5, duty_window=10.0, max_duration=1.0, max_frequency=100.0
+)
+LINK = DriverConfig(
+    ack_timeout=0.5,
+    link_timeout=1.0,
+    command_timeout=2.0,
+    heartbeat_period=0.2,
+    estop_repeat_period=0.2,
+    reconnect_min=0.5,
+    reconnect_max=4.0,
+)
 
 
 class FakeBaseStation:
@@ -57,7 +77,9 @@ class FakeBaseStation:
         self._out += encode(Frame(0, Telemetry(backpack_id, mv, 255, 0, StimState.IDLE)))
 
     def commands(self):
-        return [c for f in self.frames if isinstance(f.body, StimulusBatch) for c in f.body.commands]
+        return [
+            c for f in self.frames if isinstance(f.body, StimulusBatch) for c in f.body.commands
+        ]
 
     def stops(self) -> int:
         return sum(isinstance(f.body, StopAll) for f in self.frames)
@@ -70,13 +92,14 @@ def req(cid=1, kind=StimulusKind.LEFT, amplitude=2.0, duration=0.5, freq=50.0) -
 def running(ids=range(5)) -> tuple[RadioDriver, FakeBaseStation]:
     base = FakeBaseStation()
     driver = RadioDriver(LINK, SafetyLayer(SAFE, list(ids)), base)
-    driver.tick(0.0)   # opens, heartbeat
+    driver.tick(0.0)  # opens, heartbeat
     driver.tick(0.05)  # reads the ack: link up
     assert driver.link_up
     return driver, base
 
 
 # --- safety layer ------------------------------------------------------------------------------
+
 
 def test_amplitude_is_clamped_and_counted():
     s = SafetyLayer(SAFE, [1])
@@ -96,25 +119,43 @@ def test_a_lowered_limit_is_honoured():
     assert s.admit(1, 2.5, 0.5, 50, 0.0, estop=False, link_up=True).amplitude == 1.5
 
 
-@pytest.mark.parametrize("kwargs, reason", [
-    (dict(estop=True, link_up=True), Refusal.ESTOP),
-    (dict(estop=False, link_up=False), Refusal.LINK_DOWN),
-])
+@pytest.mark.parametrize(
+    "kwargs, reason",
+    [
+        (dict(estop=True, link_up=True), Refusal.ESTOP),
+        (dict(estop=False, link_up=False), Refusal.LINK_DOWN),
+    ],
+)
 def test_estop_and_dead_link_refuse(kwargs, reason):
     s = SafetyLayer(SAFE, [1])
     assert s.admit(1, 2.0, 0.5, 50, 0.0, **kwargs) is reason
     assert s.counters[1].refused[reason] == 1 and s.counters[1].stimulated_time == 0
 
 
-@pytest.mark.parametrize("amplitude, duration, freq", [(math.nan, 0.5, 50), (2.0, 1.5, 50), (2.0, 0.5, 500),
-                                                      (-1.0, 0.5, 50), (2.0, 0.0, 50), (2.0, math.inf, 50)])
+@pytest.mark.parametrize(
+    "amplitude, duration, freq",
+    [
+        (math.nan, 0.5, 50),
+        (2.0, 1.5, 50),
+        (2.0, 0.5, 500),
+        (-1.0, 0.5, 50),
+        (2.0, 0.0, 50),
+        (2.0, math.inf, 50),
+    ],
+)
 def test_bad_commands_are_refused(amplitude, duration, freq):
-    assert SafetyLayer(SAFE, [1]).admit(1, amplitude, duration, freq, 0.0, False, True) is Refusal.BAD_COMMAND
+    assert (
+        SafetyLayer(SAFE, [1]).admit(1, amplitude, duration, freq, 0.0, False, True)
+        is Refusal.BAD_COMMAND
+    )
 
 
 def test_unknown_backpack_is_refused():
     s = SafetyLayer(SAFE, [1])
-    assert s.admit(9, 2.0, 0.5, 50, 0.0, False, True) is Refusal.UNKNOWN_BACKPACK and s.unknown_refused == 1
+    assert (
+        s.admit(9, 2.0, 0.5, 50, 0.0, False, True) is Refusal.UNKNOWN_BACKPACK
+        and s.unknown_refused == 1
+    )
 
 
 def test_duty_cycle_limit_over_a_sliding_window():
@@ -122,10 +163,13 @@ def test_duty_cycle_limit_over_a_sliding_window():
     admitted = [isinstance(s.admit(1, 2.0, 1.0, 50, t, False, True), Admitted) for t in range(8)]
     assert admitted == [True] * 5 + [False] * 3
     assert s.counters[1].refused[Refusal.DUTY_CYCLE] == 3
-    assert isinstance(s.admit(1, 2.0, 1.0, 50, 11.0, False, True), Admitted)  # the first pulse left the window
+    assert isinstance(
+        s.admit(1, 2.0, 1.0, 50, 11.0, False, True), Admitted
+    )  # the first pulse left the window
 
 
 # --- driver ------------------------------------------------------------------------------------
+
 
 def test_requests_of_one_tick_go_out_in_one_batch_frame_with_the_newest_per_backpack():
     d, base = running()
@@ -136,7 +180,9 @@ def test_requests_of_one_tick_go_out_in_one_batch_frame_with_the_newest_per_back
     batches = [f for f in base.frames if isinstance(f.body, StimulusBatch)]
     assert len(batches) == 1
     assert {(c.backpack_id, c.channel, c.amplitude_mv) for c in batches[0].body.commands} == {
-        (1, Channel.RIGHT_ANTENNA, 2000), (2, Channel.CERCI, 1200)}
+        (1, Channel.RIGHT_ANTENNA, 2000),
+        (2, Channel.CERCI, 1200),
+    }
     assert [(r.cyborg_id, a.amplitude) for r, a in sent] == [(1, 2.0), (2, 1.2)]
 
 
@@ -145,13 +191,17 @@ def test_a_large_swarm_is_split_into_frames_of_26():
     for i in range(60):
         d.submit(req(i), 0.06)
     assert len(d.tick(0.1)) == 60
-    assert [len(f.body.commands) for f in base.frames if isinstance(f.body, StimulusBatch)] == [26, 26, 8]
+    assert [len(f.body.commands) for f in base.frames if isinstance(f.body, StimulusBatch)] == [
+        26,
+        26,
+        8,
+    ]
 
 
 def test_ten_volts_leave_as_two_and_a_half():
     d, base = running()
     d.submit(req(3, amplitude=10.0), 0.06)
-    (_, admitted), = d.tick(0.1)
+    ((_, admitted),) = d.tick(0.1)
     assert admitted.amplitude == MAX_AMPLITUDE_V and base.commands()[0].amplitude_mv == 2500
 
 
@@ -172,8 +222,8 @@ def test_estop_stops_at_once_refuses_everything_and_repeats_stop_all():
     d, base = running()
     d.submit(req(1), 0.06)
     d.set_estop(True, 0.07)
-    assert base.stops() == 1                         # immediately, not at the next tick
-    assert d.tick(0.1) == []                         # the pending request was dropped
+    assert base.stops() == 1  # immediately, not at the next tick
+    assert d.tick(0.1) == []  # the pending request was dropped
     d.submit(req(2), 0.11)
     assert d.tick(0.15) == [] and d.safety.counters[2].refused[Refusal.ESTOP] == 1
     for t in (0.3, 0.5, 0.7):
@@ -208,7 +258,7 @@ def test_no_acks_means_link_down_stop_all_and_refusals_not_queued():
     d.submit(req(1), t)
     assert d.tick(t + 0.05) == [] and d.safety.counters[1].refused[Refusal.LINK_DOWN] == 1
     base.acking = True
-    d.tick(t + 0.3)   # heartbeat acked
+    d.tick(t + 0.3)  # heartbeat acked
     d.tick(t + 0.35)
     assert d.link_up
     assert d.tick(t + 0.4) == []  # the refused request did not come back late
@@ -223,12 +273,14 @@ def test_unplugged_device_is_reopened_with_back_off_and_resumes():
     t = 0.15
     while not d.open and t < 10:
         base.clock = t
-        base.unplugged = t < 5.0   # plugged back in at t = 5 s
+        base.unplugged = t < 5.0  # plugged back in at t = 5 s
         d.tick(t)
         t = round(t + 0.05, 2)
     attempts = base.open_attempts[1:]  # the first was the start-up open
     gaps = [round(b - a, 2) for a, b in zip(attempts, attempts[1:])]
-    assert gaps == pytest.approx([1.0, 2.0, 4.0], abs=0.051)  # 0.5 s at the loss, then doubling to the 4 s cap
+    assert gaps == pytest.approx(
+        [1.0, 2.0, 4.0], abs=0.051
+    )  # 0.5 s at the loss, then doubling to the 4 s cap
     assert d.open and base.opens == 2
     d.tick(t + 0.05)
     assert d.link_up

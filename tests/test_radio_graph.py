@@ -1,5 +1,7 @@
 """backpack_radio as a process over UDP: stimuli in, frames out, acks back, applied and status
-right, 10 V leaves as 2.5 V, e-stop within a tick, watchdog, foreign datagrams dropped."""
+right, 10 V leaves as 2.5 V, e-stop within a tick, watchdog, foreign datagrams dropped.
+"""
+
 from __future__ import annotations
 
 import socket
@@ -10,7 +12,16 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import SetBool
 
-from backpack_radio.protocol import Ack, Frame, FrameDecoder, StimState, StimulusBatch, StopAll, Telemetry, encode
+from backpack_radio.protocol import (
+    Ack,
+    Frame,
+    FrameDecoder,
+    StimState,
+    StimulusBatch,
+    StopAll,
+    Telemetry,
+    encode,
+)
 from cyborg_common.qos import RELIABLE
 from cyborg_msgs.msg import BackpackStatus, Stimulus
 from graph_harness import wait_until
@@ -47,11 +58,16 @@ class UdpBaseStation:
             for f in decoder.feed(data):
                 self.frames.append((time.monotonic(), f))
                 reply = encode(Frame(0, Ack(f.sequence)))
-                reply += b"".join(encode(Frame(0, Telemetry(i, 3800, 255, f.sequence, StimState.IDLE))) for i in range(20))
+                reply += b"".join(
+                    encode(Frame(0, Telemetry(i, 3800, 255, f.sequence, StimState.IDLE)))
+                    for i in range(20)
+                )
                 self.sock.sendto(reply, peer)
 
     def commands(self):
-        return [c for _, f in self.frames if isinstance(f.body, StimulusBatch) for c in f.body.commands]
+        return [
+            c for _, f in self.frames if isinstance(f.body, StimulusBatch) for c in f.body.commands
+        ]
 
     def stops_after(self, t: float) -> list[float]:
         return [ts for ts, f in self.frames if isinstance(f.body, StopAll) and ts >= t]
@@ -63,8 +79,15 @@ class UdpBaseStation:
 
 
 def stimulus(cid: int, amplitude: float, kind: int = Stimulus.KIND_LEFT) -> Stimulus:
-    return Stimulus(cyborg_id=cid, kind=kind, amplitude=amplitude, duration=0.5, pulse_frequency=50.0,
-                    heading_error=0.7, speed=0.01)
+    return Stimulus(
+        cyborg_id=cid,
+        kind=kind,
+        amplitude=amplitude,
+        duration=0.5,
+        pulse_frequency=50.0,
+        heading_error=0.7,
+        speed=0.01,
+    )
 
 
 def test_radio_node_over_udp(graph, probe):
@@ -74,26 +97,52 @@ def test_radio_node_over_udp(graph, probe):
     status = probe.subscribe("/radio/status", BackpackStatus, RELIABLE)
     diags = probe.subscribe("/diagnostics", DiagnosticArray, RELIABLE)
     pub = probe.publisher("/swarm/stimulus", Stimulus, RELIABLE)
-    radio = graph.run("backpack_radio", "backpack_radio", "--ros-args", "-p", f"udp.remote_port:={base.port}",
-                      "-p", f"udp.local_port:={local_port}", "-p", "link.command_timeout:=1.0",
-                      "-p", "status_rate:=10.0")
+    radio = graph.run(
+        "backpack_radio",
+        "backpack_radio",
+        "--ros-args",
+        "-p",
+        f"udp.remote_port:={base.port}",
+        "-p",
+        f"udp.local_port:={local_port}",
+        "-p",
+        "link.command_timeout:=1.0",
+        "-p",
+        "status_rate:=10.0",
+    )
     try:
+
         def latest_status(cid: int):
             return next((s for s in reversed(status) if s.cyborg_id == cid), None)
 
-        wait_until(lambda: (s := latest_status(3)) and s.link_state == BackpackStatus.LINK_UP, 30, "backpack 3 up")
+        wait_until(
+            lambda: (s := latest_status(3)) and s.link_state == BackpackStatus.LINK_UP,
+            30,
+            "backpack 3 up",
+        )
         probe.wait_for_subscribers("/swarm/stimulus")
 
         # a 10 V request leaves as 2.5 V, and /radio/applied says exactly what was sent
         pub.publish(stimulus(3, 10.0))
         wait_until(lambda: base.commands(), 10, "a command frame at the base station")
         cmd = base.commands()[0]
-        assert (cmd.backpack_id, cmd.amplitude_mv, cmd.duration_ms, cmd.frequency_hz) == (3, 2500, 500, 50)
+        assert (cmd.backpack_id, cmd.amplitude_mv, cmd.duration_ms, cmd.frequency_hz) == (
+            3,
+            2500,
+            500,
+            50,
+        )
         a = probe.wait_for_messages("/radio/applied")[0]
         assert (a.cyborg_id, a.kind, a.amplitude, a.duration) == (3, Stimulus.KIND_LEFT, 2.5, 0.5)
         assert a.heading_error == pytest.approx(0.7)
-        s = wait_until(lambda: (s := latest_status(3)) and s.frames_acked >= 1 and s, 10, "the frame acked")
-        assert s.commands_clamped == 1 and s.frames_sent == 1 and s.stimulated_time == pytest.approx(0.5)
+        s = wait_until(
+            lambda: (s := latest_status(3)) and s.frames_acked >= 1 and s, 10, "the frame acked"
+        )
+        assert (
+            s.commands_clamped == 1
+            and s.frames_sent == 1
+            and s.stimulated_time == pytest.approx(0.5)
+        )
         assert s.battery == pytest.approx(3.8)
 
         # watchdog: no request for command_timeout (1 s) gives a stop-all; the request reached the
@@ -104,12 +153,22 @@ def test_radio_node_over_udp(graph, probe):
 
         # unknown backpack: refused, never sent
         pub.publish(stimulus(99, 1.0))
-        wait_until(lambda: any(st.name == "backpack_radio: link" and any(
-            kv.key == "refused_unknown_backpack" and kv.value == "1" for kv in st.values)
-            for d in diags[-5:] for st in d.status), 10, "the unknown backpack refused")
+        wait_until(
+            lambda: any(
+                st.name == "backpack_radio: link"
+                and any(
+                    kv.key == "refused_unknown_backpack" and kv.value == "1" for kv in st.values
+                )
+                for d in diags[-5:]
+                for st in d.status
+            ),
+            10,
+            "the unknown backpack refused",
+        )
         assert all(c.backpack_id != 99 for c in base.commands())
 
-        # e-stop: the service sends stop-all before it answers, so the stop-all is at the base station
+        # e-stop: the service sends stop-all before it answers, so the stop-all is at the base
+        # station
         # within one control tick (50 ms) of the answer reaching us, however loaded the machine (an
         # absolute bound from the call would time the scheduler). Then nothing gets through.
         client = probe.node.create_client(SetBool, "/radio/estop")
@@ -124,21 +183,39 @@ def test_radio_node_over_udp(graph, probe):
         n_cmds, n_applied = len(base.commands()), len(applied)
         for cid in (1, 2, 3):
             pub.publish(stimulus(cid, 2.0))
-        wait_until(lambda: (s := latest_status(2)) and s.estop and s.commands_refused >= 1, 10, "refused in e-stop")
+        wait_until(
+            lambda: (s := latest_status(2)) and s.estop and s.commands_refused >= 1,
+            10,
+            "refused in e-stop",
+        )
         assert len(base.commands()) == n_cmds and len(applied) == n_applied
-        wait_until(lambda: len(base.stops_after(t_call)) >= 3, 5, "stop-all repeated while the e-stop is set")
+        wait_until(
+            lambda: len(base.stops_after(t_call)) >= 3,
+            5,
+            "stop-all repeated while the e-stop is set",
+        )
         assert len(base.commands()) == n_cmds
 
         future = client.call_async(SetBool.Request(data=False))
         wait_until(future.done, 10, "the e-stop cleared")
         pub.publish(stimulus(4, 1.5, Stimulus.KIND_ACCELERATE))
-        wait_until(lambda: any(c.backpack_id == 4 for c in base.commands()), 10, "commands flow again")
+        wait_until(
+            lambda: any(c.backpack_id == 4 for c in base.commands()), 10, "commands flow again"
+        )
 
         # a datagram from any other source is dropped and counted
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as foreign:
             foreign.sendto(encode(Frame(0, Ack(0))), ("127.0.0.1", local_port))
-        wait_until(lambda: any(kv.key == "rx_foreign_dropped" and kv.value == "1"
-                               for d in diags[-5:] for st in d.status for kv in st.values), 10, "foreign dropped")
+        wait_until(
+            lambda: any(
+                kv.key == "rx_foreign_dropped" and kv.value == "1"
+                for d in diags[-5:]
+                for st in d.status
+                for kv in st.values
+            ),
+            10,
+            "foreign dropped",
+        )
         t_stop = time.monotonic()
         assert radio.stop() == 0
         wait_until(lambda: len(base.stops_after(t_stop)) >= 3, 5, "shutdown's repeated stop-all")
@@ -147,6 +224,8 @@ def test_radio_node_over_udp(graph, probe):
 
 
 def test_max_amplitude_above_2_5_volts_is_a_start_up_error(graph):
-    radio = graph.run("backpack_radio", "backpack_radio", "--ros-args", "-p", "safety.max_amplitude:=3.0")
+    radio = graph.run(
+        "backpack_radio", "backpack_radio", "--ros-args", "-p", "safety.max_amplitude:=3.0"
+    )
     assert radio.wait(timeout=30) == 2
     assert "never raised above 2.5 V" in radio.output()

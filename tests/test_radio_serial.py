@@ -1,5 +1,7 @@
 """SerialTransport on a real pseudo-terminal pair, with a test peer that acks; the port vanishes
-and reappears under the driver."""
+and reappears under the driver.
+"""
+
 from __future__ import annotations
 
 import os
@@ -9,21 +11,39 @@ import time
 from pathlib import Path
 
 from backpack_radio.driver import DriverConfig, RadioDriver
-from cyborg_common.pulse import Pulse
-from cyborg_common.contract import StimulusKind
-from backpack_radio.protocol import Ack, Frame, FrameDecoder, StimulusBatch, Telemetry, StimState, encode
+from backpack_radio.protocol import (
+    Ack,
+    Frame,
+    FrameDecoder,
+    StimState,
+    StimulusBatch,
+    Telemetry,
+    encode,
+)
 from backpack_radio.safety import SafetyConfig, SafetyLayer
 from backpack_radio.transports import SerialTransport
+from cyborg_common.contract import StimulusKind
+from cyborg_common.pulse import Pulse
 from graph_harness import wait_until
 
-LINK = DriverConfig(ack_timeout=0.5, link_timeout=1.0, command_timeout=2.0, heartbeat_period=0.2,
-                    estop_repeat_period=0.2, reconnect_min=0.1, reconnect_max=0.4)
-SAFE = SafetyConfig(max_amplitude=2.5, duty_limit=0.5, duty_window=10.0, max_duration=1.0, max_frequency=100.0)
+LINK = DriverConfig(
+    ack_timeout=0.5,
+    link_timeout=1.0,
+    command_timeout=2.0,
+    heartbeat_period=0.2,
+    estop_repeat_period=0.2,
+    reconnect_min=0.1,
+    reconnect_max=0.4,
+)
+SAFE = SafetyConfig(
+    max_amplitude=2.5, duty_limit=0.5, duty_window=10.0, max_duration=1.0, max_frequency=100.0
+)
 
 
 class PtyPeer:
     """The base station end of a pty: acks every frame, sends telemetry for backpack 1.
-    ``link`` is a symlink to the slave, as udev gives a dongle a stable name."""
+    ``link`` is a symlink to the slave, as udev gives a dongle a stable name.
+    """
 
     def __init__(self, link: Path):
         self.link = link
@@ -50,8 +70,11 @@ class PtyPeer:
                 continue
             for f in decoder.feed(data):
                 self.frames.append(f)
-                os.write(self.master, encode(Frame(0, Ack(f.sequence))) +
-                         encode(Frame(0, Telemetry(1, 3700, 250, f.sequence, StimState.IDLE))))
+                os.write(
+                    self.master,
+                    encode(Frame(0, Ack(f.sequence)))
+                    + encode(Frame(0, Telemetry(1, 3700, 250, f.sequence, StimState.IDLE))),
+                )
 
     def vanish(self) -> None:
         self._stop.set()
@@ -64,6 +87,7 @@ def run_until(driver: RadioDriver, condition, timeout: float, what: str) -> None
     def step():
         driver.tick(time.monotonic())
         return condition()
+
     wait_until(step, timeout, what, poll=0.02)
 
 
@@ -79,7 +103,9 @@ def test_driver_over_a_pty_survives_the_port_vanishing_and_reappearing(tmp_path)
     assert driver.backpacks[1].battery_mv == 3700
 
     peer.vanish()  # the dongle is unplugged
-    run_until(driver, lambda: not driver.link_up and not driver.open, 10, "link down after the unplug")
+    run_until(
+        driver, lambda: not driver.link_up and not driver.open, 10, "link down after the unplug"
+    )
     driver.submit(Pulse(1, StimulusKind.LEFT, 2.0, 0.5, 50.0), time.monotonic())
     driver.tick(time.monotonic())
     assert driver.safety.counters[1].refused  # nothing sent or kept during the outage
@@ -88,8 +114,15 @@ def test_driver_over_a_pty_survives_the_port_vanishing_and_reappearing(tmp_path)
     try:
         run_until(driver, lambda: driver.link_up, 10, "link up again after the replug")
         driver.submit(Pulse(2, StimulusKind.ACCELERATE, 1.5, 0.3, 50.0), time.monotonic())
-        run_until(driver, lambda: driver.backpacks[2].frames_acked >= 1, 10, "a stimulus acked after the replug")
-        sent = [c for f in peer.frames if isinstance(f.body, StimulusBatch) for c in f.body.commands]
+        run_until(
+            driver,
+            lambda: driver.backpacks[2].frames_acked >= 1,
+            10,
+            "a stimulus acked after the replug",
+        )
+        sent = [
+            c for f in peer.frames if isinstance(f.body, StimulusBatch) for c in f.body.commands
+        ]
         assert [c.backpack_id for c in sent] == [2]  # the outage's request was not replayed late
     finally:
         driver.shutdown(time.monotonic())

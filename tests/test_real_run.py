@@ -1,5 +1,7 @@
 """scripts/real_run.sh refuses to start unless the mocap feed is live and the radio's safety
-limits load."""
+limits load.
+"""
+
 from __future__ import annotations
 
 import json
@@ -8,29 +10,36 @@ import subprocess
 
 import pytest
 import yaml
+from test_mocap_graph import MocapFeed
 
 from graph_harness import ROOT
-from test_mocap_graph import MocapFeed
 
 pytestmark = pytest.mark.graph
 
 
 def real_run(tmp_path, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(["bash", str(ROOT / "scripts/real_run.sh"), "--out", str(tmp_path / "run"), *args],
-                          capture_output=True, text=True, timeout=120, env=os.environ.copy())
+    return subprocess.run(
+        ["bash", str(ROOT / "scripts/real_run.sh"), "--out", str(tmp_path / "run"), *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=os.environ.copy(),
+    )
 
 
 def test_refuses_without_a_live_mocap_feed(tmp_path):
     r = real_run(tmp_path, "--duration", "1")
     assert r.returncode == 1
     assert "DEAD /vrpn_mocap/cyborg00/pose" in r.stdout and "mocap feed is not live" in r.stderr
-    assert not (tmp_path / "run" / "logs" / "radio.log").exists()   # nothing was started
+    assert not (tmp_path / "run" / "logs" / "radio.log").exists()  # nothing was started
 
 
 def test_refuses_radio_limits_above_2_5_volts_even_with_a_live_feed(tmp_path, probe):
     radio = tmp_path / "radio.yaml"
-    radio.write_text("backpack_radio:\n  ros__parameters:\n    transport: dry_run\n"
-                     "    safety:\n      max_amplitude: 3.0\n")
+    radio.write_text(
+        "backpack_radio:\n  ros__parameters:\n    transport: dry_run\n"
+        "    safety:\n      max_amplitude: 3.0\n"
+    )
     feed = MocapFeed(probe, "/vrpn_mocap/{body}/pose")
     try:
         r = real_run(tmp_path, "--radio-params", str(radio), "--duration", "1")
@@ -47,15 +56,25 @@ def test_runs_records_in_split_files_and_reports_with_a_live_feed(tmp_path, prob
     radio.write_text("backpack_radio:\n  ros__parameters:\n    transport: dry_run\n")
     feed = MocapFeed(probe, "/vrpn_mocap/{body}/pose")
     try:
-        r = real_run(tmp_path, "--radio-params", str(radio), "--duration", "6", "--max-bag-duration", "2")
+        r = real_run(
+            tmp_path, "--radio-params", str(radio), "--duration", "6", "--max-bag-duration", "2"
+        )
     finally:
         feed.close()
     assert r.returncode == 0, r.stderr
     bag = tmp_path / "run" / "bag"
     meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-    assert len(meta["relative_file_paths"]) >= 2 and all((bag / p).exists() for p in meta["relative_file_paths"])
-    counts = {t["topic_metadata"]["name"]: t["message_count"] for t in meta["topics_with_message_count"]}
-    assert counts["/swarm/state"] > 20 and counts["/vrpn_mocap/cyborg00/pose"] > 100 and counts["/swarm/plans"] > 0
+    assert len(meta["relative_file_paths"]) >= 2 and all(
+        (bag / p).exists() for p in meta["relative_file_paths"]
+    )
+    counts = {
+        t["topic_metadata"]["name"]: t["message_count"] for t in meta["topics_with_message_count"]
+    }
+    assert (
+        counts["/swarm/state"] > 20
+        and counts["/vrpn_mocap/cyborg00/pose"] > 100
+        and counts["/swarm/plans"] > 0
+    )
     metrics = json.loads((tmp_path / "run" / "report" / "metrics.json").read_text())
     assert metrics["cyborgs"] == 20 and metrics["algorithm"] == "tgi"
     assert "report: " in r.stdout

@@ -1,4 +1,5 @@
 """scripts/ros2_run.sh resolves PKG EXE through the ament index like `ros2 run` does."""
+
 from __future__ import annotations
 
 import os
@@ -22,12 +23,27 @@ def run(args: list[str], prefix: Path | None = None) -> subprocess.CompletedProc
     env = {**os.environ, "CYBORG_NO_ROS2CLI": "1"}
     if prefix is not None:
         env["AMENT_PREFIX_PATH"] = f"{prefix}:{env.get('AMENT_PREFIX_PATH', '')}"
-    return subprocess.run(["bash", str(ROS2_RUN), *args], env=env, capture_output=True, text=True, timeout=60)
+    return subprocess.run(
+        ["bash", str(ROS2_RUN), *args], env=env, capture_output=True, text=True, timeout=60
+    )
 
 
 def test_resolves_executable_and_passes_arguments_verbatim(tmp_path):
     prefix = make_prefix(tmp_path / "p", "fakepkg", "show", 'printf "<%s>" "$@"')
-    r = run(["fakepkg", "show", "--ros-args", "-p", "rate:=2.5", "-p", "name:=a b", "--params-file", "x.yaml"], prefix)
+    r = run(
+        [
+            "fakepkg",
+            "show",
+            "--ros-args",
+            "-p",
+            "rate:=2.5",
+            "-p",
+            "name:=a b",
+            "--params-file",
+            "x.yaml",
+        ],
+        prefix,
+    )
     assert r.returncode == 0, r.stderr
     assert r.stdout == "<--ros-args><-p><rate:=2.5><-p><name:=a b><--params-file><x.yaml>"
 

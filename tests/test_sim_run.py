@@ -1,6 +1,8 @@
 """The main job end to end: scripts/sim_run.sh for a short simulated run, its bag checked with an
 independent reader (Foxglove's mcap and mcap-ros2-support, not rosbags) and its metrics.json;
-then scripts/replay.sh --replan on that bag."""
+then scripts/replay.sh --replan on that bag.
+"""
+
 from __future__ import annotations
 
 import json
@@ -16,20 +18,59 @@ from graph_harness import ROOT
 
 pytestmark = pytest.mark.graph
 
-CONTRACT = ["/swarm/state", "/swarm/goal", "/swarm/plans", "/swarm/stimulus", "/radio/applied", "/radio/status",
-            "/arena/truth", "/arena/events", "/arena/markers", "/clock"]
-KEYS = ["algorithm", "seed", "cyborgs", "duration_s", "autonomy_leader", "autonomy_followers",
-        "stimulated_time_followers_s", "pulses_total", "entanglements", "arrived_fraction", "leader_time_to_goal_s",
-        "min_pair_distance_m", "overturns", "mocap_loss_s"]
+CONTRACT = [
+    "/swarm/state",
+    "/swarm/goal",
+    "/swarm/plans",
+    "/swarm/stimulus",
+    "/radio/applied",
+    "/radio/status",
+    "/arena/truth",
+    "/arena/events",
+    "/arena/markers",
+    "/clock",
+]
+KEYS = [
+    "algorithm",
+    "seed",
+    "cyborgs",
+    "duration_s",
+    "autonomy_leader",
+    "autonomy_followers",
+    "stimulated_time_followers_s",
+    "pulses_total",
+    "entanglements",
+    "arrived_fraction",
+    "leader_time_to_goal_s",
+    "min_pair_distance_m",
+    "overturns",
+    "mocap_loss_s",
+]
 
 
 @pytest.mark.timeout(360)
 def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     out = tmp_path / "run"
     # dense_obstacles and 45 s: enough contact for /arena/events to have something in it
-    r = subprocess.run(["bash", str(ROOT / "scripts/sim_run.sh"), "--duration", "45", "--seed", "2",
-                        "--arena", "dense_obstacles", "--out", str(out), "--quiet"],
-                       capture_output=True, text=True, timeout=220, env=os.environ.copy())
+    r = subprocess.run(
+        [
+            "bash",
+            str(ROOT / "scripts/sim_run.sh"),
+            "--duration",
+            "45",
+            "--seed",
+            "2",
+            "--arena",
+            "dense_obstacles",
+            "--out",
+            str(out),
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=220,
+        env=os.environ.copy(),
+    )
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
 
     mcap_path = next((out / "bag").glob("*.mcap"))
@@ -44,7 +85,9 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     missing = [t for t in CONTRACT if counts[t] == 0]
     assert not missing, f"empty or absent: {missing}; counts: {dict(counts)}"
     mocap = [t for t in counts if t.startswith("/mocap/") and t.endswith("/pose")]
-    assert len(mocap) == 20 and all(counts[t] > 1000 for t in mocap)   # 100 Hz for 45 s, less start-up
+    assert len(mocap) == 20 and all(
+        counts[t] > 1000 for t in mocap
+    )  # 100 Hz for 45 s, less start-up
     assert len(state.id) == 20 and len(state.x) == 20 and sum(state.tracked) >= 18
     metrics = json.loads((out / "report" / "metrics.json").read_text())
     assert set(KEYS) <= set(metrics)
@@ -54,8 +97,13 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
         assert (out / "report" / png).stat().st_size > 10_000
 
     # replanning the recorded mocap: fresh bridge, planners, tracker and a dry-run radio decide anew
-    r = subprocess.run(["bash", str(ROOT / "scripts/replay.sh"), str(out / "bag"), "--replan", "--rate", "3"],
-                       capture_output=True, text=True, timeout=100, env=os.environ.copy())
+    r = subprocess.run(
+        ["bash", str(ROOT / "scripts/replay.sh"), str(out / "bag"), "--replan", "--rate", "3"],
+        capture_output=True,
+        text=True,
+        timeout=100,
+        env=os.environ.copy(),
+    )
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     replan = out / "bag_replan"
     with next((replan / "bag").glob("*.mcap")).open("rb") as f:

@@ -1,4 +1,5 @@
 """The TGI rule on hand-made configurations (tgi_planner.tgi)."""
+
 from __future__ import annotations
 
 import math
@@ -6,13 +7,21 @@ import math
 import numpy as np
 import pytest
 
-from swarm_factory import swarm
 from cyborg_common.contract import PlanMode
+from swarm_factory import swarm
 from tgi_planner.tgi import TGIFollower, TGIParams
 
 # 4 sectors of 90 degrees: sector 0 is [0, 90) degrees left of the heading, 1 [90, 180), ...
-P = TGIParams(sensing_range=1.0, free_range=0.2, free_threshold=2, sectors=4, leader_weight=3.0,
-              k_m=1.0, k_r=0.0, dt=0.1)
+P = TGIParams(
+    sensing_range=1.0,
+    free_range=0.2,
+    free_threshold=2,
+    sectors=4,
+    leader_weight=3.0,
+    k_m=1.0,
+    k_r=0.0,
+    dt=0.1,
+)
 ME = 5  # the follower under test, at the origin facing +x unless a test says otherwise
 
 
@@ -27,6 +36,7 @@ def at(cid, bearing_deg, dist, **kw):
 
 
 # --- FM / MTC ---------------------------------------------------------------------------------
+
 
 def test_free_motion_when_m_exceeds_M():
     p = plan([(ME, 0, 0), at(1, 10, 0.1), at(2, 100, 0.1), at(3, 200, 0.15)])
@@ -59,18 +69,38 @@ def test_untracked_neighbours_do_not_count():
 
 # --- sectors ----------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("bearing, sector", [(10, 0), (89.9, 0), (90, 1), (100, 1), (179.9, 1),
-                                             (180, 2), (190, 2), (269.9, 2), (270, 3), (359.9, 3), (0, 0)])
+
+@pytest.mark.parametrize(
+    "bearing, sector",
+    [
+        (10, 0),
+        (89.9, 0),
+        (90, 1),
+        (100, 1),
+        (179.9, 1),
+        (180, 2),
+        (190, 2),
+        (269.9, 2),
+        (270, 3),
+        (359.9, 3),
+        (0, 0),
+    ],
+)
 def test_sector_binning_and_borders(bearing, sector):
     p = plan([(ME, 0, 0), at(1, bearing, 0.5)])
     assert p.target_sector == sector and p.target_cyborg_id == 1
 
 
 def test_sectors_across_plus_minus_pi():
-    # Facing +x: just below +pi is sector 1, +pi itself and just past it (atan2 = -pi + tiny) sector 2 ...
-    assert plan([(ME, 0, 0), (1, -0.5, 1e-9)]).target_sector == 1    # atan2 = +pi - tiny: sector 1 (< 180)
-    assert plan([(ME, 0, 0), (1, -0.5, 0.0)]).target_sector == 2     # exactly pi: border, sector 2
-    assert plan([(ME, 0, 0), (1, -0.5, -1e-9)]).target_sector == 2   # atan2 = -pi + tiny: 180+ degrees
+    # Facing +x: just below +pi is sector 1, +pi itself and just past it (atan2 = -pi + tiny) sector
+    # 2 ...
+    assert (
+        plan([(ME, 0, 0), (1, -0.5, 1e-9)]).target_sector == 1
+    )  # atan2 = +pi - tiny: sector 1 (< 180)
+    assert plan([(ME, 0, 0), (1, -0.5, 0.0)]).target_sector == 2  # exactly pi: border, sector 2
+    assert (
+        plan([(ME, 0, 0), (1, -0.5, -1e-9)]).target_sector == 2
+    )  # atan2 = -pi + tiny: 180+ degrees
     # ... and laid out from the heading: facing -x (pi), a neighbour at -pi + tiny is just left.
     assert plan([(ME, 0, 0, math.pi), (1, -0.5, -1e-9)]).target_sector == 0
     assert plan([(ME, 0, 0, -math.pi), (1, -0.5, 1e-9)]).target_sector == 3
@@ -82,6 +112,7 @@ def test_sectors_follow_the_heading():
 
 
 # --- target sector and target cyborg ----------------------------------------------------------
+
 
 def test_leader_in_range_makes_its_sector_the_target():
     p = plan([(ME, 0, 0), at(1, 10, 0.5), at(2, 20, 0.6), at(0, 200, 0.8)])
@@ -95,14 +126,27 @@ def test_leader_out_of_range_does_not_count():
 
 
 def test_crowd_outweighs_leader_when_larger():
-    p = plan([(ME, 0, 0), at(1, 10, 0.5), at(2, 20, 0.6), at(3, 30, 0.7), at(4, 40, 0.8), at(0, 200, 0.8)])
+    p = plan(
+        [
+            (ME, 0, 0),
+            at(1, 10, 0.5),
+            at(2, 20, 0.6),
+            at(3, 30, 0.7),
+            at(4, 40, 0.8),
+            at(0, 200, 0.8),
+        ]
+    )
     assert p.target_sector == 0
 
 
 def test_ties_go_to_the_least_turn_then_left():
-    assert plan([(ME, 0, 0), at(1, 100, 0.5), at(2, 260, 0.5)]).target_sector == 1  # equal turns: left
-    assert plan([(ME, 0, 0), at(1, 10, 0.5), at(2, 200, 0.5)]).target_sector == 0   # less turn
-    assert plan([(ME, 0, 0), at(1, 300, 0.5), at(2, 150, 0.5)]).target_sector == 3  # 45 < 135 degrees
+    assert (
+        plan([(ME, 0, 0), at(1, 100, 0.5), at(2, 260, 0.5)]).target_sector == 1
+    )  # equal turns: left
+    assert plan([(ME, 0, 0), at(1, 10, 0.5), at(2, 200, 0.5)]).target_sector == 0  # less turn
+    assert (
+        plan([(ME, 0, 0), at(1, 300, 0.5), at(2, 150, 0.5)]).target_sector == 3
+    )  # 45 < 135 degrees
 
 
 def test_target_cyborg_is_the_member_nearest_the_centroid():
@@ -116,6 +160,7 @@ def test_two_members_tie_to_the_nearer_one():
 
 
 # --- desired motion ---------------------------------------------------------------------------
+
 
 def test_desired_motion_follows_the_formulas():
     params = TGIParams(**{**P.__dict__, "k_m": 0.5, "k_r": 0.02})
@@ -146,6 +191,7 @@ def test_cancelling_attraction_and_repulsion_holds():
 
 # --- lost leader, empty and degenerate neighbourhoods ----------------------------------------
 
+
 def test_follower_heads_for_the_lost_leaders_last_known_position():
     f = TGIFollower(ME, 0, P)
     seen = [(ME, 0, 0), (0, 0.6, 0.4), at(1, 200, 0.5)]
@@ -162,7 +208,7 @@ def test_follower_heads_for_the_lost_leaders_last_known_position():
 
 def test_follower_that_did_not_see_the_leader_follows_the_crowd():
     f = TGIFollower(ME, 0, P)
-    f.plan(swarm([(ME, 0, 0), (0, 3.0, 0.0), at(1, 200, 0.5)]))   # leader beyond r_s
+    f.plan(swarm([(ME, 0, 0), (0, 3.0, 0.0), at(1, 200, 0.5)]))  # leader beyond r_s
     p = f.plan(swarm([(ME, 0, 0), (0, 3.0, 0.0, 0.0, False), at(1, 200, 0.5)]))
     assert p.target_cyborg_id == 1
 
@@ -170,7 +216,17 @@ def test_follower_that_did_not_see_the_leader_follows_the_crowd():
 def test_free_motion_still_wins_while_the_leader_is_lost():
     f = TGIFollower(ME, 0, P)
     f.plan(swarm([(ME, 0, 0), (0, 0.6, 0.4)]))
-    p = f.plan(swarm([(ME, 0, 0), (0, 0.6, 0.4, 0.0, False), at(1, 10, 0.1), at(2, 100, 0.1), at(3, 200, 0.1)]))
+    p = f.plan(
+        swarm(
+            [
+                (ME, 0, 0),
+                (0, 0.6, 0.4, 0.0, False),
+                at(1, 10, 0.1),
+                at(2, 100, 0.1),
+                at(3, 200, 0.1),
+            ]
+        )
+    )
     assert p.mode is PlanMode.FREE_MOTION
 
 
@@ -191,12 +247,19 @@ def test_untracked_or_absent_follower_holds():
     assert plan([at(1, 10, 0.5)]).mode is PlanMode.HOLD
 
 
-@pytest.mark.parametrize("change, message", [
-    (dict(free_range=1.0), "free_range"), (dict(free_range=0.0), "free_range"),
-    (dict(sectors=1), "sectors"), (dict(free_threshold=-1), "free_threshold"),
-    (dict(free_threshold=2.5), "free_threshold"), (dict(k_m=math.inf), "'tgi.k_m' = inf is invalid: must be finite"),
-    (dict(k_r=math.nan), "'tgi.k_r' = nan is invalid: must be finite"), (dict(leader_weight=0.5), "leader_weight"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (dict(free_range=1.0), "free_range"),
+        (dict(free_range=0.0), "free_range"),
+        (dict(sectors=1), "sectors"),
+        (dict(free_threshold=-1), "free_threshold"),
+        (dict(free_threshold=2.5), "free_threshold"),
+        (dict(k_m=math.inf), "'tgi.k_m' = inf is invalid: must be finite"),
+        (dict(k_r=math.nan), "'tgi.k_r' = nan is invalid: must be finite"),
+        (dict(leader_weight=0.5), "leader_weight"),
+    ],
+)
 def test_invalid_parameters_are_refused(change, message):
     with pytest.raises(ValueError, match=message):
         TGIParams(**{**P.__dict__, **change})

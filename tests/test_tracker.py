@@ -1,4 +1,5 @@
 """stim_tracker's algorithm: every branch and boundary, pulses, limits, staleness (pure)."""
+
 from __future__ import annotations
 
 import math
@@ -11,14 +12,33 @@ from cyborg_common.contract import StimulusKind
 from stim_tracker.tracker import PlanInput, Tracker, TrackerParams, heading_error
 from swarm_factory import swarm
 
-P = TrackerParams(theta_threshold=1.0, v_threshold=0.02, steer_amplitude=2.0, accel_gain=2.0, accel_min=1.0,
-                  max_amplitude=2.5, pulse_duration=0.5, pulse_frequency=50.0, refractory=0.3, duty_limit=0.6,
-                  duty_window=10.0, state_timeout=0.5, plan_timeout=0.5)
+P = TrackerParams(
+    theta_threshold=1.0,
+    v_threshold=0.02,
+    steer_amplitude=2.0,
+    accel_gain=2.0,
+    accel_min=1.0,
+    max_amplitude=2.5,
+    pulse_duration=0.5,
+    pulse_frequency=50.0,
+    refractory=0.3,
+    duty_limit=0.6,
+    duty_window=10.0,
+    state_timeout=0.5,
+    plan_timeout=0.5,
+)
 MTC, HOLD, FREE, GOAL, FLOCK = 2, 0, 1, 3, 4
 
 
-def decide(desired: float, moving: float, speed: float, mode: int = MTC, target=(1.0, 0.0), params=P,
-           tracked: bool = True):
+def decide(
+    desired: float,
+    moving: float,
+    speed: float,
+    mode: int = MTC,
+    target=(1.0, 0.0),
+    params=P,
+    tracked: bool = True,
+):
     t = Tracker(params, [3])
     t.update_plan(PlanInput(3, mode, desired, target, received=10.0))
     vx, vy = speed * math.cos(moving), speed * math.sin(moving)
@@ -41,7 +61,7 @@ def test_every_steered_mode_is_tracked(mode):
 def test_theta_exactly_at_the_threshold_steers_just_below_does_not():
     assert decide(1.0, 0.0, 0.05).kind is StimulusKind.LEFT
     assert decide(-1.0, 0.0, 0.05).kind is StimulusKind.RIGHT
-    assert decide(1.0 - 1e-9, 0.0, 0.05) is None          # aligned enough and fast enough: nothing
+    assert decide(1.0 - 1e-9, 0.0, 0.05) is None  # aligned enough and fast enough: nothing
     assert decide(1.0 - 1e-9, 0.0, 0.0).kind is StimulusKind.ACCELERATE
 
 
@@ -50,24 +70,40 @@ def test_speed_exactly_at_the_threshold_accelerates_just_above_does_not():
     assert decide(0.0, 0.0, 0.02 + 1e-9) is None
 
 
-@pytest.mark.parametrize("desired_deg, moving_deg, kind", [
-    (90, 0, StimulusKind.LEFT), (-90, 0, StimulusKind.RIGHT),             # first and fourth quadrants
-    (150, 60, StimulusKind.LEFT), (-30, 60, StimulusKind.RIGHT),          # second
-    (-120, 150, StimulusKind.LEFT), (60, 150, StimulusKind.RIGHT),        # third, across +-pi
-    (170, -170, StimulusKind.RIGHT), (-170, 170, StimulusKind.LEFT),      # small errors across +-pi ...
-    (120, -150, StimulusKind.RIGHT), (-120, 150, StimulusKind.LEFT),      # ... and larger ones
-])
+@pytest.mark.parametrize(
+    "desired_deg, moving_deg, kind",
+    [
+        (90, 0, StimulusKind.LEFT),
+        (-90, 0, StimulusKind.RIGHT),  # first and fourth quadrants
+        (150, 60, StimulusKind.LEFT),
+        (-30, 60, StimulusKind.RIGHT),  # second
+        (-120, 150, StimulusKind.LEFT),
+        (60, 150, StimulusKind.RIGHT),  # third, across +-pi
+        (170, -170, StimulusKind.RIGHT),
+        (-170, 170, StimulusKind.LEFT),  # small errors across +-pi ...
+        (120, -150, StimulusKind.RIGHT),
+        (-120, 150, StimulusKind.LEFT),  # ... and larger ones
+    ],
+)
 def test_left_and_right_in_all_quadrants_and_across_pi(desired_deg, moving_deg, kind):
-    pulse = decide(math.radians(desired_deg), math.radians(moving_deg), 0.05, params=TrackerParams(
-        **{**P.__dict__, "theta_threshold": math.radians(15)}))
+    pulse = decide(
+        math.radians(desired_deg),
+        math.radians(moving_deg),
+        0.05,
+        params=TrackerParams(**{**P.__dict__, "theta_threshold": math.radians(15)}),
+    )
     assert pulse.kind is kind
-    assert pulse.heading_error == pytest.approx(math.remainder(math.radians(desired_deg - moving_deg), 2 * math.pi))
+    assert pulse.heading_error == pytest.approx(
+        math.remainder(math.radians(desired_deg - moving_deg), 2 * math.pi)
+    )
 
 
 def test_heading_error_convention():
-    assert heading_error(math.pi / 2, 0.0) == pytest.approx(math.pi / 2)   # desired to the left: positive
+    assert heading_error(math.pi / 2, 0.0) == pytest.approx(
+        math.pi / 2
+    )  # desired to the left: positive
     assert heading_error(math.pi, 0.0) == pytest.approx(math.pi)
-    assert heading_error(0.0, math.pi) == pytest.approx(math.pi)           # exactly behind: +pi, a left turn
+    assert heading_error(0.0, math.pi) == pytest.approx(math.pi)  # exactly behind: +pi, a left turn
 
 
 @pytest.mark.parametrize("distance, amplitude", [(0.6, 1.2), (0.2, 1.0), (5.0, 2.5), (1.25, 2.5)])
@@ -80,7 +116,10 @@ def stream(tracker: Tracker, seconds: float, rate: float = 10.0, desired: float 
     pulses, t = [], 0.0
     while t < seconds - 1e-9:
         tracker.update_plan(PlanInput(3, MTC, desired, (1.0, 0.0), received=t))
-        pulses += [(t, p) for p in tracker.step(swarm([(3, 0.0, 0.0, 0.0, True, 0.05, 0.0)], stamp=t), t, t)]
+        pulses += [
+            (t, p)
+            for p in tracker.step(swarm([(3, 0.0, 0.0, 0.0, True, 0.05, 0.0)], stamp=t), t, t)
+        ]
         t = round(t + 1 / rate, 9)
     return pulses
 
@@ -110,13 +149,13 @@ def test_stale_or_untracked_states_and_stale_plans_give_nothing():
     t = Tracker(P, [3])
     t.update_plan(PlanInput(3, MTC, 2.0, (1.0, 0.0), received=10.0))
     s = swarm([(3, 0.0, 0.0)], stamp=10.0)
-    assert t.step(s, state_received=9.4, now=10.0) == []          # the state message is 0.6 s old
-    s.last_valid_pose_time[0] = 9.3                               # the pose in it is 0.7 s old
+    assert t.step(s, state_received=9.4, now=10.0) == []  # the state message is 0.6 s old
+    s.last_valid_pose_time[0] = 9.3  # the pose in it is 0.7 s old
     assert t.step(s, state_received=10.0, now=10.0) == []
     s.last_valid_pose_time[0] = 10.0
-    assert t.step(s, state_received=10.6, now=10.6) == []         # the plan is 0.6 s old
+    assert t.step(s, state_received=10.6, now=10.6) == []  # the plan is 0.6 s old
     assert t.step(None, state_received=0.0, now=10.6) == []
-    assert len(t.step(s, state_received=10.0, now=10.4)) == 1     # all fresh: a pulse
+    assert len(t.step(s, state_received=10.0, now=10.4)) == 1  # all fresh: a pulse
 
 
 def test_unknown_cyborgs_are_ignored():
@@ -126,15 +165,32 @@ def test_unknown_cyborgs_are_ignored():
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.floats(0.01, 1e6), st.floats(0.01, 1e6), st.floats(0.01, 2.5), st.floats(0, 100), st.floats(-4, 4))
+@given(
+    st.floats(0.01, 1e6),
+    st.floats(0.01, 1e6),
+    st.floats(0.01, 2.5),
+    st.floats(0, 100),
+    st.floats(-4, 4),
+)
 def test_never_above_2_5_volts_whatever_the_gains(steer, gain, accel_min, distance, desired):
-    params = TrackerParams(**{**P.__dict__, "steer_amplitude": steer, "accel_gain": gain, "accel_min": accel_min})
+    params = TrackerParams(
+        **{**P.__dict__, "steer_amplitude": steer, "accel_gain": gain, "accel_min": accel_min}
+    )
     pulse = decide(desired, 0.0, 0.0, target=(distance, 0.0), params=params)
     assert pulse is not None and 0 < pulse.amplitude <= 2.5
 
 
-@pytest.mark.parametrize("change", [dict(max_amplitude=3.0), dict(accel_min=2.6), dict(theta_threshold=0.0),
-                                    dict(duty_limit=0.0), dict(pulse_duration=7.0), dict(v_threshold=math.nan)])
+@pytest.mark.parametrize(
+    "change",
+    [
+        dict(max_amplitude=3.0),
+        dict(accel_min=2.6),
+        dict(theta_threshold=0.0),
+        dict(duty_limit=0.0),
+        dict(pulse_duration=7.0),
+        dict(v_threshold=math.nan),
+    ],
+)
 def test_invalid_parameters_are_refused(change):
     with pytest.raises(ValueError):
         TrackerParams(**{**P.__dict__, **change})

@@ -4,6 +4,7 @@ through waypoints that need left turns, right turns and acceleration.
 Stated tolerance and time: each waypoint within 0.15 m, each within 150 s of simulated time,
 on the open field; the insect walks and rests freely in between, as the model says.
 """
+
 from __future__ import annotations
 
 import math
@@ -15,12 +16,20 @@ from arena_factory import CONFIG, engine
 from cyborg_common.contract import StimulusKind
 from stim_tracker.tracker import PlanInput, Tracker, TrackerParams
 
-WAYPOINTS = [(2.5, 1.75), (2.5, 2.75), (1.2, 2.75), (1.2, 1.0), (2.6, 1.0)]  # a left loop, then a right turn
+WAYPOINTS = [
+    (2.5, 1.75),
+    (2.5, 2.75),
+    (1.2, 2.75),
+    (1.2, 1.0),
+    (2.6, 1.0),
+]  # a left loop, then a right turn
 TOLERANCE, TIME_PER_WAYPOINT, GO_TO_GOAL = 0.15, 150.0, 3
 
 
 def tracker_params() -> TrackerParams:
-    doc = yaml.safe_load((CONFIG / "stim_tracker.yaml").read_text())["stim_tracker"]["ros__parameters"]
+    doc = yaml.safe_load((CONFIG / "stim_tracker.yaml").read_text())["stim_tracker"][
+        "ros__parameters"
+    ]
     return TrackerParams(**{k: float(v) for k, v in doc["tracker"].items()})
 
 
@@ -37,9 +46,13 @@ def steer_through(seed: int):
             continue
         if round(e.t / e.dt) % 2 == 0:  # 10 Hz tracker on a 20 Hz engine
             to_goal = goal - e.pos[0]
-            tracker.update_plan(PlanInput(0, GO_TO_GOAL, math.atan2(to_goal[1], to_goal[0]), tuple(goal), e.t))
+            tracker.update_plan(
+                PlanInput(0, GO_TO_GOAL, math.atan2(to_goal[1], to_goal[0]), tuple(goal), e.t)
+            )
             for p in tracker.step(e.truth(), e.t, e.t):
-                e.apply_stimulus(p.cyborg_id, int(p.kind), p.amplitude, p.duration, p.pulse_frequency)
+                e.apply_stimulus(
+                    p.cyborg_id, int(p.kind), p.amplitude, p.duration, p.pulse_frequency
+                )
         e.step()
     return reached, tracker.counters[0]
 
@@ -47,7 +60,11 @@ def steer_through(seed: int):
 def test_tracker_steers_an_insect_through_waypoints_both_ways():
     results = [steer_through(seed) for seed in range(5)]
     complete = [r for r, _ in results if len(r) == len(WAYPOINTS)]
-    assert len(complete) >= 4, [len(r) for r, _ in results]   # individual variability: one may fail
+    assert len(complete) >= 4, [len(r) for r, _ in results]  # individual variability: one may fail
     counters = [c for _, c in results]
-    assert all(c.pulses[StimulusKind.LEFT] > 0 and c.pulses[StimulusKind.RIGHT] > 0 and c.pulses[StimulusKind.ACCELERATE] > 0
-               for c in counters)
+    assert all(
+        c.pulses[StimulusKind.LEFT] > 0
+        and c.pulses[StimulusKind.RIGHT] > 0
+        and c.pulses[StimulusKind.ACCELERATE] > 0
+        for c in counters
+    )

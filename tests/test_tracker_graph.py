@@ -1,4 +1,5 @@
 """stim_tracker as a process: plans and states in, the expected stimuli out on /swarm/stimulus."""
+
 from __future__ import annotations
 
 import math
@@ -29,12 +30,20 @@ def test_plans_and_states_in_stimuli_out(graph, probe):
     probe.wait_for_subscribers("/swarm/state")
     # 1 must turn left (90 deg error), 2 is aligned and slow (accelerate, 0.75 m from its target),
     # 3 moves freely, 4 is untracked, 5 is aligned and fast enough (nothing)
-    cyborgs = [(1, 1.0, 1.0, 0.0, True, 0.03, 0.0), (2, 1.25, 1.0, 0.0, True, 0.0, 0.0),
-               (3, 1.0, 2.0, 0.0, True, 0.0, 0.0), (4, 2.0, 2.0, 0.0, False, 0.0, 0.0),
-               (5, 2.0, 1.0, 0.0, True, 0.05, 0.0)]
-    plans = [plan(1, MotionPlan.MODE_MOVE_TOWARD_CROWD, math.pi / 2), plan(2, MotionPlan.MODE_GO_TO_GOAL, 0.0, target=(2.0, 1.0)),
-             plan(3, MotionPlan.MODE_FREE_MOTION, 2.0), plan(4, MotionPlan.MODE_MOVE_TOWARD_CROWD, 2.0),
-             plan(5, MotionPlan.MODE_FLOCK, 0.1)]
+    cyborgs = [
+        (1, 1.0, 1.0, 0.0, True, 0.03, 0.0),
+        (2, 1.25, 1.0, 0.0, True, 0.0, 0.0),
+        (3, 1.0, 2.0, 0.0, True, 0.0, 0.0),
+        (4, 2.0, 2.0, 0.0, False, 0.0, 0.0),
+        (5, 2.0, 1.0, 0.0, True, 0.05, 0.0),
+    ]
+    plans = [
+        plan(1, MotionPlan.MODE_MOVE_TOWARD_CROWD, math.pi / 2),
+        plan(2, MotionPlan.MODE_GO_TO_GOAL, 0.0, target=(2.0, 1.0)),
+        plan(3, MotionPlan.MODE_FREE_MOTION, 2.0),
+        plan(4, MotionPlan.MODE_MOVE_TOWARD_CROWD, 2.0),
+        plan(5, MotionPlan.MODE_FLOCK, 0.1),
+    ]
 
     def feed() -> bool:
         s = swarm(cyborgs, stamp=probe.node.get_clock().now().nanoseconds * 1e-9)
@@ -42,8 +51,10 @@ def test_plans_and_states_in_stimuli_out(graph, probe):
         for p in plans:
             plan_pub.publish(p)
         return {m.cyborg_id for m in stimuli} >= {1, 2}
+
     wait_until(feed, 30, "stimuli for cyborgs 1 and 2", poll=0.05)
-    # keep feeding for more than a pulse and its refractory time: the pattern repeats, nothing else appears
+    # keep feeding for more than a pulse and its refractory time: the pattern repeats, nothing else
+    # appears
     n = len(stimuli)
     wait_until(lambda: feed() and len(stimuli) >= n + 2, 30, "repeated stimuli", poll=0.05)
     by_id = {}
@@ -52,10 +63,16 @@ def test_plans_and_states_in_stimuli_out(graph, probe):
     assert set(by_id) == {1, 2}
     left = by_id[1][0]
     assert left.kind == Stimulus.KIND_LEFT and left.amplitude == pytest.approx(2.0)
-    assert left.heading_error == pytest.approx(math.pi / 2, abs=1e-6) and left.duration == pytest.approx(0.5)
+    assert left.heading_error == pytest.approx(
+        math.pi / 2, abs=1e-6
+    ) and left.duration == pytest.approx(0.5)
     assert left.pulse_frequency == pytest.approx(50.0)
     accel = by_id[2][0]
-    assert accel.kind == Stimulus.KIND_ACCELERATE and accel.amplitude == pytest.approx(1.5)  # 2 V/m x 0.75 m
+    assert accel.kind == Stimulus.KIND_ACCELERATE and accel.amplitude == pytest.approx(
+        1.5
+    )  # 2 V/m x 0.75 m
     starts = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in by_id[1]]
-    assert all(b - a >= 0.8 - 0.01 for a, b in zip(starts, starts[1:]))  # pulse 0.5 s + refractory 0.3 s
+    assert all(
+        b - a >= 0.8 - 0.01 for a, b in zip(starts, starts[1:])
+    )  # pulse 0.5 s + refractory 0.3 s
     assert tracker.stop() == 0

@@ -9,17 +9,18 @@ the tracker must decide the same pulses for the first simulated minute: the same
 amplitudes and times, and the values it reports of the state that caused it (heading error,
 speed) to the precision of the Stimulus message's float32 fields.
 """
+
 from __future__ import annotations
 
 from dataclasses import replace
 
+from geometry_msgs.msg import PoseStamped
 from rclpy.serialization import deserialize_message, serialize_message
 
 from arena_sim.node import pose_msg
 from cyborg_common import pulse as pulse_msg
 from cyborg_common.swarm_state import fill_msg, from_msg
-from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmState
-from geometry_msgs.msg import PoseStamped
+from cyborg_msgs.msg import Stimulus, SwarmState
 from mocap_bridge.node import pose_of
 from stim_tracker.node import plan_input
 from swarm_experiment.graph import ARENA_SIM, SimExperiment, sim_graph
@@ -31,8 +32,12 @@ LEADER_LOSS = "cyborg00@20+6"  # the leader's marker lost at 20 s for 6 s, as in
 
 
 def decisions(pulses) -> list[tuple]:
-    """What a pulse decides: when, for whom, which kind, how strong (V, to the wire's float32), how long."""
-    return [(t, p.cyborg_id, p.kind, round(p.amplitude, 6), p.duration, p.pulse_frequency) for t, p in pulses]
+    """What a pulse decides: when, for whom, which kind, how strong (V, to the wire's float32), how
+    long."""
+    return [
+        (t, p.cyborg_id, p.kind, round(p.amplitude, 6), p.duration, p.pulse_frequency)
+        for t, p in pulses
+    ]
 
 
 def over_the_wire(msg):
@@ -57,8 +62,12 @@ class MessageWiring(HeadlessGraph):
 
 def graph(algorithm: str) -> list:
     nodes = sim_graph(SimExperiment(algorithm=algorithm, seed=3, duration=MINUTE))
-    return [replace(n, parameters={**n.parameters, "mocap.scripted_occlusions": LEADER_LOSS})
-            if n.name == ARENA_SIM else n for n in nodes]
+    return [
+        replace(n, parameters={**n.parameters, "mocap.scripted_occlusions": LEADER_LOSS})
+        if n.name == ARENA_SIM
+        else n
+        for n in nodes
+    ]
 
 
 def test_headless_and_message_wiring_decide_identical_pulses_for_a_minute():

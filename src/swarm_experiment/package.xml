@@ -14,6 +14,16 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
 
+  <exec_depend>arena_sim</exec_depend>
+  <exec_depend>backpack_radio</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>mocap_bridge</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>stim_tracker</exec_depend>
+  <exec_depend>tgi_planner</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

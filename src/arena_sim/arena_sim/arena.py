@@ -9,6 +9,7 @@ two vectorised fields the insect model samples every step:
   outward normal); antennae feel obstacles through it;
 - the terrain height of the hills (Gaussian bumps, m) and its slope, analytic.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -31,14 +32,18 @@ def arena_file(name: str | Path) -> Path:
     if candidate.exists():
         return candidate
     known = ", ".join(sorted(p.stem for p in (config_dir() / "arenas").glob("*.yaml")))
-    raise ValueError(f"arena {str(name)!r} is neither a YAML file nor one of config/arenas/: {known}")
+    raise ValueError(
+        f"arena {str(name)!r} is neither a YAML file nor one of config/arenas/: {known}"
+    )
 
 
 @dataclass(frozen=True)
 class Hill:
+    """A hill: a Gaussian bump of the terrain."""
+
     center: tuple[float, float]  # m
-    height: float                # m
-    sigma: float                 # m, width of the Gaussian bump
+    height: float  # m
+    sigma: float  # m, width of the Gaussian bump
 
 
 @dataclass(frozen=True)
@@ -52,19 +57,21 @@ class Region:
 
 @dataclass
 class Arena:
+    """One field: its size, walls, rocks, hills, ground, start and goal regions."""
+
     name: str
-    width: float                         # m
-    height: float                        # m
-    start_center: tuple[float, float]    # m
-    start_size: tuple[float, float]      # m, a rectangle the insects start in
-    goal_center: tuple[float, float]     # m
-    goal_radius: float                   # m
+    width: float  # m
+    height: float  # m
+    start_center: tuple[float, float]  # m
+    start_size: tuple[float, float]  # m, a rectangle the insects start in
+    goal_center: tuple[float, float]  # m
+    goal_radius: float  # m
     ground_speed_scale: float = 1.0
     ground_turn_scale: float = 1.0
     rocks: list[tuple[tuple[float, float], ...]] = field(default_factory=list)
     hills: list[Hill] = field(default_factory=list)
     regions: list[Region] = field(default_factory=list)
-    grid_resolution: float = 0.01        # m
+    grid_resolution: float = 0.01  # m
 
     def __post_init__(self) -> None:
         if not (self.width > 0 and self.height > 0):
@@ -79,13 +86,16 @@ class Arena:
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
-        """m, (x_min, x_max, y_min, y_max) of the field: what mocap_bridge's arena_bounds should be."""
+        """m, (x_min, x_max, y_min, y_max) of the field: what mocap_bridge's arena_bounds should
+        be."""
         return (0.0, self.width, 0.0, self.height)
 
     # --- loading --------------------------------------------------------------------------------
 
     @classmethod
     def load(cls, path: str | Path) -> "Arena":
+        """The arena a YAML file of ``config/arenas/`` describes; ValueError naming what is
+        wrong."""
         path = Path(path)
         try:
             doc = yaml.safe_load(path.read_text())
@@ -94,34 +104,58 @@ class Arena:
         try:
             ground = doc.get("ground", {})
             return cls(
-                name=doc.get("name", path.stem), width=float(doc["size"][0]), height=float(doc["size"][1]),
-                start_center=tuple(doc["start"]["center"]), start_size=tuple(doc["start"]["size"]),
-                goal_center=tuple(doc["goal"]["center"]), goal_radius=float(doc["goal"]["radius"]),
+                name=doc.get("name", path.stem),
+                width=float(doc["size"][0]),
+                height=float(doc["size"][1]),
+                start_center=tuple(doc["start"]["center"]),
+                start_size=tuple(doc["start"]["size"]),
+                goal_center=tuple(doc["goal"]["center"]),
+                goal_radius=float(doc["goal"]["radius"]),
                 ground_speed_scale=float(ground.get("speed_scale", 1.0)),
                 ground_turn_scale=float(ground.get("turn_scale", 1.0)),
                 rocks=[tuple(tuple(map(float, v)) for v in r) for r in doc.get("rocks", [])],
-                hills=[Hill(tuple(h["center"]), float(h["height"]), float(h["sigma"])) for h in doc.get("hills", [])],
-                regions=[Region(tuple(tuple(map(float, v)) for v in r["polygon"]), float(r.get("speed_scale", 1.0)),
-                                float(r.get("turn_scale", 1.0))) for r in doc.get("regions", [])],
-                grid_resolution=float(doc.get("grid_resolution", 0.01)))
+                hills=[
+                    Hill(tuple(h["center"]), float(h["height"]), float(h["sigma"]))
+                    for h in doc.get("hills", [])
+                ],
+                regions=[
+                    Region(
+                        tuple(tuple(map(float, v)) for v in r["polygon"]),
+                        float(r.get("speed_scale", 1.0)),
+                        float(r.get("turn_scale", 1.0)),
+                    )
+                    for r in doc.get("regions", [])
+                ],
+                grid_resolution=float(doc.get("grid_resolution", 0.01)),
+            )
         except (KeyError, TypeError, IndexError) as exc:
             raise ValueError(f"arena {path} is missing or misformats {exc}") from None
 
     def scaled(self, factor: float, grid_resolution: float | None = None) -> "Arena":
         """The same layout ``factor`` times larger (hill heights kept), for larger swarms at the
-        same density: n insects want ``factor = sqrt(n / 20)`` of the paper's field."""
+        same density: n insects want ``factor = sqrt(n / 20)`` of the paper's field.
+        """
         f = factor
         return Arena(
-            name=f"{self.name}x{f:.2f}", width=self.width * f, height=self.height * f,
+            name=f"{self.name}x{f:.2f}",
+            width=self.width * f,
+            height=self.height * f,
             start_center=(self.start_center[0] * f, self.start_center[1] * f),
             start_size=(self.start_size[0] * f, self.start_size[1] * f),
-            goal_center=(self.goal_center[0] * f, self.goal_center[1] * f), goal_radius=self.goal_radius * f,
-            ground_speed_scale=self.ground_speed_scale, ground_turn_scale=self.ground_turn_scale,
+            goal_center=(self.goal_center[0] * f, self.goal_center[1] * f),
+            goal_radius=self.goal_radius * f,
+            ground_speed_scale=self.ground_speed_scale,
+            ground_turn_scale=self.ground_turn_scale,
             rocks=[tuple((x * f, y * f) for x, y in r) for r in self.rocks],
-            hills=[Hill((h.center[0] * f, h.center[1] * f), h.height, h.sigma * f) for h in self.hills],
-            regions=[Region(tuple((x * f, y * f) for x, y in r.polygon), r.speed_scale, r.turn_scale)
-                     for r in self.regions],
-            grid_resolution=grid_resolution or self.grid_resolution)
+            hills=[
+                Hill((h.center[0] * f, h.center[1] * f), h.height, h.sigma * f) for h in self.hills
+            ],
+            regions=[
+                Region(tuple((x * f, y * f) for x, y in r.polygon), r.speed_scale, r.turn_scale)
+                for r in self.regions
+            ],
+            grid_resolution=grid_resolution or self.grid_resolution,
+        )
 
     # --- fields ---------------------------------------------------------------------------------
 
@@ -148,7 +182,11 @@ class Arena:
 
     def _signed_distance(self, solid: np.ndarray) -> np.ndarray:
         r = self.grid_resolution
-        return np.where(solid, -ndimage.distance_transform_edt(solid) * r, ndimage.distance_transform_edt(~solid) * r)
+        return np.where(
+            solid,
+            -ndimage.distance_transform_edt(solid) * r,
+            ndimage.distance_transform_edt(~solid) * r,
+        )
 
     def _cells(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         idx = np.rint((p - self._origin) / self.grid_resolution).astype(int)
@@ -183,7 +221,8 @@ class Arena:
         return h, g
 
     def ground_scales(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(speed scale, turning-noise scale) per point: the ground, or the last region containing it."""
+        """(speed scale, turning-noise scale) per point: the ground, or the last region containing
+        it."""
         speed = np.full(len(p), self.ground_speed_scale)
         turn = np.full(len(p), self.ground_turn_scale)
         for path, reg in self._region_paths:
@@ -192,19 +231,29 @@ class Arena:
         return speed, turn
 
     def in_goal(self, p: np.ndarray) -> np.ndarray:
-        return np.hypot(p[:, 0] - self.goal_center[0], p[:, 1] - self.goal_center[1]) <= self.goal_radius
+        """Which of the points ``p`` (m, shape (n, 2)) lie in the goal region."""
+        return (
+            np.hypot(p[:, 0] - self.goal_center[0], p[:, 1] - self.goal_center[1])
+            <= self.goal_radius
+        )
 
     def start_positions(self, n: int, rng: np.random.Generator, spacing: float) -> np.ndarray:
-        """n points in the start rectangle, at least ``spacing`` apart and clear of rocks: random
-        cells of a grid of pitch 1.25 ``spacing``, each point jittered within its cell."""
+        """N points in the start rectangle, at least ``spacing`` apart and clear of rocks: random
+        cells of a grid of pitch 1.25 ``spacing``, each point jittered within its cell.
+        """
         pitch = 1.25 * spacing
         cx, cy = self.start_center
         w, h = self.start_size
         nx, ny = int(w // pitch), int(h // pitch)
         ix, iy = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
-        centres = np.column_stack((cx - w / 2 + (ix.ravel() + 0.5) * pitch, cy - h / 2 + (iy.ravel() + 0.5) * pitch))
+        centres = np.column_stack(
+            (cx - w / 2 + (ix.ravel() + 0.5) * pitch, cy - h / 2 + (iy.ravel() + 0.5) * pitch)
+        )
         centres = centres[self.obstacle_distance(centres) >= spacing]
         if len(centres) < n:
-            raise ValueError(f"the start region of {self.name} holds {len(centres)} insects {spacing} m apart, not {n}")
+            raise ValueError(
+                f"the start region of {self.name} holds {len(centres)} insects {spacing} m apart, "
+                f"not {n}"
+            )
         chosen = centres[rng.choice(len(centres), size=n, replace=False)]
         return chosen + rng.uniform(-0.1, 0.1, size=(n, 2)) * spacing

@@ -9,6 +9,7 @@ STOP_ALL stops one backpack; simulated backpack i belongs to group bit i % 32.
 :class:`UdpBaseStation` serves it on UDP loopback, for the node; the headless batch connects the
 radio driver to the same station in memory (``swarm_experiment.headless``).
 """
+
 from __future__ import annotations
 
 import ipaddress
@@ -18,10 +19,21 @@ from collections.abc import Hashable
 from dataclasses import dataclass
 from typing import ClassVar
 
+from backpack_radio.protocol import (
+    Ack,
+    AckResult,
+    AddressMode,
+    Frame,
+    FrameDecoder,
+    StimState,
+    Stimulus,
+    StimulusBatch,
+    StimulusCommand,
+    StopAll,
+    Telemetry,
+    encode,
+)
 from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, check_fields, param
-
-from backpack_radio.protocol import (Ack, AckResult, AddressMode, Frame, FrameDecoder, Stimulus, StimulusBatch,
-                                     StimulusCommand, StimState, StopAll, Telemetry, encode)
 
 __all__ = ["BaseStation", "BaseStationParams", "StopCommand", "UdpBaseStation"]
 
@@ -31,11 +43,15 @@ TELEMETRY_PER_DATAGRAM = 8  # telemetry frames batched in one datagram, as a rea
 
 @dataclass(frozen=True)
 class StopCommand:
+    """A STOP_ALL frame's effect: pending pulses cut for these backpacks."""
+
     backpack_ids: list[int] | None  # None: every backpack
 
 
 @dataclass(frozen=True)
 class BaseStationParams:
+    """The simulated base station's telemetry and battery model."""
+
     SECTION: ClassVar[str] = "base_station."
 
     telemetry_period: float = param("s between a backpack's telemetry frames", POSITIVE)
@@ -51,6 +67,8 @@ Command = StimulusCommand | StopCommand
 
 
 class BaseStation:
+    """The station itself, transport-free: frames in, commands, acks and telemetry out."""
+
     def __init__(self, n_backpacks: int, params: BaseStationParams):
         self.n = n_backpacks
         self.params = params
@@ -63,8 +81,11 @@ class BaseStation:
         self._next_telemetry = 0.0
         self.frames_received = 0
 
-    def receive(self, data: bytes, now: float, source: Hashable = None) -> tuple[list[Command], list[bytes]]:
-        """Bytes from one sender at ``now`` (sim s): the commands to apply and the replies (acks)."""
+    def receive(
+        self, data: bytes, now: float, source: Hashable = None
+    ) -> tuple[list[Command], list[bytes]]:
+        """Bytes from one sender at ``now`` (sim s): the commands to apply and the replies
+        (acks)."""
         commands: list[Command] = []
         replies: list[bytes] = []
         for frame in self._decoders.setdefault(source, FrameDecoder()).feed(data):
@@ -83,14 +104,32 @@ class BaseStation:
         frames = []
         for i in range(self.n):
             state = self.stim_state[i] if now < self.stim_until[i] else StimState.IDLE
-            frames.append(encode(self._frame(Telemetry(i, max(0, round(self.battery(i, now) * 1000)), 230,
-                                                       self.last_sequence, state))))
-        return [b"".join(frames[k:k + TELEMETRY_PER_DATAGRAM]) for k in range(0, len(frames), TELEMETRY_PER_DATAGRAM)]
+            frames.append(
+                encode(
+                    self._frame(
+                        Telemetry(
+                            i,
+                            max(0, round(self.battery(i, now) * 1000)),
+                            230,
+                            self.last_sequence,
+                            state,
+                        )
+                    )
+                )
+            )
+        return [
+            b"".join(frames[k : k + TELEMETRY_PER_DATAGRAM])
+            for k in range(0, len(frames), TELEMETRY_PER_DATAGRAM)
+        ]
 
     def battery(self, i: int, now: float) -> float:
         """V, a LiPo draining with time and pulses."""
         p = self.params
-        return p.battery_start - p.battery_drain_per_pulse * self.pulses[i] - p.battery_drain_per_second * now
+        return (
+            p.battery_start
+            - p.battery_drain_per_pulse * self.pulses[i]
+            - p.battery_drain_per_second * now
+        )
 
     def _handle(self, frame: Frame, now: float) -> tuple[list[Command], AckResult]:
         body = frame.body
@@ -125,7 +164,8 @@ class BaseStation:
 
 class UdpBaseStation:
     """A :class:`BaseStation` on a UDP loopback socket: replies go to each frame's sender,
-    telemetry to the last sender."""
+    telemetry to the last sender.
+    """
 
     def __init__(self, host: str, port: int, station: BaseStation):
         if not ipaddress.ip_address(socket.gethostbyname(host)).is_loopback:
@@ -140,10 +180,12 @@ class UdpBaseStation:
         self.foreign_dropped = 0
 
     def close(self) -> None:
+        """Close the socket."""
         self.sock.close()
 
     def poll(self, now: float) -> list[Command]:
-        """Read every pending datagram, ack each frame, and return the commands to apply now (sim s)."""
+        """Read every pending datagram, ack each frame, and return the commands to apply now (sim
+        s)."""
         commands: list[Command] = []
         while True:
             try:

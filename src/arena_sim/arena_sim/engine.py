@@ -20,6 +20,7 @@ Everything random comes from one seeded generator (mocap noise from another, spa
 same seed, so mocap settings never change the insects' trajectories): same seed, same inputs,
 same run. Nothing here knows which algorithm sends the stimuli.
 """
+
 from __future__ import annotations
 
 import math
@@ -47,50 +48,67 @@ WALK, REST, RESPOND, ENTANGLED, WEDGED, OVERTURNED = (int(m) for m in Condition)
 
 @dataclass(frozen=True)
 class Event:
+    """Something that happened to insects at a time and place (an /arena/events message)."""
+
     kind: ArenaEventKind
-    time: float                  # s
+    time: float  # s
     ids: tuple[int, ...]
     position: tuple[float, float]
 
 
 @dataclass(frozen=True)
 class StepResult:
+    """What one step produced: its events and the mocap frames that fell in it."""
+
     events: list[Event]
     mocap: list[MocapFrame]
 
 
 def wrap(a: np.ndarray | float) -> np.ndarray | float:
+    """Angles (rad) wrapped into [-pi, pi)."""
     return np.mod(np.asarray(a) + math.pi, 2 * math.pi) - math.pi
 
 
 class ArenaEngine:
-    def __init__(self, arena: Arena, model: InsectModel, n: int, seed: int, dt: float = 0.02,
-                 mocap: MocapParams | None = None, leader_id: int = 0):
+    """The insects, the terrain and their contacts, stepped at a fixed ``dt`` (s)."""
+
+    def __init__(
+        self,
+        arena: Arena,
+        model: InsectModel,
+        n: int,
+        seed: int,
+        dt: float = 0.02,
+        mocap: MocapParams | None = None,
+        leader_id: int = 0,
+    ):
         if n < 1 or dt <= 0:
             raise ValueError("the engine needs n >= 1 insects and dt > 0")
         self.arena, self.model, self.n, self.dt = arena, model, n, dt
         self.leader_id = leader_id
         seeds = np.random.SeedSequence(seed).spawn(2)
         self.rng = np.random.default_rng(seeds[0])
-        self.mocap = None if mocap is None else MocapEmulator(n, mocap, np.random.default_rng(seeds[1]))
+        self.mocap = (
+            None if mocap is None else MocapEmulator(n, mocap, np.random.default_rng(seeds[1]))
+        )
         self.t = 0.0
         m = model
         self.ind = Individuals.draw(m, n, self.rng)
         self.pos = arena.start_positions(n, self.rng, spacing=m.body_length_max + 0.01)
         self.heading = self.rng.uniform(-math.pi, math.pi, n)
         self.mode = np.where(self.rng.random(n) < 0.5, WALK, REST).astype(np.int8)
-        self.noise = np.zeros(n)                       # OU turning state, rad/s
-        self.velocity = np.zeros((n, 2))               # m/s, measured from the motion
-        self.habituation = np.zeros(n)                 # recent pulses, decaying with habituation_tau
-        self.resp_until = np.full(n, -math.inf)        # s
-        self.resp_turn = np.zeros(n)                   # rad/s, signed (left positive)
-        self.resp_speed = np.zeros(n)                  # m/s
-        self.pending_time = np.full(n, math.inf)       # s, when the pending pulse takes effect
+        self.noise = np.zeros(n)  # OU turning state, rad/s
+        self.velocity = np.zeros((n, 2))  # m/s, measured from the motion
+        self.habituation = np.zeros(n)  # recent pulses, decaying with habituation_tau
+        self.resp_until = np.full(n, -math.inf)  # s
+        self.resp_turn = np.zeros(n)  # rad/s, signed (left positive)
+        self.resp_speed = np.zeros(n)  # m/s
+        self.pending_time = np.full(n, math.inf)  # s, when the pending pulse takes effect
         self.pending_channel = np.zeros(n, dtype=np.int8)
-        self.pending_amplitude = np.zeros(n)           # V
+        self.pending_amplitude = np.zeros(n)  # V
         self.entangled_until = np.full(n, -math.inf)
         self.partner = np.full(n, -1)
-        self.disentangled_at = np.full(n, -math.inf)   # s, when its last entanglement ended
+        self.disentangled_at = np.full(n, -math.inf)  # s, when its last entanglement ended
         self.reached_goal = np.zeros(n, dtype=bool)
         self.pulses = np.zeros(n, dtype=int)
         self._build_space()
@@ -100,12 +118,24 @@ class ArenaEngine:
     def _build_space(self) -> None:
         a, m = self.arena, self.model
         self.space = pymunk.Space()
-        self.space.collision_slop = 0.001  # m of tolerated overlap (pymunk's default 0.1 assumes pixels)
+        self.space.collision_slop = (
+            0.001  # m of tolerated overlap (pymunk's default 0.1 assumes pixels)
+        )
         static = self.space.static_body
-        w, h, k = a.width, a.height, 0.5  # walls: thick boxes just outside the field, nothing tunnels through
-        walls = [pymunk.Poly(static, box) for box in (
-            [(-k, -k), (w + k, -k), (w + k, 0), (-k, 0)], [(-k, h), (w + k, h), (w + k, h + k), (-k, h + k)],
-            [(-k, 0), (0, 0), (0, h), (-k, h)], [(w, 0), (w + k, 0), (w + k, h), (w, h)])]
+        w, h, k = (
+            a.width,
+            a.height,
+            0.5,
+        )  # walls: thick boxes just outside the field, nothing tunnels through
+        walls = [
+            pymunk.Poly(static, box)
+            for box in (
+                [(-k, -k), (w + k, -k), (w + k, 0), (-k, 0)],
+                [(-k, h), (w + k, h), (w + k, h + k), (-k, h + k)],
+                [(-k, 0), (0, 0), (0, h), (-k, h)],
+                [(w, 0), (w + k, 0), (w + k, h), (w, h)],
+            )
+        ]
         rocks = [pymunk.Poly(static, rock) for rock in a.rocks]
         for shape in walls + rocks:
             shape.collision_type = OBSTACLE
@@ -130,9 +160,11 @@ class ArenaEngine:
         ids = batch.Buffer()
         batch.get_space_bodies(self.space, batch.BodyFields.BODY_ID, ids)
         by_id = {b.id: i for i, b in enumerate(self.bodies)}
-        rows = np.array([by_id.get(int(k), -1) for k in np.frombuffer(ids.int_buf(), dtype=np.intp)])
-        self._rows = np.flatnonzero(rows >= 0)   # records that are insects ...
-        self._order = rows[self._rows]           # ... and which insect each is
+        rows = np.array(
+            [by_id.get(int(k), -1) for k in np.frombuffer(ids.int_buf(), dtype=np.intp)]
+        )
+        self._rows = np.flatnonzero(rows >= 0)  # records that are insects ...
+        self._order = rows[self._rows]  # ... and which insect each is
         self._records = len(rows)
         self._read_fields = batch.BodyFields.ANGLE | batch.BodyFields.POSITION
         self._write_fields = batch.BodyFields.VELOCITY | batch.BodyFields.ANGULAR_VELOCITY
@@ -151,8 +183,9 @@ class ArenaEngine:
 
     # --- inputs ---------------------------------------------------------------------------------
 
-    def apply_stimulus(self, cyborg_id: int, channel: int, amplitude: float, duration: float,
-                       frequency: float) -> bool:
+    def apply_stimulus(
+        self, cyborg_id: int, channel: int, amplitude: float, duration: float, frequency: float
+    ) -> bool:
         """A pulse train arrives at a backpack now; returns False for one the backpack ignores."""
         if not (0 <= cyborg_id < self.n) or channel not in (0, 1, 2):
             return False
@@ -189,9 +222,12 @@ class ArenaEngine:
     def responsiveness(self) -> np.ndarray:
         """0..1: habituation lowers it toward the floor, rest restores it."""
         m = self.model
-        return m.habituation_floor + (1 - m.habituation_floor) / (1 + self.habituation / m.habituation_half)
+        return m.habituation_floor + (1 - m.habituation_floor) / (
+            1 + self.habituation / m.habituation_half
+        )
 
     def truth(self) -> SwarmArrays:
+        """The true swarm state now (what /arena/truth publishes)."""
         s = SwarmArrays.empty(self.n, stamp=self.t)
         s.role[self.leader_id] = 0
         s.tracked[:] = True
@@ -206,6 +242,7 @@ class ArenaEngine:
     # --- the step -------------------------------------------------------------------------------
 
     def step(self) -> StepResult:
+        """Advance the world by ``dt``: stimuli, behaviour, motion, contacts, hazards, mocap."""
         m, dt = self.model, self.dt
         events: list[Event] = []
         t0, pos0, yaw0 = self.t, self.pos.copy(), self.heading.copy()
@@ -214,7 +251,9 @@ class ArenaEngine:
         self._bouts()
         speed, omega, drift = self._motion()
         self._contacts.clear()
-        velocity = speed[:, None] * np.column_stack((np.cos(self.heading), np.sin(self.heading))) + drift
+        velocity = (
+            speed[:, None] * np.column_stack((np.cos(self.heading), np.sin(self.heading))) + drift
+        )
         # a body touching a wall or rock slides along it: its velocity into the obstacle is removed
         touching = self.arena.obstacle_distance(self.pos) < m.body_width / 2 + 0.005
         if touching.any():
@@ -229,7 +268,9 @@ class ArenaEngine:
         self.t += dt
         self._read_buffer.clear()
         batch.get_space_bodies(self.space, self._read_fields, self._read_buffer)
-        state = np.frombuffer(self._read_buffer.float_buf(), dtype=np.float64).reshape(self._records, 3)[r]
+        state = np.frombuffer(self._read_buffer.float_buf(), dtype=np.float64).reshape(
+            self._records, 3
+        )[r]
         self.heading[o] = state[:, 0]
         self.pos[o] = state[:, 1:3]
         self.velocity = (self.pos - pos0) / dt
@@ -239,7 +280,9 @@ class ArenaEngine:
         if self.mocap is not None:
             flipped = self.mode == OVERTURNED
             # the marker rides 2 cm above the ground (height at the step's start: 1.5 mm away)
-            frames = self.mocap.frames(t0, self.t, pos0, self.pos, yaw0, self.heading, height + 0.02, flipped)
+            frames = self.mocap.frames(
+                t0, self.t, pos0, self.pos, yaw0, self.heading, height + 0.02, flipped
+            )
         return StepResult(events, frames)
 
     def _take_effect(self, events: list[Event]) -> None:
@@ -266,11 +309,17 @@ class ArenaEngine:
                 self.resp_speed[i] = speed
                 self.resp_until[i] = self.t + self.ind.accel_distance[i] * (0.6 + 0.4 * r) / speed
             else:
-                angle = self.ind.turn_angle[i] * max(0.2, 1 + m.turn_angle_per_volt * extra) * (0.5 + 0.5 * r)
+                angle = (
+                    self.ind.turn_angle[i]
+                    * max(0.2, 1 + m.turn_angle_per_volt * extra)
+                    * (0.5 + 0.5 * r)
+                )
                 angle *= rng.uniform(0.85, 1.15)
                 rate = self.ind.turn_rate[i]
                 self.resp_turn[i] = rate if channel == Channel.LEFT_ANTENNA else -rate
-                self.resp_speed[i] = 0.5 * self.ind.walk_speed[i] * (1 + m.run_speed_per_volt * extra)
+                self.resp_speed[i] = (
+                    0.5 * self.ind.walk_speed[i] * (1 + m.run_speed_per_volt * extra)
+                )
                 self.resp_until[i] = self.t + angle / rate
             self.mode[i] = RESPOND
 
@@ -290,7 +339,9 @@ class ArenaEngine:
         m, dt, rng = self.model, self.dt, self.rng
         ground_speed, ground_turn = self.arena.ground_scales(self.pos)
         # correlated random turning (Ornstein-Uhlenbeck)
-        self.noise += -self.noise * dt / m.turn_tau + m.turn_noise * math.sqrt(2 * dt / m.turn_tau) * rng.normal(size=self.n)
+        self.noise += -self.noise * dt / m.turn_tau + m.turn_noise * math.sqrt(
+            2 * dt / m.turn_tau
+        ) * rng.normal(size=self.n)
         direction = np.column_stack((np.cos(self.heading), np.sin(self.heading)))
         omega = self.noise * ground_turn
         # antennae: follow a wall or rock felt ahead, along its surface
@@ -301,7 +352,9 @@ class ArenaEngine:
             tangent = np.column_stack((-normal[:, 1], normal[:, 0]))
             flip = np.sum(tangent * direction[felt], axis=1) < 0
             tangent[flip] *= -1
-            target = np.arctan2(tangent[:, 1] + 0.3 * normal[:, 1], tangent[:, 0] + 0.3 * normal[:, 0])
+            target = np.arctan2(
+                tangent[:, 1] + 0.3 * normal[:, 1], tangent[:, 0] + 0.3 * normal[:, 0]
+            )
             omega[felt] = m.wall_follow_gain * wrap(target - self.heading[felt])
         # neighbours ahead: turn away, slow down
         slow = np.ones(self.n)
@@ -358,12 +411,21 @@ class ArenaEngine:
         for i, j in sorted(self._contacts):
             if self.mode[i] in (ENTANGLED, OVERTURNED) or self.mode[j] in (ENTANGLED, OVERTURNED):
                 continue
-            if self.t - max(self.disentangled_at[i], self.disentangled_at[j]) < m.entangle_refractory:
+            if (
+                self.t - max(self.disentangled_at[i], self.disentangled_at[j])
+                < m.entangle_refractory
+            ):
                 continue  # just separated: climbing off, not on
-            rate = sum(m.entangle_rate_stimulated if responding[k] else
-                       (m.entangle_rate_free if self.mode[k] == WALK else 0.0) for k in (i, j))
+            rate = sum(
+                m.entangle_rate_stimulated
+                if responding[k]
+                else (m.entangle_rate_free if self.mode[k] == WALK else 0.0)
+                for k in (i, j)
+            )
             if rng.random() < 1 - math.exp(-rate * dt):
-                until = self.t + m.entangle_duration_median * math.exp(rng.normal(0, m.entangle_duration_sigma))
+                until = self.t + m.entangle_duration_median * math.exp(
+                    rng.normal(0, m.entangle_duration_sigma)
+                )
                 for k, other in ((i, j), (j, i)):
                     self.mode[k], self.entangled_until[k], self.partner[k] = ENTANGLED, until, other
                 events.append(self._event(ArenaEventKind.ENTANGLEMENT_START, [i, j]))
@@ -372,10 +434,21 @@ class ArenaEngine:
                     if self.mode[k] != OVERTURNED and rng.random() < m.collision_overturn_rate * dt:
                         self._overturn(k, events)
         # wedging: a moving insect in contact with a rock (body or head) can catch on its edge
-        head = self.pos + np.column_stack((np.cos(self.heading), np.sin(self.heading))) * (self.ind.length / 2)[:, None]
-        touching = np.minimum(self.arena.rock_distance(self.pos) - m.body_width / 2,
-                              self.arena.rock_distance(head)) < m.contact_margin + 0.005
-        caught = touching & ((self.mode == WALK) | responding) & (rng.random(self.n) < m.wedge_rate * dt)
+        head = (
+            self.pos
+            + np.column_stack((np.cos(self.heading), np.sin(self.heading)))
+            * (self.ind.length / 2)[:, None]
+        )
+        touching = (
+            np.minimum(
+                self.arena.rock_distance(self.pos) - m.body_width / 2,
+                self.arena.rock_distance(head),
+            )
+            < m.contact_margin + 0.005
+        )
+        caught = (
+            touching & ((self.mode == WALK) | responding) & (rng.random(self.n) < m.wedge_rate * dt)
+        )
         for i in np.flatnonzero(caught):
             self.mode[i] = WEDGED
             events.append(self._event(ArenaEventKind.WEDGED, [int(i)]))
@@ -386,7 +459,11 @@ class ArenaEngine:
         # overturns on steep slopes
         steep = np.hypot(self._slope[:, 0], self._slope[:, 1]) - m.overturn_slope
         moving = (self.mode == WALK) | responding
-        tipped = moving & (steep > 0) & (rng.random(self.n) < m.overturn_rate_per_slope * np.maximum(steep, 0) * dt)
+        tipped = (
+            moving
+            & (steep > 0)
+            & (rng.random(self.n) < m.overturn_rate_per_slope * np.maximum(steep, 0) * dt)
+        )
         for i in np.flatnonzero(tipped):
             self._overturn(i, events)
         # recovery: fast with a neighbour to grasp, slow alone

@@ -3,6 +3,7 @@
 Duck-typed on the message classes the caller passes (``Marker``, ``MarkerArray``, ``Point``),
 so this module needs no rclpy; the node passes visualization_msgs' and geometry_msgs'.
 """
+
 from __future__ import annotations
 
 import math
@@ -71,6 +72,10 @@ class MarkerFactory:
             m.pose.position.x, m.pose.position.y = float(engine.pos[i, 0]), float(engine.pos[i, 1])
             yaw = float(engine.heading[i])
             m.pose.orientation.z, m.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
-            m.scale.x, m.scale.y, m.scale.z = float(engine.ind.length[i]), engine.model.body_width, 0.02
+            m.scale.x, m.scale.y, m.scale.z = (
+                float(engine.ind.length[i]),
+                engine.model.body_width,
+                0.02,
+            )
             out.markers.append(m)
         return out

@@ -7,6 +7,7 @@ episode (random: ``occlusion_rate`` per body, exponential durations of mean
 ``occlusion_mean``; or scripted, e.g. the paper's leader-marker loss of more than 5 s) is simply
 absent from the frame: never a zero pose, never a stale one.
 """
+
 from __future__ import annotations
 
 import math
@@ -20,8 +21,10 @@ from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, check_fields, param
 
 @dataclass(frozen=True)
 class ScriptedOcclusion:
+    """A scripted marker loss of one body (the paper's Exp 2: the leader's, for more than 5 s)."""
+
     body_index: int
-    start: float     # s, simulation time
+    start: float  # s, simulation time
     duration: float  # s
 
 
@@ -34,12 +37,16 @@ def parse_scripted(text: str, bodies: list[str]) -> list[ScriptedOcclusion]:
             start, duration = rest.split("+")
             out.append(ScriptedOcclusion(bodies.index(body), float(start), float(duration)))
         except ValueError:
-            raise ValueError(f"scripted occlusion {item!r} must look like 'cyborg00@60+6' with a known body") from None
+            raise ValueError(
+                f"scripted occlusion {item!r} must look like 'cyborg00@60+6' with a known body"
+            ) from None
     return out
 
 
 @dataclass(frozen=True)
 class MocapParams:
+    """The emulated mocap's rate, noise and occlusions."""
+
     SECTION: ClassVar[str] = "mocap."
 
     rate: float = param("Hz, mocap frame rate", POSITIVE)
@@ -55,13 +62,17 @@ class MocapParams:
 
 @dataclass(frozen=True)
 class MocapFrame:
-    stamp: float            # s
-    visible: np.ndarray     # (n,) bool
-    position: np.ndarray    # (n, 3) m
+    """One mocap frame: every body's pose at ``stamp``, and which bodies it shows."""
+
+    stamp: float  # s
+    visible: np.ndarray  # (n,) bool
+    position: np.ndarray  # (n, 3) m
     orientation: np.ndarray  # (n, 4) quaternion x, y, z, w
 
 
 class MocapEmulator:
+    """Emulated motion capture of ``n`` bodies, from its own seeded generator."""
+
     def __init__(self, n: int, params: MocapParams, rng: np.random.Generator):
         p = params
         if any(not 0 <= s.body_index < n for s in p.scripted):
@@ -74,9 +85,19 @@ class MocapEmulator:
         self.occluded_until = np.full(n, -math.inf)
         self.next_index = 1  # frame k is at k * period
 
-    def frames(self, t0: float, t1: float, pos0: np.ndarray, pos1: np.ndarray, yaw0: np.ndarray, yaw1: np.ndarray,
-               z: np.ndarray, flipped: np.ndarray) -> list[MocapFrame]:
-        """The frames with stamps in (t0, t1], interpolating the true poses between the two instants."""
+    def frames(
+        self,
+        t0: float,
+        t1: float,
+        pos0: np.ndarray,
+        pos1: np.ndarray,
+        yaw0: np.ndarray,
+        yaw1: np.ndarray,
+        z: np.ndarray,
+        flipped: np.ndarray,
+    ) -> list[MocapFrame]:
+        """The frames with stamps in (t0, t1], interpolating the true poses between the two
+        instants."""
         last = int(math.floor(t1 / self.period + 1e-9))
         if last < self.next_index:
             return []
@@ -87,17 +108,25 @@ class MocapEmulator:
         dyaw = np.mod(yaw1 - yaw0 + math.pi, 2 * math.pi) - math.pi
         noise = self.rng.normal(0.0, 1.0, (k, self.n, 4))
         position = np.empty((k, self.n, 3))
-        position[:, :, :2] = pos0 + a[:, :, None] * (pos1 - pos0) + self.position_noise * noise[:, :, :2]
+        position[:, :, :2] = (
+            pos0 + a[:, :, None] * (pos1 - pos0) + self.position_noise * noise[:, :, :2]
+        )
         position[:, :, 2] = z + self.position_noise * noise[:, :, 2]
         q = quaternion(yaw0 + a * dyaw + self.yaw_noise * noise[:, :, 3], flipped)
         dropout = self.rng.random((k, self.n)) < self.occlusion_rate * self.period
-        return [MocapFrame(float(stamps[f]), self._visible(stamps[f], dropout[f]), position[f], q[f]) for f in range(k)]
+        return [
+            MocapFrame(float(stamps[f]), self._visible(stamps[f], dropout[f]), position[f], q[f])
+            for f in range(k)
+        ]
 
     def _visible(self, stamp: float, dropout: np.ndarray) -> np.ndarray:
-        """Which bodies the frame at ``stamp`` shows; ``dropout`` marks where a new occlusion starts."""
+        """Which bodies the frame at ``stamp`` shows; ``dropout`` marks where a new occlusion
+        starts."""
         starts = dropout & (self.occluded_until <= stamp)
         if starts.any():
-            self.occluded_until[starts] = stamp + self.rng.exponential(self.occlusion_mean, int(starts.sum()))
+            self.occluded_until[starts] = stamp + self.rng.exponential(
+                self.occlusion_mean, int(starts.sum())
+            )
         visible = self.occluded_until <= stamp
         for s in self.scripted:
             if s.start <= stamp < s.start + s.duration:
@@ -107,7 +136,8 @@ class MocapEmulator:
 
 def quaternion(yaw: np.ndarray, flipped: np.ndarray) -> np.ndarray:
     """(..., 4) x, y, z, w of yaw about z, then a roll of pi for flipped (overturned) bodies,
-    for yaw of any shape (..., n) and flipped of shape (n,)."""
+    for yaw of any shape (..., n) and flipped of shape (n,).
+    """
     c, s = np.cos(yaw / 2), np.sin(yaw / 2)
     q = np.zeros(yaw.shape + (4,))
     # q_yaw = (0, 0, s, c); q_yaw * q_roll(pi) with q_roll(pi) = (1, 0, 0, 0) is (c, s, 0, 0)

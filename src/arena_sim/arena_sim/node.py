@@ -15,6 +15,7 @@ mocap topic has that many subscribers, so a run is observed and recorded from it
 engine until it has caught up (at most ``MAX_STEPS_PER_TICK`` steps a tick, so an overloaded
 machine runs slower than asked rather than freezing; the achieved factor is logged).
 """
+
 from __future__ import annotations
 
 import math
@@ -46,19 +47,31 @@ MAX_STEPS_PER_TICK = 50
 TICK = 0.01  # s of wall time between attempts to catch up
 
 SPECS = (
-    ParamSpec("arena", "arena: a name in config/arenas/ (paper, open_field, dense_obstacles) or a YAML path"),
+    ParamSpec(
+        "arena",
+        "arena: a name in config/arenas/ (paper, open_field, dense_obstacles) or a YAML path",
+    ),
     ParamSpec("seed", "seed of every random draw: the same seed and inputs give the same run"),
     ParamSpec("real_time_factor", "simulated s per wall s", POSITIVE),
     ParamSpec("physics_dt", "s, engine step", POSITIVE),
-    ParamSpec("start.mocap_subscribers", "hold the world at t = 0 until every mocap topic has this many "
-              "subscribers (0: start at once)", NON_NEGATIVE),
+    ParamSpec(
+        "start.mocap_subscribers",
+        "hold the world at t = 0 until every mocap topic has this many "
+        "subscribers (0: start at once)",
+        NON_NEGATIVE,
+    ),
     ParamSpec("truth_rate", "Hz of /arena/truth", POSITIVE),
     ParamSpec("markers_rate", "Hz of the insects on /arena/markers", POSITIVE),
-    ParamSpec("mocap.topic_pattern", "pose topic per body; {body} is the body name",
-              Check(lambda v: "{body}" in v, "a string containing {body}")),
+    ParamSpec(
+        "mocap.topic_pattern",
+        "pose topic per body; {body} is the body name",
+        Check(lambda v: "{body}" in v, "a string containing {body}"),
+    ),
     ParamSpec("mocap.frame_id", "frame of the emulated poses"),
     *specs_of(MocapParams),
-    ParamSpec("mocap.scripted_occlusions", "e.g. 'cyborg00@60+6': body, start s, duration s; '' for none"),
+    ParamSpec(
+        "mocap.scripted_occlusions", "e.g. 'cyborg00@60+6': body, start s, duration s; '' for none"
+    ),
     ParamSpec("base_station.host", "UDP address of the simulated base station (loopback only)"),
     ParamSpec("base_station.port", "UDP port", in_range(0, 65535)),
     *specs_of(BaseStationParams),
@@ -67,13 +80,17 @@ SPECS = (
 
 
 class ArenaSim(Node):
+    """The simulated world as a node: clock, mocap, truth, events, markers and the base station."""
+
     def __init__(self) -> None:
         super().__init__("arena_sim")
         self.swarm = declare_swarm(self)
         v = declare_parameters(self, SPECS, DEFAULTS.load())
         try:
             world = build_world(v, self.swarm)
-            self.base = UdpBaseStation(v["base_station.host"], v["base_station.port"], world.station)
+            self.base = UdpBaseStation(
+                v["base_station.host"], v["base_station.port"], world.station
+            )
         except (ValueError, OSError) as exc:
             raise ParameterError(str(exc)) from None
         self.arena, self.engine = world.arena, world.engine
@@ -85,8 +102,10 @@ class ArenaSim(Node):
         self._next_markers = 0.0
 
         self.clock_pub = self.create_publisher(ClockMsg, "/clock", 10)
-        self.pose_pubs = [self.create_publisher(PoseStamped, v["mocap.topic_pattern"].format(body=b), MOCAP)
-                          for b in self.swarm.bodies]
+        self.pose_pubs = [
+            self.create_publisher(PoseStamped, v["mocap.topic_pattern"].format(body=b), MOCAP)
+            for b in self.swarm.bodies
+        ]
         self.truth_pub = self.create_publisher(SwarmState, "/arena/truth", RELIABLE)
         self.events_pub = self.create_publisher(ArenaEvent, "/arena/events", RELIABLE)
         # latched: a late RViz or Foxglove gets the last full picture (static geometry and insects)
@@ -94,13 +113,17 @@ class ArenaSim(Node):
         self.marker_factory = MarkerFactory(Marker, MarkerArray, Point, self.frame_id)
         self._static = self.marker_factory.static(self.arena)
         self.start_subscribers = v["start.mocap_subscribers"]
-        self._wall_start: float | None = None  # monotonic s the world started; None while it holds at t = 0
+        self._wall_start: float | None = (
+            None  # monotonic s the world started; None while it holds at t = 0
+        )
         self._last_report = -math.inf
         self._sim_start = self.engine.t
         self.create_timer(TICK, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
-            f"arena {self.arena.name}: {self.swarm.size} insects, seed {v['seed']}, x{self.rtf:g} real time, "
-            f"base station on udp {v['base_station.host']}:{self.base.port}")
+            f"arena {self.arena.name}: {self.swarm.size} insects, seed {v['seed']}, x{self.rtf:g} "
+            "real time, "
+            f"base station on udp {v['base_station.host']}:{self.base.port}"
+        )
 
     # --- the loop -------------------------------------------------------------------------------
 
@@ -115,22 +138,31 @@ class ArenaSim(Node):
         now = time.monotonic()
         if now - self._last_report >= 10.0:
             achieved = (self.engine.t - self._sim_start) / (now - self._wall_start)
-            self.get_logger().info(f"sim time {self.engine.t:.1f} s, x{achieved:.2f} real time (asked x{self.rtf:g})")
+            self.get_logger().info(
+                f"sim time {self.engine.t:.1f} s, x{achieved:.2f} real time (asked x{self.rtf:g})"
+            )
             self._last_report = now
 
     def _ready_to_start(self) -> bool:
         now = time.monotonic()
-        missing = [b for b, pub in zip(self.swarm.bodies, self.pose_pubs)
-                   if pub.get_subscription_count() < self.start_subscribers]
+        missing = [
+            b
+            for b, pub in zip(self.swarm.bodies, self.pose_pubs)
+            if pub.get_subscription_count() < self.start_subscribers
+        ]
         if missing:
             if now - self._last_report >= 5.0:
-                self.get_logger().info(f"holding at t = 0: {len(missing)} mocap topics (first {missing[0]}) have "
-                                       f"fewer than {self.start_subscribers} subscribers")
+                self.get_logger().info(
+                    f"holding at t = 0: {len(missing)} mocap topics (first {missing[0]}) have "
+                    f"fewer than {self.start_subscribers} subscribers"
+                )
                 self._last_report = now
             return False
         self._wall_start = self._last_report = now
         if self.start_subscribers:
-            self.get_logger().info(f"world started: every mocap topic has {self.start_subscribers} subscribers")
+            self.get_logger().info(
+                f"world started: every mocap topic has {self.start_subscribers} subscribers"
+            )
         return True
 
     def _step(self) -> None:
@@ -169,6 +201,7 @@ class ArenaSim(Node):
         return msg
 
     def destroy_node(self) -> None:
+        """Close the base station's socket, then the node."""
         self.base.close()
         super().destroy_node()
 
@@ -179,11 +212,16 @@ def pose_msg(frame: MocapFrame, i: int, frame_id: str) -> PoseStamped:
     msg.header.stamp.sec, msg.header.stamp.nanosec = to_parts(frame.stamp)
     msg.header.frame_id = frame_id
     p, q = frame.position[i], frame.orientation[i]
-    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = float(p[0]), float(p[1]), float(p[2])
+    msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (
+        float(p[0]),
+        float(p[1]),
+        float(p[2]),
+    )
     o = msg.pose.orientation
     o.x, o.y, o.z, o.w = float(q[0]), float(q[1]), float(q[2]), float(q[3])
     return msg
 
 
 def main() -> None:
+    """Run the arena_sim node."""
     main_for(ArenaSim)

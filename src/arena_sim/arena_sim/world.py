@@ -4,6 +4,7 @@ emulation) and base station, built one way for the node and for the headless bat
 :func:`apply_commands` is what the world does with the base station's commands at the start of
 each step, in both.
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
@@ -29,6 +30,8 @@ DEFAULTS = Defaults("arena_sim.yaml", "arena_sim")
 
 @dataclass
 class World:
+    """What arena_sim simulates: the field, the insects and the base station."""
+
     arena: Arena
     engine: ArenaEngine
     station: BaseStation
@@ -38,10 +41,20 @@ def build_world(values: Mapping[str, Any], swarm: SwarmDefinition) -> World:
     """The world the parameter values describe; ValueError names a bad value."""
     model = from_values(InsectModel, values)
     arena = Arena.load(arena_file(values["arena"]))
-    mocap = from_values(MocapParams, values,
-                        scripted=tuple(parse_scripted(values["mocap.scripted_occlusions"], swarm.bodies)))
-    engine = ArenaEngine(arena, model, swarm.size, values["seed"], dt=values["physics_dt"], mocap=mocap,
-                         leader_id=swarm.leader_id)
+    mocap = from_values(
+        MocapParams,
+        values,
+        scripted=tuple(parse_scripted(values["mocap.scripted_occlusions"], swarm.bodies)),
+    )
+    engine = ArenaEngine(
+        arena,
+        model,
+        swarm.size,
+        values["seed"],
+        dt=values["physics_dt"],
+        mocap=mocap,
+        leader_id=swarm.leader_id,
+    )
     station = BaseStation(swarm.size, from_values(BaseStationParams, values))
     return World(arena, engine, station)
 
@@ -50,7 +63,14 @@ def apply_commands(engine: ArenaEngine, commands: Iterable[Command]) -> None:
     """The base station's commands reach the backpacks: pulses start, stop-alls cut pending ones."""
     for command in commands:
         if isinstance(command, StopCommand):
-            engine.stop_all(None if command.backpack_ids is None else np.array(command.backpack_ids, int))
+            engine.stop_all(
+                None if command.backpack_ids is None else np.array(command.backpack_ids, int)
+            )
         else:
-            engine.apply_stimulus(command.backpack_id, int(command.channel), command.amplitude_mv / 1000,
-                                  command.duration_ms / 1000, command.frequency_hz)
+            engine.apply_stimulus(
+                command.backpack_id,
+                int(command.channel),
+                command.amplitude_mv / 1000,
+                command.duration_ms / 1000,
+                command.frequency_hz,
+            )

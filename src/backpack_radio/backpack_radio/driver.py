@@ -15,21 +15,34 @@ Each control tick (:meth:`RadioDriver.tick`) the driver:
 
 Frames not acked within ``ack_timeout`` count as dropped for the backpacks they addressed.
 """
+
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import ClassVar
 from enum import Enum
-from typing import Protocol
+from typing import ClassVar, Protocol
 
 from cyborg_common.config import Defaults
 from cyborg_common.contract import LinkState, StimulusKind
 from cyborg_common.parameter import POSITIVE, check_fields, from_values, param
 from cyborg_common.pulse import Pulse
 
-from .protocol import (BROADCAST_ADDRESS, Ack, AckResult, AddressMode, Channel, Frame, FrameDecoder, Heartbeat,
-                       StimulusBatch, StimulusCommand, StopAll, Telemetry, encode)
+from .protocol import (
+    BROADCAST_ADDRESS,
+    Ack,
+    AckResult,
+    AddressMode,
+    Channel,
+    Frame,
+    FrameDecoder,
+    Heartbeat,
+    StimulusBatch,
+    StimulusCommand,
+    StopAll,
+    Telemetry,
+    encode,
+)
 from .safety import Admitted, SafetyConfig, SafetyLayer
 
 DEFAULTS = Defaults("backpack_radio.yaml", "backpack_radio")
@@ -40,26 +53,42 @@ class LinkError(OSError):
 
 
 class Transport(Protocol):
-    def open(self) -> None: ...
-    def close(self) -> None: ...
-    def write(self, data: bytes) -> None: ...
-    def read(self) -> bytes: ...   # what arrived since the last call, b"" if nothing; never blocks
+    """How frames reach the base station (serial, UDP, in memory, or nowhere)."""
+
+    def open(self) -> None:
+        """Open the link; LinkError if it cannot be opened."""
+
+    def close(self) -> None:
+        """Close the link."""
+
+    def write(self, data: bytes) -> None:
+        """Send bytes; LinkError if the link broke."""
+
+    def read(self) -> bytes:
+        """What arrived since the last call, b"" if nothing; never blocks."""
 
 
-CHANNEL_OF = {StimulusKind.LEFT: Channel.LEFT_ANTENNA, StimulusKind.RIGHT: Channel.RIGHT_ANTENNA,
-              StimulusKind.ACCELERATE: Channel.CERCI}
+CHANNEL_OF = {
+    StimulusKind.LEFT: Channel.LEFT_ANTENNA,
+    StimulusKind.RIGHT: Channel.RIGHT_ANTENNA,
+    StimulusKind.ACCELERATE: Channel.CERCI,
+}
 """The backpack channel that carries each kind of stimulus."""
 
 
 @dataclass(frozen=True)
 class DriverConfig:
+    """The link's timeouts and periods."""
+
     SECTION: ClassVar[str] = "link."
 
     ack_timeout: float = param("s, a frame not acked by then counts as dropped", POSITIVE)
     link_timeout: float = param("s without any ack: link down, stop-all", POSITIVE)
     command_timeout: float = param("s without a stimulus request: stop-all (once)", POSITIVE)
     heartbeat_period: float = param("s, heartbeat when nothing else was sent", POSITIVE)
-    estop_repeat_period: float = param("s between repeated stop-all frames while the e-stop is set", POSITIVE)
+    estop_repeat_period: float = param(
+        "s between repeated stop-all frames while the e-stop is set", POSITIVE
+    )
     reconnect_min: float = param("s, first reconnect back-off", POSITIVE)
     reconnect_max: float = param("s, longest reconnect back-off (>= link.reconnect_min)", POSITIVE)
 
@@ -70,6 +99,8 @@ class DriverConfig:
 
 
 class StopReason(str, Enum):
+    """Why a STOP_ALL was sent."""
+
     ESTOP = "estop"
     WATCHDOG_COMMANDS = "no_commands"
     WATCHDOG_ACKS = "no_acks"
@@ -78,17 +109,27 @@ class StopReason(str, Enum):
 
 @dataclass
 class BackpackLink:
+    """What the driver knows of one backpack's link."""
+
     frames_sent: int = 0
     frames_acked: int = 0
     frames_dropped: int = 0
     battery_mv: int | None = None
-    link_quality: float = 0.0     # 0..1
+    link_quality: float = 0.0  # 0..1
     last_telemetry: float = -math.inf
 
 
 class RadioDriver:
-    def __init__(self, config: DriverConfig, safety: SafetyLayer, transport: Transport,
-                 telemetry_timeout: float = 3.0):
+    """The radio's logic: pulses in, frames out through the safety layer, link and watchdogs
+    kept."""
+
+    def __init__(
+        self,
+        config: DriverConfig,
+        safety: SafetyLayer,
+        transport: Transport,
+        telemetry_timeout: float = 3.0,
+    ):
         self.config = config
         self.safety = safety
         self.transport = transport
@@ -106,7 +147,7 @@ class RadioDriver:
         self._last_ack = -math.inf
         self._last_sent = -math.inf
         self._last_pulse = -math.inf
-        self._watchdog_fired = True      # nothing to stop before the first pulse
+        self._watchdog_fired = True  # nothing to stop before the first pulse
         self._last_estop_stop = -math.inf
         self._next_reconnect = -math.inf
         self._backoff = config.reconnect_min
@@ -120,6 +161,7 @@ class RadioDriver:
         self._watchdog_fired = False
 
     def set_estop(self, on: bool, now: float) -> None:
+        """Set or clear the e-stop; setting it drops what is queued and sends STOP_ALL at once."""
         self.estop = on
         if on:
             self._pending.clear()
@@ -150,6 +192,7 @@ class RadioDriver:
         return applied
 
     def poll(self, now: float) -> None:
+        """Read what the base station sent (acks, telemetry) and update the link."""
         if not self.open:
             return
         try:
@@ -174,7 +217,8 @@ class RadioDriver:
 
     def link_state(self, backpack_id: int, now: float) -> LinkState:
         """DOWN: transport closed or acks stopped; UNKNOWN: nothing heard yet; UP: acked and the
-        backpack's telemetry is recent."""
+        backpack's telemetry is recent.
+        """
         if not self.open or (not self.link_up and self._last_ack > -math.inf):
             return LinkState.DOWN
         last = self.backpacks[backpack_id].last_telemetry
@@ -188,15 +232,30 @@ class RadioDriver:
         pulses, self._pending = list(self._pending.values()), {}
         admitted: list[tuple[Pulse, Admitted]] = []
         for r in pulses:
-            decision = self.safety.admit(r.cyborg_id, r.amplitude, r.duration, r.pulse_frequency, now,
-                                         estop=self.estop, link_up=self.link_up and self.open)
+            decision = self.safety.admit(
+                r.cyborg_id,
+                r.amplitude,
+                r.duration,
+                r.pulse_frequency,
+                now,
+                estop=self.estop,
+                link_up=self.link_up and self.open,
+            )
             if isinstance(decision, Admitted):
                 admitted.append((r, decision))
         sent: list[tuple[Pulse, Admitted]] = []
         for k in range(0, len(admitted), StimulusBatch.MAX_COMMANDS):
-            chunk = admitted[k:k + StimulusBatch.MAX_COMMANDS]
-            commands = tuple(StimulusCommand(r.cyborg_id, CHANNEL_OF[r.kind], round(a.amplitude * 1000),
-                                             round(r.duration * 1000), round(r.pulse_frequency)) for r, a in chunk)
+            chunk = admitted[k : k + StimulusBatch.MAX_COMMANDS]
+            commands = tuple(
+                StimulusCommand(
+                    r.cyborg_id,
+                    CHANNEL_OF[r.kind],
+                    round(a.amplitude * 1000),
+                    round(r.duration * 1000),
+                    round(r.pulse_frequency),
+                )
+                for r, a in chunk
+            )
             if self._send(StimulusBatch(commands), now, [r.cyborg_id for r, _ in chunk]):
                 sent += chunk
         return sent
@@ -236,7 +295,11 @@ class RadioDriver:
                         self.backpacks[b].frames_dropped += 1
         elif isinstance(body, Telemetry) and body.backpack_id in self.backpacks:
             link = self.backpacks[body.backpack_id]
-            link.battery_mv, link.link_quality, link.last_telemetry = body.battery_mv, body.link_quality / 255, now
+            link.battery_mv, link.link_quality, link.last_telemetry = (
+                body.battery_mv,
+                body.link_quality / 255,
+                now,
+            )
 
     def _expire_acks(self, now: float) -> None:
         for seq in [s for s, (t, _) in self._awaiting.items() if now - t > self.config.ack_timeout]:
@@ -270,7 +333,12 @@ class RadioDriver:
 
 def driver_from_values(values: dict, backpack_ids: list[int], transport: Transport) -> RadioDriver:
     """The driver and its safety layer from the node's parameter values (``safety.*``, ``link.*``);
-    ValueError names a bad one."""
+    ValueError names a bad one.
+    """
     safety = SafetyLayer(from_values(SafetyConfig, values), backpack_ids)
-    return RadioDriver(from_values(DriverConfig, values), safety, transport,
-                       telemetry_timeout=values["link.telemetry_timeout"])
+    return RadioDriver(
+        from_values(DriverConfig, values),
+        safety,
+        transport,
+        telemetry_timeout=values["link.telemetry_timeout"],
+    )

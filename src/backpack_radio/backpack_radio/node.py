@@ -1,11 +1,13 @@
 """backpack_radio node: /swarm/stimulus in, radio frames out; /radio/applied, /radio/status,
 /diagnostics and the /radio/estop service.
 
-    ros2 run backpack_radio backpack_radio --ros-args -p transport:=serial -p serial.port:=/dev/ttyACM0
+    ros2 run backpack_radio backpack_radio --ros-args -p transport:=serial \
+        -p serial.port:=/dev/ttyACM0
 
 The driver runs on the steady (wall) clock whatever ``use_sim_time`` says: its watchdogs guard
 a real device and must not stop when simulated time does. Published stamps use the node clock.
 """
+
 from __future__ import annotations
 
 import math
@@ -18,14 +20,13 @@ from rclpy.node import Node
 from std_srvs.srv import SetBool
 
 from cyborg_common import pulse as pulse_msg
+from cyborg_common.contract import LinkState
 from cyborg_common.node_main import main_for
 from cyborg_common.parameter import POSITIVE, ParamSpec, in_range, one_of, specs_of
 from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
+from cyborg_common.pulse import Pulse
 from cyborg_common.qos import RELIABLE
 from cyborg_msgs.msg import BackpackStatus, Stimulus
-
-from cyborg_common.contract import LinkState
-from cyborg_common.pulse import Pulse
 
 from .driver import DEFAULTS, DriverConfig, driver_from_values
 from .safety import Admitted, Refusal, SafetyConfig
@@ -33,23 +34,33 @@ from .transports import DryRunTransport, SerialTransport, UdpTransport
 
 TRANSPORTS = ("serial", "udp", "dry_run")
 SPECS = (
-    ParamSpec("transport", "serial (a radio dongle), udp (a networked or simulated base station) or dry_run",
-              one_of(*TRANSPORTS)),
+    ParamSpec(
+        "transport",
+        "serial (a radio dongle), udp (a networked or simulated base station) or dry_run",
+        one_of(*TRANSPORTS),
+    ),
     ParamSpec("serial.port", "serial device of the base station"),
     ParamSpec("serial.baud", "baud rate", POSITIVE),
     ParamSpec("udp.remote_host", "address of the base station"),
     ParamSpec("udp.remote_port", "UDP port of the base station", in_range(1, 65535)),
-    ParamSpec("udp.local_host", "address to bind; loopback unless a real networked base station needs more"),
+    ParamSpec(
+        "udp.local_host",
+        "address to bind; loopback unless a real networked base station needs more",
+    ),
     ParamSpec("udp.local_port", "UDP port to bind (0: any free port)", in_range(0, 65535)),
     ParamSpec("tick_rate", "Hz; one radio frame serves the swarm per tick", POSITIVE),
     ParamSpec("status_rate", "Hz of /radio/status and /diagnostics", POSITIVE),
     *specs_of(SafetyConfig),
     *specs_of(DriverConfig),
-    ParamSpec("link.telemetry_timeout", "s without telemetry from a backpack: its link is down", POSITIVE),
+    ParamSpec(
+        "link.telemetry_timeout", "s without telemetry from a backpack: its link is down", POSITIVE
+    ),
 )
 
 
 class BackpackRadio(Node):
+    """The radio as a node: /swarm/stimulus in, frames out, status, diagnostics and the e-stop."""
+
     def __init__(self) -> None:
         super().__init__("backpack_radio")
         swarm = declare_swarm(self)
@@ -70,15 +81,20 @@ class BackpackRadio(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0 / v["tick_rate"], self._tick, clock=steady)
         self.create_timer(1.0 / v["status_rate"], self._publish_status, clock=steady)
-        self.get_logger().info(f"radio over {v['transport']}, max {safety.config.max_amplitude:g} V, "
-                               f"duty limit {safety.config.duty_limit:g}")
+        self.get_logger().info(
+            f"radio over {v['transport']}, max {safety.config.max_amplitude:g} V, "
+            f"duty limit {safety.config.duty_limit:g}"
+        )
 
     @staticmethod
     def _transport(v: dict):
         if v["transport"] == "serial":
             return SerialTransport(v["serial.port"], v["serial.baud"])
         if v["transport"] == "udp":
-            return UdpTransport((v["udp.remote_host"], v["udp.remote_port"]), (v["udp.local_host"], v["udp.local_port"]))
+            return UdpTransport(
+                (v["udp.remote_host"], v["udp.remote_port"]),
+                (v["udp.local_host"], v["udp.local_port"]),
+            )
         return DryRunTransport()
 
     def _on_stimulus(self, msg: Stimulus) -> None:
@@ -86,7 +102,9 @@ class BackpackRadio(Node):
             pulse = pulse_msg.from_msg(msg)
         except ValueError as exc:
             self.malformed += 1
-            self.get_logger().warning(f"refused a stimulus: {exc} ({self.malformed} so far)", throttle_duration_sec=5.0)
+            self.get_logger().warning(
+                f"refused a stimulus: {exc} ({self.malformed} so far)", throttle_duration_sec=5.0
+            )
             return
         self.driver.submit(pulse, time.monotonic())
 
@@ -111,7 +129,9 @@ class BackpackRadio(Node):
     def _on_estop(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
         self.driver.set_estop(request.data, time.monotonic())
         response.success = True
-        response.message = "e-stop set: every command refused, stop-all sent" if request.data else "e-stop cleared"
+        response.message = (
+            "e-stop set: every command refused, stop-all sent" if request.data else "e-stop cleared"
+        )
         if request.data:
             self.get_logger().warning(response.message)
         else:
@@ -127,40 +147,75 @@ class BackpackRadio(Node):
             counters = self.safety.counters[cid]
             state = self.driver.link_state(cid, now)
             msg = BackpackStatus(
-                cyborg_id=cid, link_state=int(state),
+                cyborg_id=cid,
+                link_state=int(state),
                 battery=link.battery_mv / 1000 if link.battery_mv is not None else math.nan,
-                link_quality=link.link_quality, frames_sent=link.frames_sent, frames_acked=link.frames_acked,
-                frames_dropped=link.frames_dropped, commands_clamped=counters.clamped,
-                commands_refused=sum(counters.refused.values()), stimulated_time=counters.stimulated_time,
-                estop=self.driver.estop)
+                link_quality=link.link_quality,
+                frames_sent=link.frames_sent,
+                frames_acked=link.frames_acked,
+                frames_dropped=link.frames_dropped,
+                commands_clamped=counters.clamped,
+                commands_refused=sum(counters.refused.values()),
+                stimulated_time=counters.stimulated_time,
+                estop=self.driver.estop,
+            )
             msg.header.stamp = stamp
             self.status_pub.publish(msg)
             level = DiagnosticStatus.OK if state is LinkState.UP else DiagnosticStatus.WARN
-            values = {"link": state.name, "battery_v": f"{msg.battery:.2f}", "frames_sent": link.frames_sent,
-                      "frames_acked": link.frames_acked, "frames_dropped": link.frames_dropped,
-                      "clamped": counters.clamped, "stimulated_time_s": f"{counters.stimulated_time:.2f}",
-                      **{f"refused_{r.value}": counters.refused[r] for r in Refusal}}
-            diag.status.append(DiagnosticStatus(level=level, name=f"backpack_radio: backpack {cid}",
-                                                message=state.name.lower(), hardware_id=str(cid),
-                                                values=[KeyValue(key=k, value=str(x)) for k, x in values.items()]))
-        radio = {"open": self.driver.open, "link_up": self.driver.link_up, "estop": self.driver.estop,
-                 "link_losses": self.driver.link_losses, "refused_unknown_backpack": self.safety.unknown_refused,
-                 "malformed_requests": self.malformed,
-                 **{f"stop_all_{r.value}": n for r, n in self.driver.stops_sent.items()},
-                 **{f"rx_{k}": n for k, n in self.driver.decoder.errors.items()}}
+            values = {
+                "link": state.name,
+                "battery_v": f"{msg.battery:.2f}",
+                "frames_sent": link.frames_sent,
+                "frames_acked": link.frames_acked,
+                "frames_dropped": link.frames_dropped,
+                "clamped": counters.clamped,
+                "stimulated_time_s": f"{counters.stimulated_time:.2f}",
+                **{f"refused_{r.value}": counters.refused[r] for r in Refusal},
+            }
+            diag.status.append(
+                DiagnosticStatus(
+                    level=level,
+                    name=f"backpack_radio: backpack {cid}",
+                    message=state.name.lower(),
+                    hardware_id=str(cid),
+                    values=[KeyValue(key=k, value=str(x)) for k, x in values.items()],
+                )
+            )
+        radio = {
+            "open": self.driver.open,
+            "link_up": self.driver.link_up,
+            "estop": self.driver.estop,
+            "link_losses": self.driver.link_losses,
+            "refused_unknown_backpack": self.safety.unknown_refused,
+            "malformed_requests": self.malformed,
+            **{f"stop_all_{r.value}": n for r, n in self.driver.stops_sent.items()},
+            **{f"rx_{k}": n for k, n in self.driver.decoder.errors.items()},
+        }
         if isinstance(self.transport, UdpTransport):
             radio["rx_foreign_dropped"] = self.transport.foreign_dropped
-        level = DiagnosticStatus.ERROR if self.driver.estop or not self.driver.link_up else DiagnosticStatus.OK
-        diag.status.append(DiagnosticStatus(level=level, name="backpack_radio: link",
-                                            message="e-stop" if self.driver.estop else
-                                            ("up" if self.driver.link_up else "down"),
-                                            values=[KeyValue(key=k, value=str(x)) for k, x in radio.items()]))
+        level = (
+            DiagnosticStatus.ERROR
+            if self.driver.estop or not self.driver.link_up
+            else DiagnosticStatus.OK
+        )
+        diag.status.append(
+            DiagnosticStatus(
+                level=level,
+                name="backpack_radio: link",
+                message="e-stop"
+                if self.driver.estop
+                else ("up" if self.driver.link_up else "down"),
+                values=[KeyValue(key=k, value=str(x)) for k, x in radio.items()],
+            )
+        )
         self.diag_pub.publish(diag)
 
     def destroy_node(self) -> None:
+        """Stop every backpack and close the transport, then the node."""
         self.driver.shutdown(time.monotonic())
         super().destroy_node()
 
 
 def main() -> None:
+    """Run the backpack_radio node."""
     main_for(BackpackRadio)

@@ -20,6 +20,7 @@ A decoder that loses a byte resynchronises: it looks for the next start marker, 
 only accepted if its length is sane and its CRC matches, otherwise the search resumes one byte
 after the false marker.
 """
+
 from __future__ import annotations
 
 import binascii
@@ -31,13 +32,15 @@ from enum import IntEnum
 START = b"\xa5\x5a"
 PROTOCOL_VERSION = 1
 HEADER = struct.Struct("<BBHBI")  # version, type, sequence, address mode, address
-MAX_FRAME_BYTES = 255             # fits one packet of common 2.4 GHz radios (e.g. ESP-NOW's 250 is near)
+MAX_FRAME_BYTES = 255  # fits one packet of common 2.4 GHz radios (e.g. ESP-NOW's 250 is near)
 MAX_LENGTH = MAX_FRAME_BYTES - 6  # L: the frame less marker, length and CRC
 BROADCAST_ADDRESS = 0xFFFFFFFF
-BASE_STATION_ID = 0xFFFF          # sender id of frames from the base station itself
+BASE_STATION_ID = 0xFFFF  # sender id of frames from the base station itself
 
 
 class MsgType(IntEnum):
+    """A frame's body type."""
+
     STIMULUS = 0x01
     STIMULUS_BATCH = 0x02
     STOP_ALL = 0x03
@@ -47,18 +50,24 @@ class MsgType(IntEnum):
 
 
 class AddressMode(IntEnum):
+    """Who a frame addresses: every backpack, one, or a group (bit mask)."""
+
     UNICAST = 0
     GROUP = 1
     BROADCAST = 2
 
 
 class Channel(IntEnum):
-    LEFT_ANTENNA = 0   # the insect turns left
+    """The backpack's stimulation channels."""
+
+    LEFT_ANTENNA = 0  # the insect turns left
     RIGHT_ANTENNA = 1  # the insect turns right
-    CERCI = 2          # the insect runs forward
+    CERCI = 2  # the insect runs forward
 
 
 class StimState(IntEnum):
+    """What a backpack reports it is stimulating."""
+
     IDLE = 0
     LEFT_ANTENNA = 1
     RIGHT_ANTENNA = 2
@@ -66,8 +75,10 @@ class StimState(IntEnum):
 
 
 class AckResult(IntEnum):
+    """The base station's verdict on a frame."""
+
     OK = 0
-    REFUSED = 1        # e.g. the backpack's own amplitude limit
+    REFUSED = 1  # e.g. the backpack's own amplitude limit
     UNKNOWN_BACKPACK = 2
 
 
@@ -77,23 +88,29 @@ class StimulusCommand:
 
     backpack_id: int
     channel: Channel
-    amplitude_mv: int   # mV
-    duration_ms: int    # ms
-    frequency_hz: int   # Hz, pulse frequency
+    amplitude_mv: int  # mV
+    duration_ms: int  # ms
+    frequency_hz: int  # Hz, pulse frequency
 
     FORMAT = struct.Struct("<HBHHH")  # 9 bytes
 
     def pack(self) -> bytes:
-        return self.FORMAT.pack(self.backpack_id, self.channel, self.amplitude_mv, self.duration_ms, self.frequency_hz)
+        """The command's bytes on the wire."""
+        return self.FORMAT.pack(
+            self.backpack_id, self.channel, self.amplitude_mv, self.duration_ms, self.frequency_hz
+        )
 
     @classmethod
     def unpack(cls, data: bytes) -> "StimulusCommand":
+        """The command its wire bytes describe."""
         b, c, a, d, f = cls.FORMAT.unpack(data)
         return cls(b, Channel(c), a, d, f)
 
 
 @dataclass(frozen=True)
 class Stimulus:
+    """One pulse train for one backpack."""
+
     command: StimulusCommand
 
 
@@ -107,11 +124,15 @@ class StimulusBatch:
 
 @dataclass(frozen=True)
 class StopAll:
+    """Stop stimulating (the addressed backpacks, or all)."""
+
     pass
 
 
 @dataclass(frozen=True)
 class Ack:
+    """The base station's answer to one frame."""
+
     acked_sequence: int
     sender_id: int = BASE_STATION_ID
     result: AckResult = AckResult.OK
@@ -120,16 +141,20 @@ class Ack:
 
 @dataclass(frozen=True)
 class Telemetry:
+    """One backpack's battery, link quality, last sequence and stimulation state."""
+
     backpack_id: int
     battery_mv: int
-    link_quality: int       # 0..255, 255 best
-    last_sequence: int      # last sequence number the backpack saw
+    link_quality: int  # 0..255, 255 best
+    last_sequence: int  # last sequence number the backpack saw
     stim_state: StimState
     FORMAT = struct.Struct("<HHBHB")
 
 
 @dataclass(frozen=True)
 class Heartbeat:
+    """Keeps the link known alive between commands."""
+
     uptime_ms: int
     FORMAT = struct.Struct("<I")
 
@@ -139,6 +164,8 @@ Body = Stimulus | StimulusBatch | StopAll | Ack | Telemetry | Heartbeat
 
 @dataclass(frozen=True)
 class Frame:
+    """One frame: sequence, body and addressing."""
+
     sequence: int
     body: Body
     address_mode: AddressMode = AddressMode.BROADCAST
@@ -154,15 +181,25 @@ def _payload(body: Body) -> tuple[MsgType, bytes]:
         return MsgType.STIMULUS, body.command.pack()
     if isinstance(body, StimulusBatch):
         if len(body.commands) > StimulusBatch.MAX_COMMANDS:
-            raise ProtocolError(f"a batch holds at most {StimulusBatch.MAX_COMMANDS} commands, got {len(body.commands)}")
-        return MsgType.STIMULUS_BATCH, bytes([len(body.commands)]) + b"".join(c.pack() for c in body.commands)
+            raise ProtocolError(
+                f"a batch holds at most {StimulusBatch.MAX_COMMANDS} commands, got "
+                f"{len(body.commands)}"
+            )
+        return MsgType.STIMULUS_BATCH, bytes([len(body.commands)]) + b"".join(
+            c.pack() for c in body.commands
+        )
     if isinstance(body, StopAll):
         return MsgType.STOP_ALL, b""
     if isinstance(body, Ack):
         return MsgType.ACK, Ack.FORMAT.pack(body.acked_sequence, body.sender_id, body.result)
     if isinstance(body, Telemetry):
-        return MsgType.TELEMETRY, Telemetry.FORMAT.pack(body.backpack_id, body.battery_mv, body.link_quality,
-                                                         body.last_sequence, body.stim_state)
+        return MsgType.TELEMETRY, Telemetry.FORMAT.pack(
+            body.backpack_id,
+            body.battery_mv,
+            body.link_quality,
+            body.last_sequence,
+            body.stim_state,
+        )
     if isinstance(body, Heartbeat):
         return MsgType.HEARTBEAT, Heartbeat.FORMAT.pack(body.uptime_ms)
     raise ProtocolError(f"not a message body: {body!r}")
@@ -174,9 +211,15 @@ def crc16(data: bytes) -> int:
 
 
 def encode(frame: Frame) -> bytes:
+    """A frame's bytes on the wire: sync, header, body and CRC."""
     try:
         kind, payload = _payload(frame.body)
-        inner = HEADER.pack(PROTOCOL_VERSION, kind, frame.sequence & 0xFFFF, frame.address_mode, frame.address) + payload
+        inner = (
+            HEADER.pack(
+                PROTOCOL_VERSION, kind, frame.sequence & 0xFFFF, frame.address_mode, frame.address
+            )
+            + payload
+        )
     except struct.error as exc:
         raise ProtocolError(f"value out of range in {frame!r}: {exc}") from None
     if len(inner) > MAX_LENGTH:
@@ -192,7 +235,11 @@ def _body(kind: int, payload: bytes) -> Body:
         n, size = payload[0], StimulusCommand.FORMAT.size
         if len(payload) != 1 + n * size:
             raise ValueError("batch length does not match its count")
-        return StimulusBatch(tuple(StimulusCommand.unpack(payload[1 + k * size:1 + (k + 1) * size]) for k in range(n)))
+        return StimulusBatch(
+            tuple(
+                StimulusCommand.unpack(payload[1 + k * size : 1 + (k + 1) * size]) for k in range(n)
+            )
+        )
     if kind == MsgType.STOP_ALL:
         if payload:
             raise ValueError("stop-all carries no payload")
@@ -211,12 +258,16 @@ def _body(kind: int, payload: bytes) -> Body:
 @dataclass
 class FrameDecoder:
     """Stream decoder: feed it bytes as they come (serial) or datagrams (UDP); it never raises
-    on bad input, it counts it."""
+    on bad input, it counts it.
+    """
 
     buffer: bytearray = field(default_factory=bytearray)
-    errors: Counter = field(default_factory=Counter)  # garbage_bytes, bad_length, bad_crc, bad_version, bad_payload
+    errors: Counter = field(
+        default_factory=Counter
+    )  # garbage_bytes, bad_length, bad_crc, bad_version, bad_payload
 
     def feed(self, data: bytes) -> list[Frame]:
+        """The complete frames in the bytes received so far; damage is skipped and counted."""
         self.buffer += data
         frames: list[Frame] = []
         while True:
@@ -240,18 +291,20 @@ class FrameDecoder:
                 continue
             if len(self.buffer) < 4 + length + 2:
                 return frames  # wait for the rest
-            inner = bytes(self.buffer[4:4 + length])
+            inner = bytes(self.buffer[4 : 4 + length])
             (crc,) = struct.unpack_from("<H", self.buffer, 4 + length)
             if crc != crc16(inner):
                 self.errors["bad_crc"] += 1
                 del self.buffer[:1]
                 continue
-            del self.buffer[:4 + length + 2]
+            del self.buffer[: 4 + length + 2]
             version, kind, seq, mode, address = HEADER.unpack_from(inner)
             if version != PROTOCOL_VERSION:
                 self.errors["bad_version"] += 1
                 continue
             try:
-                frames.append(Frame(seq, _body(kind, inner[HEADER.size:]), AddressMode(mode), address))
+                frames.append(
+                    Frame(seq, _body(kind, inner[HEADER.size :]), AddressMode(mode), address)
+                )
             except (ValueError, struct.error, IndexError):
                 self.errors["bad_payload"] += 1

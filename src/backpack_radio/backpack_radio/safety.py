@@ -12,37 +12,49 @@ Every command goes through :meth:`SafetyLayer.admit`, whatever asked for it:
 
 Each clamp and refusal is counted per backpack.
 """
+
 from __future__ import annotations
 
 import math
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import ClassVar
 from enum import Enum
+from typing import ClassVar
 
 from cyborg_common.contract import MAX_AMPLITUDE_V
 from cyborg_common.duty import DutyWindow
 from cyborg_common.parameter import POSITIVE, UNIT_INTERVAL, Check, check_fields, param
 
+
 class Refusal(str, Enum):
+    """Why a command was refused."""
+
     ESTOP = "estop"
     LINK_DOWN = "link_down"
     UNKNOWN_BACKPACK = "unknown_backpack"
     DUTY_CYCLE = "duty_cycle"
-    BAD_COMMAND = "bad_command"   # non-finite or non-positive values, or beyond duration/frequency limits
+    BAD_COMMAND = (
+        "bad_command"  # non-finite or non-positive values, or beyond duration/frequency limits
+    )
 
 
 # A backpack's amplitude may be configured lower than the contract's maximum, never higher.
-AMPLITUDE_LIMIT = Check(lambda v: isinstance(v, (int, float)) and math.isfinite(v) and 0 < v <= MAX_AMPLITUDE_V,
-                        f"in (0, {MAX_AMPLITUDE_V:g}] V: it can be lowered, never raised above {MAX_AMPLITUDE_V:g} V")
+AMPLITUDE_LIMIT = Check(
+    lambda v: isinstance(v, (int, float)) and math.isfinite(v) and 0 < v <= MAX_AMPLITUDE_V,
+    f"in (0, {MAX_AMPLITUDE_V:g}] V: it can be lowered, never raised above {MAX_AMPLITUDE_V:g} V",
+)
 
 
 @dataclass(frozen=True)
 class SafetyConfig:
+    """The safety layer's limits."""
+
     SECTION: ClassVar[str] = "safety."
 
     max_amplitude: float = param("V, amplitudes above are clamped", AMPLITUDE_LIMIT)
-    duty_limit: float = param("share of safety.duty_window a backpack may be stimulated", UNIT_INTERVAL)
+    duty_limit: float = param(
+        "share of safety.duty_window a backpack may be stimulated", UNIT_INTERVAL
+    )
     duty_window: float = param("s over which safety.duty_limit holds", POSITIVE)
     max_duration: float = param("s, longest accepted pulse train", POSITIVE)
     max_frequency: float = param("Hz, highest accepted pulse frequency", POSITIVE)
@@ -53,26 +65,40 @@ class SafetyConfig:
 
 @dataclass(frozen=True)
 class Admitted:
-    amplitude: float   # V, after the clamp
+    """A command the safety layer lets through, with the amplitude to send."""
+
+    amplitude: float  # V, after the clamp
     clamped: bool
 
 
 @dataclass
 class BackpackCounters:
+    """One backpack's clamps, refusals and stimulated time."""
+
     clamped: int = 0
     refused: Counter = field(default_factory=Counter)
     stimulated_time: float = 0.0  # s, total admitted
 
 
 class SafetyLayer:
+    """Admits, clamps or refuses every command (see the module docstring)."""
+
     def __init__(self, config: SafetyConfig, backpack_ids: list[int]):
         self.config = config
         self.counters = {i: BackpackCounters() for i in backpack_ids}
         self.duty = {i: DutyWindow(config.duty_window) for i in backpack_ids}
         self.unknown_refused = 0
 
-    def admit(self, backpack_id: int, amplitude: float, duration: float, frequency: float, now: float,
-              estop: bool, link_up: bool) -> Admitted | Refusal:
+    def admit(
+        self,
+        backpack_id: int,
+        amplitude: float,
+        duration: float,
+        frequency: float,
+        now: float,
+        estop: bool,
+        link_up: bool,
+    ) -> Admitted | Refusal:
         """Admit one command at time ``now`` (s): its amplitude to send, or why it is refused."""
         counters = self.counters.get(backpack_id)
         if counters is None:
@@ -89,15 +115,26 @@ class SafetyLayer:
         counters.stimulated_time += duration
         return Admitted(min(amplitude, self.config.max_amplitude), clamped)
 
-    def _refusal(self, backpack_id: int, amplitude: float, duration: float, frequency: float, now: float,
-                 estop: bool, link_up: bool) -> Refusal | None:
+    def _refusal(
+        self,
+        backpack_id: int,
+        amplitude: float,
+        duration: float,
+        frequency: float,
+        now: float,
+        estop: bool,
+        link_up: bool,
+    ) -> Refusal | None:
         c = self.config
         if estop:
             return Refusal.ESTOP
         if not link_up:
             return Refusal.LINK_DOWN
-        if not all(math.isfinite(v) and v > 0 for v in (amplitude, duration, frequency)) \
-                or duration > c.max_duration or frequency > c.max_frequency:
+        if (
+            not all(math.isfinite(v) and v > 0 for v in (amplitude, duration, frequency))
+            or duration > c.max_duration
+            or frequency > c.max_frequency
+        ):
             return Refusal.BAD_COMMAND
         if self.duty[backpack_id].used(now) + duration > c.duty_limit * c.duty_window + 1e-9:
             return Refusal.DUTY_CYCLE

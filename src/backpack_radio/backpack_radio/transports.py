@@ -3,6 +3,7 @@
 All are non-blocking and turn every OS or device error into :class:`LinkError`, which the
 driver answers by reporting the link down and reconnecting with back-off.
 """
+
 from __future__ import annotations
 
 import socket
@@ -21,12 +22,14 @@ class SerialTransport:
         self._serial: serial.Serial | None = None
 
     def open(self) -> None:
+        """Open the serial device; LinkError if it is not there."""
         try:
             self._serial = serial.Serial(self.port, self.baud, timeout=0, write_timeout=0.1)
         except (serial.SerialException, OSError, ValueError) as exc:
             raise LinkError(f"cannot open {self.port}: {exc}") from None
 
     def close(self) -> None:
+        """Close the device."""
         if self._serial is not None:
             try:
                 self._serial.close()
@@ -35,6 +38,7 @@ class SerialTransport:
             self._serial = None
 
     def write(self, data: bytes) -> None:
+        """Write the bytes; LinkError if the device went away."""
         if self._serial is None:
             raise LinkError("serial port not open")
         try:
@@ -43,6 +47,7 @@ class SerialTransport:
             raise LinkError(f"write to {self.port} failed: {exc}") from None
 
     def read(self) -> bytes:
+        """What the device sent since the last call; never blocks."""
         if self._serial is None:
             raise LinkError("serial port not open")
         try:
@@ -66,9 +71,11 @@ class UdpTransport:
 
     @property
     def local_address(self) -> tuple[str, int] | None:
+        """The bound (host, port), or None while closed."""
         return self._sock.getsockname() if self._sock else None
 
     def open(self) -> None:
+        """Bind the local socket; LinkError if it cannot be bound."""
         try:
             sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             sock.setblocking(False)
@@ -78,11 +85,13 @@ class UdpTransport:
         self._sock = sock
 
     def close(self) -> None:
+        """Close the socket."""
         if self._sock is not None:
             self._sock.close()
             self._sock = None
 
     def write(self, data: bytes) -> None:
+        """Send the bytes to the base station; LinkError on a socket error."""
         if self._sock is None:
             raise LinkError("UDP socket not open")
         try:
@@ -93,6 +102,7 @@ class UdpTransport:
             raise LinkError(f"send to {self.remote} failed: {exc}") from None
 
     def read(self) -> bytes:
+        """Datagrams from the base station since the last call (others are dropped and counted)."""
         if self._sock is None:
             raise LinkError("UDP socket not open")
         chunks = []
@@ -119,16 +129,20 @@ class DryRunTransport:
         self._sequence = 0
 
     def open(self) -> None:
+        """Nothing to open."""
         self._replies.clear()
 
     def close(self) -> None:
+        """Nothing to close."""
         pass
 
     def write(self, data: bytes) -> None:
+        """Keep the bytes (for tests and replays); nothing is sent."""
         for frame in self._decoder.feed(data):
             self._replies += encode(Frame(self._sequence, Ack(frame.sequence, BASE_STATION_ID)))
             self._sequence = (self._sequence + 1) & 0xFFFF
 
     def read(self) -> bytes:
+        """Nothing ever arrives."""
         out, self._replies = bytes(self._replies), bytearray()
         return out

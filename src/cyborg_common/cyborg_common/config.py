@@ -3,10 +3,11 @@
 Nodes declare parameters from these (cyborg_common.params); batch runs and tests read them
 directly, so both use the same values.
 """
+
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, NamedTuple, TypeVar
 
@@ -23,7 +24,8 @@ class ConfigError(ValueError):
 
 def config_dir() -> Path:
     """The directory holding the default YAML files: ``CYBORG_CONFIG_DIR`` if set, else the
-    installed share/cyborg_common/config, else the source tree's config/."""
+    installed share/cyborg_common/config, else the source tree's config/.
+    """
     env = os.environ.get("CYBORG_CONFIG_DIR")
     if env:
         return Path(env)
@@ -48,13 +50,15 @@ def _flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
 
 def load_defaults(file_name: str, section: str) -> dict[str, Any]:
     """Flat ``{name: value}`` of ``/**`` and ``section`` in a parameter file of ``config/``
-    (section wins)."""
+    (section wins).
+    """
     return params_file_values(config_dir() / file_name, section)
 
 
 def params_file_values(path: str | Path, node: str) -> dict[str, Any]:
     """Flat ``{name: value}`` that rcl's ``--params-file`` gives the node named ``node``: the
-    sections ``/**``, ``node`` and ``/node``, later ones winning."""
+    sections ``/**``, ``node`` and ``/node``, later ones winning.
+    """
     path = Path(path)
     try:
         doc = yaml.safe_load(path.read_text()) or {}
@@ -65,7 +69,9 @@ def params_file_values(path: str | Path, node: str) -> dict[str, Any]:
     values: dict[str, Any] = {}
     for key in ("/**", node, f"/{node}"):
         block = doc.get(key) or {}
-        values.update(_flatten(block.get("ros__parameters") or {}) if isinstance(block, Mapping) else {})
+        values.update(
+            _flatten(block.get("ros__parameters") or {}) if isinstance(block, Mapping) else {}
+        )
     return values
 
 

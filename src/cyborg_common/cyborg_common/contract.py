@@ -4,12 +4,21 @@ Each enum mirrors the constants of one ``cyborg_msgs`` message (named in its doc
 ``tests/test_contract.py`` checks every member against the generated message class, so a
 ``.msg`` change cannot silently disagree with the cores.
 """
+
 from __future__ import annotations
 
 from enum import IntEnum
 
-__all__ = ["MAX_AMPLITUDE_V", "ArenaEventKind", "Condition", "LinkState", "PlanMode", "Role",
-           "StimulusKind", "STEERED_MODES"]
+__all__ = [
+    "MAX_AMPLITUDE_V",
+    "ArenaEventKind",
+    "Condition",
+    "LinkState",
+    "PlanMode",
+    "Role",
+    "StimulusKind",
+    "STEERED_MODES",
+]
 
 MAX_AMPLITUDE_V = 2.5
 """V: the highest amplitude a G. portentosa backpack may ever apply (the paper's bound)."""
@@ -18,8 +27,8 @@ MAX_AMPLITUDE_V = 2.5
 class StimulusKind(IntEnum):
     """cyborg_msgs/Stimulus ``KIND_*``: which electrodes a pulse train drives."""
 
-    LEFT = 0        # left antenna: the insect turns left
-    RIGHT = 1       # right antenna: the insect turns right
+    LEFT = 0  # left antenna: the insect turns left
+    RIGHT = 1  # right antenna: the insect turns right
     ACCELERATE = 2  # cerci: the insect runs forward
 
 

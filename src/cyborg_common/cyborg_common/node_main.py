@@ -8,6 +8,7 @@ one place: nodes are destroyed (their ``destroy_node`` releases sockets, files a
 context is shut down, and a start-up configuration error (:class:`ParameterError`) becomes one
 clear line and exit code 2 instead of a traceback.
 """
+
 from __future__ import annotations
 
 import sys
@@ -25,12 +26,15 @@ EXIT_BAD_PARAMETERS = 2
 SHUTDOWN_GRACE = 1.0  # s a signal's shutdown may trail an error it caused
 
 
-def run_nodes(make_nodes: Callable[[], Sequence[Node] | Node], args: list[str] | None = None,
-              threads: int = 1) -> int:
+def run_nodes(
+    make_nodes: Callable[[], Sequence[Node] | Node], args: list[str] | None = None, threads: int = 1
+) -> int:
     """Create the nodes, spin them on one executor, and return the process exit code."""
     rclpy.init(args=args)
     nodes: list[Node] = []
-    executor = SingleThreadedExecutor() if threads <= 1 else MultiThreadedExecutor(num_threads=threads)
+    executor = (
+        SingleThreadedExecutor() if threads <= 1 else MultiThreadedExecutor(num_threads=threads)
+    )
     code = EXIT_OK
     try:
         made = make_nodes()

@@ -8,6 +8,7 @@ builds itself from a config section (:func:`from_values`), and the dataclass val
 (:func:`check_fields`, called by its ``__post_init__``), so a value is checked in one place
 whichever way it arrives. Checks that relate two fields stay in the ``__post_init__``.
 """
+
 from __future__ import annotations
 
 import math
@@ -15,8 +16,22 @@ from collections.abc import Callable, Mapping
 from dataclasses import MISSING, Field, dataclass, field, fields
 from typing import Any, TypeVar
 
-__all__ = ["FINITE", "NON_NEGATIVE", "POSITIVE", "UNIT_INTERVAL", "Check", "ParamSpec", "at_least", "check_fields",
-           "config_name", "from_values", "in_range", "one_of", "param", "specs_of"]
+__all__ = [
+    "FINITE",
+    "NON_NEGATIVE",
+    "POSITIVE",
+    "UNIT_INTERVAL",
+    "Check",
+    "ParamSpec",
+    "at_least",
+    "check_fields",
+    "config_name",
+    "from_values",
+    "in_range",
+    "one_of",
+    "param",
+    "specs_of",
+]
 
 T = TypeVar("T")
 
@@ -48,9 +63,17 @@ UNIT_INTERVAL = Check(lambda v: _number(v) and 0 < v <= 1, "in (0, 1]")
 
 def in_range(lo: float, hi: float, closed_low: bool = True, closed_high: bool = True) -> Check:
     """A number in [lo, hi], with open ends where asked."""
+
     def test(v: Any) -> bool:
-        return _number(v) and (lo <= v if closed_low else lo < v) and (v <= hi if closed_high else v < hi)
-    return Check(test, f"in {'[' if closed_low else '('}{lo:g}, {hi:g}{']' if closed_high else ')'}")
+        return (
+            _number(v)
+            and (lo <= v if closed_low else lo < v)
+            and (v <= hi if closed_high else v < hi)
+        )
+
+    return Check(
+        test, f"in {'[' if closed_low else '('}{lo:g}, {hi:g}{']' if closed_high else ')'}"
+    )
 
 
 def at_least(lo: int) -> Check:
@@ -59,6 +82,7 @@ def at_least(lo: int) -> Check:
 
 
 def one_of(*choices: Any) -> Check:
+    """One of the given values."""
     return Check(lambda v: v in choices, "one of " + ", ".join(map(str, choices)))
 
 
@@ -71,11 +95,18 @@ class ParamSpec:
     check: Check | None = None
 
 
-def param(description: str, check: Check | None = None, *, name: str | None = None, default: Any = MISSING) -> Any:
+def param(
+    description: str, check: Check | None = None, *, name: str | None = None, default: Any = MISSING
+) -> Any:
     """A dataclass field that is a parameter: ``description`` (unit first, as 'm/s: ...'), its
-    ``check``, and its ``name`` in config/ when that is not the section prefix plus the field name."""
+    ``check``, and its ``name`` in config/ when that is not the section prefix plus the field name.
+    """
     metadata = {"description": description, "check": check, "name": name}
-    return field(metadata=metadata) if default is MISSING else field(default=default, metadata=metadata)
+    return (
+        field(metadata=metadata)
+        if default is MISSING
+        else field(default=default, metadata=metadata)
+    )
 
 
 def _parameters(cls: type) -> list[Field]:
@@ -89,12 +120,15 @@ def config_name(cls: type, f: Field) -> str:
 
 def specs_of(cls: type) -> tuple[ParamSpec, ...]:
     """The node's declarations of ``cls``'s parameters (checked by ``cls`` itself when built)."""
-    return tuple(ParamSpec(config_name(cls, f), f.metadata["description"]) for f in _parameters(cls))
+    return tuple(
+        ParamSpec(config_name(cls, f), f.metadata["description"]) for f in _parameters(cls)
+    )
 
 
 def from_values(cls: type[T], values: Mapping[str, Any], **derived: Any) -> T:
     """``cls`` from parameter values (by each field's parameter name) and the ``derived`` fields
-    that are no parameters; ValueError names what is missing or bad."""
+    that are no parameters; ValueError names what is missing or bad.
+    """
     kwargs = dict(derived)
     missing = []
     for f in _parameters(cls):
@@ -115,4 +149,7 @@ def check_fields(obj: Any) -> None:
         check: Check | None = f.metadata["check"]
         value = getattr(obj, f.name)
         if check is not None and not check.passes(value):
-            raise ValueError(f"parameter '{config_name(cls, f)}' = {value!r} is invalid: must be {check.requirement}")
+            raise ValueError(
+                f"parameter '{config_name(cls, f)}' = {value!r} is invalid: must be "
+                f"{check.requirement}"
+            )

@@ -5,6 +5,7 @@ installed to ``share/cyborg_common/config``). A node names its file and section;
 on the command line (``-p``, ``--params-file``) override those defaults as usual. Each value is
 checked at start-up and a bad one stops the node with a :class:`ParameterError` naming it.
 """
+
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
@@ -22,56 +23,87 @@ class ParameterError(ConfigError):
     """A parameter is missing or invalid; the node cannot start."""
 
 
-def declare_parameters(node: Node, specs: Iterable[ParamSpec], defaults: Mapping[str, Any]) -> dict[str, Any]:
+def declare_parameters(
+    node: Node, specs: Iterable[ParamSpec], defaults: Mapping[str, Any]
+) -> dict[str, Any]:
     """Declare each spec on ``node`` with its description and default; return the checked values."""
     values: dict[str, Any] = {}
     for spec in specs:
         if spec.name not in defaults:
-            raise ParameterError(f"parameter '{spec.name}' has no default in config/ (a bug: add it to the YAML)")
+            raise ParameterError(
+                f"parameter '{spec.name}' has no default in config/ (a bug: add it to the YAML)"
+            )
         # dynamic typing, then our own check: ``-p rate:=2`` for a float is accepted, and a wrong
         # type is a ParameterError naming the parameter, not rclpy's traceback
         descriptor = ParameterDescriptor(description=spec.description, dynamic_typing=True)
         default = defaults[spec.name]
-        value = conform(spec.name, node.declare_parameter(spec.name, default, descriptor).value, default)
+        value = conform(
+            spec.name, node.declare_parameter(spec.name, default, descriptor).value, default
+        )
         if spec.check is not None and not spec.check.passes(value):
-            raise ParameterError(f"parameter '{spec.name}' = {value!r} is invalid: must be {spec.check.requirement}")
+            raise ParameterError(
+                f"parameter '{spec.name}' = {value!r} is invalid: must be {spec.check.requirement}"
+            )
         values[spec.name] = value
     return values
 
 
 def conform(name: str, value: Any, default: Any) -> Any:
     """``value`` with the type of ``default``: integers widen to floats (also in lists); any other
-    difference is a ParameterError."""
+    difference is a ParameterError.
+    """
     if isinstance(default, (list, tuple)):
         if not isinstance(value, (list, tuple)):
-            raise ParameterError(f"parameter '{name}' = {value!r} has the wrong type: must be a list like {default!r}")
+            raise ParameterError(
+                f"parameter '{name}' = {value!r} has the wrong type: must be a list like "
+                f"{default!r}"
+            )
         items = [_widen(v, default[0]) for v in value] if default else list(value)
         if default and any(_kind(v) != _kind(default[0]) for v in items):
-            raise ParameterError(f"parameter '{name}' = {value!r} has the wrong type: must be a list of "
-                                 f"{_kind(default[0])}s like {default!r}")
+            raise ParameterError(
+                f"parameter '{name}' = {value!r} has the wrong type: must be a list of "
+                f"{_kind(default[0])}s like {default!r}"
+            )
         return items
     value = _widen(value, default)
     if _kind(value) != _kind(default):
         article = "an" if _kind(default)[0] in "aeiou" else "a"
-        raise ParameterError(f"parameter '{name}' = {value!r} has the wrong type: must be {article} "
-                             f"{_kind(default)} like its default {default!r}")
+        raise ParameterError(
+            f"parameter '{name}' = {value!r} has the wrong type: must be {article} "
+            f"{_kind(default)} like its default {default!r}"
+        )
     return value
 
 
 def _kind(v: Any) -> str:
-    return "boolean" if isinstance(v, bool) else "integer" if isinstance(v, int) else \
-        "number" if isinstance(v, float) else "string" if isinstance(v, str) else "list"
+    return (
+        "boolean"
+        if isinstance(v, bool)
+        else "integer"
+        if isinstance(v, int)
+        else "number"
+        if isinstance(v, float)
+        else "string"
+        if isinstance(v, str)
+        else "list"
+    )
 
 
 def _widen(v: Any, default: Any) -> Any:
-    return float(v) if isinstance(default, float) and isinstance(v, int) and not isinstance(v, bool) else v
+    return (
+        float(v)
+        if isinstance(default, float) and isinstance(v, int) and not isinstance(v, bool)
+        else v
+    )
 
 
 SWARM_PARAMS = (
     ParamSpec("swarm.size", "number of cyborgs, ids 0 .. size-1", at_least(1)),
     ParamSpec("swarm.leader_id", "id of the leader cyborg (the one that knows the goal)"),
-    ParamSpec("swarm.body_name_format",
-              "mocap rigid-body name of cyborg {id}, a Python format string such as 'cyborg{id:02d}'"),
+    ParamSpec(
+        "swarm.body_name_format",
+        "mocap rigid-body name of cyborg {id}, a Python format string such as 'cyborg{id:02d}'",
+    ),
 )
 
 

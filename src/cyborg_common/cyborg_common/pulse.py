@@ -4,6 +4,7 @@ The tracker produces them, the radio driver sends them, and ``/radio/applied`` r
 :func:`fill_msg` and :func:`from_msg` are the one mapping to and from the message, for every node
 (duck-typed on the message object, like :mod:`cyborg_common.swarm_state`).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -15,13 +16,15 @@ __all__ = ["Pulse", "fill_msg", "from_msg"]
 
 @dataclass(frozen=True)
 class Pulse:
+    """One pulse train for one cyborg."""
+
     cyborg_id: int
     kind: StimulusKind
-    amplitude: float             # V
-    duration: float              # s of the pulse train
-    pulse_frequency: float       # Hz within the train
-    heading_error: float = 0.0   # rad, theta_i when it was decided
-    speed: float = 0.0           # m/s, v_i when it was decided
+    amplitude: float  # V
+    duration: float  # s of the pulse train
+    pulse_frequency: float  # Hz within the train
+    heading_error: float = 0.0  # rad, theta_i when it was decided
+    speed: float = 0.0  # m/s, v_i when it was decided
 
 
 def fill_msg(msg, pulse: Pulse):
@@ -38,4 +41,12 @@ def from_msg(msg) -> Pulse:
         kind = StimulusKind(msg.kind)
     except ValueError as exc:
         raise ValueError(f"unknown stimulus kind {msg.kind}") from exc
-    return Pulse(msg.cyborg_id, kind, msg.amplitude, msg.duration, msg.pulse_frequency, msg.heading_error, msg.speed)
+    return Pulse(
+        msg.cyborg_id,
+        kind,
+        msg.amplitude,
+        msg.duration,
+        msg.pulse_frequency,
+        msg.heading_error,
+        msg.speed,
+    )

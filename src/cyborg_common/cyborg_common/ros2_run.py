@@ -6,6 +6,7 @@ not among the PyPI wheels), so this module does that lookup itself; scripts/ros2
 experiment's process launcher both go through :func:`command`. ``CYBORG_NO_ROS2CLI=1`` forces
 the lookup even where ``ros2`` exists.
 """
+
 from __future__ import annotations
 
 import os
@@ -23,8 +24,11 @@ class ExecutableNotFound(LookupError):
     """The package is not in the ament index, or has no such executable."""
 
 
-def command(package: str, executable: str, arguments: list[str] | tuple[str, ...] = ()) -> list[str]:
-    """The argv that runs ``executable`` of ``package`` with ``arguments``, as ``ros2 run`` would."""
+def command(
+    package: str, executable: str, arguments: list[str] | tuple[str, ...] = ()
+) -> list[str]:
+    """The argv that runs ``executable`` of ``package`` with ``arguments``, as ``ros2 run``
+    would."""
     if shutil.which("ros2") and os.environ.get("CYBORG_NO_ROS2CLI", "0") != "1":
         return ["ros2", "run", package, executable, *arguments]
     return [str(executable_path(package, executable)), *arguments]
@@ -40,9 +44,13 @@ def executable_path(package: str, executable: str) -> Path:
         if path.is_file() and os.access(path, os.X_OK):
             return path
         there = sorted(p.name for p in lib.glob("*") if p.is_file() and os.access(p, os.X_OK))
-        raise ExecutableNotFound(f"No executable found: package '{package}' has no '{executable}' in {lib}/\n"
-                                 f"executables of {package}: {' '.join(there)}")
-    raise ExecutableNotFound(f"Package '{package}' not found in AMENT_PREFIX_PATH (did scripts/setup.sh run?)")
+        raise ExecutableNotFound(
+            f"No executable found: package '{package}' has no '{executable}' in {lib}/\n"
+            f"executables of {package}: {' '.join(there)}"
+        )
+    raise ExecutableNotFound(
+        f"Package '{package}' not found in AMENT_PREFIX_PATH (did scripts/setup.sh run?)"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:

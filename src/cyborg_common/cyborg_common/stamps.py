@@ -1,4 +1,5 @@
 """Time stamps: float seconds to and from the (sec, nanosec) of builtin_interfaces/Time (pure)."""
+
 from __future__ import annotations
 
 import math
@@ -11,7 +12,7 @@ def to_parts(t: float) -> tuple[int, int]:
 
 
 def seconds(stamp) -> float:
-    """s of anything with ``sec`` and ``nanosec`` (an rclpy or a rosbags Time)."""
+    """S of anything with ``sec`` and ``nanosec`` (an rclpy or a rosbags Time)."""
     return stamp.sec + stamp.nanosec * 1e-9
 
 

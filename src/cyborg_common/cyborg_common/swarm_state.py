@@ -3,6 +3,7 @@
 The message's hot path is primitive arrays: assigning an ``array.array`` to a sequence field
 skips rosidl's per-element type check, and reading one back is a zero-copy ``np.frombuffer``.
 """
+
 from __future__ import annotations
 
 import array
@@ -12,25 +13,34 @@ import numpy as np
 
 from .stamps import seconds, to_parts
 
-_FLOAT_FIELDS = ("last_valid_pose_time", "x", "y", "heading", "vx", "vy", "speed", "moving_direction")
+_FLOAT_FIELDS = (
+    "last_valid_pose_time",
+    "x",
+    "y",
+    "heading",
+    "vx",
+    "vy",
+    "speed",
+    "moving_direction",
+)
 
 
 @dataclass
 class SwarmArrays:
     """Column view of one swarm state; every array has one entry per cyborg."""
 
-    stamp: float                 # s
+    stamp: float  # s
     frame_id: str
-    id: np.ndarray               # uint16
-    role: np.ndarray             # uint8, swarm.Role values
-    tracked: np.ndarray          # bool
+    id: np.ndarray  # uint16
+    role: np.ndarray  # uint8, swarm.Role values
+    tracked: np.ndarray  # bool
     last_valid_pose_time: np.ndarray  # s
-    x: np.ndarray                # m
-    y: np.ndarray                # m
-    heading: np.ndarray          # rad
-    vx: np.ndarray               # m/s
-    vy: np.ndarray               # m/s
-    speed: np.ndarray            # m/s
+    x: np.ndarray  # m
+    y: np.ndarray  # m
+    heading: np.ndarray  # rad
+    vx: np.ndarray  # m/s
+    vy: np.ndarray  # m/s
+    speed: np.ndarray  # m/s
     moving_direction: np.ndarray  # rad
 
     def __len__(self) -> int:
@@ -42,18 +52,31 @@ class SwarmArrays:
         return np.column_stack((self.x, self.y))
 
     def index_of(self, cyborg_id: int) -> int | None:
+        """The row of ``cyborg_id``, or None if the state has no such cyborg."""
         hits = np.flatnonzero(self.id == cyborg_id)
         return int(hits[0]) if len(hits) else None
 
     @classmethod
     def empty(cls, n: int, stamp: float = 0.0, frame_id: str = "world") -> "SwarmArrays":
+        """A state of ``n`` cyborgs, untracked, at the origin."""
         cols = {f: np.zeros(n) for f in _FLOAT_FIELDS}
-        return cls(stamp=stamp, frame_id=frame_id, id=np.arange(n, dtype=np.uint16),
-                   role=np.ones(n, dtype=np.uint8), tracked=np.zeros(n, dtype=bool), **cols)
+        return cls(
+            stamp=stamp,
+            frame_id=frame_id,
+            id=np.arange(n, dtype=np.uint16),
+            role=np.ones(n, dtype=np.uint8),
+            tracked=np.zeros(n, dtype=bool),
+            **cols,
+        )
 
     def copy(self) -> "SwarmArrays":
-        return SwarmArrays(**{f.name: (v.copy() if isinstance(v := getattr(self, f.name), np.ndarray) else v)
-                              for f in fields(self)})
+        """A copy that shares no array with this one."""
+        return SwarmArrays(
+            **{
+                f.name: (v.copy() if isinstance(v := getattr(self, f.name), np.ndarray) else v)
+                for f in fields(self)
+            }
+        )
 
 
 def _as_array(typecode: str, values: np.ndarray) -> array.array:
@@ -84,8 +107,18 @@ def from_msg(msg) -> SwarmArrays:
     cols = {name: np.asarray(getattr(msg, name), dtype=np.float64) for name in _FLOAT_FIELDS}
     role = np.asarray(msg.role, dtype=np.uint8)
     tracked = np.asarray(msg.tracked, dtype=bool)
-    bad = [name for name, col in (*cols.items(), ("role", role), ("tracked", tracked)) if len(col) != n]
+    bad = [
+        name for name, col in (*cols.items(), ("role", role), ("tracked", tracked)) if len(col) != n
+    ]
     if bad:
-        raise ValueError(f"SwarmState arrays of unequal length: id has {n}, mismatched: {', '.join(bad)}")
-    return SwarmArrays(stamp=seconds(msg.header.stamp), frame_id=msg.header.frame_id,
-                       id=np.asarray(msg.id, dtype=np.uint16), role=role, tracked=tracked, **cols)
+        raise ValueError(
+            f"SwarmState arrays of unequal length: id has {n}, mismatched: {', '.join(bad)}"
+        )
+    return SwarmArrays(
+        stamp=seconds(msg.header.stamp),
+        frame_id=msg.header.frame_id,
+        id=np.asarray(msg.id, dtype=np.uint16),
+        role=role,
+        tracked=tracked,
+        **cols,
+    )

@@ -8,6 +8,7 @@ on every machine; ``scripts/real_run.sh`` uses this to refuse to start on a dead
 Messages are taken raw (no deserialisation), with best-effort QoS, which matches both reliable
 and best-effort publishers.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -23,11 +24,21 @@ from .interfaces import message_class
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
+    """The command line's options."""
     ap = argparse.ArgumentParser(prog="topic_check", description=__doc__.split("\n\n")[0])
     ap.add_argument("topics", nargs="+")
-    ap.add_argument("--timeout", type=float, default=10.0, help="s to wait for publishers (default 10)")
-    ap.add_argument("--window", type=float, default=2.0, help="s over which rates are measured (default 2)")
-    ap.add_argument("--min-rate", type=float, default=0.0, help="Hz each topic must reach (default: any message)")
+    ap.add_argument(
+        "--timeout", type=float, default=10.0, help="s to wait for publishers (default 10)"
+    )
+    ap.add_argument(
+        "--window", type=float, default=2.0, help="s over which rates are measured (default 2)"
+    )
+    ap.add_argument(
+        "--min-rate",
+        type=float,
+        default=0.0,
+        help="Hz each topic must reach (default: any message)",
+    )
     return ap.parse_args(argv)
 
 
@@ -41,9 +52,13 @@ def check(node: Node, topics: list[str], timeout: float, window: float) -> dict[
         rclpy.spin_once(node, timeout_sec=0.05)
     arrivals: dict[str, list[float]] = {t: [] for t in types}
     for topic, type_name in types.items():
+
         def on_msg(_raw: bytes, topic: str = topic) -> None:
             arrivals[topic].append(time.monotonic())
-        node.create_subscription(message_class(type_name), topic, on_msg, qos_profile_sensor_data, raw=True)
+
+        node.create_subscription(
+            message_class(type_name), topic, on_msg, qos_profile_sensor_data, raw=True
+        )
     # Each topic is measured over `window` from its own first message: the time a new
     # subscription takes to match its publishers must not count as silence.
     hard_end = max(deadline, time.monotonic() + window) + window
@@ -64,6 +79,7 @@ def measured_rate(arrivals: list[float], window: float) -> float:
 
 
 def main(argv: list[str] | None = None) -> None:
+    """Check the topics and exit 0 if every one is live."""
     args = parse_args(rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)[1:])
     rclpy.init(args=argv)
     node = Node("topic_check")
@@ -74,8 +90,10 @@ def main(argv: list[str] | None = None) -> None:
         for topic, rate in rates.items():
             live = rate > 0 and rate >= args.min_rate
             ok &= live
-            print(f"{'OK  ' if live else 'DEAD'} {topic} {rate:.1f} Hz"
-                  + ("" if live else f" (need >= {max(args.min_rate, 0.0):g} Hz)"))
+            print(
+                f"{'OK  ' if live else 'DEAD'} {topic} {rate:.1f} Hz"
+                + ("" if live else f" (need >= {max(args.min_rate, 0.0):g} Hz)")
+            )
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

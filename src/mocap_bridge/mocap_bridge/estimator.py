@@ -18,6 +18,7 @@ look stale). An untracked body keeps its last known pose and the time it was las
 that comes back is re-acquired without the jump check (it may have moved while unseen), so a
 run of rejected jumps also ends, at the latest, one timeout later.
 """
+
 from __future__ import annotations
 
 import math
@@ -28,7 +29,15 @@ from enum import Enum
 import numpy as np
 
 from cyborg_common.config import Defaults
-from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, Check, check_fields, from_values, in_range, param
+from cyborg_common.parameter import (
+    NON_NEGATIVE,
+    POSITIVE,
+    Check,
+    check_fields,
+    from_values,
+    in_range,
+    param,
+)
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays
 
@@ -36,30 +45,45 @@ DEFAULTS = Defaults("mocap_bridge.yaml", "mocap_bridge")
 
 
 class Rejection(str, Enum):
-    NON_FINITE = "non_finite"              # NaN or infinite position or orientation
-    ZERO_POSE = "zero_pose"                # all-zero position: how some Vicon drivers report occlusion
-    BAD_QUATERNION = "bad_quaternion"      # zero, or norm off 1 by more than quaternion_tolerance
-    OUTSIDE_ARENA = "outside_arena"        # beyond the arena bounds plus margin
-    STAMP_NOT_NEWER = "stamp_not_newer"    # stamp going backwards or repeated
-    JUMP = "jump"                          # faster than max_speed since the last valid pose
-    UNKNOWN_BODY = "unknown_body"          # not in the swarm definition
+    """Why a pose was dropped."""
+
+    NON_FINITE = "non_finite"  # NaN or infinite position or orientation
+    ZERO_POSE = "zero_pose"  # all-zero position: how some Vicon drivers report occlusion
+    BAD_QUATERNION = "bad_quaternion"  # zero, or norm off 1 by more than quaternion_tolerance
+    OUTSIDE_ARENA = "outside_arena"  # beyond the arena bounds plus margin
+    STAMP_NOT_NEWER = "stamp_not_newer"  # stamp going backwards or repeated
+    JUMP = "jump"  # faster than max_speed since the last valid pose
+    UNKNOWN_BODY = "unknown_body"  # not in the swarm definition
 
 
-BOUNDS = Check(lambda v: len(v) == 4 and all(map(math.isfinite, v)) and v[0] < v[1] and v[2] < v[3],
-               "finite [x_min, x_max, y_min, y_max] with x_min < x_max and y_min < y_max")
+BOUNDS = Check(
+    lambda v: len(v) == 4 and all(map(math.isfinite, v)) and v[0] < v[1] and v[2] < v[3],
+    "finite [x_min, x_max, y_min, y_max] with x_min < x_max and y_min < y_max",
+)
 
 
 @dataclass(frozen=True)
 class BridgeParams:
-    tracking_timeout: float = param("s without a valid pose after which a body is untracked", POSITIVE)
+    """The bridge's checks and estimation windows."""
+
+    tracking_timeout: float = param(
+        "s without a valid pose after which a body is untracked", POSITIVE
+    )
     max_speed: float = param("m/s; a pose implying a faster jump is dropped", POSITIVE)
-    jump_tolerance: float = param("m allowed beyond max_speed * dt, for marker noise between close frames",
-                                  NON_NEGATIVE)
-    arena_bounds: tuple[float, float, float, float] = param("m, [x_min, x_max, y_min, y_max] of the arena", BOUNDS)
+    jump_tolerance: float = param(
+        "m allowed beyond max_speed * dt, for marker noise between close frames", NON_NEGATIVE
+    )
+    arena_bounds: tuple[float, float, float, float] = param(
+        "m, [x_min, x_max, y_min, y_max] of the arena", BOUNDS
+    )
     arena_margin: float = param("m tolerated outside arena_bounds", NON_NEGATIVE)
     velocity_window: float = param("s of poses the velocity regression uses", POSITIVE)
-    min_direction_speed: float = param("m/s below which the moving direction is the heading", NON_NEGATIVE)
-    quaternion_tolerance: float = param("accepted |norm - 1| of an orientation", in_range(0, 1, False, False))
+    min_direction_speed: float = param(
+        "m/s below which the moving direction is the heading", NON_NEGATIVE
+    )
+    quaternion_tolerance: float = param(
+        "accepted |norm - 1| of an orientation", in_range(0, 1, False, False)
+    )
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -67,7 +91,8 @@ class BridgeParams:
 
 def yaw_of(qx: float, qy: float, qz: float, qw: float) -> float:
     """Yaw (rad, in (-pi, pi]) of a quaternion. Both atan2 arguments scale with the squared norm,
-    so a slightly non-unit quaternion gives the same yaw."""
+    so a slightly non-unit quaternion gives the same yaw.
+    """
     return math.atan2(2.0 * (qw * qz + qx * qy), qw * qw + qx * qx - qy * qy - qz * qz)
 
 
@@ -77,16 +102,18 @@ class BodyTrack:
     def __init__(self) -> None:
         self.samples: deque[tuple[float, float, float]] = deque()  # (stamp s, x m, y m)
         self.heading = 0.0
-        self.last_stamp = -math.inf      # s, pose time of the last valid pose
-        self.last_receive = -math.inf    # s, bridge time it was received
+        self.last_stamp = -math.inf  # s, pose time of the last valid pose
+        self.last_receive = -math.inf  # s, bridge time it was received
         self.accepted = 0
         self.rejected: Counter[Rejection] = Counter()
         self.receive_times: deque[float] = deque()  # for the frame rate
 
     def position(self) -> tuple[float, float]:
+        """m, the last valid position (NaN before the first)."""
         return self.samples[-1][1:] if self.samples else (math.nan, math.nan)
 
     def velocity(self) -> tuple[float, float]:
+        """m/s, the least-squares slope of the window's positions (0 with fewer than 3)."""
         if len(self.samples) < 3:
             return (0.0, 0.0)
         data = np.asarray(self.samples)
@@ -94,7 +121,10 @@ class BodyTrack:
         denom = float(t @ t)
         if denom <= 0:
             return (0.0, 0.0)
-        return (float(t @ (data[:, 1] - data[:, 1].mean()) / denom), float(t @ (data[:, 2] - data[:, 2].mean()) / denom))
+        return (
+            float(t @ (data[:, 1] - data[:, 1].mean()) / denom),
+            float(t @ (data[:, 2] - data[:, 2].mean()) / denom),
+        )
 
 
 class SwarmEstimator:
@@ -108,8 +138,14 @@ class SwarmEstimator:
         self.unknown: Counter[str] = Counter()
         self.newest_stamp = 0.0
 
-    def add_pose(self, body: str, stamp: float, receive_time: float, position: tuple[float, float, float],
-                 orientation: tuple[float, float, float, float]) -> Rejection | None:
+    def add_pose(
+        self,
+        body: str,
+        stamp: float,
+        receive_time: float,
+        position: tuple[float, float, float],
+        orientation: tuple[float, float, float, float],
+    ) -> Rejection | None:
         """Check one pose and keep it when valid; returns why it was dropped, or None."""
         track = self.tracks.get(body)
         if track is None:
@@ -134,8 +170,14 @@ class SwarmEstimator:
         self.newest_stamp = max(self.newest_stamp, stamp)
         return None
 
-    def _check(self, track: BodyTrack, stamp: float, receive_time: float, position: tuple[float, float, float],
-               orientation: tuple[float, float, float, float]) -> Rejection | None:
+    def _check(
+        self,
+        track: BodyTrack,
+        stamp: float,
+        receive_time: float,
+        position: tuple[float, float, float],
+        orientation: tuple[float, float, float, float],
+    ) -> Rejection | None:
         p = self.params
         if not all(map(math.isfinite, (stamp, *position, *orientation))):
             return Rejection.NON_FINITE
@@ -158,6 +200,7 @@ class SwarmEstimator:
         return None
 
     def is_tracked(self, body: str, now: float) -> bool:
+        """Whether a valid pose of ``body`` arrived within the tracking timeout of ``now``."""
         return now - self.tracks[body].last_receive <= self.params.tracking_timeout
 
     def frame_rate(self, body: str, now: float) -> float:
@@ -185,7 +228,9 @@ class SwarmEstimator:
             if s.tracked[k]:
                 s.vx[k], s.vy[k] = track.velocity()
         s.speed[:] = np.hypot(s.vx, s.vy)
-        s.moving_direction[:] = np.where(s.speed > self.params.min_direction_speed, np.arctan2(s.vy, s.vx), s.heading)
+        s.moving_direction[:] = np.where(
+            s.speed > self.params.min_direction_speed, np.arctan2(s.vy, s.vx), s.heading
+        )
         return s
 
 

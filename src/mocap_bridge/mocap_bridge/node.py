@@ -5,6 +5,7 @@
 Publishes at ``publish_rate`` or, with ``publish_on_frame``, once per mocap frame: when every
 tracked body has reported the newest stamp, or when a newer frame begins first.
 """
+
 from __future__ import annotations
 
 import math
@@ -25,20 +26,28 @@ from cyborg_msgs.msg import SwarmState
 from .estimator import DEFAULTS, BridgeParams, Rejection, estimator_from_values
 
 SPECS = (
-    ParamSpec("topic_pattern", "pose topic of each rigid body; {body} is replaced by the body name",
-              Check(lambda v: "{body}" in v, "a string containing {body}")),
+    ParamSpec(
+        "topic_pattern",
+        "pose topic of each rigid body; {body} is replaced by the body name",
+        Check(lambda v: "{body}" in v, "a string containing {body}"),
+    ),
     ParamSpec("frame_id", "frame of the published swarm state (the mocap's world frame)"),
     ParamSpec("publish_rate", "Hz, swarm state rate when publish_on_frame is false", POSITIVE),
     ParamSpec("publish_on_frame", "publish once per mocap frame instead of at publish_rate"),
     *specs_of(BridgeParams),
-    ParamSpec("expected_rate", "Hz, [min, max] band of each body's mocap rate; outside it is a warning",
-              Check(lambda v: len(v) == 2 and 0 <= v[0] <= v[1], "[min, max] with 0 <= min <= max")),
+    ParamSpec(
+        "expected_rate",
+        "Hz, [min, max] band of each body's mocap rate; outside it is a warning",
+        Check(lambda v: len(v) == 2 and 0 <= v[0] <= v[1], "[min, max] with 0 <= min <= max"),
+    ),
     ParamSpec("diagnostics_rate", "Hz of /diagnostics", POSITIVE),
 )
 WARN_EVERY = 5.0  # s between warnings for one body and reason
 
 
 class MocapBridge(Node):
+    """The bridge as a node: pose topics in, /swarm/state and /diagnostics out."""
+
     def __init__(self) -> None:
         super().__init__("mocap_bridge")
         self.swarm = declare_swarm(self)
@@ -58,13 +67,21 @@ class MocapBridge(Node):
         self.state_pub = self.create_publisher(SwarmState, "/swarm/state", RELIABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
         for body in self.swarm.bodies:
-            self.create_subscription(PoseStamped, self.pattern.format(body=body),
-                                     lambda msg, body=body: self._on_pose(body, msg), MOCAP)
+            self.create_subscription(
+                PoseStamped,
+                self.pattern.format(body=body),
+                lambda msg, body=body: self._on_pose(body, msg),
+                MOCAP,
+            )
         if not self.on_frame:
             self.create_timer(1.0 / v["publish_rate"], self._publish)
         self.create_timer(1.0 / v["diagnostics_rate"], self._publish_diagnostics)
-        self._topic_regex = re.compile("^" + re.escape(self.pattern).replace(re.escape("{body}"), "([^/]+)") + "$")
-        self.get_logger().info(f"bridging {self.swarm.size} bodies from {self.pattern.format(body='<body>')}")
+        self._topic_regex = re.compile(
+            "^" + re.escape(self.pattern).replace(re.escape("{body}"), "([^/]+)") + "$"
+        )
+        self.get_logger().info(
+            f"bridging {self.swarm.size} bodies from {self.pattern.format(body='<body>')}"
+        )
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -90,7 +107,9 @@ class MocapBridge(Node):
             return  # a late pose of an older frame, or this frame is out already
         self._frame_bodies.add(body)
         now = self._now()
-        if self._frame_bodies >= {b for b in self.swarm.bodies if self.estimator.is_tracked(b, now)}:
+        if self._frame_bodies >= {
+            b for b in self.swarm.bodies if self.estimator.is_tracked(b, now)
+        }:
             self._publish()
             self._frame_published = True
 
@@ -135,25 +154,52 @@ class MocapBridge(Node):
             if not tracked:
                 level, message = DiagnosticStatus.WARN, "untracked"
             elif not lo <= rate <= hi:
-                level, message = DiagnosticStatus.WARN, f"mocap rate {rate:.0f} Hz outside [{lo:g}, {hi:g}] Hz"
-            values = [("rate_hz", f"{rate:.1f}"), ("accepted", str(track.accepted)),
-                      ("staleness_s", f"{now - track.last_receive:.3f}" if track.accepted else "inf")]
-            values += [(f"dropped_{r.value}", str(track.rejected[r])) for r in Rejection if r is not Rejection.UNKNOWN_BODY]
-            arr.status.append(DiagnosticStatus(level=level, name=f"mocap_bridge: {body}", message=message,
-                                               hardware_id=body, values=[KeyValue(key=k, value=x) for k, x in values]))
+                level, message = (
+                    DiagnosticStatus.WARN,
+                    f"mocap rate {rate:.0f} Hz outside [{lo:g}, {hi:g}] Hz",
+                )
+            values = [
+                ("rate_hz", f"{rate:.1f}"),
+                ("accepted", str(track.accepted)),
+                ("staleness_s", f"{now - track.last_receive:.3f}" if track.accepted else "inf"),
+            ]
+            values += [
+                (f"dropped_{r.value}", str(track.rejected[r]))
+                for r in Rejection
+                if r is not Rejection.UNKNOWN_BODY
+            ]
+            arr.status.append(
+                DiagnosticStatus(
+                    level=level,
+                    name=f"mocap_bridge: {body}",
+                    message=message,
+                    hardware_id=body,
+                    values=[KeyValue(key=k, value=x) for k, x in values],
+                )
+            )
         unknown = self._discover_unknown_bodies()
-        arr.status.append(DiagnosticStatus(
-            level=DiagnosticStatus.WARN if unknown else DiagnosticStatus.OK, name="mocap_bridge: unknown bodies",
-            message=", ".join(unknown) if unknown else "none",
-            values=[KeyValue(key=b, value=str(n)) for b, n in sorted(self.estimator.unknown.items())]))
+        arr.status.append(
+            DiagnosticStatus(
+                level=DiagnosticStatus.WARN if unknown else DiagnosticStatus.OK,
+                name="mocap_bridge: unknown bodies",
+                message=", ".join(unknown) if unknown else "none",
+                values=[
+                    KeyValue(key=b, value=str(n)) for b, n in sorted(self.estimator.unknown.items())
+                ],
+            )
+        )
         self.diag_pub.publish(arr)
 
 
-def pose_of(msg: PoseStamped) -> tuple[float, tuple[float, float, float], tuple[float, float, float, float]]:
-    """A pose message as the estimator takes it: stamp (s), position (m), quaternion (x, y, z, w)."""
+def pose_of(
+    msg: PoseStamped,
+) -> tuple[float, tuple[float, float, float], tuple[float, float, float, float]]:
+    """A pose message as the estimator takes it: stamp (s), position (m), quaternion (x, y, z,
+    w)."""
     p, q = msg.pose.position, msg.pose.orientation
     return seconds(msg.header.stamp), (p.x, p.y, p.z), (q.x, q.y, q.z, q.w)
 
 
 def main() -> None:
+    """Run the mocap_bridge node."""
     main_for(MocapBridge)

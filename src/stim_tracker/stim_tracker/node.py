@@ -3,6 +3,7 @@
 One tracker for the whole swarm (leader and followers), ticking at ``control_rate`` on the node
 clock (simulated time with ``use_sim_time``). Stale or untracked cyborgs get nothing.
 """
+
 from __future__ import annotations
 
 import math
@@ -11,6 +12,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
 from cyborg_common import pulse as pulse_msg
+from cyborg_common.contract import StimulusKind
 from cyborg_common.node_main import main_for
 from cyborg_common.parameter import POSITIVE, ParamSpec, specs_of
 from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
@@ -18,16 +20,18 @@ from cyborg_common.qos import RELIABLE
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmState
 
-from cyborg_common.contract import StimulusKind
-
 from .tracker import DEFAULTS, PlanInput, TrackerParams, tracker_from_values
 
-SPECS = (ParamSpec("control_rate", "Hz of tracker decisions", POSITIVE),
-         ParamSpec("diagnostics_rate", "Hz of /diagnostics", POSITIVE),
-         *specs_of(TrackerParams))
+SPECS = (
+    ParamSpec("control_rate", "Hz of tracker decisions", POSITIVE),
+    ParamSpec("diagnostics_rate", "Hz of /diagnostics", POSITIVE),
+    *specs_of(TrackerParams),
+)
 
 
 class StimTracker(Node):
+    """The tracker as a node: states and plans in, stimuli and diagnostics out."""
+
     def __init__(self) -> None:
         super().__init__("stim_tracker")
         swarm = declare_swarm(self)
@@ -55,8 +59,10 @@ class StimTracker(Node):
             self._state = from_msg(msg)
         except ValueError as exc:
             self.bad_states += 1
-            self.get_logger().warning(f"dropped a malformed swarm state ({self.bad_states} so far): {exc}",
-                                      throttle_duration_sec=5.0)
+            self.get_logger().warning(
+                f"dropped a malformed swarm state ({self.bad_states} so far): {exc}",
+                throttle_duration_sec=5.0,
+            )
             return
         self._state_received = self._now()
 
@@ -75,21 +81,39 @@ class StimTracker(Node):
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         for cid, c in self.tracker.counters.items():
-            values = {"pulses_left": c.pulses[StimulusKind.LEFT], "pulses_right": c.pulses[StimulusKind.RIGHT],
-                      "pulses_accelerate": c.pulses[StimulusKind.ACCELERATE], "stimulated_time_s": f"{c.stimulated_time:.2f}",
-                      "last_stimulus_s": f"{c.last_stimulus:.2f}" if c.last_stimulus > -math.inf else "never",
-                      "autonomy": f"{self.tracker.autonomy(cid, now):.3f}"}
-            arr.status.append(DiagnosticStatus(level=DiagnosticStatus.OK, name=f"stim_tracker: cyborg {cid}",
-                                               hardware_id=str(cid), message="",
-                                               values=[KeyValue(key=k, value=str(x)) for k, x in values.items()]))
+            values = {
+                "pulses_left": c.pulses[StimulusKind.LEFT],
+                "pulses_right": c.pulses[StimulusKind.RIGHT],
+                "pulses_accelerate": c.pulses[StimulusKind.ACCELERATE],
+                "stimulated_time_s": f"{c.stimulated_time:.2f}",
+                "last_stimulus_s": f"{c.last_stimulus:.2f}"
+                if c.last_stimulus > -math.inf
+                else "never",
+                "autonomy": f"{self.tracker.autonomy(cid, now):.3f}",
+            }
+            arr.status.append(
+                DiagnosticStatus(
+                    level=DiagnosticStatus.OK,
+                    name=f"stim_tracker: cyborg {cid}",
+                    hardware_id=str(cid),
+                    message="",
+                    values=[KeyValue(key=k, value=str(x)) for k, x in values.items()],
+                )
+            )
         self.diag_pub.publish(arr)
 
 
 def plan_input(msg: MotionPlan, received: float) -> PlanInput:
     """What the tracker takes of a MotionPlan received at ``received`` (s)."""
-    return PlanInput(msg.cyborg_id, msg.mode, msg.desired_orientation, (msg.target_position.x, msg.target_position.y),
-                     received)
+    return PlanInput(
+        msg.cyborg_id,
+        msg.mode,
+        msg.desired_orientation,
+        (msg.target_position.x, msg.target_position.y),
+        received,
+    )
 
 
 def main() -> None:
+    """Run the stim_tracker node."""
     main_for(StimTracker)

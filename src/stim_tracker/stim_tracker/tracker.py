@@ -3,39 +3,62 @@ pulses (the paper's "trajectory tracking" block; the algorithm is in this packag
 
 Pure Python and numpy (no rclpy). Time is passed in (s, the node's clock).
 """
+
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
 from typing import ClassVar
+
 import numpy as np
 
 from cyborg_common.config import Defaults
 from cyborg_common.contract import MAX_AMPLITUDE_V, STEERED_MODES, StimulusKind
 from cyborg_common.duty import DutyWindow
-from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, UNIT_INTERVAL, check_fields, from_values, in_range, param
+from cyborg_common.parameter import (
+    NON_NEGATIVE,
+    POSITIVE,
+    UNIT_INTERVAL,
+    check_fields,
+    from_values,
+    in_range,
+    param,
+)
 from cyborg_common.pulse import Pulse
 from cyborg_common.swarm_state import SwarmArrays
 
 DEFAULTS = Defaults("stim_tracker.yaml", "stim_tracker")
 
+
 @dataclass(frozen=True)
 class TrackerParams:
+    """The tracker's thresholds, amplitudes, timing and protection limits."""
+
     SECTION: ClassVar[str] = "tracker."
 
-    theta_threshold: float = param("rad: steer (left/right) when |theta_i| >= it", in_range(0, math.pi, False, False))
-    v_threshold: float = param("m/s: accelerate when v_i <= it and no steering is needed", NON_NEGATIVE)
+    theta_threshold: float = param(
+        "rad: steer (left/right) when |theta_i| >= it", in_range(0, math.pi, False, False)
+    )
+    v_threshold: float = param(
+        "m/s: accelerate when v_i <= it and no steering is needed", NON_NEGATIVE
+    )
     steer_amplitude: float = param("V of a steering pulse (capped at max_amplitude)", POSITIVE)
-    accel_gain: float = param("V/m: accelerate amplitude per m of distance to the target", NON_NEGATIVE)
+    accel_gain: float = param(
+        "V/m: accelerate amplitude per m of distance to the target", NON_NEGATIVE
+    )
     accel_min: float = param("V, lowest accelerate amplitude (at most max_amplitude)", POSITIVE)
-    max_amplitude: float = param(f"V, highest amplitude of any pulse (at most {MAX_AMPLITUDE_V})",
-                                 in_range(0, MAX_AMPLITUDE_V, closed_low=False))
+    max_amplitude: float = param(
+        f"V, highest amplitude of any pulse (at most {MAX_AMPLITUDE_V})",
+        in_range(0, MAX_AMPLITUDE_V, closed_low=False),
+    )
     pulse_duration: float = param("s of one pulse train", POSITIVE)
     pulse_frequency: float = param("Hz, pulse frequency within a train", POSITIVE)
     refractory: float = param("s after a pulse ends before the next may start", NON_NEGATIVE)
     duty_limit: float = param("share of duty_window a cyborg may be stimulated", UNIT_INTERVAL)
     duty_window: float = param("s over which duty_limit holds", POSITIVE)
-    state_timeout: float = param("s: a state (or a pose in it) older than this gets no stimulus", POSITIVE)
+    state_timeout: float = param(
+        "s: a state (or a pose in it) older than this gets no stimulus", POSITIVE
+    )
     plan_timeout: float = param("s: a plan older than this gets no stimulus", POSITIVE)
 
     def __post_init__(self) -> None:
@@ -43,7 +66,10 @@ class TrackerParams:
         if self.accel_min > self.max_amplitude:
             raise ValueError("parameter 'tracker.accel_min' must not exceed tracker.max_amplitude")
         if self.pulse_duration > self.duty_limit * self.duty_window:
-            raise ValueError("one tracker.pulse_duration must fit within tracker.duty_limit * tracker.duty_window")
+            raise ValueError(
+                "one tracker.pulse_duration must fit within tracker.duty_limit * "
+                "tracker.duty_window"
+            )
 
 
 @dataclass(frozen=True)
@@ -52,41 +78,48 @@ class PlanInput:
 
     cyborg_id: int
     mode: int
-    desired_orientation: float           # rad, angle of o_des
+    desired_orientation: float  # rad, angle of o_des
     target_position: tuple[float, float]  # m, p_target (or p_goal)
-    received: float                      # s, tracker clock
+    received: float  # s, tracker clock
 
 
 @dataclass
 class CyborgCounters:
+    """One cyborg's pulses by kind and its stimulated time."""
+
     pulses: dict[StimulusKind, int] = field(default_factory=lambda: {k: 0 for k in StimulusKind})
-    stimulated_time: float = 0.0   # s, sum of pulse durations
+    stimulated_time: float = 0.0  # s, sum of pulse durations
     last_stimulus: float = -math.inf  # s, start of the last pulse
 
 
 def heading_error(desired: float, moving_direction: float) -> float:
     """theta_i: signed angle (rad, in (-pi, pi]) from the moving direction to o_des; positive
-    means the desired direction is to the left (counter-clockwise)."""
+    means the desired direction is to the left (counter-clockwise).
+    """
     theta = math.remainder(desired - moving_direction, 2 * math.pi)
     return math.pi if theta == -math.pi else theta
 
 
 class Tracker:
+    """The trajectory tracker of a whole swarm (the algorithm: this package's README)."""
+
     def __init__(self, params: TrackerParams, cyborg_ids: list[int]):
         self.params = params
         self.plans: dict[int, PlanInput] = {}
         self.counters = {i: CyborgCounters() for i in cyborg_ids}
-        self._busy_until = {i: -math.inf for i in cyborg_ids}   # s: pulse end + refractory
+        self._busy_until = {i: -math.inf for i in cyborg_ids}  # s: pulse end + refractory
         self.duty = {i: DutyWindow(params.duty_window) for i in cyborg_ids}
         self.started = None  # s, first step: the start of the autonomy accounting
 
     def update_plan(self, plan: PlanInput) -> None:
+        """Keep the newest plan of a cyborg of the swarm (others are ignored)."""
         if plan.cyborg_id in self.counters:
             self.plans[plan.cyborg_id] = plan
 
     def step(self, state: SwarmArrays | None, state_received: float, now: float) -> list[Pulse]:
         """The pulses to send now for every cyborg, given the newest state (received at
-        ``state_received``) and the newest plans."""
+        ``state_received``) and the newest plans.
+        """
         if self.started is None:
             self.started = now
         if state is None or now - state_received > self.params.state_timeout:
@@ -112,20 +145,39 @@ class Tracker:
         if plan is None or now - plan.received > p.plan_timeout or plan.mode not in STEERED_MODES:
             return None
         # 3. no pulse while one runs or during the refractory time, 4. within the duty cycle
-        if now < self._busy_until[cid] or self.duty[cid].used(now) + p.pulse_duration > p.duty_limit * p.duty_window + 1e-9:
+        if (
+            now < self._busy_until[cid]
+            or self.duty[cid].used(now) + p.pulse_duration > p.duty_limit * p.duty_window + 1e-9
+        ):
             return None
         theta = heading_error(plan.desired_orientation, float(state.moving_direction[k]))
         v = float(state.speed[k])
         # 5. steer when the heading error reaches the threshold
         if abs(theta) >= p.theta_threshold:
-            return Pulse(cid, StimulusKind.LEFT if theta > 0 else StimulusKind.RIGHT,
-                         min(p.steer_amplitude, p.max_amplitude),
-                         p.pulse_duration, p.pulse_frequency, theta, v)
+            return Pulse(
+                cid,
+                StimulusKind.LEFT if theta > 0 else StimulusKind.RIGHT,
+                min(p.steer_amplitude, p.max_amplitude),
+                p.pulse_duration,
+                p.pulse_frequency,
+                theta,
+                v,
+            )
         # 6. otherwise accelerate when slow, in proportion to the distance to the target
         if v <= p.v_threshold:
-            d = math.hypot(plan.target_position[0] - state.x[k], plan.target_position[1] - state.y[k])
+            d = math.hypot(
+                plan.target_position[0] - state.x[k], plan.target_position[1] - state.y[k]
+            )
             amplitude = float(np.clip(p.accel_gain * d, p.accel_min, p.max_amplitude))
-            return Pulse(cid, StimulusKind.ACCELERATE, amplitude, p.pulse_duration, p.pulse_frequency, theta, v)
+            return Pulse(
+                cid,
+                StimulusKind.ACCELERATE,
+                amplitude,
+                p.pulse_duration,
+                p.pulse_frequency,
+                theta,
+                v,
+            )
         return None
 
     def _record(self, pulse: Pulse, now: float) -> None:

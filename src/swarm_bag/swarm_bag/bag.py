@@ -9,6 +9,7 @@ own MCAP plugin does: rosbags' directory reader pairs a file's channels with the
 topics by their offered QoS as well, and silently yields nothing for a topic whose two QoS
 records differ.
 """
+
 from __future__ import annotations
 
 import heapq
@@ -18,7 +19,6 @@ from dataclasses import dataclass
 from pathlib import Path, PurePath
 
 import yaml
-
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader, AnyReaderError
@@ -30,63 +30,99 @@ from .types import typestore
 
 
 class BagError(RuntimeError):
+    """A bag that cannot be read, or lacks what was asked of it."""
+
     pass
 
 
 @dataclass(frozen=True)
 class Topic:
+    """One topic of a bag: its type, message count and offered QoS."""
+
     name: str
-    msgtype: str       # e.g. cyborg_msgs/msg/SwarmState
+    msgtype: str  # e.g. cyborg_msgs/msg/SwarmState
     count: int
-    offered_qos: tuple[Qos, ...] = ()   # the recorded publishers' QoS, if the bag has it
+    offered_qos: tuple[Qos, ...] = ()  # the recorded publishers' QoS, if the bag has it
 
 
 @dataclass(frozen=True)
 class Record:
+    """One message as stored: topic, time and raw CDR."""
+
     topic: str
     msgtype: str
-    timestamp: int     # ns, receive time as recorded
-    data: bytes        # CDR
+    timestamp: int  # ns, receive time as recorded
+    data: bytes  # CDR
 
 
 class Bag:
+    """A rosbag2 directory or a lone .mcap, read without rosbag2."""
+
     def __init__(self, path: str | Path):
         self.path = Path(path)
         if not self.path.exists():
             raise BagError(f"no bag at {self.path}")
         self.is_lone_mcap = self.path.is_file() and self.path.suffix == ".mcap"
         if not self.is_lone_mcap and not (self.path / "metadata.yaml").exists():
-            raise BagError(f"{self.path} is neither a rosbag2 directory (no metadata.yaml) nor a .mcap file")
-        self.topics, self.duration = self._summary()   # duration: s between the first and last message
+            raise BagError(
+                f"{self.path} is neither a rosbag2 directory (no metadata.yaml) nor a .mcap file"
+            )
+        self.topics, self.duration = (
+            self._summary()
+        )  # duration: s between the first and last message
         self.mcap_files = [self.path] if self.is_lone_mcap else self._mcap_storage_files()
 
     def _mcap_storage_files(self) -> list[Path]:
         """The directory's MCAP files in order ([] for SQLite or whole-file-compressed storage)."""
-        info = yaml.safe_load((self.path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-        if info.get("storage_identifier") != "mcap" or str(info.get("compression_mode", "")).lower() == "file":
+        info = yaml.safe_load((self.path / "metadata.yaml").read_text())[
+            "rosbag2_bagfile_information"
+        ]
+        if (
+            info.get("storage_identifier") != "mcap"
+            or str(info.get("compression_mode", "")).lower() == "file"
+        ):
             return []
         return [self.path / PurePath(p).name for p in info["relative_file_paths"]]
 
     def _summary(self) -> tuple[dict[str, Topic], float]:
-        """The topics and the duration (s), from the MCAP summary or the bag's metadata, in one read."""
+        """The topics and the duration (s), from the MCAP summary or the bag's metadata, in one
+        read."""
         try:
             if self.is_lone_mcap:
                 with self.path.open("rb") as f:
                     summary = make_reader(f).get_summary()
                 if summary is None:
-                    raise BagError(f"{self.path} has no summary (an unfinished file); record it again or "
-                                   "recover it with `mcap recover`")
+                    raise BagError(
+                        f"{self.path} has no summary (an unfinished file); record it again or "
+                        "recover it with `mcap recover`"
+                    )
                 stats = summary.statistics
                 counts = dict(stats.channel_message_counts) if stats else {}
-                topics = {c.topic: Topic(c.topic, summary.schemas[c.schema_id].name, counts.get(cid, 0),
-                                         tuple(parse_qos(c.metadata.get("offered_qos_profiles", ""))))
-                          for cid, c in summary.channels.items()}
-                duration = (stats.message_end_time - stats.message_start_time) * 1e-9 if stats and stats.message_count else 0.0
+                topics = {
+                    c.topic: Topic(
+                        c.topic,
+                        summary.schemas[c.schema_id].name,
+                        counts.get(cid, 0),
+                        tuple(parse_qos(c.metadata.get("offered_qos_profiles", ""))),
+                    )
+                    for cid, c in summary.channels.items()
+                }
+                duration = (
+                    (stats.message_end_time - stats.message_start_time) * 1e-9
+                    if stats and stats.message_count
+                    else 0.0
+                )
                 return topics, duration
             with AnyReader([self.path], default_typestore=typestore()) as reader:
-                topics = {c.topic: Topic(c.topic, c.msgtype, c.msgcount,
-                                         tuple(getattr(c.ext, "offered_qos_profiles", ())))
-                          for c in reader.connections}
+                topics = {
+                    c.topic: Topic(
+                        c.topic,
+                        c.msgtype,
+                        c.msgcount,
+                        tuple(getattr(c.ext, "offered_qos_profiles", ())),
+                    )
+                    for c in reader.connections
+                }
                 return topics, reader.duration * 1e-9 if reader.message_count else 0.0
         except (AnyReaderError, ReaderError, McapError, OSError, KeyError, ValueError) as exc:
             raise BagError(f"cannot read {self.path}: {exc}") from None
@@ -94,13 +130,16 @@ class Bag:
     def records(self, topics: list[str] | None = None) -> Iterator[Record]:
         """Messages in time order, optionally only ``topics``. A damaged file is a BagError, also
         when the storage reader would skip what it cannot index: the messages read per topic are
-        checked against the counts the bag lists."""
+        checked against the counts the bag lists.
+        """
         wanted = set(topics) if topics else None
         read: Counter[str] = Counter()
         try:
             if self.mcap_files:
-                stream = heapq.merge(*(_records(Reader(p), wanted) for p in self.mcap_files),
-                                     key=lambda r: r.timestamp)
+                stream = heapq.merge(
+                    *(_records(Reader(p), wanted) for p in self.mcap_files),
+                    key=lambda r: r.timestamp,
+                )
             else:
                 stream = _records(AnyReader([self.path], default_typestore=typestore()), wanted)
             for record in stream:
@@ -108,14 +147,20 @@ class Bag:
                 yield record
         except (AnyReaderError, ReaderError, OSError) as exc:
             raise BagError(f"cannot read {self.path}: {exc}") from None
-        except Exception as exc:  # a decompressor's or parser's own error (zstd, lz4, struct) on damaged bytes
+        except (
+            Exception
+        ) as exc:  # a decompressor's or parser's own error (zstd, lz4, struct) on damaged bytes
             raise BagError(f"{self.path} is damaged: {type(exc).__name__}: {exc}") from None
-        short = [f"{read[t.name]} of {t.count} on {t.name}" for t in self.topics.values()
-                 if (wanted is None or t.name in wanted) and read[t.name] < t.count]
+        short = [
+            f"{read[t.name]} of {t.count} on {t.name}"
+            for t in self.topics.values()
+            if (wanted is None or t.name in wanted) and read[t.name] < t.count
+        ]
         if short:
             raise BagError(f"{self.path} is damaged: read only {', '.join(short)}")
 
     def deserialize(self, record: Record):
+        """The message a record holds, decoded with its type's definition."""
         return typestore().deserialize_cdr(record.data, record.msgtype)
 
     def require(self, topics: list[str]) -> None:

@@ -1,4 +1,5 @@
 """info: a bag's topics, types, message counts and duration, like ``ros2 bag info``."""
+
 from __future__ import annotations
 
 import argparse
@@ -8,6 +9,7 @@ from .bag import Bag, BagError
 
 
 def main(argv: list[str] | None = None) -> None:
+    """Print a bag's topics, types, counts and duration."""
     ap = argparse.ArgumentParser(prog="info", description="describe a bag")
     ap.add_argument("bag")
     args = ap.parse_args(argv if argv is not None else sys.argv[1:])

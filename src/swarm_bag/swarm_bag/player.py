@@ -8,6 +8,7 @@ otherwise). ``--clock`` publishes /clock from the bag's time, so nodes with ``us
 run in it; a bag's own /clock topic is then not replayed. Reads rosbag2 bags and lone .mcap
 files (swarm_bag.bag); an unreadable bag, or one without the requested topics, is an error.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -22,12 +23,14 @@ from rosgraph_msgs.msg import Clock
 
 from cyborg_common.interfaces import message_class
 from cyborg_common.node_main import EXIT_OK
+
 from .bag import Bag, BagError
 
 EXIT_BAD_BAG = 3
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
+    """The command line's options."""
     ap = argparse.ArgumentParser(prog="play", description="play a bag")
     ap.add_argument("bag")
     ap.add_argument("--rate", type=float, default=1.0, help="playback speed factor (default 1)")
@@ -35,9 +38,19 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     ap.add_argument("--topics", nargs="+", help="only these topics")
     ap.add_argument("--start-offset", type=float, default=0.0, help="s into the bag to start at")
     ap.add_argument("--clock", action="store_true", help="publish /clock from the bag's time")
-    ap.add_argument("--delay", type=float, default=0.0, help="s to wait before playing, for subscribers to match")
-    ap.add_argument("--wait-for-subscribers", type=int, default=0, metavar="N",
-                    help="before playing, wait (up to 30 s) until every topic has N matched subscribers")
+    ap.add_argument(
+        "--delay",
+        type=float,
+        default=0.0,
+        help="s to wait before playing, for subscribers to match",
+    )
+    ap.add_argument(
+        "--wait-for-subscribers",
+        type=int,
+        default=0,
+        metavar="N",
+        help="before playing, wait (up to 30 s) until every topic has N matched subscribers",
+    )
     args = ap.parse_args(argv)
     if args.rate <= 0 or args.start_offset < 0:
         ap.error("--rate must be > 0 and --start-offset >= 0")
@@ -48,11 +61,16 @@ def qos_for(offered: tuple[Qos, ...]) -> QoSProfile:
     """Reliable unless a recorded publisher was best effort; latched if one was transient local."""
     best_effort = any(q.reliability == QosReliability.BEST_EFFORT for q in offered)
     latched = any(q.durability == QosDurability.TRANSIENT_LOCAL for q in offered)
-    return QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+    return QoSProfile(
+        depth=100,
+        reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
 
 
 class Player(Node):
+    """Publishes a bag's messages with their original timing and QoS."""
+
     def __init__(self, bag: Bag, args: argparse.Namespace):
         super().__init__("swarm_bag_player")
         self.bag, self.args = bag, args
@@ -61,18 +79,24 @@ class Player(Node):
         self.topics = topics
         self.pubs = {}
         for t in topics:
-            self.pubs[t] = self.create_publisher(message_class(bag.topics[t].msgtype), t,
-                                                 qos_for(bag.topics[t].offered_qos))
+            self.pubs[t] = self.create_publisher(
+                message_class(bag.topics[t].msgtype), t, qos_for(bag.topics[t].offered_qos)
+            )
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if args.clock else None
         self.published = 0
 
     def run(self) -> None:
+        """Play the bag (once, or until interrupted with --loop)."""
         end = time.monotonic() + self.args.delay
         while rclpy.ok() and time.monotonic() < end:
             rclpy.spin_once(self, timeout_sec=0.05)
         end = time.monotonic() + 30.0
         n = self.args.wait_for_subscribers
-        while rclpy.ok() and time.monotonic() < end and any(p.get_subscription_count() < n for p in self.pubs.values()):
+        while (
+            rclpy.ok()
+            and time.monotonic() < end
+            and any(p.get_subscription_count() < n for p in self.pubs.values())
+        ):
             rclpy.spin_once(self, timeout_sec=0.05)
         while rclpy.ok():
             self._play_once()
@@ -101,6 +125,7 @@ class Player(Node):
 
 
 def main() -> None:
+    """Run the player."""
     argv = rclpy.utilities.remove_ros_args(sys.argv)[1:]
     args = parse_args(argv)
     try:

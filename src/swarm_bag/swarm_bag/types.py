@@ -1,4 +1,5 @@
 """Message types for rosbags: ROS 2 Jazzy's standard ones plus cyborg_msgs from its .msg files."""
+
 from __future__ import annotations
 
 from functools import lru_cache
@@ -20,6 +21,7 @@ def cyborg_msg_dir() -> Path:
 
 @lru_cache
 def typestore() -> Typestore:
+    """A typestore with Jazzy's messages and cyborg_msgs' definitions."""
     store = get_typestore(Stores.ROS2_JAZZY)
     types = {}
     for path in sorted(cyborg_msg_dir().glob("*.msg")):

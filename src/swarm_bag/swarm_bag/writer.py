@@ -17,6 +17,7 @@ A write that fails (a full disk, a lost mount) stops the bag where it is: what r
 stays readable, every later message is dropped and counted in :attr:`BagWriter.lost` (with the
 unflushed messages of the failed file), and memory stays bounded. :attr:`BagWriter.failed` says why.
 """
+
 from __future__ import annotations
 
 import shutil
@@ -37,15 +38,18 @@ class _Topic:
     name: str
     msgtype: str
     offered_qos: list[Qos]
-    connection: object = None   # the rosbags Connection in the file being written
-    count: int = 0              # messages in the finished files
+    connection: object = None  # the rosbags Connection in the file being written
+    count: int = 0  # messages in the finished files
     metadata: dict = field(default_factory=dict)  # topic_metadata as rosbags writes it
 
 
 class BagWriter:
+    """Writes a rosbag2 MCAP bag, one file per ``max_duration`` when splitting."""
+
     def __init__(self, path: str | Path, typestore: Typestore, max_bag_duration_s: float = 0.0):
         """``max_bag_duration_s`` > 0 starts a new file once a message is that much (receive time)
-        after the first message of the current file; 0 writes one file."""
+        after the first message of the current file; 0 writes one file.
+        """
         if max_bag_duration_s < 0:
             raise WriterError(f"max bag duration must be >= 0 s, got {max_bag_duration_s}")
         self.path = Path(path)
@@ -55,16 +59,19 @@ class BagWriter:
         self.store = typestore
         self.max_duration_ns = int(max_bag_duration_s * 1e9)
         self.topics: dict[str, _Topic] = {}
-        self.files: list[dict] = []         # rosbag2 'files' entries of the finished files
+        self.files: list[dict] = []  # rosbag2 'files' entries of the finished files
         self._writer: Writer | None = None
-        self._file_start_ns: int | None = None  # ns, receive time of the current file's first message
-        self._flushed = 0                   # messages of the current file known to be on disk
-        self.lost = 0                       # messages dropped after a failed write
+        self._file_start_ns: int | None = (
+            None  # ns, receive time of the current file's first message
+        )
+        self._flushed = 0  # messages of the current file known to be on disk
+        self.lost = 0  # messages dropped after a failed write
         self.failed: OSError | None = None  # the failure that stopped the bag, if one did
         self._start_file()
 
     @property
     def closed(self) -> bool:
+        """Whether the bag is closed."""
         return self._writer is None
 
     @property
@@ -85,6 +92,7 @@ class BagWriter:
         self.topics[topic] = entry
 
     def write(self, topic: str, timestamp_ns: int, data: bytes | memoryview) -> None:
+        """Write one message's raw CDR to its registered topic."""
         if self._writer is None:
             raise WriterError("the bag is closed")
         if topic not in self.topics:
@@ -94,7 +102,11 @@ class BagWriter:
             return
         try:
             start = self._file_start_ns
-            if start is not None and self.max_duration_ns and timestamp_ns - start >= self.max_duration_ns:
+            if (
+                start is not None
+                and self.max_duration_ns
+                and timestamp_ns - start >= self.max_duration_ns
+            ):
                 self._finish_file()
                 self._start_file()
             if self._file_start_ns is None:
@@ -105,7 +117,8 @@ class BagWriter:
 
     def flush(self) -> None:
         """Close the open chunk and flush it to disk, so a killed process loses at most what came
-        after. (rosbags closes a chunk only at 1 MiB and writes through a buffer.)"""
+        after. (rosbags closes a chunk only at 1 MiB and writes through a buffer.)
+        """
         if self.failed is not None or self._writer is None:
             return
         storage = self._writer.storage
@@ -119,6 +132,7 @@ class BagWriter:
         self._flushed = self._current_count()
 
     def close(self) -> None:
+        """Finish the current file and the metadata."""
         if self._writer is None:
             return
         if self.failed is None:
@@ -142,8 +156,10 @@ class BagWriter:
 
     def _start_file(self) -> None:
         self._flushed = 0
-        self._file_start_ns = None   # set by the file's first message
-        self._writer = Writer(self._staging(len(self.files)), version=9, storage_plugin=StoragePlugin.MCAP)
+        self._file_start_ns = None  # set by the file's first message
+        self._writer = Writer(
+            self._staging(len(self.files)), version=9, storage_plugin=StoragePlugin.MCAP
+        )
         self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         self._writer.open()
         storage = self._writer.storage
@@ -152,14 +168,17 @@ class BagWriter:
             self._connect(entry)
 
     def _connect(self, entry: _Topic) -> None:
-        entry.connection = self._writer.add_connection(entry.name, entry.msgtype, typestore=self.store,
-                                                       offered_qos_profiles=entry.offered_qos)
+        entry.connection = self._writer.add_connection(
+            entry.name, entry.msgtype, typestore=self.store, offered_qos_profiles=entry.offered_qos
+        )
 
     def _finish_file(self) -> None:
         self._writer.close()
         self._writer = None
         staging = self._staging(len(self.files))
-        part = yaml.safe_load((staging / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        part = yaml.safe_load((staging / "metadata.yaml").read_text())[
+            "rosbag2_bagfile_information"
+        ]
         shutil.rmtree(staging)
         for t in part["topics_with_message_count"]:
             entry = self.topics[t["topic_metadata"]["name"]]
@@ -169,9 +188,14 @@ class BagWriter:
         self._write_metadata()
 
     def _write_metadata(self) -> None:
-        starts = [f["starting_time"]["nanoseconds_since_epoch"] for f in self.files if f["message_count"]]
-        ends = [f["starting_time"]["nanoseconds_since_epoch"] + f["duration"]["nanoseconds"]
-                for f in self.files if f["message_count"]]
+        starts = [
+            f["starting_time"]["nanoseconds_since_epoch"] for f in self.files if f["message_count"]
+        ]
+        ends = [
+            f["starting_time"]["nanoseconds_since_epoch"] + f["duration"]["nanoseconds"]
+            for f in self.files
+            if f["message_count"]
+        ]
         start = min(starts, default=0)
         info = {
             "version": 9,
@@ -180,8 +204,11 @@ class BagWriter:
             "duration": {"nanoseconds": max(ends, default=0) - start},
             "starting_time": {"nanoseconds_since_epoch": start},
             "message_count": sum(f["message_count"] for f in self.files),
-            "topics_with_message_count": [{"topic_metadata": e.metadata, "message_count": e.count}
-                                          for e in self.topics.values() if e.metadata],
+            "topics_with_message_count": [
+                {"topic_metadata": e.metadata, "message_count": e.count}
+                for e in self.topics.values()
+                if e.metadata
+            ],
             "compression_format": "",
             "compression_mode": "",
             "files": self.files,

@@ -1,4 +1,5 @@
 """The paper's figures with matplotlib (PNG, no display needed)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -14,8 +15,11 @@ from .metrics import RunData, min_pair_distance_series  # noqa: E402
 ENTANGLEMENT_LINE = 0.06  # m: closer than this, cyborgs entangle (paper, Fig. 4d, 4e)
 
 
-def paths(run: RunData, out: Path, rocks: list | None = None, size: tuple[float, float] | None = None) -> None:
-    """Fig. 3b: leader's path (yellow), followers' (blue), stimulation points (red), final positions (black)."""
+def paths(
+    run: RunData, out: Path, rocks: list | None = None, size: tuple[float, float] | None = None
+) -> None:
+    """Fig. 3b: leader's path (yellow), followers' (blue), stimulation points (red), final positions
+    (black)."""
     fig, ax = plt.subplots(figsize=(6, 6))
     for rock in rocks or []:
         ax.fill(*np.array(rock).T, color="0.6", zorder=1)
@@ -25,14 +29,27 @@ def paths(run: RunData, out: Path, rocks: list | None = None, size: tuple[float,
     for col, cid in enumerate(ids):
         leader = cid == run.leader_id
         seen = run.tracked[:, col]
-        ax.plot(run.x[seen, col], run.y[seen, col], color="gold" if leader else "tab:blue",
-                lw=2.0 if leader else 0.8, zorder=3 if leader else 2)
+        ax.plot(
+            run.x[seen, col],
+            run.y[seen, col],
+            color="gold" if leader else "tab:blue",
+            lw=2.0 if leader else 0.8,
+            zorder=3 if leader else 2,
+        )
     stim = [(t, i) for t, i, _, _ in run.applied if i in ids]
     if stim:
         k = np.clip(np.searchsorted(run.times, [t for t, _ in stim]), 0, len(run.times) - 1)
         cols = [ids.index(i) for _, i in stim]
-        ax.scatter(run.x[k, cols], run.y[k, cols], s=14, facecolors="none", edgecolors="red", lw=0.6, zorder=4,
-                   label="stimulation")
+        ax.scatter(
+            run.x[k, cols],
+            run.y[k, cols],
+            s=14,
+            facecolors="none",
+            edgecolors="red",
+            lw=0.6,
+            zorder=4,
+            label="stimulation",
+        )
     ax.scatter(run.x[-1], run.y[-1], s=12, color="black", zorder=5, label="final positions")
     if size:
         ax.set_xlim(0, size[0])
@@ -52,7 +69,10 @@ def autonomy_bars(groups: dict[str, tuple[list[float], list[float]]], out: Path)
     fig, ax = plt.subplots(figsize=(1.8 + 1.6 * len(groups), 4))
     labels = list(groups)
     x = np.arange(len(labels))
-    for offset, idx, color, name in ((-0.2, 0, "gold", "leader"), (0.2, 1, "tab:blue", "followers")):
+    for offset, idx, color, name in (
+        (-0.2, 0, "gold", "leader"),
+        (0.2, 1, "tab:blue", "followers"),
+    ):
         means = [np.mean(groups[g][idx]) for g in labels]
         stds = [np.std(groups[g][idx]) for g in labels]
         ax.bar(x + offset, means, 0.38, yerr=stds, color=color, capsize=4, label=name)
@@ -77,7 +97,8 @@ def entanglement_box(counts: dict[str, list[int]], out: Path) -> None:
 
 
 def min_distance(run: RunData, out: Path) -> None:
-    """Fig. 4d, 4e: the smallest pair distance over time, red where one of that pair was stimulated."""
+    """Fig. 4d, 4e: the smallest pair distance over time, red where one of that pair was
+    stimulated."""
     series = min_pair_distance_series(run)
     t = run.times - run.times[0]
     fig, ax = plt.subplots(figsize=(7, 3.5))

@@ -7,6 +7,7 @@ up. The graphs below are lists of them in start order. Two transports run the sa
 :mod:`swarm_experiment.headless` builds the same cores from the same values in one process
 (:meth:`NodeSpec.values` is what the node itself will run with).
 """
+
 from __future__ import annotations
 
 import json
@@ -24,28 +25,54 @@ from mocap_bridge.estimator import DEFAULTS as BRIDGE_DEFAULTS
 from stim_tracker.tracker import DEFAULTS as TRACKER_DEFAULTS
 from tgi_planner.factory import ALGORITHMS, HOST_DEFAULTS, LEADER_DEFAULTS
 
-__all__ = ["ARENA_SIM", "BRIDGE", "LEADER", "PLANNERS", "RADIO", "RECORDER", "TRACKER", "NodeSpec",
-           "SimExperiment", "goal_of", "real_graph", "replan_graph", "ros_value", "sim_graph"]
+__all__ = [
+    "ARENA_SIM",
+    "BRIDGE",
+    "LEADER",
+    "PLANNERS",
+    "RADIO",
+    "RECORDER",
+    "TRACKER",
+    "NodeSpec",
+    "SimExperiment",
+    "goal_of",
+    "real_graph",
+    "replan_graph",
+    "ros_value",
+    "sim_graph",
+]
 
 # node names: each is the node's own name, the label of its process and the stem of its log
 RECORDER, BRIDGE, PLANNERS, LEADER, TRACKER, RADIO, ARENA_SIM = (
-    "recorder", "mocap_bridge", "swarm_planners", "leader_planner", "stim_tracker", "backpack_radio", "arena_sim")
+    "recorder",
+    "mocap_bridge",
+    "swarm_planners",
+    "leader_planner",
+    "stim_tracker",
+    "backpack_radio",
+    "arena_sim",
+)
 REPLANNED_TOPICS = ("/swarm/state", "/swarm/plans", "/swarm/stimulus", "/radio/applied")
 
 
 @dataclass(frozen=True)
 class NodeSpec:
+    """One node of the graph (see the module docstring)."""
+
     name: str
     package: str
     executable: str
-    parameters: Mapping[str, Any] = field(default_factory=dict)  # -p name:=value, over everything else
-    arguments: tuple[str, ...] = ()           # before --ros-args (e.g. the recorder's topics)
-    params_files: tuple[Path, ...] = ()       # --params-file, over the config/ defaults
-    defaults: Defaults | None = None          # its section of config/ (None: not a core's node)
-    ready: str = ""                           # what its log says once it serves
+    parameters: Mapping[str, Any] = field(
+        default_factory=dict
+    )  # -p name:=value, over everything else
+    arguments: tuple[str, ...] = ()  # before --ros-args (e.g. the recorder's topics)
+    params_files: tuple[Path, ...] = ()  # --params-file, over the config/ defaults
+    defaults: Defaults | None = None  # its section of config/ (None: not a core's node)
+    ready: str = ""  # what its log says once it serves
 
     def argv(self) -> list[str]:
-        """The executable's arguments: ``arguments``, then ``--ros-args`` with files and parameters."""
+        """The executable's arguments: ``arguments``, then ``--ros-args`` with files and
+        parameters."""
         ros = [a for f in self.params_files for a in ("--params-file", str(f))]
         ros += [a for k, v in self.parameters.items() for a in ("-p", f"{k}:={ros_value(v)}")]
         return [*self.arguments, *(["--ros-args", *ros] if ros else [])]
@@ -53,7 +80,8 @@ class NodeSpec:
     def values(self, defaults: Defaults | None = None) -> dict[str, Any]:
         """The parameter values the node runs with: the swarm's and its own defaults, then its
         parameter files' sections for it, then ``parameters``. ``defaults`` replaces its own
-        section (the followers hosted by ``swarm_planners`` read ``follower_planner``'s)."""
+        section (the followers hosted by ``swarm_planners`` read ``follower_planner``'s).
+        """
         section = defaults or self.defaults
         values = {**SWARM_DEFAULTS.load(), **(section.load() if section else {})}
         for path in self.params_files:
@@ -88,22 +116,28 @@ class SimExperiment:
     algorithm: str = "tgi"
     cyborgs: int = 20
     seed: int = 1
-    arena: str = "paper"          # a name in config/arenas/ or a YAML path
+    arena: str = "paper"  # a name in config/arenas/ or a YAML path
     real_time_factor: float = 1.0
-    duration: float = 300.0       # s of simulated time at most
+    duration: float = 300.0  # s of simulated time at most
 
     def __post_init__(self) -> None:
         if self.algorithm not in ALGORITHMS:
-            raise ValueError(f"algorithm must be one of {', '.join(ALGORITHMS)}, got {self.algorithm!r}")
+            raise ValueError(
+                f"algorithm must be one of {', '.join(ALGORITHMS)}, got {self.algorithm!r}"
+            )
         if self.cyborgs < 2 or self.duration <= 0 or self.real_time_factor <= 0:
-            raise ValueError("an experiment needs at least 2 cyborgs, a duration > 0 and a real-time factor > 0")
+            raise ValueError(
+                "an experiment needs at least 2 cyborgs, a duration > 0 and a real-time factor > 0"
+            )
         arena_file(self.arena)  # a ValueError naming the known arenas if there is no such arena
 
     @property
     def arena_path(self) -> Path:
+        """The arena's YAML file."""
         return arena_file(self.arena).resolve()
 
     def load_arena(self) -> Arena:
+        """The arena, loaded."""
         return Arena.load(self.arena_path)
 
     @property
@@ -113,68 +147,188 @@ class SimExperiment:
         return (float(a.goal_center[0]), float(a.goal_center[1]), float(a.goal_radius))
 
 
-def sim_graph(exp: SimExperiment, bag: Path | None = None, base_station_port: int = 0) -> list[NodeSpec]:
+def sim_graph(
+    exp: SimExperiment, bag: Path | None = None, base_station_port: int = 0
+) -> list[NodeSpec]:
     """The simulated experiment: recorder (when ``bag`` is given), bridge, planners, tracker, radio
     on the simulated base station and, last, arena_sim, which holds the world at t = 0 until the
-    bridge and the recorder take its mocap."""
+    bridge and the recorder take its mocap.
+    """
     arena = exp.load_arena()
     gx, gy, radius = exp.goal
     sim = {"use_sim_time": True, "swarm.size": exp.cyborgs}
     goal = {"goal.position": [gx, gy], "goal.radius": radius}
     nodes = [
-        NodeSpec(BRIDGE, "mocap_bridge", "mocap_bridge", {**sim, "arena_bounds": list(arena.bounds)},
-                 defaults=BRIDGE_DEFAULTS, ready="bridging"),
-        NodeSpec(PLANNERS, "tgi_planner", "swarm_planners", {**sim, "algorithm": exp.algorithm, **goal},
-                 defaults=HOST_DEFAULTS, ready="planning"),
-        NodeSpec(LEADER, "tgi_planner", "leader_planner", {**sim, **goal}, defaults=LEADER_DEFAULTS,
-                 ready="leading to"),
-        NodeSpec(TRACKER, "stim_tracker", "stim_tracker", sim, defaults=TRACKER_DEFAULTS, ready="tracking"),
-        NodeSpec(RADIO, "backpack_radio", "backpack_radio",
-                 {**sim, "transport": "udp", "udp.remote_port": base_station_port}, defaults=RADIO_DEFAULTS,
-                 ready="radio over"),
-        NodeSpec(ARENA_SIM, "arena_sim", "arena_sim",
-                 {"swarm.size": exp.cyborgs, "arena": str(exp.arena_path), "seed": exp.seed,
-                  "real_time_factor": exp.real_time_factor, "base_station.port": base_station_port,
-                  "start.mocap_subscribers": 2 if bag else 1},
-                 defaults=ARENA_DEFAULTS, ready="world started"),
+        NodeSpec(
+            BRIDGE,
+            "mocap_bridge",
+            "mocap_bridge",
+            {**sim, "arena_bounds": list(arena.bounds)},
+            defaults=BRIDGE_DEFAULTS,
+            ready="bridging",
+        ),
+        NodeSpec(
+            PLANNERS,
+            "tgi_planner",
+            "swarm_planners",
+            {**sim, "algorithm": exp.algorithm, **goal},
+            defaults=HOST_DEFAULTS,
+            ready="planning",
+        ),
+        NodeSpec(
+            LEADER,
+            "tgi_planner",
+            "leader_planner",
+            {**sim, **goal},
+            defaults=LEADER_DEFAULTS,
+            ready="leading to",
+        ),
+        NodeSpec(
+            TRACKER,
+            "stim_tracker",
+            "stim_tracker",
+            sim,
+            defaults=TRACKER_DEFAULTS,
+            ready="tracking",
+        ),
+        NodeSpec(
+            RADIO,
+            "backpack_radio",
+            "backpack_radio",
+            {**sim, "transport": "udp", "udp.remote_port": base_station_port},
+            defaults=RADIO_DEFAULTS,
+            ready="radio over",
+        ),
+        NodeSpec(
+            ARENA_SIM,
+            "arena_sim",
+            "arena_sim",
+            {
+                "swarm.size": exp.cyborgs,
+                "arena": str(exp.arena_path),
+                "seed": exp.seed,
+                "real_time_factor": exp.real_time_factor,
+                "base_station.port": base_station_port,
+                "start.mocap_subscribers": 2 if bag else 1,
+            },
+            defaults=ARENA_DEFAULTS,
+            ready="world started",
+        ),
     ]
     if bag is not None:
-        nodes.insert(0, NodeSpec(RECORDER, "swarm_bag", "record", {"use_sim_time": True},
-                                 arguments=("-a", "-o", str(bag)), ready="recording"))
+        nodes.insert(
+            0,
+            NodeSpec(
+                RECORDER,
+                "swarm_bag",
+                "record",
+                {"use_sim_time": True},
+                arguments=("-a", "-o", str(bag)),
+                ready="recording",
+            ),
+        )
     return nodes
 
 
-def real_graph(algorithm: str, bag: Path, mocap_params: Path, radio_params: Path,
-               max_bag_duration: float = 0.0) -> list[NodeSpec]:
+def real_graph(
+    algorithm: str, bag: Path, mocap_params: Path, radio_params: Path, max_bag_duration: float = 0.0
+) -> list[NodeSpec]:
     """The same graph against the lab: the radio first (its safety limits must load before anything
-    can ask for a pulse), the recorder, then the bridge on the mocap driver's topics and the rest."""
+    can ask for a pulse), the recorder, then the bridge on the mocap driver's topics and the rest.
+    """
     return [
-        NodeSpec(RADIO, "backpack_radio", "backpack_radio", params_files=(radio_params,), defaults=RADIO_DEFAULTS,
-                 ready="radio over"),
-        NodeSpec(RECORDER, "swarm_bag", "record",
-                 arguments=("-a", "-o", str(bag), "--max-bag-duration", f"{max_bag_duration:g}"), ready="recording"),
-        NodeSpec(BRIDGE, "mocap_bridge", "mocap_bridge", params_files=(mocap_params,), defaults=BRIDGE_DEFAULTS,
-                 ready="bridging"),
-        NodeSpec(TRACKER, "stim_tracker", "stim_tracker", defaults=TRACKER_DEFAULTS, ready="tracking"),
-        NodeSpec(LEADER, "tgi_planner", "leader_planner", defaults=LEADER_DEFAULTS, ready="leading to"),
-        NodeSpec(PLANNERS, "tgi_planner", "swarm_planners", {"algorithm": algorithm}, defaults=HOST_DEFAULTS,
-                 ready="planning"),
+        NodeSpec(
+            RADIO,
+            "backpack_radio",
+            "backpack_radio",
+            params_files=(radio_params,),
+            defaults=RADIO_DEFAULTS,
+            ready="radio over",
+        ),
+        NodeSpec(
+            RECORDER,
+            "swarm_bag",
+            "record",
+            arguments=("-a", "-o", str(bag), "--max-bag-duration", f"{max_bag_duration:g}"),
+            ready="recording",
+        ),
+        NodeSpec(
+            BRIDGE,
+            "mocap_bridge",
+            "mocap_bridge",
+            params_files=(mocap_params,),
+            defaults=BRIDGE_DEFAULTS,
+            ready="bridging",
+        ),
+        NodeSpec(
+            TRACKER, "stim_tracker", "stim_tracker", defaults=TRACKER_DEFAULTS, ready="tracking"
+        ),
+        NodeSpec(
+            LEADER, "tgi_planner", "leader_planner", defaults=LEADER_DEFAULTS, ready="leading to"
+        ),
+        NodeSpec(
+            PLANNERS,
+            "tgi_planner",
+            "swarm_planners",
+            {"algorithm": algorithm},
+            defaults=HOST_DEFAULTS,
+            ready="planning",
+        ),
     ]
 
 
 def replan_graph(algorithm: str, bag: Path, mocap_pattern: str) -> list[NodeSpec]:
     """Fresh bridge, planners and tracker on a recorded run's mocap, the radio in dry run, and a
-    recorder of their new decisions."""
+    recorder of their new decisions.
+    """
     sim = {"use_sim_time": True}
     return [
-        NodeSpec(RECORDER, "swarm_bag", "record", sim, arguments=(*REPLANNED_TOPICS, "-o", str(bag)),
-                 ready="recording"),
-        NodeSpec(BRIDGE, "mocap_bridge", "mocap_bridge", {**sim, "topic_pattern": mocap_pattern},
-                 defaults=BRIDGE_DEFAULTS, ready="bridging"),
-        NodeSpec(PLANNERS, "tgi_planner", "swarm_planners", {**sim, "algorithm": algorithm}, defaults=HOST_DEFAULTS,
-                 ready="planning"),
-        NodeSpec(LEADER, "tgi_planner", "leader_planner", sim, defaults=LEADER_DEFAULTS, ready="leading to"),
-        NodeSpec(TRACKER, "stim_tracker", "stim_tracker", sim, defaults=TRACKER_DEFAULTS, ready="tracking"),
-        NodeSpec(RADIO, "backpack_radio", "backpack_radio", {**sim, "transport": "dry_run"}, defaults=RADIO_DEFAULTS,
-                 ready="radio over"),
+        NodeSpec(
+            RECORDER,
+            "swarm_bag",
+            "record",
+            sim,
+            arguments=(*REPLANNED_TOPICS, "-o", str(bag)),
+            ready="recording",
+        ),
+        NodeSpec(
+            BRIDGE,
+            "mocap_bridge",
+            "mocap_bridge",
+            {**sim, "topic_pattern": mocap_pattern},
+            defaults=BRIDGE_DEFAULTS,
+            ready="bridging",
+        ),
+        NodeSpec(
+            PLANNERS,
+            "tgi_planner",
+            "swarm_planners",
+            {**sim, "algorithm": algorithm},
+            defaults=HOST_DEFAULTS,
+            ready="planning",
+        ),
+        NodeSpec(
+            LEADER,
+            "tgi_planner",
+            "leader_planner",
+            sim,
+            defaults=LEADER_DEFAULTS,
+            ready="leading to",
+        ),
+        NodeSpec(
+            TRACKER,
+            "stim_tracker",
+            "stim_tracker",
+            sim,
+            defaults=TRACKER_DEFAULTS,
+            ready="tracking",
+        ),
+        NodeSpec(
+            RADIO,
+            "backpack_radio",
+            "backpack_radio",
+            {**sim, "transport": "dry_run"},
+            defaults=RADIO_DEFAULTS,
+            ready="radio over",
+        ),
     ]

@@ -16,6 +16,7 @@ What it drops is only the transport between them: no DDS delay or loss, and the 
 through memory (:class:`LoopbackLink`) instead of UDP. Topics are recorded as the bag would
 hold them: /swarm/state, /radio/applied (what the driver sent), /arena/events.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -52,10 +53,10 @@ class LoopbackLink:
 
     def __init__(self, station: BaseStation):
         self.station = station
-        self.now = 0.0                   # s, set by the loop before the driver runs
+        self.now = 0.0  # s, set by the loop before the driver runs
         self._inbox = bytearray()
         self._commands: list[Command] = []
-        self.peer_known = False          # the station sends telemetry once it has heard the driver
+        self.peer_known = False  # the station sends telemetry once it has heard the driver
 
     def open(self) -> None:
         """Nothing to open: the station is always there."""
@@ -91,7 +92,7 @@ class LoopbackLink:
 class Timer:
     """A node timer on simulated time: due at 0, period, 2 period, ..."""
 
-    period: float        # s
+    period: float  # s
     next_due: float = 0.0
 
     def due(self, now: float) -> bool:
@@ -110,7 +111,9 @@ class Recording:
     x: list[np.ndarray] = field(default_factory=list)
     y: list[np.ndarray] = field(default_factory=list)
     tracked: list[np.ndarray] = field(default_factory=list)
-    applied: list[tuple[float, int, float, int]] = field(default_factory=list)  # (t s, id, duration s, kind)
+    applied: list[tuple[float, int, float, int]] = field(
+        default_factory=list
+    )  # (t s, id, duration s, kind)
     events: list[tuple[float, int, tuple[int, ...]]] = field(default_factory=list)
     pulses: list[tuple[float, Pulse]] = field(default_factory=list)  # the tracker's /swarm/stimulus
 
@@ -122,7 +125,8 @@ class Recording:
 
 
 class HeadlessGraph:
-    """The cores of ``nodes`` (a :func:`~swarm_experiment.graph.sim_graph` list), wired in memory."""
+    """The cores of ``nodes`` (a :func:`~swarm_experiment.graph.sim_graph` list), wired in
+    memory."""
 
     def __init__(self, nodes: Sequence[NodeSpec], algorithm: str, seed: int):
         spec = {n.name: n for n in nodes}
@@ -143,8 +147,9 @@ class HeadlessGraph:
         lv = spec[LEADER].values()
         fv = spec[PLANNERS].values(FOLLOWER_DEFAULTS)
         self.leader_round = PlanningRound([build_leader(self.swarm.leader_id, lv)])
-        self.follower_round = PlanningRound([build_follower(fv["algorithm"], i, self.swarm, fv)
-                                             for i in self.swarm.follower_ids])
+        self.follower_round = PlanningRound(
+            [build_follower(fv["algorithm"], i, self.swarm, fv) for i in self.swarm.follower_ids]
+        )
         self.leader_timer = Timer(1.0 / lv["control_rate"])
         self.follower_timer = Timer(1.0 / fv["control_rate"])
         self.goal = goal_of(spec[LEADER])
@@ -157,11 +162,12 @@ class HeadlessGraph:
         self.driver = driver_from_values(rv, list(self.swarm.ids), self.link)
         self.radio_timer = Timer(1.0 / rv["tick_rate"])
 
-        self.state: SwarmArrays | None = None      # the newest /swarm/state
-        self.state_received = -np.inf              # s, when the tracker got it
+        self.state: SwarmArrays | None = None  # the newest /swarm/state
+        self.state_received = -np.inf  # s, when the tracker got it
         self.record = Recording()
 
-    # --- one physics step and the timers due after it ----------------------------------------------
+    # --- one physics step and the timers due after it
+    # ----------------------------------------------
 
     def step(self) -> StepResult:
         """arena_sim's step, then every node timer that is due, in the nodes' order."""
@@ -207,8 +213,9 @@ class HeadlessGraph:
     # --- the hops between nodes: in memory here; a subclass may put each through its message ---
 
     def deliver_pose(self, frame: MocapFrame, i: int) -> tuple[float, tuple, tuple]:
-        """Body ``i`` of a mocap frame as the bridge receives it: stamp (s, in whole nanoseconds as a
-        message carries it), position (m), quaternion."""
+        """Body ``i`` of a mocap frame as the bridge receives it: stamp (s, in whole nanoseconds as
+        a message carries it), position (m), quaternion.
+        """
         return wire_time(frame.stamp), tuple(frame.position[i]), tuple(frame.orientation[i])
 
     def deliver_state(self, state: SwarmArrays) -> SwarmArrays:
@@ -217,7 +224,9 @@ class HeadlessGraph:
 
     def deliver_plan(self, plan: Plan, state: SwarmArrays, received: float) -> PlanInput:
         """A plan as the tracker takes it, received at ``received`` (s)."""
-        return PlanInput(plan.cyborg_id, int(plan.mode), plan.message_orientation, plan.message_target, received)
+        return PlanInput(
+            plan.cyborg_id, int(plan.mode), plan.message_orientation, plan.message_target, received
+        )
 
     def deliver_pulse(self, pulse: Pulse) -> Pulse:
         """A tracker's pulse as the radio receives it."""
@@ -228,7 +237,9 @@ class HeadlessGraph:
     def arrived(self) -> bool:
         """The monitor's stop rule, on the true positions (it follows /arena/truth)."""
         inside = in_goal(self.engine.pos[:, 0], self.engine.pos[:, 1], self.goal)
-        return arrived(inside, np.array([self.swarm.role(i) is Role.LEADER for i in self.swarm.ids]))
+        return arrived(
+            inside, np.array([self.swarm.role(i) is Role.LEADER for i in self.swarm.ids])
+        )
 
     def run(self, duration: float, stop_when_arrived: bool = True) -> RunData:
         """Step until ``duration`` s of simulated time or, if asked, until the swarm has arrived."""
@@ -241,6 +252,16 @@ class HeadlessGraph:
     def run_data(self) -> RunData:
         """The recording so far, as the metrics take it."""
         r = self.record
-        return RunData(self.algorithm, self.seed, np.array(list(self.swarm.ids)), self.swarm.leader_id,
-                       np.array(r.times), np.array(r.x), np.array(r.y), np.array(r.tracked), self.goal,
-                       list(r.applied), list(r.events))
+        return RunData(
+            self.algorithm,
+            self.seed,
+            np.array(list(self.swarm.ids)),
+            self.swarm.leader_id,
+            np.array(r.times),
+            np.array(r.x),
+            np.array(r.y),
+            np.array(r.tracked),
+            self.goal,
+            list(r.applied),
+            list(r.events),
+        )

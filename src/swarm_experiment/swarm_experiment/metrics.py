@@ -4,6 +4,7 @@ a headless batch trial, so sim, real and batch runs are measured alike.
 Degree of autonomy (the paper's definition): for each cyborg, the share of the run without
 stimulation, stimulation being the union of the applied pulses' intervals [t, t + duration].
 """
+
 from __future__ import annotations
 
 import math
@@ -17,28 +18,34 @@ from cyborg_common.contract import ArenaEventKind
 from .arrival import in_goal
 
 
-
 @dataclass
 class RunData:
+    """What a run's metrics are computed from (a bag's or a headless trial's)."""
+
     algorithm: str
     seed: int | None
-    ids: np.ndarray              # (n,) cyborg ids
+    ids: np.ndarray  # (n,) cyborg ids
     leader_id: int
-    times: np.ndarray            # (k,) s, swarm state stamps
-    x: np.ndarray                # (k, n) m
-    y: np.ndarray                # (k, n) m
-    tracked: np.ndarray          # (k, n) bool
+    times: np.ndarray  # (k,) s, swarm state stamps
+    x: np.ndarray  # (k, n) m
+    y: np.ndarray  # (k, n) m
+    tracked: np.ndarray  # (k, n) bool
     goal: tuple[float, float, float]  # x m, y m, radius m
-    applied: list[tuple[float, int, float, int]] = field(default_factory=list)  # (t s, id, duration s, kind)
-    events: list[tuple[float, int, tuple[int, ...]]] = field(default_factory=list)  # (t s, kind, ids)
+    applied: list[tuple[float, int, float, int]] = field(
+        default_factory=list
+    )  # (t s, id, duration s, kind)
+    events: list[tuple[float, int, tuple[int, ...]]] = field(
+        default_factory=list
+    )  # (t s, kind, ids)
 
     @property
     def duration(self) -> float:
+        """s from the first swarm state to the last."""
         return float(self.times[-1] - self.times[0]) if len(self.times) > 1 else 0.0
 
 
 def stimulated_time(run: RunData, cyborg_id: int) -> float:
-    """s of the run covered by the union of the cyborg's pulses."""
+    """S of the run covered by the union of the cyborg's pulses."""
     t0, t1 = run.times[0], run.times[-1]
     spans = sorted((max(t, t0), min(t + d, t1)) for t, i, d, _ in run.applied if i == cyborg_id)
     total, end = 0.0, -math.inf
@@ -55,11 +62,13 @@ def stimulated_time(run: RunData, cyborg_id: int) -> float:
 
 
 def autonomy(run: RunData, cyborg_id: int) -> float:
+    """The degree of autonomy of one cyborg: the share of the run without stimulation."""
     return 1.0 - stimulated_time(run, cyborg_id) / run.duration if run.duration > 0 else 1.0
 
 
 def min_pair_distance_series(run: RunData) -> np.ndarray:
-    """(k,) m: the smallest distance between two tracked cyborgs at each state (inf if fewer than 2)."""
+    """(k,) m: the smallest distance between two tracked cyborgs at each state (inf if fewer than
+    2)."""
     out = np.full(len(run.times), np.inf)
     for k in range(len(run.times)):
         seen = run.tracked[k]
@@ -69,13 +78,17 @@ def min_pair_distance_series(run: RunData) -> np.ndarray:
 
 
 def compute_metrics(run: RunData) -> dict:
+    """Every metric of a run (the keys: swarm_experiment's README)."""
     if len(run.times) < 2:
         raise ValueError("a run needs at least two swarm states")
     ids = [int(i) for i in run.ids]
     followers = [i for i in ids if i != run.leader_id]
     leader_col = ids.index(run.leader_id)
-    reached = [k for k in range(len(run.times))
-               if run.tracked[k, leader_col] and in_goal(run.x[k], run.y[k], run.goal)[leader_col]]
+    reached = [
+        k
+        for k in range(len(run.times))
+        if run.tracked[k, leader_col] and in_goal(run.x[k], run.y[k], run.goal)[leader_col]
+    ]
     untracked_s = float(np.sum(~run.tracked[:-1] * np.diff(run.times)[:, None]))
     stim_followers = [stimulated_time(run, i) for i in followers]
     return {
@@ -84,12 +97,20 @@ def compute_metrics(run: RunData) -> dict:
         "cyborgs": len(ids),
         "duration_s": round(run.duration, 3),
         "autonomy_leader": round(autonomy(run, run.leader_id), 4),
-        "autonomy_followers": round(float(np.mean([autonomy(run, i) for i in followers])), 4) if followers else None,
-        "stimulated_time_followers_s": round(float(np.mean(stim_followers)), 3) if followers else None,
+        "autonomy_followers": round(float(np.mean([autonomy(run, i) for i in followers])), 4)
+        if followers
+        else None,
+        "stimulated_time_followers_s": round(float(np.mean(stim_followers)), 3)
+        if followers
+        else None,
         "pulses_total": len(run.applied),
-        "entanglements": sum(1 for _, kind, _ in run.events if kind == ArenaEventKind.ENTANGLEMENT_START),
+        "entanglements": sum(
+            1 for _, kind, _ in run.events if kind == ArenaEventKind.ENTANGLEMENT_START
+        ),
         "arrived_fraction": round(float(np.mean(in_goal(run.x[-1], run.y[-1], run.goal))), 4),
-        "leader_time_to_goal_s": round(float(run.times[reached[0]] - run.times[0]), 3) if reached else None,
+        "leader_time_to_goal_s": round(float(run.times[reached[0]] - run.times[0]), 3)
+        if reached
+        else None,
         "min_pair_distance_m": round(float(np.min(min_pair_distance_series(run))), 4),
         "overturns": sum(1 for _, kind, _ in run.events if kind == ArenaEventKind.OVERTURN),
         "mocap_loss_s": round(untracked_s, 3),

@@ -4,10 +4,11 @@
 
 Follows /clock and /arena/truth (or, without arena_sim, /swarm/state); exits 0 when the
 simulated duration has passed or when the leader and ``--arrived`` of the swarm are in the goal
-region (:mod:`swarm_experiment.arrival`, the batch's rule too), printing why. With ``--publish-goal`` it is also the operator: it publishes the goal on
-/swarm/goal (latched), so the run's goal is in its bag. scripts/sim_run.sh waits on it, then
-stops the graph.
+region (:mod:`swarm_experiment.arrival`, the batch's rule too), printing why. With
+``--publish-goal`` it is also the operator: it publishes the goal on /swarm/goal (latched), so
+the run's goal is in its bag. sim_run waits on it, then stops the graph.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -16,8 +17,8 @@ import time
 
 import numpy as np
 import rclpy
-from rclpy.node import Node
 from geometry_msgs.msg import PointStamped
+from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from tqdm import tqdm
 
@@ -30,6 +31,8 @@ from .arrival import ARRIVED_FRACTION, arrived, in_goal
 
 
 class Monitor(Node):
+    """Follows /clock and the swarm's positions."""
+
     def __init__(self, args: argparse.Namespace):
         super().__init__("swarm_monitor")
         self.args = args
@@ -55,19 +58,33 @@ class Monitor(Node):
 
 
 def main() -> None:
+    """Run the monitor until the run is over."""
     ap = argparse.ArgumentParser(prog="monitor")
     ap.add_argument("--duration", type=float, required=True)
     ap.add_argument("--goal", nargs=3, type=float, required=True)
-    ap.add_argument("--arrived", type=float, default=ARRIVED_FRACTION,
-                    help="share of the swarm in the goal region, with the leader, that ends the run")
+    ap.add_argument(
+        "--arrived",
+        type=float,
+        default=ARRIVED_FRACTION,
+        help="share of the swarm in the goal region, with the leader, that ends the run",
+    )
     ap.add_argument("--quiet", action="store_true")
-    ap.add_argument("--publish-goal", action="store_true", help="publish the goal on /swarm/goal (latched)")
-    ap.add_argument("--startup-timeout", type=float, default=60.0, help="s of wall time to wait for /clock")
+    ap.add_argument(
+        "--publish-goal", action="store_true", help="publish the goal on /swarm/goal (latched)"
+    )
+    ap.add_argument(
+        "--startup-timeout", type=float, default=60.0, help="s of wall time to wait for /clock"
+    )
     args = ap.parse_args(rclpy.utilities.remove_ros_args(sys.argv)[1:])
     rclpy.init(args=sys.argv)
     node = Monitor(args)
-    bar = tqdm(total=round(args.duration), unit="sim s", disable=args.quiet, mininterval=1.0,
-               bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}] {postfix}")
+    bar = tqdm(
+        total=round(args.duration),
+        unit="sim s",
+        disable=args.quiet,
+        mininterval=1.0,
+        bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} sim s [{elapsed}] {postfix}",
+    )
     reason, start = "interrupted", time.monotonic()
     try:
         while rclpy.ok():
@@ -80,7 +97,10 @@ def main() -> None:
                 reason = f"duration reached ({args.duration:g} s)"
                 break
             if node.arrived:
-                reason = f"swarm arrived at {node.sim_time:.1f} s ({node.at_goal}/{node.n} in the goal region)"
+                reason = (
+                    f"swarm arrived at {node.sim_time:.1f} s "
+                    f"({node.at_goal}/{node.n} in the goal region)"
+                )
                 break
             if node.sim_time == 0.0 and time.monotonic() - start > args.startup_timeout:
                 reason = "no /clock: is arena_sim running?"

@@ -6,6 +6,7 @@ grace period, naming the node that needed it; one by one, so the recorder (start
 closes its bag last, on a quiet machine. A :class:`ProcessGraph` is a context manager: whatever
 ends the block (an error, Ctrl-C, SIGTERM through :func:`stop_on_sigterm`), no child outlives it.
 """
+
 from __future__ import annotations
 
 import os
@@ -33,7 +34,8 @@ class GraphError(RuntimeError):
 
 
 def wait_until(condition: Callable[[], Any], timeout: float, what: str, poll: float = 0.02) -> Any:
-    """The first truthy value of ``condition()``; TimeoutError naming ``what`` after ``timeout`` s."""
+    """The first truthy value of ``condition()``; TimeoutError naming ``what`` after ``timeout``
+    s."""
     deadline = time.monotonic() + timeout
     while True:
         value = condition()
@@ -47,20 +49,35 @@ def wait_until(condition: Callable[[], Any], timeout: float, what: str, poll: fl
 class NodeProcess:
     """One child process in its own session; its stdout and stderr go to ``log_path``."""
 
-    def __init__(self, argv: Sequence[str], log_path: Path, label: str, env: dict[str, str] | None = None,
-                 cwd: Path | None = None):
+    def __init__(
+        self,
+        argv: Sequence[str],
+        log_path: Path,
+        label: str,
+        env: dict[str, str] | None = None,
+        cwd: Path | None = None,
+    ):
         self.argv, self.log_path, self.label = list(argv), log_path, label
         self.killed = False
         self._log = open(log_path, "wb")
-        self.popen = subprocess.Popen(self.argv, stdout=self._log, stderr=subprocess.STDOUT,
-                                      stdin=subprocess.DEVNULL, env=env, cwd=cwd, start_new_session=True)
+        self.popen = subprocess.Popen(
+            self.argv,
+            stdout=self._log,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            env=env,
+            cwd=cwd,
+            start_new_session=True,
+        )
 
     @property
     def pid(self) -> int:
+        """The child's process id (its process group's too)."""
         return self.popen.pid
 
     @property
     def running(self) -> bool:
+        """Whether it has not exited yet."""
         return self.popen.poll() is None
 
     def output(self) -> str:
@@ -72,13 +89,23 @@ class NodeProcess:
     def wait_for_output(self, text: str, timeout: float = READY_TIMEOUT) -> None:
         """Return once ``text`` is in its output; GraphError if it exits first or time runs out."""
         try:
-            wait_until(lambda: text in self.output() or not self.running, timeout, f"{text!r} from {self.label}")
+            wait_until(
+                lambda: text in self.output() or not self.running,
+                timeout,
+                f"{text!r} from {self.label}",
+            )
         except TimeoutError as exc:
-            raise GraphError(f"{self.label} did not start within {timeout:g} s; its log:\n{self.tail()}") from exc
+            raise GraphError(
+                f"{self.label} did not start within {timeout:g} s; its log:\n{self.tail()}"
+            ) from exc
         if text not in self.output():
-            raise GraphError(f"{self.label} exited ({self.popen.returncode}) before it was up; its log:\n{self.tail()}")
+            raise GraphError(
+                f"{self.label} exited ({self.popen.returncode}) before it was up; its "
+                f"log:\n{self.tail()}"
+            )
 
     def tail(self, lines: int = 20) -> str:
+        """The last ``lines`` lines of its output."""
         return "\n".join(self.output().splitlines()[-lines:])
 
     def signal(self, sig: int) -> None:
@@ -94,7 +121,8 @@ class NodeProcess:
 
     def stop(self, timeout: float = STOP_GRACE) -> int:
         """SIGINT, then SIGKILL after ``timeout`` s (``killed`` then says so); the exit code.
-        Stopping a stopped process only returns its code."""
+        Stopping a stopped process only returns its code.
+        """
         if self._log.closed:
             return self.popen.returncode
         if self.running:
@@ -105,7 +133,9 @@ class NodeProcess:
                 self.killed = True
                 self.signal(signal.SIGKILL)
                 self.popen.wait(timeout=5)
-        self.signal(signal.SIGKILL)  # children that outlived the leader (e.g. under a real `ros2 run`)
+        self.signal(
+            signal.SIGKILL
+        )  # children that outlived the leader (e.g. under a real `ros2 run`)
         if not self._log.closed:
             self._log.close()
         return self.popen.returncode
@@ -125,14 +155,23 @@ class ProcessGraph:
         """Start one node of the graph as ``ros2 run`` would."""
         return self.start_command(command(spec.package, spec.executable, spec.argv()), spec.name)
 
-    def start_command(self, argv: Sequence[str], label: str, env: dict[str, str] | None = None,
-                      cwd: Path | None = None) -> NodeProcess:
+    def start_command(
+        self,
+        argv: Sequence[str],
+        label: str,
+        env: dict[str, str] | None = None,
+        cwd: Path | None = None,
+    ) -> NodeProcess:
         """Any command, logged and stopped like the nodes (``env`` adds to the graph's)."""
-        proc = NodeProcess(argv, self.log_dir / f"{label}.log", label, {**self.env, **(env or {})}, cwd)
+        proc = NodeProcess(
+            argv, self.log_dir / f"{label}.log", label, {**self.env, **(env or {})}, cwd
+        )
         self.processes.append(proc)
         return proc
 
-    def start_all(self, specs: Sequence[NodeSpec], timeout: float = READY_TIMEOUT) -> list[NodeProcess]:
+    def start_all(
+        self, specs: Sequence[NodeSpec], timeout: float = READY_TIMEOUT
+    ) -> list[NodeProcess]:
         """Start every node, then wait until each says it is up."""
         started = [self.start(spec) for spec in specs]
         for spec, proc in zip(specs, started):
@@ -149,7 +188,9 @@ class ProcessGraph:
             if proc.killed and not was_killed:
                 killed.append(proc.label)
         for label in killed:
-            print(f"{label} did not stop within {self.grace:g} s of SIGINT; killed", file=sys.stderr)
+            print(
+                f"{label} did not stop within {self.grace:g} s of SIGINT; killed", file=sys.stderr
+            )
         return killed
 
     def __enter__(self) -> ProcessGraph:
@@ -160,7 +201,10 @@ class ProcessGraph:
 
 
 def stop_on_sigterm() -> None:
-    """Make SIGTERM end the program like Ctrl-C does, so every ``with ProcessGraph`` block stops its nodes."""
+    """Make SIGTERM end the program like Ctrl-C does, so every ``with ProcessGraph`` block stops its
+    nodes."""
+
     def handler(signum: int, _frame: FrameType | None) -> None:
         raise KeyboardInterrupt(f"signal {signum}")
+
     signal.signal(signal.SIGTERM, handler)

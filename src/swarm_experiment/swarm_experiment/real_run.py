@@ -10,6 +10,7 @@ Runs until --duration (wall s) passes or Ctrl-C; then stops the graph and report
 --max-bag-duration S starts a new bag file every S s (a crash then loses at most the file in
 progress). Start the mocap driver yourself; e-stop at any time: SetBool true on /radio/estop.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,8 +31,8 @@ from .report import run_from_bag, write_report
 __all__ = ["leader_mocap_topic", "main"]
 
 EXIT_FAILED = 1
-MIN_MOCAP_RATE = 50.0   # Hz the leader's mocap topic must reach before anything starts
-FEED_TIMEOUT = 10.0     # s to wait for it
+MIN_MOCAP_RATE = 50.0  # Hz the leader's mocap topic must reach before anything starts
+FEED_TIMEOUT = 10.0  # s to wait for it
 
 
 def leader_mocap_topic(bridge: NodeSpec) -> str:
@@ -47,22 +48,39 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--mocap-params", type=Path, default=config_dir() / "mocap_vrpn.yaml")
     ap.add_argument("--radio-params", type=Path, default=config_dir() / "radio_serial.yaml")
     ap.add_argument("--algorithm", default="tgi")
-    ap.add_argument("--duration", type=float, default=0.0, help="wall s to run (default 0: until Ctrl-C)")
-    ap.add_argument("--max-bag-duration", type=float, default=0.0, help="s per bag file (default 0: one file)")
+    ap.add_argument(
+        "--duration", type=float, default=0.0, help="wall s to run (default 0: until Ctrl-C)"
+    )
+    ap.add_argument(
+        "--max-bag-duration", type=float, default=0.0, help="s per bag file (default 0: one file)"
+    )
     ap.add_argument("--out", type=Path)
     args = ap.parse_args(argv)
-    out = args.out or Path.cwd() / "runs" / f"real-{time.strftime('%Y%m%d-%H%M%S')}-{args.algorithm}"
-    nodes = real_graph(args.algorithm, out / "bag", args.mocap_params.resolve(), args.radio_params.resolve(),
-                       args.max_bag_duration)
+    out = (
+        args.out or Path.cwd() / "runs" / f"real-{time.strftime('%Y%m%d-%H%M%S')}-{args.algorithm}"
+    )
+    nodes = real_graph(
+        args.algorithm,
+        out / "bag",
+        args.mocap_params.resolve(),
+        args.radio_params.resolve(),
+        args.max_bag_duration,
+    )
     by_name = {n.name: n for n in nodes}
     try:
         topic = leader_mocap_topic(by_name[BRIDGE])
     except (ConfigError, KeyError, ValueError) as exc:
-        print(f"real_run: cannot read the mocap parameters {args.mocap_params}: {exc}", file=sys.stderr)
+        print(
+            f"real_run: cannot read the mocap parameters {args.mocap_params}: {exc}",
+            file=sys.stderr,
+        )
         return EXIT_FAILED
     print(f"real_run: checking the mocap feed on {topic}", flush=True)
-    check = command("cyborg_common", "topic_check", [topic, "--timeout", f"{FEED_TIMEOUT:g}",
-                                                     "--min-rate", f"{MIN_MOCAP_RATE:g}"])
+    check = command(
+        "cyborg_common",
+        "topic_check",
+        [topic, "--timeout", f"{FEED_TIMEOUT:g}", "--min-rate", f"{MIN_MOCAP_RATE:g}"],
+    )
     if subprocess.run(check).returncode != 0:
         print("real_run: the mocap feed is not live; start the mocap driver first", file=sys.stderr)
         return EXIT_FAILED
@@ -76,7 +94,10 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"real_run: the radio refused to start: {exc}", file=sys.stderr)
                 return EXIT_FAILED
             graph.start_all([n for n in nodes if n.name != RADIO])
-            print(f"real_run: running ({args.algorithm}); Ctrl-C to stop. Logs: {out / 'logs'}", flush=True)
+            print(
+                f"real_run: running ({args.algorithm}); Ctrl-C to stop. Logs: {out / 'logs'}",
+                flush=True,
+            )
             deadline = time.monotonic() + args.duration if args.duration > 0 else float("inf")
             while time.monotonic() < deadline and all(p.running for p in graph.processes):
                 time.sleep(0.1)

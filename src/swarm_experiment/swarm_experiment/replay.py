@@ -9,6 +9,7 @@ planners and tracker (radio in dry run); their /swarm/state, /swarm/plans, /swar
 a recorded real experiment. The bridge reads the mocap topics the bag holds, whatever driver
 named them.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -35,7 +36,9 @@ BODY = "{body}"
 
 def mocap_pattern(topics: dict[str, str], bodies: list[str]) -> str | None:
     """The bridge's topic pattern that names the bag's pose topics (``{topic: type}``) of the
-    swarm's ``bodies``, e.g. '/vrpn_mocap/{body}/pose' or '/vicon/{body}/{body}'; None if the bag has none."""
+    swarm's ``bodies``, e.g. '/vrpn_mocap/{body}/pose' or '/vicon/{body}/{body}'; None if the bag
+    has none.
+    """
     for topic in sorted(t for t, kind in topics.items() if kind == POSE_TYPE):
         parts = topic.split("/")
         if any(body in parts for body in bodies):
@@ -73,14 +76,18 @@ def main(argv: list[str] | None = None) -> int:
     if pattern is None:
         print(f"replay: {bag_path} holds no mocap pose topics to replan from", file=sys.stderr)
         return EXIT_USAGE
-    played = [t for t, kind in topics.items() if kind == POSE_TYPE] + [t for t in ("/swarm/goal",) if t in topics]
+    played = [t for t, kind in topics.items() if kind == POSE_TYPE] + [
+        t for t in ("/swarm/goal",) if t in topics
+    ]
     nodes = replan_graph(args.algorithm, out / "bag", pattern)
     stop_on_sigterm()
     try:
         with ProcessGraph(out / "logs") as graph:
             graph.start_all(nodes)
             # the bridge on every pose topic, the leader on /swarm/goal
-            argv_play = command(play[0], play[1], [*play[2:], "--topics", *played, "--wait-for-subscribers", "1"])
+            argv_play = command(
+                play[0], play[1], [*play[2:], "--topics", *played, "--wait-for-subscribers", "1"]
+            )
             if subprocess.run(argv_play).returncode != 0:
                 print("replay: playing the bag failed", file=sys.stderr)
                 return EXIT_FAILED
@@ -91,11 +98,16 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     leader = next(n for n in nodes if n.name == LEADER)
     try:
-        write_report(run_from_bag(Bag(out / "bag"), goal_of(leader), args.algorithm, None), out / "report")
+        write_report(
+            run_from_bag(Bag(out / "bag"), goal_of(leader), args.algorithm, None), out / "report"
+        )
     except (BagError, ValueError) as exc:
         print(f"replay: report failed: {exc}", file=sys.stderr)
         return EXIT_FAILED
-    print(f"replanned decisions: {out / 'bag'} (report: {out / 'report' / 'report.md'}), original: {bag_path}")
+    print(
+        f"replanned decisions: {out / 'bag'} (report: {out / 'report' / 'report.md'}), original: "
+        f"{bag_path}"
+    )
     return 0
 
 

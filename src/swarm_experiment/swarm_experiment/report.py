@@ -6,6 +6,7 @@ Computed from the bag alone: positions from /swarm/state, stimulation from /radi
 events from /arena/events when present (a real run has none: entanglements and overturns are
 then 0 unless a detector published them). Writes DIR/metrics.json, DIR/*.png and DIR/report.md.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -18,17 +19,33 @@ import numpy as np
 
 from cyborg_common.config import load_defaults
 from cyborg_common.stamps import seconds
+from swarm_bag.bag import Bag, BagError
 
 from . import figures
-from swarm_bag.bag import Bag, BagError
 from .metrics import RunData, compute_metrics
 
-KEYS = ("algorithm", "seed", "cyborgs", "duration_s", "autonomy_leader", "autonomy_followers",
-        "stimulated_time_followers_s", "pulses_total", "entanglements", "arrived_fraction",
-        "leader_time_to_goal_s", "min_pair_distance_m", "overturns", "mocap_loss_s")
+KEYS = (
+    "algorithm",
+    "seed",
+    "cyborgs",
+    "duration_s",
+    "autonomy_leader",
+    "autonomy_followers",
+    "stimulated_time_followers_s",
+    "pulses_total",
+    "entanglements",
+    "arrived_fraction",
+    "leader_time_to_goal_s",
+    "min_pair_distance_m",
+    "overturns",
+    "mocap_loss_s",
+)
 
 
-def run_from_bag(bag: Bag, goal: tuple[float, float, float], algorithm: str | None, seed: int | None) -> RunData:
+def run_from_bag(
+    bag: Bag, goal: tuple[float, float, float], algorithm: str | None, seed: int | None
+) -> RunData:
+    """A run read back from a bag: positions from /swarm/state, stimulation from /radio/applied."""
     bag.require(["/swarm/state"])
     times, xs, ys, tracked, ids, leader = [], [], [], [], None, 0
     applied, events, algorithms = [], [], Counter()
@@ -37,7 +54,11 @@ def run_from_bag(bag: Bag, goal: tuple[float, float, float], algorithm: str | No
         if rec.topic == "/swarm/state":
             if ids is None:
                 ids = np.asarray(msg.id)
-                leader = int(ids[np.asarray(msg.role) == 0][0]) if np.any(np.asarray(msg.role) == 0) else int(ids[0])
+                leader = (
+                    int(ids[np.asarray(msg.role) == 0][0])
+                    if np.any(np.asarray(msg.role) == 0)
+                    else int(ids[0])
+                )
             if len(msg.id) != len(ids):
                 continue  # a state of another swarm size: not this run's
             times.append(seconds(msg.header.stamp))
@@ -45,26 +66,51 @@ def run_from_bag(bag: Bag, goal: tuple[float, float, float], algorithm: str | No
             ys.append(np.asarray(msg.y))
             tracked.append(np.asarray(msg.tracked, dtype=bool))
         elif rec.topic == "/radio/applied":
-            applied.append((seconds(msg.header.stamp), int(msg.cyborg_id), float(msg.duration), int(msg.kind)))
+            applied.append(
+                (seconds(msg.header.stamp), int(msg.cyborg_id), float(msg.duration), int(msg.kind))
+            )
         elif rec.topic == "/arena/events":
-            events.append((seconds(msg.header.stamp), int(msg.kind), tuple(int(i) for i in msg.cyborg_ids)))
+            events.append(
+                (seconds(msg.header.stamp), int(msg.kind), tuple(int(i) for i in msg.cyborg_ids))
+            )
         elif rec.topic == "/swarm/plans" and msg.algorithm != "leader":
             algorithms[msg.algorithm] += 1
     name = algorithm or (algorithms.most_common(1)[0][0] if algorithms else "unknown")
-    return RunData(name, seed, ids, leader, np.array(times), np.array(xs), np.array(ys), np.array(tracked), goal,
-                   applied, events)
+    return RunData(
+        name,
+        seed,
+        ids,
+        leader,
+        np.array(times),
+        np.array(xs),
+        np.array(ys),
+        np.array(tracked),
+        goal,
+        applied,
+        events,
+    )
 
 
-def write_report(run: RunData, out: Path, rocks: list | None = None, size: tuple[float, float] | None = None) -> dict:
+def write_report(
+    run: RunData, out: Path, rocks: list | None = None, size: tuple[float, float] | None = None
+) -> dict:
+    """Write metrics.json, the figures and report.md to ``out``; the metrics."""
     out.mkdir(parents=True, exist_ok=True)
     metrics = compute_metrics(run)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     figures.paths(run, out / "paths.png", rocks, size)
     ids = [int(i) for i in run.ids]
     from .metrics import autonomy
-    figures.autonomy_bars({run.algorithm: ([autonomy(run, run.leader_id)],
-                                            [autonomy(run, i) for i in ids if i != run.leader_id])},
-                          out / "autonomy.png")
+
+    figures.autonomy_bars(
+        {
+            run.algorithm: (
+                [autonomy(run, run.leader_id)],
+                [autonomy(run, i) for i in ids if i != run.leader_id],
+            )
+        },
+        out / "autonomy.png",
+    )
     figures.min_distance(run, out / "min_distance.png")
     rows = "\n".join(f"| {k} | {metrics[k]} |" for k in KEYS)
     (out / "report.md").write_text(f"""# Run report: {run.algorithm}, seed {run.seed}
@@ -85,12 +131,19 @@ Degree of autonomy: share of the run without stimulation (union of the pulses on
 
 
 def main(argv: list[str] | None = None) -> None:
+    """Report one bag."""
     ap = argparse.ArgumentParser(prog="report", description=__doc__.split("\n\n")[0])
     ap.add_argument("bag")
     ap.add_argument("--out", required=True)
     defaults = load_defaults("tgi_planner.yaml", "leader_planner")
-    ap.add_argument("--goal", nargs=3, type=float, metavar=("X", "Y", "R"),
-                    default=[*defaults["goal.position"], defaults["goal.radius"]], help="goal region (m)")
+    ap.add_argument(
+        "--goal",
+        nargs=3,
+        type=float,
+        metavar=("X", "Y", "R"),
+        default=[*defaults["goal.position"], defaults["goal.radius"]],
+        help="goal region (m)",
+    )
     ap.add_argument("--algorithm")
     ap.add_argument("--seed", type=int)
     ap.add_argument("--arena", help="arena YAML, to draw its rocks")
@@ -98,6 +151,7 @@ def main(argv: list[str] | None = None) -> None:
     rocks = size = None
     if args.arena:
         import yaml
+
         doc = yaml.safe_load(Path(args.arena).read_text())
         rocks, size = doc.get("rocks", []), tuple(doc["size"])
     try:

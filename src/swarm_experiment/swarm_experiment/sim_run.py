@@ -8,6 +8,7 @@ tracker, radio on the simulated base station, and last arena_sim), follows it wi
 until the simulated duration has passed or the swarm has arrived, stops every node in reverse
 order, and writes DIR/bag/ (rosbag2, MCAP) and DIR/report/. Ctrl-C or SIGTERM stop it cleanly.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -29,12 +30,16 @@ from .report import run_from_bag, write_report
 __all__ = ["free_udp_port", "main"]
 
 EXIT_FAILED, EXIT_USAGE = 1, 2
-DDS_PORT_BASE, DDS_PORTS_PER_DOMAIN = 7400, 250  # RTPS well-known ports: 7400 + 250 * domain, 250 wide
+DDS_PORT_BASE, DDS_PORTS_PER_DOMAIN = (
+    7400,
+    250,
+)  # RTPS well-known ports: 7400 + 250 * domain, 250 wide
 
 
 def free_udp_port() -> int:
     """A free loopback UDP port for the base station, below the ephemeral range and outside this
-    domain's DDS ports, so that no socket the nodes open before arena_sim binds it can take it."""
+    domain's DDS ports, so that no socket the nodes open before arena_sim binds it can take it.
+    """
     try:
         ephemeral = int(Path("/proc/sys/net/ipv4/ip_local_port_range").read_text().split()[0])
     except (OSError, ValueError, IndexError):
@@ -57,11 +62,17 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(prog="sim_run", description=__doc__.split("\n\n")[0])
     ap.add_argument("--algorithm", default="tgi", help="tgi, boids or individual (default tgi)")
     ap.add_argument("--cyborgs", type=int, default=20)
-    ap.add_argument("--duration", type=float, default=300.0, help="s of simulated time at most (default 300)")
+    ap.add_argument(
+        "--duration", type=float, default=300.0, help="s of simulated time at most (default 300)"
+    )
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--arena", default="paper", help="a name in config/arenas/ or a YAML path (default paper)")
+    ap.add_argument(
+        "--arena", default="paper", help="a name in config/arenas/ or a YAML path (default paper)"
+    )
     ap.add_argument("--rate", type=float, default=1.0, help="real-time factor (default 1)")
-    ap.add_argument("--out", type=Path, help="run directory (default runs/<time>-<algorithm>-s<seed>)")
+    ap.add_argument(
+        "--out", type=Path, help="run directory (default runs/<time>-<algorithm>-s<seed>)"
+    )
     ap.add_argument("--quiet", action="store_true", help="print nothing but errors")
     return ap.parse_args(argv)
 
@@ -70,20 +81,32 @@ def main(argv: list[str] | None = None) -> int:
     """Run one experiment; the exit code."""
     args = parse_args(argv)
     try:
-        exp = SimExperiment(args.algorithm, args.cyborgs, args.seed, args.arena, args.rate, args.duration)
+        exp = SimExperiment(
+            args.algorithm, args.cyborgs, args.seed, args.arena, args.rate, args.duration
+        )
     except ValueError as exc:
         print(f"sim_run: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    out = args.out or Path(os.environ.get("CYBORG_WS", ".")) / "runs" / \
-        f"{time.strftime('%Y%m%d-%H%M%S')}-{exp.algorithm}-s{exp.seed}"
+    out = (
+        args.out
+        or Path(os.environ.get("CYBORG_WS", "."))
+        / "runs"
+        / f"{time.strftime('%Y%m%d-%H%M%S')}-{exp.algorithm}-s{exp.seed}"
+    )
     if (out / "bag").exists():
         print(f"sim_run: {out / 'bag'} exists already; choose another --out", file=sys.stderr)
         return EXIT_USAGE
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # a simulation stays on this machine
+    os.environ.setdefault(
+        "ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST"
+    )  # a simulation stays on this machine
     stop_on_sigterm()
     if not args.quiet:
-        print(f"sim_run: {exp.algorithm}, {exp.cyborgs} cyborgs, arena {exp.arena_path.stem}, seed {exp.seed}, "
-              f"{exp.duration:g} s at x{exp.real_time_factor:g} -> {out}", flush=True)
+        print(
+            f"sim_run: {exp.algorithm}, {exp.cyborgs} cyborgs, arena {exp.arena_path.stem}, seed "
+            f"{exp.seed}, "
+            f"{exp.duration:g} s at x{exp.real_time_factor:g} -> {out}",
+            flush=True,
+        )
     nodes = sim_graph(exp, out / "bag", free_udp_port())
     logs = out / "logs"
     try:
@@ -100,28 +123,50 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     arena = exp.load_arena()
     try:
-        metrics = write_report(run_from_bag(Bag(out / "bag"), exp.goal, exp.algorithm, exp.seed), out / "report",
-                               arena.rocks, (arena.width, arena.height))
+        metrics = write_report(
+            run_from_bag(Bag(out / "bag"), exp.goal, exp.algorithm, exp.seed),
+            out / "report",
+            arena.rocks,
+            (arena.width, arena.height),
+        )
     except (BagError, ValueError) as exc:
         print(f"sim_run: the report failed: {exc}", file=sys.stderr)
         return EXIT_FAILED
     if not args.quiet:
         print(f"report: {out / 'report' / 'report.md'}  (bag: {out / 'bag'})")
         reached = metrics["leader_time_to_goal_s"]
-        print(f"  autonomy: leader {metrics['autonomy_leader']:.2f}, followers {metrics['autonomy_followers']:.2f}; "
-              f"entanglements {metrics['entanglements']}; arrived {metrics['arrived_fraction']:.0%}; "
-              f"leader at goal {'after ' + format(reached, 'g') + ' s' if reached is not None else 'never'}; "
-              f"pulses {metrics['pulses_total']}")
+        leader = "never" if reached is None else f"after {reached:g} s"
+        print(
+            f"  autonomy: leader {metrics['autonomy_leader']:.2f}, followers "
+            f"{metrics['autonomy_followers']:.2f}; entanglements {metrics['entanglements']}; "
+            f"arrived {metrics['arrived_fraction']:.0%}; leader at goal {leader}; "
+            f"pulses {metrics['pulses_total']}"
+        )
     return 0
 
 
 def monitor(exp: SimExperiment, log: Path, quiet: bool) -> bool:
     """Follow the run in the foreground until it is over (its progress bar on stderr, its verdict
-    on stdout and in ``log``); whether it ended as a run should."""
+    on stdout and in ``log``); whether it ended as a run should.
+    """
     gx, gy, radius = exp.goal
-    argv = command("swarm_experiment", "monitor", ["--duration", f"{exp.duration:g}", "--goal", str(gx), str(gy),
-                                                   str(radius), "--publish-goal", *(["--quiet"] if quiet else []),
-                                                   "--ros-args", "-p", "use_sim_time:=true"])
+    argv = command(
+        "swarm_experiment",
+        "monitor",
+        [
+            "--duration",
+            f"{exp.duration:g}",
+            "--goal",
+            str(gx),
+            str(gy),
+            str(radius),
+            "--publish-goal",
+            *(["--quiet"] if quiet else []),
+            "--ros-args",
+            "-p",
+            "use_sim_time:=true",
+        ],
+    )
     with open(log, "w") as f:
         proc = subprocess.Popen(argv, stdout=subprocess.PIPE, text=True)
         for line in proc.stdout:

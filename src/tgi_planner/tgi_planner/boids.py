@@ -13,9 +13,9 @@ Weights default to the common steering-behaviour values (separation 1.5, alignme
 cohesion 1.0) with leader following 1.0. There is no free motion: any neighbour in range means
 a desired motion (mode FLOCK); no neighbour means HOLD.
 """
+
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -26,7 +26,6 @@ from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, check_fields, param
 from cyborg_common.swarm_state import SwarmArrays
 
 from .neighbourhood import MIN_TERM_DISTANCE, sense
-
 from .plan import Plan, steer
 
 ALGORITHM = "boids"
@@ -34,10 +33,14 @@ ALGORITHM = "boids"
 
 @dataclass(frozen=True)
 class BoidsParams:
+    """The BOIDS baseline's ranges and weights."""
+
     SECTION: ClassVar[str] = "boids."
 
     sensing_range: float = param("m, neighbours within it steer a BOIDS follower", POSITIVE)
-    separation_range: float = param("m, neighbours closer than this push apart (< sensing_range)", POSITIVE)
+    separation_range: float = param(
+        "m, neighbours closer than this push apart (< sensing_range)", POSITIVE
+    )
     w_separation: float = param("weight of separation", NON_NEGATIVE)
     w_alignment: float = param("weight of alignment", NON_NEGATIVE)
     w_cohesion: float = param("weight of cohesion", NON_NEGATIVE)
@@ -59,12 +62,15 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 
 class BoidsFollower:
+    """One follower under BOIDS: separation, alignment, cohesion and leader following."""
+
     def __init__(self, cyborg_id: int, leader_id: int, params: BoidsParams):
         self.cyborg_id = cyborg_id
         self.leader_id = leader_id
         self.params = params
 
     def plan(self, state: SwarmArrays) -> Plan:
+        """This follower's plan on ``state``."""
         p = self.params
         i = state.index_of(self.cyborg_id)
         if i is None or not state.tracked[i]:
@@ -75,16 +81,29 @@ class BoidsFollower:
         q_i = state.positions[i]
         close = n_i.within(p.separation_range)
         d = np.maximum(close.distances, MIN_TERM_DISTANCE)
-        separation = _unit(-np.sum(close.offsets / (d**2)[:, None], axis=0)) if len(close) else np.zeros(2)
+        separation = (
+            _unit(-np.sum(close.offsets / (d**2)[:, None], axis=0)) if len(close) else np.zeros(2)
+        )
         alignment = _unit(np.array([state.vx[n_i.rows].mean(), state.vy[n_i.rows].mean()]))
         centroid = n_i.offsets.mean(axis=0)
         cohesion = _unit(centroid)
         leader = n_i.offsets[n_i.is_leader]
         following = _unit(leader[0]) if len(leader) else np.zeros(2)
-        v_des = p.speed * (p.w_separation * separation + p.w_alignment * alignment
-                           + p.w_cohesion * cohesion + p.w_leader * following)
+        v_des = p.speed * (
+            p.w_separation * separation
+            + p.w_alignment * alignment
+            + p.w_cohesion * cohesion
+            + p.w_leader * following
+        )
         target = q_i + (leader[0] if len(leader) else centroid)
-        return steer(self.cyborg_id, PlanMode.FLOCK, ALGORITHM, q_i, v_des, p.dt,
-                     weighted_neighbour_count=float(len(n_i)),
-                     target_cyborg_id=self.leader_id if len(leader) else -1,
-                     target_position=(float(target[0]), float(target[1])))
+        return steer(
+            self.cyborg_id,
+            PlanMode.FLOCK,
+            ALGORITHM,
+            q_i,
+            v_des,
+            p.dt,
+            weighted_neighbour_count=float(len(n_i)),
+            target_cyborg_id=self.leader_id if len(leader) else -1,
+            target_position=(float(target[0]), float(target[1])),
+        )

@@ -1,5 +1,7 @@
 """Planners from parameter values (the ``config/tgi_planner.yaml`` keys), without rclpy: the
-nodes and the headless batch runs build them the same way."""
+nodes and the headless batch runs build them the same way.
+"""
+
 from __future__ import annotations
 
 from typing import Any, Protocol
@@ -23,14 +25,19 @@ HOST_DEFAULTS = Defaults(CONFIG, "swarm_planners")  # many followers in one proc
 
 
 class Planner(Protocol):
-    def plan(self, state: SwarmArrays) -> Plan: ...
+    """Anything that plans one cyborg's motion on a swarm state."""
+
+    def plan(self, state: SwarmArrays) -> Plan:
+        """The cyborg's plan on ``state``."""
 
 
 def _dt(values: dict[str, Any]) -> float:
     return 1.0 / values["control_rate"]
 
 
-def build_follower(algorithm: str, cyborg_id: int, swarm: SwarmDefinition, v: dict[str, Any]) -> Planner:
+def build_follower(
+    algorithm: str, cyborg_id: int, swarm: SwarmDefinition, v: dict[str, Any]
+) -> Planner:
     """The pure planner for one follower from declared parameter values."""
     try:
         if algorithm == "tgi":
@@ -41,7 +48,9 @@ def build_follower(algorithm: str, cyborg_id: int, swarm: SwarmDefinition, v: di
         if algorithm == "boids":
             return BoidsFollower(cyborg_id, swarm.leader_id, from_values(BoidsParams, v, dt=_dt(v)))
         if algorithm == "individual":
-            return IndividualFollower(cyborg_id, from_values(IndividualParams, v, dt=_dt(v)), tuple(v["goal.position"]))
+            return IndividualFollower(
+                cyborg_id, from_values(IndividualParams, v, dt=_dt(v)), tuple(v["goal.position"])
+            )
     except ValueError as exc:
         raise ConfigError(str(exc)) from exc
     raise ConfigError(f"algorithm must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
@@ -50,14 +59,17 @@ def build_follower(algorithm: str, cyborg_id: int, swarm: SwarmDefinition, v: di
 def build_leader(leader_id: int, v: dict[str, Any]) -> GoalPlanner:
     """The leader's goal planner from declared parameter values."""
     try:
-        return GoalPlanner(leader_id, from_values(GoalParams, v, dt=_dt(v)), tuple(v["goal.position"]))
+        return GoalPlanner(
+            leader_id, from_values(GoalParams, v, dt=_dt(v)), tuple(v["goal.position"])
+        )
     except ValueError as exc:
         raise ConfigError(str(exc)) from exc
 
 
 class PlanningRound:
     """One control tick of a set of planners: each plans on the newest state, and only when that
-    state is newer than the one they last planned on (no plans on stale data)."""
+    state is newer than the one they last planned on (no plans on stale data).
+    """
 
     def __init__(self, planners: list[Planner]):
         self.planners = planners

@@ -4,18 +4,25 @@ The conventional per-cyborg control: every follower is steered toward the goal p
 once arrived, exactly as the leader is without stall recovery (:class:`~.leader.Arrival`). It
 uses no neighbour information at all.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from cyborg_common.swarm_state import SwarmArrays
-
-from .leader import Arrival, arrival_tolerance_param, check_arrival, go_to, goal_radius_param, speed_gain_param
 from cyborg_common.contract import PlanMode
 from cyborg_common.parameter import check_fields
+from cyborg_common.swarm_state import SwarmArrays
 
+from .leader import (
+    Arrival,
+    arrival_tolerance_param,
+    check_arrival,
+    go_to,
+    goal_radius_param,
+    speed_gain_param,
+)
 from .plan import Plan
 
 ALGORITHM = "individual"
@@ -23,6 +30,8 @@ ALGORITHM = "individual"
 
 @dataclass(frozen=True)
 class IndividualParams:
+    """Individual control's goal and gain."""
+
     goal_radius: float = goal_radius_param()
     arrival_tolerance: float = arrival_tolerance_param()
     speed_gain: float = speed_gain_param()
@@ -36,6 +45,8 @@ class IndividualParams:
 
 
 class IndividualFollower:
+    """One follower driven to the goal on its own, as the leader is."""
+
     def __init__(self, cyborg_id: int, params: IndividualParams, goal: tuple[float, float]):
         self.cyborg_id = cyborg_id
         self.params = params
@@ -43,8 +54,17 @@ class IndividualFollower:
         self.arrival = Arrival(params.arrival_tolerance, params.goal_radius)
 
     def plan(self, state: SwarmArrays) -> Plan:
+        """This follower's plan on ``state``."""
         i = state.index_of(self.cyborg_id)
         if i is None or not state.tracked[i]:
             return Plan(self.cyborg_id, PlanMode.HOLD, ALGORITHM)
         p = self.params
-        return go_to(self.cyborg_id, ALGORITHM, state.positions[i], self.goal, p.speed_gain, p.dt, self.arrival)
+        return go_to(
+            self.cyborg_id,
+            ALGORITHM,
+            state.positions[i],
+            self.goal,
+            p.speed_gain,
+            p.dt,
+            self.arrival,
+        )

@@ -10,6 +10,7 @@ holds (no stimulus) for as long as it stays inside the goal region (``goal_radiu
 the region's edge instead would leave the crowd that follows it mostly outside. While the
 leader is untracked it holds too.
 """
+
 from __future__ import annotations
 
 import math
@@ -30,7 +31,8 @@ ALGORITHM = "leader"
 class Arrival:
     """Arrive at the goal point, then stay: steered until within ``tolerance`` (m) of the goal, held
     from then on until the cyborg leaves the goal region of ``radius`` (m). The gap between the two
-    keeps an insect resting inside the region from being stimulated on and off."""
+    keeps an insect resting inside the region from being stimulated on and off.
+    """
 
     def __init__(self, tolerance: float, radius: float):
         self.tolerance, self.radius = tolerance, radius
@@ -47,14 +49,20 @@ class Arrival:
 
 def goal_radius_param() -> float:
     """The goal.radius field of a goal-driven planner's parameters."""
-    return param("m, radius of the goal region; an arrived goal-driven cyborg holds inside it", POSITIVE,
-                 name="goal.radius")
+    return param(
+        "m, radius of the goal region; an arrived goal-driven cyborg holds inside it",
+        POSITIVE,
+        name="goal.radius",
+    )
 
 
 def arrival_tolerance_param() -> float:
     """The goal.arrival_tolerance field (in (0, goal.radius], checked by :func:`check_arrival`)."""
-    return param("m, a goal-driven cyborg is steered to the goal point until this close", POSITIVE,
-                 name="goal.arrival_tolerance")
+    return param(
+        "m, a goal-driven cyborg is steered to the goal point until this close",
+        POSITIVE,
+        name="goal.arrival_tolerance",
+    )
 
 
 def speed_gain_param() -> float:
@@ -65,23 +73,37 @@ def speed_gain_param() -> float:
 def check_arrival(arrival_tolerance: float, goal_radius: float) -> None:
     """The arrival tolerance lies within the goal region."""
     if not arrival_tolerance <= goal_radius:
-        raise ValueError(f"parameter 'goal.arrival_tolerance' = {arrival_tolerance!r} is invalid: must be "
-                         f"<= goal.radius ({goal_radius:g} m)")
+        raise ValueError(
+            f"parameter 'goal.arrival_tolerance' = {arrival_tolerance!r} is invalid: must be "
+            f"<= goal.radius ({goal_radius:g} m)"
+        )
 
 
 @dataclass(frozen=True)
 class GoalParams:
+    """The leader's goal, gain and stall recovery."""
+
     goal_radius: float = goal_radius_param()
     arrival_tolerance: float = arrival_tolerance_param()
     speed_gain: float = speed_gain_param()
-    stall_window: float = param("s, how far back the leader's progress is measured", POSITIVE,
-                                name="leader.stall_window")
-    stall_progress: float = param("m, less progress toward the goal over the window is a stall", POSITIVE,
-                                  name="leader.stall_progress")
-    escape_angle: float = param("rad, how far from the goal direction an escape steers", in_range(0, math.pi, False),
-                                name="leader.escape_angle")
-    escape_duration: float = param("s, how long an escape lasts before retrying the goal", POSITIVE,
-                                   name="leader.escape_duration")
+    stall_window: float = param(
+        "s, how far back the leader's progress is measured", POSITIVE, name="leader.stall_window"
+    )
+    stall_progress: float = param(
+        "m, less progress toward the goal over the window is a stall",
+        POSITIVE,
+        name="leader.stall_progress",
+    )
+    escape_angle: float = param(
+        "rad, how far from the goal direction an escape steers",
+        in_range(0, math.pi, False),
+        name="leader.escape_angle",
+    )
+    escape_duration: float = param(
+        "s, how long an escape lasts before retrying the goal",
+        POSITIVE,
+        name="leader.escape_duration",
+    )
     dt: float  # s, q_des = q + V_des dt: one control period, not a parameter of its own
 
     def __post_init__(self) -> None:
@@ -91,16 +113,27 @@ class GoalParams:
             raise ValueError(f"the control period dt must be > 0 s, got {self.dt}")
 
 
-def go_to(cyborg_id: int, algorithm: str, q: np.ndarray, goal: np.ndarray, gain: float, dt: float,
-          arrival: Arrival) -> Plan:
+def go_to(
+    cyborg_id: int,
+    algorithm: str,
+    q: np.ndarray,
+    goal: np.ndarray,
+    gain: float,
+    dt: float,
+    arrival: Arrival,
+) -> Plan:
     """Straight at ``goal``, or HOLD once arrived. Shared with individual control."""
     target = (float(goal[0]), float(goal[1]))
     if arrival.holds(float(np.hypot(*(goal - q)))):
         return Plan(cyborg_id, PlanMode.HOLD, algorithm, target_position=target)
-    return steer(cyborg_id, PlanMode.GO_TO_GOAL, algorithm, q, gain * (goal - q), dt, target_position=target)
+    return steer(
+        cyborg_id, PlanMode.GO_TO_GOAL, algorithm, q, gain * (goal - q), dt, target_position=target
+    )
 
 
 class GoalPlanner:
+    """The leader's planner (see the module docstring)."""
+
     def __init__(self, cyborg_id: int, params: GoalParams, goal: tuple[float, float]):
         self.cyborg_id = cyborg_id
         self.params = params
@@ -108,16 +141,18 @@ class GoalPlanner:
         self.arrival = Arrival(params.arrival_tolerance, params.goal_radius)
         self._history: deque[tuple[float, float]] = deque()  # (t s, distance to goal m)
         self._escape_until = -math.inf
-        self._escape_side = 1.0   # +1 left, -1 right; flips on every escape
+        self._escape_side = 1.0  # +1 left, -1 right; flips on every escape
         self._last_t = -math.inf  # s, stamp of the last state planned on
 
     def set_goal(self, goal: tuple[float, float]) -> None:
+        """Steer to a new goal point (m) from now on."""
         self.goal = np.asarray(goal, dtype=float)
         self.arrival.arrived = False
         self._history.clear()
         self._escape_until = -math.inf
 
     def plan(self, state: SwarmArrays) -> Plan:
+        """The leader's plan on ``state``."""
         p = self.params
         i = state.index_of(self.cyborg_id)
         if i is None or not state.tracked[i]:
@@ -135,14 +170,23 @@ class GoalPlanner:
             # Progress is measured only while going for the goal, so each retry gets a full window.
             self._record(t, distance)
             if not self._stalled(t):
-                return go_to(self.cyborg_id, ALGORITHM, q, self.goal, p.speed_gain, p.dt, self.arrival)
+                return go_to(
+                    self.cyborg_id, ALGORITHM, q, self.goal, p.speed_gain, p.dt, self.arrival
+                )
             self._escape_until = t + p.escape_duration
             self._escape_side = -self._escape_side
             self._history.clear()
         angle = math.atan2(to_goal[1], to_goal[0]) + self._escape_side * p.escape_angle
         v_des = p.speed_gain * distance * np.array([math.cos(angle), math.sin(angle)])
-        return steer(self.cyborg_id, PlanMode.GO_TO_GOAL, ALGORITHM, q, v_des, p.dt,
-                     target_position=(float(self.goal[0]), float(self.goal[1])))
+        return steer(
+            self.cyborg_id,
+            PlanMode.GO_TO_GOAL,
+            ALGORITHM,
+            q,
+            v_des,
+            p.dt,
+            target_position=(float(self.goal[0]), float(self.goal[1])),
+        )
 
     def _record(self, t: float, distance: float) -> None:
         self._history.append((t, distance))
@@ -151,4 +195,7 @@ class GoalPlanner:
 
     def _stalled(self, t: float) -> bool:
         t0, d0 = self._history[0]
-        return t - t0 >= self.params.stall_window and d0 - self._history[-1][1] < self.params.stall_progress
+        return (
+            t - t0 >= self.params.stall_window
+            and d0 - self._history[-1][1] < self.params.stall_progress
+        )

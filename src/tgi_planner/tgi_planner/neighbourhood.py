@@ -5,6 +5,7 @@ only the tracked cyborgs j with 0 < |q_j - q_i| <= r (the paper's N_i for r = r_
 r = r_free). Untracked cyborgs are left out: their positions are stale. Coincident cyborgs
 (distance 0) are left out as in the paper's definition, so no rule divides by zero.
 """
+
 from __future__ import annotations
 
 import math
@@ -23,9 +24,11 @@ MIN_TERM_DISTANCE = 1e-3
 
 @dataclass(frozen=True)
 class Neighbourhood:
-    rows: np.ndarray       # indices of the neighbours in the swarm state's arrays
-    ids: np.ndarray        # ids of the neighbours
-    offsets: np.ndarray    # (k, 2) m, q_j - q_i
+    """The cyborgs a follower senses, relative to it."""
+
+    rows: np.ndarray  # indices of the neighbours in the swarm state's arrays
+    ids: np.ndarray  # ids of the neighbours
+    offsets: np.ndarray  # (k, 2) m, q_j - q_i
     distances: np.ndarray  # (k,) m
     is_leader: np.ndarray  # (k,) bool
 
@@ -33,11 +36,18 @@ class Neighbourhood:
         return len(self.ids)
 
     def within(self, radius: float) -> "Neighbourhood":
+        """The neighbours within ``radius`` (m)."""
         return self.subset(self.distances <= radius)
 
     def subset(self, keep: np.ndarray) -> "Neighbourhood":
-        return Neighbourhood(self.rows[keep], self.ids[keep], self.offsets[keep], self.distances[keep],
-                             self.is_leader[keep])
+        """The neighbours where ``keep`` is true."""
+        return Neighbourhood(
+            self.rows[keep],
+            self.ids[keep],
+            self.offsets[keep],
+            self.distances[keep],
+            self.is_leader[keep],
+        )
 
     def relative_bearings(self, heading: float) -> np.ndarray:
         """Bearing of each neighbour from i, counter-clockwise from i's heading, in [0, 2 pi)."""
@@ -52,4 +62,10 @@ def sense(state: SwarmArrays, index: int, sensing_range: float, leader_id: int) 
     keep = state.tracked & (distances > 0.0) & (distances <= sensing_range)
     keep[index] = False
     rows = np.flatnonzero(keep)
-    return Neighbourhood(rows, state.id[rows].astype(int), offsets[rows], distances[rows], state.id[rows] == leader_id)
+    return Neighbourhood(
+        rows,
+        state.id[rows].astype(int),
+        offsets[rows],
+        distances[rows],
+        state.id[rows] == leader_id,
+    )

@@ -10,10 +10,12 @@ Executables:
 A planner plans once per control tick on the newest swarm state, and only when a state newer
 than the one it last planned on has arrived: no plans are made on stale data.
 """
+
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
+
 from geometry_msgs.msg import PointStamped
 from rclpy.node import Node
 
@@ -26,32 +28,58 @@ from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_msgs.msg import MotionPlan, SwarmState
 
-from .factory import (ALGORITHMS, FOLLOWER_DEFAULTS, HOST_DEFAULTS, LEADER_DEFAULTS, Planner, PlanningRound,
-                      build_follower, build_leader)
 from .boids import BoidsParams
+from .factory import (
+    ALGORITHMS,
+    FOLLOWER_DEFAULTS,
+    HOST_DEFAULTS,
+    LEADER_DEFAULTS,
+    Planner,
+    PlanningRound,
+    build_follower,
+    build_leader,
+)
 from .individual import IndividualParams
 from .leader import GoalParams
 from .plan import Plan
 from .tgi import TGIParams
 
-ALGORITHM_SPEC = ParamSpec("algorithm", "follower algorithm: tgi, boids or individual", one_of(*ALGORITHMS))
+ALGORITHM_SPEC = ParamSpec(
+    "algorithm", "follower algorithm: tgi, boids or individual", one_of(*ALGORITHMS)
+)
 FOLLOWER_ID_SPEC = ParamSpec("follower_id", "id of the follower this node plans for")
-FOLLOWERS_SPEC = ParamSpec("followers", "follower ids hosted in this process: 'all' or e.g. '1-5,9'")
-COMMON = (ParamSpec("control_rate", "Hz, how often a plan is made on the newest swarm state", POSITIVE),)
-GOAL_POSITION = ParamSpec("goal.position", "m, [x, y] of the goal in the arena frame (until /swarm/goal says otherwise)",
-                          Check(lambda v: len(v) == 2 and all(map(math.isfinite, v)), "two finite numbers"))
+FOLLOWERS_SPEC = ParamSpec(
+    "followers", "follower ids hosted in this process: 'all' or e.g. '1-5,9'"
+)
+COMMON = (
+    ParamSpec("control_rate", "Hz, how often a plan is made on the newest swarm state", POSITIVE),
+)
+GOAL_POSITION = ParamSpec(
+    "goal.position",
+    "m, [x, y] of the goal in the arena frame (until /swarm/goal says otherwise)",
+    Check(lambda v: len(v) == 2 and all(map(math.isfinite, v)), "two finite numbers"),
+)
 
 
 def specs_for(algorithm: str) -> tuple[ParamSpec, ...]:
     """The parameters a follower of ``algorithm`` declares."""
-    return COMMON + {"tgi": specs_of(TGIParams), "boids": specs_of(BoidsParams),
-                     "individual": (GOAL_POSITION, *specs_of(IndividualParams))}.get(algorithm, ())
+    return COMMON + {
+        "tgi": specs_of(TGIParams),
+        "boids": specs_of(BoidsParams),
+        "individual": (GOAL_POSITION, *specs_of(IndividualParams)),
+    }.get(algorithm, ())
 
 
 def plan_to_msg(plan: Plan, state: SwarmArrays) -> MotionPlan:
-    msg = MotionPlan(cyborg_id=plan.cyborg_id, mode=int(plan.mode), algorithm=plan.algorithm,
-                     weighted_neighbour_count=plan.weighted_neighbour_count,
-                     target_sector=plan.target_sector, target_cyborg_id=plan.target_cyborg_id)
+    """A plan as a MotionPlan, stamped with the state it was made on."""
+    msg = MotionPlan(
+        cyborg_id=plan.cyborg_id,
+        mode=int(plan.mode),
+        algorithm=plan.algorithm,
+        weighted_neighbour_count=plan.weighted_neighbour_count,
+        target_sector=plan.target_sector,
+        target_cyborg_id=plan.target_cyborg_id,
+    )
     msg.header.stamp.sec, msg.header.stamp.nanosec = to_parts(state.stamp)
     msg.header.frame_id = state.frame_id
     msg.target_position.x, msg.target_position.y = plan.message_target
@@ -82,7 +110,8 @@ class PlanningNode(Node):
 
 class StateFeed:
     """Subscribes /swarm/state on ``node`` and, once per control tick, has each planner node plan
-    on the newest state (:class:`PlanningRound`: only on a state newer than the last)."""
+    on the newest state (:class:`PlanningRound`: only on a state newer than the last).
+    """
 
     def __init__(self, node: Node, planners: list[PlanningNode], control_rate: float):
         self.node = node
@@ -104,28 +133,37 @@ class StateFeed:
             state = from_msg(msg)
         except ValueError as exc:
             self.bad_states += 1
-            self.node.get_logger().warning(f"dropped a malformed swarm state ({self.bad_states} so far): {exc}",
-                                           throttle_duration_sec=5.0)
+            self.node.get_logger().warning(
+                f"dropped a malformed swarm state ({self.bad_states} so far): {exc}",
+                throttle_duration_sec=5.0,
+            )
             return
         for planner, plan in zip(self.planners, self.round.plan(state)):
             planner.plans_pub.publish(plan_to_msg(plan, state))
 
 
 def configure_follower(follower_id: int | None) -> Configure:
-    """Parameters of a follower planner; ``follower_id`` None reads the ``follower_id`` parameter."""
+    """Parameters of a follower planner; ``follower_id`` None reads the ``follower_id``
+    parameter."""
+
     def configure(node: Node) -> tuple[Planner, float]:
         defaults = FOLLOWER_DEFAULTS.load()
         swarm = declare_swarm(node)
         cyborg_id = follower_id
         if cyborg_id is None:
             # no default in config/: each follower node is told its id (-1 = not given)
-            cyborg_id = declare_parameters(node, (FOLLOWER_ID_SPEC,), {"follower_id": -1})["follower_id"]
+            cyborg_id = declare_parameters(node, (FOLLOWER_ID_SPEC,), {"follower_id": -1})[
+                "follower_id"
+            ]
         if cyborg_id not in swarm.follower_ids:
-            raise ParameterError(f"follower_id must be a follower's id ({swarm.follower_ids[0]} to "
-                                 f"{swarm.follower_ids[-1]}, not the leader {swarm.leader_id}), got {cyborg_id}")
+            raise ParameterError(
+                f"follower_id must be a follower's id ({swarm.follower_ids[0]} to "
+                f"{swarm.follower_ids[-1]}, not the leader {swarm.leader_id}), got {cyborg_id}"
+            )
         algorithm = declare_parameters(node, (ALGORITHM_SPEC,), defaults)["algorithm"]
         v = declare_parameters(node, specs_for(algorithm), defaults)
         return build_follower(algorithm, cyborg_id, swarm, v), v["control_rate"]
+
     return configure
 
 
@@ -139,7 +177,9 @@ def parse_followers(text: str, swarm: SwarmDefinition) -> list[int]:
             lo, _, hi = part.strip().partition("-")
             ids.extend(range(int(lo), int(hi or lo) + 1))
     except ValueError:
-        raise ParameterError(f"followers must be 'all' or ids such as '1-5,9', got {text!r}") from None
+        raise ParameterError(
+            f"followers must be 'all' or ids such as '1-5,9', got {text!r}"
+        ) from None
     bad = [i for i in ids if i not in swarm.follower_ids]
     if bad:
         raise ParameterError(f"followers names ids that are not followers: {bad}")
@@ -147,14 +187,20 @@ def parse_followers(text: str, swarm: SwarmDefinition) -> list[int]:
 
 
 class LeaderPlannerNode(PlanningNode):
+    """The leader's planner as a node; the goal also from /swarm/goal."""
+
     def __init__(self) -> None:
         super().__init__("leader_planner", self._configure)
         self.create_subscription(PointStamped, "/swarm/goal", self._on_goal, LATCHED)
-        self.get_logger().info(f"leading to ({self.planner.goal[0]:.2f}, {self.planner.goal[1]:.2f}) m")
+        self.get_logger().info(
+            f"leading to ({self.planner.goal[0]:.2f}, {self.planner.goal[1]:.2f}) m"
+        )
 
     def _configure(self, node: Node) -> tuple[Planner, float]:
         swarm = declare_swarm(node)
-        v = declare_parameters(node, (*COMMON, GOAL_POSITION, *specs_of(GoalParams)), LEADER_DEFAULTS.load())
+        v = declare_parameters(
+            node, (*COMMON, GOAL_POSITION, *specs_of(GoalParams)), LEADER_DEFAULTS.load()
+        )
         return build_leader(swarm.leader_id, v), v["control_rate"]
 
     def _on_goal(self, msg: PointStamped) -> None:
@@ -166,12 +212,15 @@ class LeaderPlannerNode(PlanningNode):
 
 
 def follower_main() -> None:
+    """Run one follower planner."""
     main_for(lambda: PlanningNode("follower_planner", configure_follower(None)))
 
 
 def swarm_main() -> None:
     """Many follower planners in one process: one node each, fed by one shared subscription and
-    timer on the host node, so the executor's work does not grow with the number of nodes."""
+    timer on the host node, so the executor's work does not grow with the number of nodes.
+    """
+
     def make() -> list[Node]:
         host = Node("swarm_planners")
         nodes: list[Node] = [host]
@@ -179,7 +228,11 @@ def swarm_main() -> None:
             swarm = declare_swarm(host)
             v = declare_parameters(host, (FOLLOWERS_SPEC,) + COMMON, HOST_DEFAULTS.load())
             for i in parse_followers(v["followers"], swarm):
-                nodes.append(PlanningNode(f"follower_planner_{i:02d}", configure_follower(i), standalone=False))
+                nodes.append(
+                    PlanningNode(
+                        f"follower_planner_{i:02d}", configure_follower(i), standalone=False
+                    )
+                )
             StateFeed(host, nodes[1:], v["control_rate"])
             host.get_logger().info(f"planning {len(nodes) - 1} followers")
         except Exception:
@@ -187,8 +240,10 @@ def swarm_main() -> None:
                 n.destroy_node()
             raise
         return nodes
+
     main_for(make)
 
 
 def leader_main() -> None:
+    """Run the leader planner."""
     main_for(LeaderPlannerNode)

@@ -1,12 +1,13 @@
 """The output every planner produces: one Plan per cyborg per control tick."""
+
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
 import numpy as np
 
 from cyborg_common.contract import PlanMode
-
 
 # Below this |V_des| (m/s) there is no direction to steer in.
 MIN_DESIRED_SPEED = 1e-9
@@ -14,13 +15,15 @@ MIN_DESIRED_SPEED = 1e-9
 
 @dataclass(frozen=True)
 class Plan:
+    """One cyborg's plan for one control tick (a cyborg_msgs/MotionPlan)."""
+
     cyborg_id: int
     mode: PlanMode
     algorithm: str
-    weighted_neighbour_count: float = 0.0     # m_i
+    weighted_neighbour_count: float = 0.0  # m_i
     target_sector: int = -1
     target_cyborg_id: int = -1
-    target_position: tuple[float, float] | None = None   # m
+    target_position: tuple[float, float] | None = None  # m
     desired_velocity: tuple[float, float] | None = None  # m/s, V_des
     desired_position: tuple[float, float] | None = None  # m, q_des = q_i + V_des dt
 
@@ -52,12 +55,29 @@ class Plan:
         return math.atan2(self.desired_velocity[1], self.desired_velocity[0])
 
 
-def steer(cyborg_id: int, mode: PlanMode, algorithm: str, q_i: np.ndarray, v_des: np.ndarray, dt: float,
-          **fields) -> Plan:
+def steer(
+    cyborg_id: int,
+    mode: PlanMode,
+    algorithm: str,
+    q_i: np.ndarray,
+    v_des: np.ndarray,
+    dt: float,
+    **fields,
+) -> Plan:
     """A plan with desired motion V_des from q_i (HOLD if V_des vanishes: no direction to steer)."""
     if not np.all(np.isfinite(v_des)) or float(np.hypot(*v_des)) < MIN_DESIRED_SPEED:
-        return Plan(cyborg_id, PlanMode.HOLD, algorithm, **{k: v for k, v in fields.items()
-                                                             if k == "weighted_neighbour_count"})
+        return Plan(
+            cyborg_id,
+            PlanMode.HOLD,
+            algorithm,
+            **{k: v for k, v in fields.items() if k == "weighted_neighbour_count"},
+        )
     q_des = q_i + v_des * dt
-    return Plan(cyborg_id, mode, algorithm, desired_velocity=(float(v_des[0]), float(v_des[1])),
-                desired_position=(float(q_des[0]), float(q_des[1])), **fields)
+    return Plan(
+        cyborg_id,
+        mode,
+        algorithm,
+        desired_velocity=(float(v_des[0]), float(v_des[1])),
+        desired_position=(float(q_des[0]), float(q_des[1])),
+        **fields,
+    )

@@ -34,6 +34,7 @@ Choices the paper leaves open, and what is done here:
 - Untracked follower: HOLD (its own position is stale).
 - V_des that vanishes (repulsion cancelling attraction): HOLD, there is no direction.
 """
+
 from __future__ import annotations
 
 import math
@@ -47,7 +48,6 @@ from cyborg_common.parameter import FINITE, POSITIVE, Check, at_least, check_fie
 from cyborg_common.swarm_state import SwarmArrays
 
 from .neighbourhood import MIN_TERM_DISTANCE, TWO_PI, Neighbourhood, sense
-
 from .plan import Plan, steer
 
 ALGORITHM = "tgi"
@@ -55,14 +55,19 @@ ALGORITHM = "tgi"
 
 @dataclass(frozen=True)
 class TGIParams:
+    """The TGI rule's ranges, threshold, sectors, leader weight and gains."""
+
     SECTION: ClassVar[str] = "tgi."
 
     sensing_range: float = param("m, r_s: a follower senses cyborgs within it", POSITIVE)
     free_range: float = param("m, r_free < r_s: neighbours within it count toward m_i", POSITIVE)
     free_threshold: int = param("M: free motion when m_i > M", at_least(0))
     sectors: int = param("s: sectors the sensing range is divided into", at_least(2))
-    leader_weight: float = param("followers the leader counts as in m_i and in sectors; 0 means N, the number of "
-                                 "followers, as the paper counts it", Check(lambda v: v >= 1, ">= 1 (or 0 for N)"))
+    leader_weight: float = param(
+        "followers the leader counts as in m_i and in sectors; 0 means N, the number of "
+        "followers, as the paper counts it",
+        Check(lambda v: v >= 1, ">= 1 (or 0 for N)"),
+    )
     k_m: float = param("1/s, weight k_m of the attraction f_m = p_target - q_i", FINITE)
     k_r: float = param("m^2/s, weight k_r of the repulsion f_r (0 disables it)", FINITE)
     dt: float  # s, q_des = q_i + V_des dt: one control period
@@ -70,8 +75,11 @@ class TGIParams:
     def __post_init__(self) -> None:
         check_fields(self)
         if not self.free_range < self.sensing_range:
-            raise ValueError(f"parameter 'tgi.free_range' = {self.free_range!r} is invalid: must be < tgi.sensing_range "
-                             f"({self.sensing_range:g} m)")
+            raise ValueError(
+                f"parameter 'tgi.free_range' = {self.free_range!r} is invalid: must be < "
+                "tgi.sensing_range "
+                f"({self.sensing_range:g} m)"
+            )
         if not self.dt > 0:
             raise ValueError(f"the control period dt must be > 0 s, got {self.dt}")
 
@@ -91,8 +99,8 @@ def target_sector(sector_index: np.ndarray, weights: np.ndarray, sectors: int) -
     scores = np.bincount(sector_index, weights=weights, minlength=sectors)
     best = np.flatnonzero(scores >= scores.max() - 1e-9)
     centres = (best + 0.5) * (TWO_PI / sectors)
-    turn = np.minimum(centres, TWO_PI - centres)          # |turn| needed to face the centre
-    is_right = centres > math.pi                          # an equal right turn ranks after the left one
+    turn = np.minimum(centres, TWO_PI - centres)  # |turn| needed to face the centre
+    is_right = centres > math.pi  # an equal right turn ranks after the left one
     return int(best[np.lexsort((is_right, np.round(turn, 12)))[0]])
 
 
@@ -111,7 +119,8 @@ def target_cyborg(members: Neighbourhood) -> int:
 
 
 def repulsion(neighbours: Neighbourhood) -> np.ndarray:
-    """f_r = -sum_j (q_j - q_i) / |q_j - q_i|^2 over N_i (1/m); distances below 1 mm count as 1 mm."""
+    """f_r = -sum_j (q_j - q_i) / |q_j - q_i|^2 over N_i (1/m); distances below 1 mm count as 1
+    mm."""
     if len(neighbours) == 0:
         return np.zeros(2)
     d = np.maximum(neighbours.distances, MIN_TERM_DISTANCE)
@@ -125,9 +134,12 @@ class TGIFollower:
         self.cyborg_id = cyborg_id
         self.leader_id = leader_id
         self.params = params
-        self.last_seen_leader: tuple[float, float] | None = None  # m, leader's position when last sensed
+        self.last_seen_leader: tuple[float, float] | None = (
+            None  # m, leader's position when last sensed
+        )
 
     def plan(self, state: SwarmArrays) -> Plan:
+        """This follower's plan on ``state``: free motion, move toward the crowd, or hold."""
         p = self.params
         i = state.index_of(self.cyborg_id)
         if i is None or not state.tracked[i]:
@@ -138,7 +150,9 @@ class TGIFollower:
 
         m_i = weighted_count(n_i.within(p.free_range), p.leader_weight)
         if m_i > p.free_threshold:
-            return Plan(self.cyborg_id, PlanMode.FREE_MOTION, ALGORITHM, weighted_neighbour_count=m_i)
+            return Plan(
+                self.cyborg_id, PlanMode.FREE_MOTION, ALGORITHM, weighted_neighbour_count=m_i
+            )
 
         leader_lost = self._leader_untracked(state)
         if leader_lost and self.last_seen_leader is not None:
@@ -154,15 +168,33 @@ class TGIFollower:
         k = target_sector(sectors, weights, p.sectors)
         members = n_i.subset(sectors == k)
         t = target_cyborg(members)
-        return self._toward(q_i, q_i + members.offsets[t], n_i, m_i, sector=k, target_id=int(members.ids[t]))
+        return self._toward(
+            q_i, q_i + members.offsets[t], n_i, m_i, sector=k, target_id=int(members.ids[t])
+        )
 
-    def _toward(self, q_i: np.ndarray, target: np.ndarray, n_i: Neighbourhood, m_i: float,
-                sector: int, target_id: int) -> Plan:
+    def _toward(
+        self,
+        q_i: np.ndarray,
+        target: np.ndarray,
+        n_i: Neighbourhood,
+        m_i: float,
+        sector: int,
+        target_id: int,
+    ) -> Plan:
         p = self.params
         v_des = p.k_m * (target - q_i) + p.k_r * repulsion(n_i)
-        return steer(self.cyborg_id, PlanMode.MOVE_TOWARD_CROWD, ALGORITHM, q_i, v_des, p.dt,
-                     weighted_neighbour_count=m_i, target_sector=sector, target_cyborg_id=target_id,
-                     target_position=(float(target[0]), float(target[1])))
+        return steer(
+            self.cyborg_id,
+            PlanMode.MOVE_TOWARD_CROWD,
+            ALGORITHM,
+            q_i,
+            v_des,
+            p.dt,
+            weighted_neighbour_count=m_i,
+            target_sector=sector,
+            target_cyborg_id=target_id,
+            target_position=(float(target[0]), float(target[1])),
+        )
 
     def _leader_untracked(self, state: SwarmArrays) -> bool:
         li = state.index_of(self.leader_id)

@@ -1,0 +1,78 @@
+"""Every benchmark runs in a smoke size, so none can rot: each prints its figures as JSON on its
+last line, and they are figures (positive, finite), not placeholders.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+import pytest
+
+from graph_harness import ROOT
+
+BENCH = ROOT / "benchmarks"
+
+
+def run(argv: list[str], timeout: float = 200) -> dict:
+    r = subprocess.run(
+        argv, capture_output=True, text=True, timeout=timeout, env=os.environ.copy(), cwd=ROOT
+    )
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def positive_numbers(tree) -> list[float]:
+    if isinstance(tree, dict):
+        return [x for v in tree.values() for x in positive_numbers(v)]
+    return [tree] if isinstance(tree, (int, float)) else []
+
+
+def test_bench_sim_through_its_script():
+    result = run(
+        ["bash", str(ROOT / "scripts/bench_sim.sh"), "--sizes", "20,100", "--seconds", "2"]
+    )
+    assert set(result["rtf"]) == {"20", "100"}
+    assert all(math.isfinite(v) and v > 1 for v in result["rtf"].values())  # faster than real time
+
+
+def test_bench_headless():
+    result = run(
+        [
+            sys.executable,
+            str(BENCH / "bench_headless.py"),
+            "--algorithms",
+            "tgi,individual",
+            "--duration",
+            "5",
+        ]
+    )
+    assert result["duration_s"] == 5 and set(result["wall_s"]) == {"tgi", "individual"}
+    assert all(0 < v < 60 for v in result["wall_s"].values())
+
+
+def test_bench_msg_layout():
+    result = run(
+        [sys.executable, str(BENCH / "bench_msg_layout.py"), "--sizes", "20", "--repeat", "20"]
+    )
+    assert result and all(math.isfinite(v) and v > 0 for v in positive_numbers(result))
+
+
+@pytest.mark.graph
+def test_bench_planner_hosting():
+    result = run(
+        [
+            sys.executable,
+            str(BENCH / "bench_planner_hosting.py"),
+            "--followers",
+            "3",
+            "--seconds",
+            "2",
+        ]
+    )
+    hosting = result["planner_hosting"]
+    assert set(hosting) == {"processes", "one_process"}
+    assert hosting["processes"]["processes"] >= 3 and hosting["one_process"]["plans_per_s"] > 0

@@ -1,0 +1,86 @@
+"""The repository's own checks: ruff (the rules in ruff.toml),
+shellcheck on every script, and every Python import of a package declared in its package.xml.
+"""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from graph_harness import ROOT
+
+SRC = ROOT / "src"
+PACKAGES = sorted(p.parent for p in SRC.glob("*/package.xml"))
+
+# rosdep keys of the third-party modules the packages import (module -> key)
+ROSDEP_KEY = {
+    "numpy": "python3-numpy",
+    "scipy": "python3-scipy",
+    "yaml": "python3-yaml",
+    "matplotlib": "python3-matplotlib",
+    "serial": "python3-serial",
+    "tqdm": "python3-tqdm",
+    # not in Debian: rosdep's pip keys
+    "pymunk": "python3-pymunk-pip",
+    "rosbags": "python3-rosbags-pip",
+    "mcap": "python3-mcap-pip",
+}
+
+
+def test_ruff_finds_nothing():
+    r = subprocess.run(
+        [sys.executable, "-m", "ruff", "check", "--no-cache", str(ROOT)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
+    assert r.returncode == 0, r.stdout[-6000:] + r.stderr[-2000:]
+
+
+def test_ruff_format_changes_nothing():
+    r = subprocess.run(
+        [sys.executable, "-m", "ruff", "format", "--check", "--no-cache", str(ROOT)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
+    assert r.returncode == 0, r.stdout[-6000:] + r.stderr[-2000:]
+
+
+def test_shellcheck_finds_nothing():
+    scripts = sorted(str(p) for p in (ROOT / "scripts").glob("*.sh")) + [str(ROOT / ".ci" / "run")]
+    r = subprocess.run(
+        ["shellcheck", "-x", *scripts], capture_output=True, text=True, cwd=ROOT / "scripts"
+    )
+    assert r.returncode == 0, r.stdout[-6000:] + r.stderr[-2000:]
+
+
+def imported_modules(package: Path) -> set[str]:
+    names: set[str] = set()
+    for path in (package / package.name).rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.Import):
+                names |= {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names.add(node.module.split(".")[0])
+    return names - set(sys.stdlib_module_names) - {"__future__", package.name}
+
+
+def declared(package: Path) -> set[str]:
+    root = ET.parse(package / "package.xml").getroot()
+    return {e.text.strip() for tag in ("depend", "exec_depend") for e in root.iter(tag)}
+
+
+@pytest.mark.parametrize(
+    "package", [p for p in PACKAGES if (p / p.name).is_dir()], ids=lambda p: p.name
+)
+def test_every_import_is_an_exec_depend(package: Path):
+    needed = {ROSDEP_KEY.get(m, m) for m in imported_modules(package)}
+    assert needed - declared(package) == set(), (
+        f"{package.name}/package.xml lacks these exec_depends"
+    )
