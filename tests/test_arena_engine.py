@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from arena_factory import arena, engine
-from arena_sim.engine import Channel, wrap
+from arena_sim.behaviour import wrap
 from arena_sim.mocap import MocapParams, ScriptedOcclusion
+from backpack_radio.protocol import Channel
 from cyborg_common.contract import ArenaEventKind, Condition
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 from .config import Defaults
@@ -52,10 +53,10 @@ class SwarmDefinition:
         """Every cyborg's id, 0 .. size-1."""
         return range(self.size)
 
-    @property
-    def bodies(self) -> list[str]:
-        """The mocap body name of each cyborg, in id order."""
-        return [self.body_name(i) for i in self.ids]
+    @cached_property
+    def bodies(self) -> tuple[str, ...]:
+        """The mocap body name of each cyborg, in id order (made once: hot paths ask for it)."""
+        return tuple(self.body_name(i) for i in self.ids)
 
     def body_name(self, cyborg_id: int) -> str:
         """The mocap body name of one cyborg."""

@@ -133,7 +133,6 @@ class HeadlessGraph:
         self.algorithm, self.seed = algorithm, seed
         sim = spec[ARENA_SIM].values()
         self.swarm = swarm_from_values(sim)
-        self.bodies = self.swarm.bodies
         world = build_world(sim, self.swarm)
         self.arena, self.engine = world.arena, world.engine
         self.link = LoopbackLink(world.station)
@@ -180,7 +179,7 @@ class HeadlessGraph:
         for frame in result.mocap:
             for i in np.flatnonzero(frame.visible):
                 stamp, position, orientation = self.deliver_pose(frame, i)
-                self.estimator.add_pose(self.bodies[i], stamp, t, position, orientation)
+                self.estimator.add_pose(self.swarm.bodies[i], stamp, t, position, orientation)
             if self.publish_on_frame:
                 self._publish_state(t)
         if not self.publish_on_frame and self.state_timer.due(t):

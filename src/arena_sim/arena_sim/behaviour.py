@@ -1,0 +1,268 @@
+"""The insects' behaviour model (no rclpy): how a cyborg insect responds to stimuli, walks,
+rests, turns, avoids, climbs, entangles, wedges, overturns and recovers.
+
+:class:`InsectBehaviour` is the behaviour half of :class:`arena_sim.engine.ArenaEngine`: it reads
+and writes the engine's per-insect arrays (``mode``, ``pos``, ``heading``, ...) and draws from its
+seeded generator, in a fixed order, so a seed gives one run. Every value comes from the
+:class:`~arena_sim.model.InsectModel` (its sources: this package's README). The engine calls,
+each step: :meth:`_take_effect`, :meth:`_bouts`, :meth:`_motion`, then the physics, then
+:meth:`_hazards`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from backpack_radio.protocol import Channel  # the backpack's stimulation channels
+from cyborg_common.contract import MAX_AMPLITUDE_V, ArenaEventKind, Condition
+
+__all__ = [
+    "ENTANGLED",
+    "OVERTURNED",
+    "REST",
+    "RESPOND",
+    "WALK",
+    "WEDGED",
+    "Event",
+    "InsectBehaviour",
+    "wrap",
+]
+
+# Plain ints for the hot paths (an IntEnum attribute lookup costs about a microsecond).
+WALK, REST, RESPOND, ENTANGLED, WEDGED, OVERTURNED = (int(m) for m in Condition)
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something that happened to insects at a time and place (an /arena/events message)."""
+
+    kind: ArenaEventKind
+    time: float  # s
+    ids: tuple[int, ...]
+    position: tuple[float, float]
+
+
+def wrap(a: np.ndarray | float) -> np.ndarray | float:
+    """Angles (rad) wrapped into [-pi, pi)."""
+    return np.mod(np.asarray(a) + math.pi, 2 * math.pi) - math.pi
+
+
+class InsectBehaviour:
+    """The behaviour model's methods over the engine's state (see the module docstring)."""
+
+    @property
+    def responsiveness(self) -> np.ndarray:
+        """0..1: habituation lowers it toward the floor, rest restores it."""
+        m = self.model
+        return m.habituation_floor + (1 - m.habituation_floor) / (
+            1 + self.habituation / m.habituation_half
+        )
+
+    def _take_effect(self, events: list[Event]) -> None:
+        m, rng = self.model, self.rng
+        due = np.flatnonzero(self.pending_time <= self.t)
+        if len(due) == 0:
+            return
+        self.pending_time[due] = math.inf
+        for i in due:
+            amplitude, channel = self.pending_amplitude[i], Channel(self.pending_channel[i])
+            if self.mode[i] in (OVERTURNED, ENTANGLED) or amplitude < m.min_response_voltage:
+                continue
+            if rng.random() >= self.ind.response_probability[i] * self.responsiveness[i]:
+                continue
+            if self.mode[i] == WEDGED:
+                if rng.random() >= m.wedge_free_probability:
+                    continue
+                events.append(self._event(ArenaEventKind.FREED, [i]))
+            extra = amplitude - 1.0
+            r = self.responsiveness[i]
+            if channel == Channel.CERCI:
+                speed = self.ind.accel_speed[i] * (0.8 + 0.2 * amplitude / MAX_AMPLITUDE_V)
+                self.resp_turn[i] = 0.0
+                self.resp_speed[i] = speed
+                self.resp_until[i] = self.t + self.ind.accel_distance[i] * (0.6 + 0.4 * r) / speed
+            else:
+                angle = (
+                    self.ind.turn_angle[i]
+                    * max(0.2, 1 + m.turn_angle_per_volt * extra)
+                    * (0.5 + 0.5 * r)
+                )
+                angle *= rng.uniform(0.85, 1.15)
+                rate = self.ind.turn_rate[i]
+                self.resp_turn[i] = rate if channel == Channel.LEFT_ANTENNA else -rate
+                self.resp_speed[i] = (
+                    0.5 * self.ind.walk_speed[i] * (1 + m.run_speed_per_volt * extra)
+                )
+                self.resp_until[i] = self.t + angle / rate
+            self.mode[i] = RESPOND
+
+    def _bouts(self) -> None:
+        m, dt, rng = self.model, self.dt, self.rng
+        ended = (self.mode == RESPOND) & (self.resp_until <= self.t)
+        self.mode[ended] = WALK
+        sheltered = self.arena.obstacle_distance(self.pos) < m.shelter_range
+        factor = np.where(sheltered, m.shelter_rest_factor, 1.0)
+        u = rng.random(self.n)
+        to_rest = (self.mode == WALK) & (u < dt * factor / m.walk_bout_mean)
+        to_walk = (self.mode == REST) & (u < dt / (m.rest_bout_mean * factor))
+        self.mode[to_rest] = REST
+        self.mode[to_walk] = WALK
+
+    def _motion(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        m, dt, rng = self.model, self.dt, self.rng
+        ground_speed, ground_turn = self.arena.ground_scales(self.pos)
+        # correlated random turning (Ornstein-Uhlenbeck)
+        self.noise += -self.noise * dt / m.turn_tau + m.turn_noise * math.sqrt(
+            2 * dt / m.turn_tau
+        ) * rng.normal(size=self.n)
+        direction = np.column_stack((np.cos(self.heading), np.sin(self.heading)))
+        omega = self.noise * ground_turn
+        # antennae: follow a wall or rock felt ahead, along its surface
+        head = self.pos + direction * (self.ind.length / 2 + m.antenna_reach)[:, None]
+        felt = self.arena.obstacle_distance(head) < 0.005
+        if felt.any():
+            normal = self.arena.obstacle_normal(head[felt])
+            tangent = np.column_stack((-normal[:, 1], normal[:, 0]))
+            flip = np.sum(tangent * direction[felt], axis=1) < 0
+            tangent[flip] *= -1
+            target = np.arctan2(
+                tangent[:, 1] + 0.3 * normal[:, 1], tangent[:, 0] + 0.3 * normal[:, 0]
+            )
+            omega[felt] = m.wall_follow_gain * wrap(target - self.heading[felt])
+        # neighbours ahead: turn away, slow down
+        slow = np.ones(self.n)
+        pairs = cKDTree(self.pos).query_pairs(m.avoid_range, output_type="ndarray")
+        if len(pairs):
+            avoid = np.zeros(self.n)
+            for a, b in ((pairs[:, 0], pairs[:, 1]), (pairs[:, 1], pairs[:, 0])):
+                d = self.pos[b] - self.pos[a]
+                dist = np.hypot(d[:, 0], d[:, 1])
+                bearing = wrap(np.arctan2(d[:, 1], d[:, 0]) - self.heading[a])
+                ahead = np.abs(bearing) < m.avoid_cone
+                push = np.where(ahead, -np.sign(bearing) * (1 - dist / m.avoid_range), 0.0)
+                np.add.at(avoid, a, push)
+                np.minimum.at(slow, a[ahead], m.avoid_slowdown)
+            responding = self.mode == RESPOND
+            omega += m.avoid_gain * avoid * np.where(responding, m.response_avoidance, 1.0)
+            slow = np.where(responding, 1.0, slow)
+        omega = np.clip(omega, -m.max_turn_rate, m.max_turn_rate)
+        # hills: uphill slows, a side slope drifts the insect downhill
+        slope = self._slope
+        uphill = np.sum(slope * direction, axis=1)
+        terrain = np.clip(1 - m.uphill_slowdown * np.maximum(uphill, 0.0), 0.1, 1.0)
+        speed = self.ind.walk_speed * ground_speed * terrain * slow
+        drift = -m.slope_drift * slope
+        mode = self.mode
+        responding = mode == RESPOND
+        speed = np.where(responding, self.resp_speed * ground_speed * terrain, speed)
+        omega = np.where(responding, self.resp_turn + 0.2 * omega, omega)
+        entangled = mode == ENTANGLED
+        speed = np.where(entangled, speed * m.entangled_speed_factor, speed)
+        still = (mode == REST) | (mode == WEDGED) | (mode == OVERTURNED)
+        speed[still] = 0.0
+        omega[still] = 0.0
+        drift[(mode == WEDGED) | (mode == REST)] = 0.0
+        # an entangled climber moves on top of its partner
+        climbing = np.flatnonzero(entangled & (self.partner >= 0))
+        if len(climbing):
+            to_partner = self.pos[self.partner[climbing]] - self.pos[climbing]
+            drift[climbing] += 0.5 * to_partner
+        return speed, omega, drift
+
+    def _hazards(self, events: list[Event]) -> None:
+        m, dt, rng = self.model, self.dt, self.rng
+        responding = self.mode == RESPOND
+        # entanglements end
+        for i in np.flatnonzero((self.mode == ENTANGLED) & (self.entangled_until <= self.t)):
+            if self.mode[i] != ENTANGLED:
+                continue  # ended with its partner just before
+            pair = [i, int(self.partner[i])]
+            events.append(self._event(ArenaEventKind.ENTANGLEMENT_END, pair))
+            for k in pair:
+                self.mode[k], self.partner[k], self.disentangled_at[k] = WALK, -1, self.t
+        # entanglements start: insects in contact, one driven into the other
+        for i, j in sorted(self.physics.contacts):
+            if self.mode[i] in (ENTANGLED, OVERTURNED) or self.mode[j] in (ENTANGLED, OVERTURNED):
+                continue
+            if (
+                self.t - max(self.disentangled_at[i], self.disentangled_at[j])
+                < m.entangle_refractory
+            ):
+                continue  # just separated: climbing off, not on
+            rate = sum(
+                m.entangle_rate_stimulated
+                if responding[k]
+                else (m.entangle_rate_free if self.mode[k] == WALK else 0.0)
+                for k in (i, j)
+            )
+            if rng.random() < 1 - math.exp(-rate * dt):
+                until = self.t + m.entangle_duration_median * math.exp(
+                    rng.normal(0, m.entangle_duration_sigma)
+                )
+                for k, other in ((i, j), (j, i)):
+                    self.mode[k], self.entangled_until[k], self.partner[k] = ENTANGLED, until, other
+                events.append(self._event(ArenaEventKind.ENTANGLEMENT_START, [i, j]))
+            elif responding[i] or responding[j]:
+                for k in (i, j):
+                    if self.mode[k] != OVERTURNED and rng.random() < m.collision_overturn_rate * dt:
+                        self._overturn(k, events)
+        # wedging: a moving insect in contact with a rock (body or head) can catch on its edge
+        head = (
+            self.pos
+            + np.column_stack((np.cos(self.heading), np.sin(self.heading)))
+            * (self.ind.length / 2)[:, None]
+        )
+        touching = (
+            np.minimum(
+                self.arena.rock_distance(self.pos) - m.body_width / 2,
+                self.arena.rock_distance(head),
+            )
+            < m.contact_margin + 0.005
+        )
+        caught = (
+            touching & ((self.mode == WALK) | responding) & (rng.random(self.n) < m.wedge_rate * dt)
+        )
+        for i in np.flatnonzero(caught):
+            self.mode[i] = WEDGED
+            events.append(self._event(ArenaEventKind.WEDGED, [int(i)]))
+        freed = (self.mode == WEDGED) & (rng.random(self.n) < m.wedge_self_free_rate * dt)
+        for i in np.flatnonzero(freed):
+            self.mode[i] = WALK
+            events.append(self._event(ArenaEventKind.FREED, [i]))
+        # overturns on steep slopes
+        steep = np.hypot(self._slope[:, 0], self._slope[:, 1]) - m.overturn_slope
+        moving = (self.mode == WALK) | responding
+        tipped = (
+            moving
+            & (steep > 0)
+            & (rng.random(self.n) < m.overturn_rate_per_slope * np.maximum(steep, 0) * dt)
+        )
+        for i in np.flatnonzero(tipped):
+            self._overturn(i, events)
+        # recovery: fast with a neighbour to grasp, slow alone
+        over = np.flatnonzero(self.mode == OVERTURNED)
+        if len(over):
+            tree = cKDTree(self.pos)
+            for i in over:
+                aided = len(tree.query_ball_point(self.pos[i], m.aid_range)) > 1
+                mean = m.recovery_aided_mean if aided else m.recovery_self_mean
+                if rng.random() < dt / mean:
+                    self.mode[i] = WALK
+                    events.append(self._event(ArenaEventKind.RECOVERY, [i]))
+        # the goal
+        arrived = self.arena.in_goal(self.pos) & ~self.reached_goal
+        for i in np.flatnonzero(arrived):
+            self.reached_goal[i] = True
+            events.append(self._event(ArenaEventKind.REACHED_GOAL, [i]))
+
+    def _overturn(self, i: int, events: list[Event]) -> None:
+        self.mode[i] = OVERTURNED
+        events.append(self._event(ArenaEventKind.OVERTURN, [i]))
+
+    def _event(self, kind: ArenaEventKind, ids: list[int]) -> Event:
+        p = self.pos[ids].mean(axis=0)
+        return Event(kind, self.t, tuple(int(i) for i in ids), (float(p[0]), float(p[1])))
