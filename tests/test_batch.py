@@ -1,14 +1,15 @@
-"""batch: one seed run both ways, on the headless engines and through the ROS graph; their metrics
-agree within the stated tolerance. The graph differs only by transport (DDS delays and losses),
-but that is enough for a trial's randomness to diverge: the graph gives a different draw each
-run, and the headless run is one draw too. Measured over six graph runs of seed 1 for 60 s
-(headless: followers' autonomy 0.825, stimulated time 10.5 s, 422 pulses): autonomy 0.81 to
-0.87 (mean 0.84, sd 0.02), stimulated time 8.1 to 11.3 s (sd 1.2 s), pulses 337 to 458 (sd 44),
-durations 60.1 to 60.4 s. The tolerances are about three standard deviations of the graph's
-spread beyond that, so the check fails on wiring (a parameter, a rate, a lost topic), not on
-chance: durations within 1 s (the world holds at t = 0 until the graph takes its mocap),
-autonomy within 0.08, stimulated time and pulses within 45 %. The leader's autonomy is one
-insect's (0.74 to 0.86 in those runs), so it is not a check of the wiring.
+"""batch: the headless transport and the ROS graph agree in distribution.
+
+A graph trial is a different draw of its seed every time it runs (DDS timing makes the
+randomness diverge), so one graph run of seed 1 is compared with the spread of headless trials
+over seeds 1 to 6, not with headless seed 1 alone. Measured for 60 s trials: headless seeds 1 to
+6 gave followers' autonomy 0.83 to 0.86, stimulated time 8.2 to 10.3 s, pulses 339 to 425; four
+graph runs of seed 1 gave 0.805 to 0.866, 8.1 to 11.7 s and 340 to 475 (the graph stimulates a
+little more on average: its control chain acts on older states). The graph must lie within five
+headless standard deviations of the headless mean, which a wiring fault (a rate, a parameter, a
+lost topic, a missing hop) leaves and chance does not, and its duration within 1 s (the world
+holds at t = 0 until the graph takes its mocap). The leader's autonomy is one insect's, so it is
+not a check of the wiring.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import json
 import os
 import subprocess
 
+import numpy as np
 import pytest
 
 from graph_harness import ROOT
@@ -28,7 +30,7 @@ pytestmark = pytest.mark.graph
 
 @pytest.mark.timeout(300)
 def test_one_seed_headless_and_through_the_graph_agree(tmp_path):
-    headless = compute_metrics(run_trial("tgi", 1, "paper", 60.0))
+    headless = [compute_metrics(run_trial("tgi", seed, "paper", 60.0)) for seed in range(1, 7)]
     r = subprocess.run(
         [
             "bash",
@@ -51,16 +53,13 @@ def test_one_seed_headless_and_through_the_graph_agree(tmp_path):
     assert r.returncode == 0, r.stderr[-3000:]
     summary = json.loads((tmp_path / "summary.json").read_text())
     graph = summary["algorithms"]["tgi"]["runs"][0]
-    assert summary["trials"] == 1 and graph["seed"] == headless["seed"] == 1
-    assert graph["cyborgs"] == headless["cyborgs"] == 20
-    assert abs(graph["duration_s"] - headless["duration_s"]) < 1.0
-    assert abs(graph["autonomy_followers"] - headless["autonomy_followers"]) < 0.08
-    for key in ("stimulated_time_followers_s", "pulses_total"):
-        assert abs(graph[key] - headless[key]) <= 0.45 * headless[key], (
-            key,
-            graph[key],
-            headless[key],
-        )
+    assert summary["trials"] == 1 and graph["seed"] == headless[0]["seed"] == 1
+    assert graph["cyborgs"] == headless[0]["cyborgs"] == 20
+    assert abs(graph["duration_s"] - headless[0]["duration_s"]) < 1.0
+    for key in ("autonomy_followers", "stimulated_time_followers_s", "pulses_total"):
+        values = np.array([h[key] for h in headless])
+        low, high = values.mean() - 5 * values.std(), values.mean() + 5 * values.std()
+        assert low <= graph[key] <= high, (key, graph[key], values.tolist())
 
 
 def test_summary_has_mean_std_and_runs_per_algorithm():

@@ -29,7 +29,7 @@ from cyborg_common.ros2_run import command
 from . import figures
 from .graph import SimExperiment, sim_graph
 from .headless import HeadlessGraph
-from .metrics import RunData, compute_metrics
+from .metrics import MEASURES, RunData, compute_metrics
 
 
 def run_trial(
@@ -98,20 +98,6 @@ def summarise(results: dict[str, list[dict]], trials: int) -> dict:
     return out
 
 
-TABLE_KEYS = (
-    "autonomy_leader",
-    "autonomy_followers",
-    "stimulated_time_followers_s",
-    "pulses_total",
-    "entanglements",
-    "arrived_fraction",
-    "leader_time_to_goal_s",
-    "min_pair_distance_m",
-    "overturns",
-    "duration_s",
-)
-
-
 def summary_markdown(summary: dict) -> str:
     """The summary as a markdown table with its figures."""
     algos = list(summary["algorithms"])
@@ -121,7 +107,7 @@ def summary_markdown(summary: dict) -> str:
         "| metric | " + " | ".join(algos) + " |",
         "|---|" + "---:|" * len(algos),
     ]
-    for k in TABLE_KEYS:
+    for k in MEASURES:
         cells = []
         for a in algos:
             m, s = summary["algorithms"][a]["mean"].get(k), summary["algorithms"][a]["std"].get(k)

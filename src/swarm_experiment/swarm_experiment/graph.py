@@ -33,9 +33,12 @@ __all__ = [
     "RADIO",
     "RECORDER",
     "TRACKER",
+    "KINDS",
+    "NodeKind",
     "NodeSpec",
     "SimExperiment",
     "goal_of",
+    "node",
     "real_graph",
     "replan_graph",
     "ros_value",
@@ -53,6 +56,27 @@ RECORDER, BRIDGE, PLANNERS, LEADER, TRACKER, RADIO, ARENA_SIM = (
     "arena_sim",
 )
 REPLANNED_TOPICS = ("/swarm/state", "/swarm/plans", "/swarm/stimulus", "/radio/applied")
+
+
+@dataclass(frozen=True)
+class NodeKind:
+    """What a node of the graph is, whichever graph it is in."""
+
+    package: str
+    executable: str
+    defaults: Defaults | None  # its section of config/ (None: not a core's node)
+    ready: str  # what its log says once it serves
+
+
+KINDS = {
+    RECORDER: NodeKind("swarm_bag", "record", None, "recording"),
+    BRIDGE: NodeKind("mocap_bridge", "mocap_bridge", BRIDGE_DEFAULTS, "bridging"),
+    PLANNERS: NodeKind("tgi_planner", "swarm_planners", HOST_DEFAULTS, "planning"),
+    LEADER: NodeKind("tgi_planner", "leader_planner", LEADER_DEFAULTS, "leading to"),
+    TRACKER: NodeKind("stim_tracker", "stim_tracker", TRACKER_DEFAULTS, "tracking"),
+    RADIO: NodeKind("backpack_radio", "backpack_radio", RADIO_DEFAULTS, "radio over"),
+    ARENA_SIM: NodeKind("arena_sim", "arena_sim", ARENA_DEFAULTS, "world started"),
+}
 
 
 @dataclass(frozen=True)
@@ -147,87 +171,54 @@ class SimExperiment:
         return (float(a.goal_center[0]), float(a.goal_center[1]), float(a.goal_radius))
 
 
+def node(
+    name: str,
+    parameters: Mapping[str, Any] | None = None,
+    arguments: tuple[str, ...] = (),
+    params_files: tuple[Path, ...] = (),
+) -> NodeSpec:
+    """The node ``name`` (one of :data:`KINDS`) with these parameters, arguments and files."""
+    kind = KINDS[name]
+    return NodeSpec(
+        name,
+        kind.package,
+        kind.executable,
+        dict(parameters or {}),
+        arguments,
+        params_files,
+        kind.defaults,
+        kind.ready,
+    )
+
+
 def sim_graph(
     exp: SimExperiment, bag: Path | None = None, base_station_port: int = 0
 ) -> list[NodeSpec]:
     """The simulated experiment: recorder (when ``bag`` is given), bridge, planners, tracker, radio
     on the simulated base station and, last, arena_sim, which holds the world at t = 0 until the
-    bridge and the recorder take its mocap.
-    """
+    bridge (and the recorder) take its mocap."""
     arena = exp.load_arena()
     gx, gy, radius = exp.goal
     sim = {"use_sim_time": True, "swarm.size": exp.cyborgs}
     goal = {"goal.position": [gx, gy], "goal.radius": radius}
-    nodes = [
-        NodeSpec(
-            BRIDGE,
-            "mocap_bridge",
-            "mocap_bridge",
-            {**sim, "arena_bounds": list(arena.bounds)},
-            defaults=BRIDGE_DEFAULTS,
-            ready="bridging",
-        ),
-        NodeSpec(
-            PLANNERS,
-            "tgi_planner",
-            "swarm_planners",
-            {**sim, "algorithm": exp.algorithm, **goal},
-            defaults=HOST_DEFAULTS,
-            ready="planning",
-        ),
-        NodeSpec(
-            LEADER,
-            "tgi_planner",
-            "leader_planner",
-            {**sim, **goal},
-            defaults=LEADER_DEFAULTS,
-            ready="leading to",
-        ),
-        NodeSpec(
-            TRACKER,
-            "stim_tracker",
-            "stim_tracker",
-            sim,
-            defaults=TRACKER_DEFAULTS,
-            ready="tracking",
-        ),
-        NodeSpec(
-            RADIO,
-            "backpack_radio",
-            "backpack_radio",
-            {**sim, "transport": "udp", "udp.remote_port": base_station_port},
-            defaults=RADIO_DEFAULTS,
-            ready="radio over",
-        ),
-        NodeSpec(
-            ARENA_SIM,
-            "arena_sim",
-            "arena_sim",
-            {
-                "swarm.size": exp.cyborgs,
-                "arena": str(exp.arena_path),
-                "seed": exp.seed,
-                "real_time_factor": exp.real_time_factor,
-                "base_station.port": base_station_port,
-                "start.mocap_subscribers": 2 if bag else 1,
-            },
-            defaults=ARENA_DEFAULTS,
-            ready="world started",
-        ),
+    world = {
+        "swarm.size": exp.cyborgs,
+        "arena": str(exp.arena_path),
+        "seed": exp.seed,
+        "real_time_factor": exp.real_time_factor,
+        "base_station.port": base_station_port,
+        "start.mocap_subscribers": 2 if bag else 1,
+    }
+    recorder = [node(RECORDER, {"use_sim_time": True}, ("-a", "-o", str(bag)))] if bag else []
+    return [
+        *recorder,
+        node(BRIDGE, {**sim, "arena_bounds": list(arena.bounds)}),
+        node(PLANNERS, {**sim, "algorithm": exp.algorithm, **goal}),
+        node(LEADER, {**sim, **goal}),
+        node(TRACKER, sim),
+        node(RADIO, {**sim, "transport": "udp", "udp.remote_port": base_station_port}),
+        node(ARENA_SIM, world),
     ]
-    if bag is not None:
-        nodes.insert(
-            0,
-            NodeSpec(
-                RECORDER,
-                "swarm_bag",
-                "record",
-                {"use_sim_time": True},
-                arguments=("-a", "-o", str(bag)),
-                ready="recording",
-            ),
-        )
-    return nodes
 
 
 def real_graph(
@@ -236,44 +227,14 @@ def real_graph(
     """The same graph against the lab: the radio first (its safety limits must load before anything
     can ask for a pulse), the recorder, then the bridge on the mocap driver's topics and the rest.
     """
+    split = ("--max-bag-duration", f"{max_bag_duration:g}")
     return [
-        NodeSpec(
-            RADIO,
-            "backpack_radio",
-            "backpack_radio",
-            params_files=(radio_params,),
-            defaults=RADIO_DEFAULTS,
-            ready="radio over",
-        ),
-        NodeSpec(
-            RECORDER,
-            "swarm_bag",
-            "record",
-            arguments=("-a", "-o", str(bag), "--max-bag-duration", f"{max_bag_duration:g}"),
-            ready="recording",
-        ),
-        NodeSpec(
-            BRIDGE,
-            "mocap_bridge",
-            "mocap_bridge",
-            params_files=(mocap_params,),
-            defaults=BRIDGE_DEFAULTS,
-            ready="bridging",
-        ),
-        NodeSpec(
-            TRACKER, "stim_tracker", "stim_tracker", defaults=TRACKER_DEFAULTS, ready="tracking"
-        ),
-        NodeSpec(
-            LEADER, "tgi_planner", "leader_planner", defaults=LEADER_DEFAULTS, ready="leading to"
-        ),
-        NodeSpec(
-            PLANNERS,
-            "tgi_planner",
-            "swarm_planners",
-            {"algorithm": algorithm},
-            defaults=HOST_DEFAULTS,
-            ready="planning",
-        ),
+        node(RADIO, params_files=(radio_params,)),
+        node(RECORDER, arguments=("-a", "-o", str(bag), *split)),
+        node(BRIDGE, params_files=(mocap_params,)),
+        node(TRACKER),
+        node(LEADER),
+        node(PLANNERS, {"algorithm": algorithm}),
     ]
 
 
@@ -283,52 +244,10 @@ def replan_graph(algorithm: str, bag: Path, mocap_pattern: str) -> list[NodeSpec
     """
     sim = {"use_sim_time": True}
     return [
-        NodeSpec(
-            RECORDER,
-            "swarm_bag",
-            "record",
-            sim,
-            arguments=(*REPLANNED_TOPICS, "-o", str(bag)),
-            ready="recording",
-        ),
-        NodeSpec(
-            BRIDGE,
-            "mocap_bridge",
-            "mocap_bridge",
-            {**sim, "topic_pattern": mocap_pattern},
-            defaults=BRIDGE_DEFAULTS,
-            ready="bridging",
-        ),
-        NodeSpec(
-            PLANNERS,
-            "tgi_planner",
-            "swarm_planners",
-            {**sim, "algorithm": algorithm},
-            defaults=HOST_DEFAULTS,
-            ready="planning",
-        ),
-        NodeSpec(
-            LEADER,
-            "tgi_planner",
-            "leader_planner",
-            sim,
-            defaults=LEADER_DEFAULTS,
-            ready="leading to",
-        ),
-        NodeSpec(
-            TRACKER,
-            "stim_tracker",
-            "stim_tracker",
-            sim,
-            defaults=TRACKER_DEFAULTS,
-            ready="tracking",
-        ),
-        NodeSpec(
-            RADIO,
-            "backpack_radio",
-            "backpack_radio",
-            {**sim, "transport": "dry_run"},
-            defaults=RADIO_DEFAULTS,
-            ready="radio over",
-        ),
+        node(RECORDER, sim, (*REPLANNED_TOPICS, "-o", str(bag))),
+        node(BRIDGE, {**sim, "topic_pattern": mocap_pattern}),
+        node(PLANNERS, {**sim, "algorithm": algorithm}),
+        node(LEADER, sim),
+        node(TRACKER, sim),
+        node(RADIO, {**sim, "transport": "dry_run"}),
     ]

@@ -17,6 +17,23 @@ from cyborg_common.contract import ArenaEventKind
 
 from .arrival import in_goal
 
+RUN_KEYS = ("algorithm", "seed", "cyborgs")
+"""What a run is: the keys of :func:`compute_metrics` that name it."""
+MEASURES = (
+    "duration_s",
+    "autonomy_leader",
+    "autonomy_followers",
+    "stimulated_time_followers_s",
+    "pulses_total",
+    "entanglements",
+    "arrived_fraction",
+    "leader_time_to_goal_s",
+    "min_pair_distance_m",
+    "overturns",
+    "mocap_loss_s",
+)
+"""What was measured of it: the other keys, in the order the tables show them."""
+
 
 @dataclass
 class RunData:

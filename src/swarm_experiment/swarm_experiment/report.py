@@ -17,29 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
-from cyborg_common.config import load_defaults
+from arena_sim.arena import Arena, arena_file
 from cyborg_common.stamps import seconds
 from swarm_bag.bag import Bag, BagError
 
 from . import figures
-from .metrics import RunData, compute_metrics
+from .graph import LEADER, goal_of, node
+from .metrics import MEASURES, RUN_KEYS, RunData, autonomy, compute_metrics
 
-KEYS = (
-    "algorithm",
-    "seed",
-    "cyborgs",
-    "duration_s",
-    "autonomy_leader",
-    "autonomy_followers",
-    "stimulated_time_followers_s",
-    "pulses_total",
-    "entanglements",
-    "arrived_fraction",
-    "leader_time_to_goal_s",
-    "min_pair_distance_m",
-    "overturns",
-    "mocap_loss_s",
-)
+KEYS = RUN_KEYS + MEASURES
 
 
 def run_from_bag(
@@ -100,7 +86,6 @@ def write_report(
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     figures.paths(run, out / "paths.png", rocks, size)
     ids = [int(i) for i in run.ids]
-    from .metrics import autonomy
 
     figures.autonomy_bars(
         {
@@ -134,30 +119,32 @@ def main(argv: list[str] | None = None) -> None:
     """Report one bag."""
     ap = argparse.ArgumentParser(prog="report", description=__doc__.split("\n\n")[0])
     ap.add_argument("bag")
-    ap.add_argument("--out", required=True)
-    defaults = load_defaults("tgi_planner.yaml", "leader_planner")
+    ap.add_argument("--out", type=Path, help="report directory (default: report/ beside the bag)")
+    goal = goal_of(node(LEADER))
     ap.add_argument(
         "--goal",
         nargs=3,
         type=float,
         metavar=("X", "Y", "R"),
-        default=[*defaults["goal.position"], defaults["goal.radius"]],
-        help="goal region (m)",
+        default=list(goal),
+        help="goal region (m; default: the leader planner's)",
     )
     ap.add_argument("--algorithm")
     ap.add_argument("--seed", type=int)
-    ap.add_argument("--arena", help="arena YAML, to draw its rocks")
+    ap.add_argument(
+        "--arena", help="arena (a name in config/arenas/ or a YAML path), to draw its rocks"
+    )
     args = ap.parse_args(argv if argv is not None else sys.argv[1:])
+    out = args.out or Path(args.bag).resolve().parent / "report"
     rocks = size = None
-    if args.arena:
-        import yaml
-
-        doc = yaml.safe_load(Path(args.arena).read_text())
-        rocks, size = doc.get("rocks", []), tuple(doc["size"])
     try:
+        if args.arena:
+            arena = Arena.load(arena_file(args.arena))
+            rocks, size = arena.rocks, (arena.width, arena.height)
         run = run_from_bag(Bag(args.bag), tuple(args.goal), args.algorithm, args.seed)
-        metrics = write_report(run, Path(args.out), rocks, size)
+        metrics = write_report(run, out, rocks, size)
     except (BagError, ValueError) as exc:
         print(f"report: {exc}", file=sys.stderr)
         sys.exit(3)
+    print(f"report: {out / 'report.md'}")
     print(json.dumps(metrics))

@@ -1,0 +1,113 @@
+"""swarm_experiment.graph (and the helpers of its executables) without processes: what each node
+is started with, and the values it will run with, as rcl would give them."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from swarm_experiment.graph import (
+    ARENA_SIM,
+    BRIDGE,
+    KINDS,
+    LEADER,
+    PLANNERS,
+    RADIO,
+    RECORDER,
+    SimExperiment,
+    goal_of,
+    node,
+    real_graph,
+    replan_graph,
+    ros_value,
+    sim_graph,
+)
+from swarm_experiment.real_run import leader_mocap_topic
+from swarm_experiment.replay import mocap_pattern
+
+
+def test_ros_values_are_what_rcl_parses_back():
+    assert ros_value(True) == "true" and ros_value(2) == "2" and ros_value(0.5) == "0.5"
+    assert ros_value("1") == '"1"' and ros_value("cyborg{id:02d}") == '"cyborg{id:02d}"'
+    assert ros_value([0.0, 3.5]) == "[0.0, 3.5]"
+    with pytest.raises(TypeError):
+        ros_value({"a": 1})
+
+
+def test_a_node_argv_puts_arguments_before_ros_args():
+    spec = node(RECORDER, {"use_sim_time": True}, ("-a", "-o", "/tmp/b"))
+    assert spec.argv() == ["-a", "-o", "/tmp/b", "--ros-args", "-p", "use_sim_time:=true"]
+    assert node(BRIDGE).argv() == []
+    assert (spec.package, spec.executable, spec.ready) == ("swarm_bag", "record", "recording")
+
+
+def test_sim_graph_starts_arena_sim_last_and_gives_every_node_the_swarm_size():
+    exp = SimExperiment(algorithm="boids", cyborgs=12, seed=4, arena="open_field")
+    nodes = sim_graph(exp, bag=None, base_station_port=47001)
+    assert [n.name for n in nodes][-1] == ARENA_SIM and RECORDER not in [n.name for n in nodes]
+    assert all(n.values()["swarm.size"] == 12 for n in nodes)
+    by = {n.name: n for n in nodes}
+    assert by[PLANNERS].values()["algorithm"] == "boids"
+    assert (
+        by[RADIO].values()["udp.remote_port"]
+        == by[ARENA_SIM].values()["base_station.port"]
+        == 47001
+    )
+    arena = exp.load_arena()
+    assert by[BRIDGE].values()["arena_bounds"] == [0.0, arena.width, 0.0, arena.height]
+    assert goal_of(by[LEADER]) == exp.goal == (*arena.goal_center, arena.goal_radius)
+    assert sim_graph(exp, bag=Path("/tmp/b"))[0].name == RECORDER
+
+
+def test_an_unknown_arena_or_algorithm_is_refused_with_the_choices():
+    with pytest.raises(ValueError, match="paper"):
+        SimExperiment(arena="no_such_field")
+    with pytest.raises(ValueError, match="tgi, boids, individual"):
+        SimExperiment(algorithm="magic")
+
+
+@pytest.mark.parametrize("section", ["mocap_bridge", "/mocap_bridge", "/**"])
+def test_a_params_file_applies_as_rcl_applies_it(tmp_path, section):
+    mocap = tmp_path / "mocap.yaml"
+    mocap.write_text(f'{section}:\n  ros__parameters:\n    topic_pattern: "/lab/{{body}}/pose"\n')
+    nodes = real_graph("tgi", tmp_path / "bag", mocap, tmp_path / "radio.yaml")
+    bridge = next(n for n in nodes if n.name == BRIDGE)
+    assert leader_mocap_topic(bridge) == "/lab/cyborg00/pose"
+    assert [n.name for n in nodes][
+        0
+    ] == RADIO  # its limits load before anything can ask for a pulse
+
+
+def test_a_node_section_beats_the_wildcard_and_parameters_beat_both(tmp_path):
+    f = tmp_path / "p.yaml"
+    f.write_text(
+        "/**:\n  ros__parameters:\n    publish_rate: 5.0\n"
+        "mocap_bridge:\n  ros__parameters:\n    publish_rate: 7.0\n"
+    )
+    assert node(BRIDGE, params_files=(f,)).values()["publish_rate"] == 7.0
+    assert node(BRIDGE, {"publish_rate": 9.0}, params_files=(f,)).values()["publish_rate"] == 9.0
+
+
+def test_replan_reads_the_bags_own_mocap_topics():
+    bodies = ["cyborg00", "cyborg01"]
+    pose = "geometry_msgs/msg/PoseStamped"
+    assert (
+        mocap_pattern({"/vrpn_mocap/cyborg01/pose": pose, "/clock": "x"}, bodies)
+        == "/vrpn_mocap/{body}/pose"
+    )
+    assert mocap_pattern({"/vicon/cyborg00/cyborg00": pose}, bodies) == "/vicon/{body}/{body}"
+    assert mocap_pattern({"/other/thing": pose}, bodies) is None
+    nodes = replan_graph("tgi", Path("/tmp/b"), "/vrpn_mocap/{body}/pose")
+    assert (
+        next(n for n in nodes if n.name == BRIDGE).values()["topic_pattern"]
+        == "/vrpn_mocap/{body}/pose"
+    )
+    assert next(n for n in nodes if n.name == RADIO).values()["transport"] == "dry_run"
+
+
+def test_every_kind_of_node_is_an_installed_executable():
+    from cyborg_common.ros2_run import executable_path
+
+    for kind in KINDS.values():
+        assert executable_path(kind.package, kind.executable).is_file()
