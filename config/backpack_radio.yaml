@@ -12,7 +12,7 @@ backpack_radio:
       remote_port: 47800
       local_host: 127.0.0.1     # loopback only: frames from any other source are dropped and counted
       local_port: 0             # any free port
-    tick_rate: 20.0             # Hz: one frame per tick carries every backpack's command
+    tick_rate: 20.0             # Hz: link upkeep (acks, heartbeat, watchdogs); pulses are sent as they arrive
     status_rate: 2.0            # Hz, /radio/status and /diagnostics
     safety:
       max_amplitude: 2.5        # V; may be lowered, never raised above 2.5 (start-up error)

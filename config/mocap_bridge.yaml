@@ -6,7 +6,7 @@ mocap_bridge:
     topic_pattern: "/mocap/{body}/pose"   # arena_sim; vrpn_mocap: /vrpn_mocap/{body}/pose
     frame_id: world
     publish_rate: 20.0           # Hz
-    publish_on_frame: false      # true: once per mocap frame instead
+    publish_on_frame: true       # once per complete mocap frame (false: at publish_rate instead)
     tracking_timeout: 0.5        # s without a valid pose: untracked (the paper's lost marker lasted > 5 s)
     max_speed: 0.5               # m/s; G. portentosa runs at most ~0.1 m/s, so faster is a mocap error
     jump_tolerance: 0.02         # m beyond max_speed * dt, for marker noise between close frames

@@ -1,7 +1,6 @@
 # stim_tracker: trajectory tracking (the algorithm step by step: src/stim_tracker/README.md).
 stim_tracker:
   ros__parameters:
-    control_rate: 10.0          # Hz
     diagnostics_rate: 1.0       # Hz
     tracker:
       theta_threshold: 1.0      # rad (57 deg): below it no steering; above the 80-150 deg response, no overshoot loop

@@ -2,7 +2,7 @@
 # baselines. `/**` applies to every planner node; the sections below to one executable each.
 /**:
   ros__parameters:
-    control_rate: 10.0          # Hz, one plan per tick on the newest swarm state
+    control_rate: 10.0          # Hz, at most: a plan on each new swarm state at most every 0.1 s
     goal:                       # known to the leader (and to individual control) only
       position: [3.0, 1.75]     # m, arena frame; the paper arena's goal (config/arenas/paper.yaml)
       radius: 0.4               # m, the goal region

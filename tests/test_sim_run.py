@@ -76,12 +76,21 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     mcap_path = next((out / "bag").glob("*.mcap"))
     counts: Counter[str] = Counter()
     state = None
+    state_stamps: list[int] = []  # ns, in the order the recorder got them
+    newer_before: list[int] = []  # per stimulus: states newer than its own recorded before it
+    stimulus_stamps: list[int] = []
     with mcap_path.open("rb") as f:
         reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         for _, channel, _, decoded in reader.iter_decoded_messages():
             counts[channel.topic] += 1
+            stamp = getattr(getattr(decoded, "header", None), "stamp", None)
             if channel.topic == "/swarm/state":
                 state = decoded
+                state_stamps.append(stamp.sec * 10**9 + stamp.nanosec)
+            elif channel.topic == "/swarm/stimulus":
+                ns = stamp.sec * 10**9 + stamp.nanosec
+                stimulus_stamps.append(ns)
+                newer_before.append(sum(1 for t in state_stamps[-20:] if t > ns))
     missing = [t for t in CONTRACT if counts[t] == 0]
     assert not missing, f"empty or absent: {missing}; counts: {dict(counts)}"
     mocap = [t for t in counts if t.startswith("/mocap/") and t.endswith("/pose")]
@@ -89,6 +98,10 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
         counts[t] > 1000 for t in mocap
     )  # 100 Hz for 45 s, less start-up
     assert len(state.id) == 20 and len(state.x) == 20 and sum(state.tracked) >= 18
+    # each stimulus is decided on a state the bridge published, and on the newest the tracker
+    # had: at most one newer state (in flight to the tracker) reached the recorder before it
+    assert stimulus_stamps and set(stimulus_stamps) <= set(state_stamps)
+    assert sum(n <= 1 for n in newer_before) >= 0.9 * len(newer_before), Counter(newer_before)
     metrics = json.loads((out / "report" / "metrics.json").read_text())
     assert set(KEYS) <= set(metrics)
     assert metrics["algorithm"] == "tgi" and metrics["cyborgs"] == 20 and metrics["seed"] == 2

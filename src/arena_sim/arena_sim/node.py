@@ -168,11 +168,13 @@ class ArenaSim(Node):
     def _step(self) -> None:
         apply_commands(self.engine, self.base.poll(self.engine.t))
         result = self.engine.step()
+        # the step's mocap before the /clock that ends it: a node acting on a frame does so at
+        # the frame's time, not one step later
+        for frame in result.mocap:
+            self._publish_frame(frame)
         clock = ClockMsg()
         clock.clock.sec, clock.clock.nanosec = to_parts(self.engine.t)
         self.clock_pub.publish(clock)
-        for frame in result.mocap:
-            self._publish_frame(frame)
         for event in result.events:
             self.events_pub.publish(self._event_msg(event))
         if self.engine.t >= self._next_truth:

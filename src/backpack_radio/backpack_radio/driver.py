@@ -1,6 +1,8 @@
 """The radio driver's logic, transport-agnostic and clock-agnostic (time is passed in, s).
 
-Each control tick (:meth:`RadioDriver.tick`) the driver:
+Pulses are sent as they come (:meth:`RadioDriver.send_pending`, which the node calls once the
+pulses that arrived together are in) and at the latest on the next tick. Each control tick
+(:meth:`RadioDriver.tick`) the driver:
 
 1. reads what the base station sent (acks, telemetry) and updates the link;
 2. reconnects a closed transport, with exponential back-off;
@@ -170,16 +172,20 @@ class RadioDriver:
 
     # --- the tick -------------------------------------------------------------------------------
 
+    def send_pending(self, now: float) -> list[tuple[Pulse, Admitted]]:
+        """Send what was submitted since the last send now, without waiting for a tick (the
+        link's state brought up to date first); returns what was really sent."""
+        self.poll(now)
+        self._check_link(now)
+        return self._flush(now)
+
     def tick(self, now: float) -> list[tuple[Pulse, Admitted]]:
         """One control tick; returns what was really sent (pulse, admitted amplitude)."""
         self.poll(now)
         if not self.open and now >= self._next_reconnect:
             self._reconnect(now)
         self._expire_acks(now)
-        if self.link_up and now - self._last_ack > self.config.link_timeout:
-            self.link_up = False
-            self.link_losses += 1
-            self._send_stop(StopReason.WATCHDOG_ACKS, now)
+        self._check_link(now)
         applied = self._flush(now)
         if self.estop and now - self._last_estop_stop >= self.config.estop_repeat_period:
             self._send_stop(StopReason.ESTOP, now)
@@ -227,6 +233,12 @@ class RadioDriver:
         return LinkState.UP if now - last <= self.telemetry_timeout else LinkState.DOWN
 
     # --- internals ------------------------------------------------------------------------------
+
+    def _check_link(self, now: float) -> None:
+        if self.link_up and now - self._last_ack > self.config.link_timeout:
+            self.link_up = False
+            self.link_losses += 1
+            self._send_stop(StopReason.WATCHDOG_ACKS, now)
 
     def _flush(self, now: float) -> list[tuple[Pulse, Admitted]]:
         pulses, self._pending = list(self._pending.values()), {}

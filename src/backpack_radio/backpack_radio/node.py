@@ -33,6 +33,9 @@ from .safety import Admitted, Refusal, SafetyConfig
 from .transports import DryRunTransport, SerialTransport, UdpTransport
 
 TRANSPORTS = ("serial", "udp", "dry_run")
+BATCH_WINDOW = (
+    0.002  # s after a round's first pulse before its frame is sent: the round arrives together
+)
 SPECS = (
     ParamSpec(
         "transport",
@@ -48,7 +51,7 @@ SPECS = (
         "address to bind; loopback unless a real networked base station needs more",
     ),
     ParamSpec("udp.local_port", "UDP port to bind (0: any free port)", in_range(0, 65535)),
-    ParamSpec("tick_rate", "Hz; one radio frame serves the swarm per tick", POSITIVE),
+    ParamSpec("tick_rate", "Hz of link upkeep (acks, heartbeat, watchdogs, reconnects)", POSITIVE),
     ParamSpec("status_rate", "Hz of /radio/status and /diagnostics", POSITIVE),
     *specs_of(SafetyConfig),
     *specs_of(DriverConfig),
@@ -78,9 +81,10 @@ class BackpackRadio(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
         self.create_subscription(Stimulus, "/swarm/stimulus", self._on_stimulus, RELIABLE)
         self.create_service(SetBool, "/radio/estop", self._on_estop)
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(1.0 / v["tick_rate"], self._tick, clock=steady)
-        self.create_timer(1.0 / v["status_rate"], self._publish_status, clock=steady)
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._send_timer = None  # armed by the first pulse of a round, fires BATCH_WINDOW later
+        self.create_timer(1.0 / v["tick_rate"], self._tick, clock=self._steady)
+        self.create_timer(1.0 / v["status_rate"], self._publish_status, clock=self._steady)
         self.get_logger().info(
             f"radio over {v['transport']}, max {safety.config.max_amplitude:g} V, "
             f"duty limit {safety.config.duty_limit:g}"
@@ -107,6 +111,16 @@ class BackpackRadio(Node):
             )
             return
         self.driver.submit(pulse, time.monotonic())
+        if self._send_timer is None:
+            # the tracker's pulses of one decision round arrive back to back: one frame for them
+            self._send_timer = self.create_timer(
+                BATCH_WINDOW, self._send_pending, clock=self._steady
+            )
+
+    def _send_pending(self) -> None:
+        self.destroy_timer(self._send_timer)
+        self._send_timer = None
+        self._publish_applied(self.driver.send_pending(time.monotonic()))
 
     def _tick(self) -> None:
         was_up = self.driver.link_up
@@ -116,9 +130,12 @@ class BackpackRadio(Node):
             self.get_logger().info("radio link up")
         elif was_up != self.driver.link_up:
             self.get_logger().warning("radio link down")
+        self._publish_applied(sent)
+
+    def _publish_applied(self, sent: list[tuple[Pulse, Admitted]]) -> None:
         stamp = self.get_clock().now().to_msg()
-        for request, admitted in sent:
-            self.applied_pub.publish(self._applied(request, admitted, stamp))
+        for pulse, admitted in sent:
+            self.applied_pub.publish(self._applied(pulse, admitted, stamp))
 
     @staticmethod
     def _applied(pulse: Pulse, admitted: Admitted, stamp) -> Stimulus:

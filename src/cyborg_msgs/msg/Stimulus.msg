@@ -5,7 +5,7 @@ uint8 KIND_LEFT = 0        # left antenna: the insect turns left
 uint8 KIND_RIGHT = 1       # right antenna: the insect turns right
 uint8 KIND_ACCELERATE = 2  # cerci: the insect runs forward
 
-std_msgs/Header header
+std_msgs/Header header    # /swarm/stimulus: the stamp of the swarm state it was decided on; /radio/applied: when it was sent
 uint16 cyborg_id
 uint8 kind
 float32 amplitude          # V, never above 2.5

@@ -1,7 +1,9 @@
 """stim_tracker node: /swarm/state and /swarm/plans in, /swarm/stimulus and /diagnostics out.
 
-One tracker for the whole swarm (leader and followers), ticking at ``control_rate`` on the node
-clock (simulated time with ``use_sim_time``). Stale or untracked cyborgs get nothing.
+One tracker for the whole swarm (leader and followers). It decides as each plan arrives, on the
+newest swarm state, so a plan is acted on at once (no tick to wait for); each stimulus is
+stamped with the state it was decided on. Stale or untracked cyborgs get nothing. Times are
+the node clock (simulated time with ``use_sim_time``).
 """
 
 from __future__ import annotations
@@ -17,13 +19,13 @@ from cyborg_common.node_main import main_for
 from cyborg_common.parameter import POSITIVE, ParamSpec, specs_of
 from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.qos import RELIABLE
+from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmState
 
 from .tracker import DEFAULTS, PlanInput, TrackerParams, tracker_from_values
 
 SPECS = (
-    ParamSpec("control_rate", "Hz of tracker decisions", POSITIVE),
     ParamSpec("diagnostics_rate", "Hz of /diagnostics", POSITIVE),
     *specs_of(TrackerParams),
 )
@@ -47,7 +49,6 @@ class StimTracker(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
         self.create_subscription(SwarmState, "/swarm/state", self._on_state, RELIABLE)
         self.create_subscription(MotionPlan, "/swarm/plans", self._on_plan, RELIABLE)
-        self.create_timer(1.0 / v["control_rate"], self._tick)
         self.create_timer(1.0 / v["diagnostics_rate"], self._publish_diagnostics)
         self.get_logger().info(f"tracking {swarm.size} cyborgs")
 
@@ -67,14 +68,14 @@ class StimTracker(Node):
         self._state_received = self._now()
 
     def _on_plan(self, msg: MotionPlan) -> None:
-        self.tracker.update_plan(plan_input(msg, self._now()))
-
-    def _tick(self) -> None:
-        stamp = self.get_clock().now().to_msg()
-        for pulse in self.tracker.step(self._state, self._state_received, self._now()):
-            msg = pulse_msg.fill_msg(Stimulus(), pulse)
-            msg.header.stamp = stamp
-            self.stim_pub.publish(msg)
+        now = self._now()
+        self.tracker.update_plan(plan_input(msg, now))
+        pulse = self.tracker.decide(msg.cyborg_id, self._state, self._state_received, now)
+        if pulse is not None:
+            out = pulse_msg.fill_msg(Stimulus(), pulse)
+            out.header.stamp.sec, out.header.stamp.nanosec = to_parts(self._state.stamp)
+            out.header.frame_id = self._state.frame_id
+            self.stim_pub.publish(out)
 
     def _publish_diagnostics(self) -> None:
         now = self._now()

@@ -116,24 +116,30 @@ class Tracker:
         if plan.cyborg_id in self.counters:
             self.plans[plan.cyborg_id] = plan
 
-    def step(self, state: SwarmArrays | None, state_received: float, now: float) -> list[Pulse]:
-        """The pulses to send now for every cyborg, given the newest state (received at
-        ``state_received``) and the newest plans.
-        """
+    def decide(
+        self, cyborg_id: int, state: SwarmArrays | None, state_received: float, now: float
+    ) -> Pulse | None:
+        """The pulse to send now for one cyborg, on the newest state (received at
+        ``state_received``) and its newest plan; None when it gets none. The node calls it as
+        each plan arrives, so a plan is acted on at once."""
         if self.started is None:
             self.started = now
         if state is None or now - state_received > self.params.state_timeout:
+            return None
+        k = state.index_of(cyborg_id)
+        if k is None or cyborg_id not in self.counters:
+            return None
+        pulse = self._decide(cyborg_id, state, k, now)
+        if pulse is not None:
+            self._record(pulse, now)
+        return pulse
+
+    def step(self, state: SwarmArrays | None, state_received: float, now: float) -> list[Pulse]:
+        """The pulses to send now for every cyborg of ``state`` (:meth:`decide` for each)."""
+        if state is None:
             return []
-        pulses = []
-        for k in range(len(state)):
-            cid = int(state.id[k])
-            if cid not in self.counters:
-                continue
-            pulse = self._decide(cid, state, k, now)
-            if pulse is not None:
-                self._record(pulse, now)
-                pulses.append(pulse)
-        return pulses
+        decided = (self.decide(int(cid), state, state_received, now) for cid in state.id)
+        return [pulse for pulse in decided if pulse is not None]
 
     def _decide(self, cid: int, state: SwarmArrays, k: int, now: float) -> Pulse | None:
         p = self.params

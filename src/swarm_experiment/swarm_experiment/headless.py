@@ -7,10 +7,12 @@ callbacks run:
 
 1. arena_sim, each physics step: the base station's commands reach the insects, the engine
    steps, its mocap frames go to the bridge (``on_pose``), telemetry goes back to the radio;
-2. the nodes' timers, each at its configured rate: the bridge publishes a state (or once per
-   frame with ``publish_on_frame``), the leader and the followers plan on a state newer than
-   the last, the tracker decides pulses, the radio driver sends them through the same wire
-   protocol to the same base station.
+2. the control chain, as the nodes run it, event by event: the bridge publishes a state on each
+   complete frame (or at ``publish_rate`` without ``publish_on_frame``), the leader and the
+   followers plan on it as it arrives (at most at their ``control_rate``), the tracker decides
+   as each plan arrives, and the radio driver sends what one round decided in one frame, through
+   the same wire protocol to the same base station; its tick keeps the link (acks, heartbeat,
+   watchdogs) at ``tick_rate``.
 
 What it drops is only the transport between them: no DDS delay or loss, and the radio frames go
 through memory (:class:`LoopbackLink`) instead of UDP. Topics are recorded as the bag would
@@ -145,17 +147,17 @@ class HeadlessGraph:
 
         lv = spec[LEADER].values()
         fv = spec[PLANNERS].values(FOLLOWER_DEFAULTS)
-        self.leader_round = PlanningRound([build_leader(self.swarm.leader_id, lv)])
-        self.follower_round = PlanningRound(
-            [build_follower(fv["algorithm"], i, self.swarm, fv) for i in self.swarm.follower_ids]
+        self.leader_round = PlanningRound(
+            [build_leader(self.swarm.leader_id, lv)], 1.0 / lv["control_rate"]
         )
-        self.leader_timer = Timer(1.0 / lv["control_rate"])
-        self.follower_timer = Timer(1.0 / fv["control_rate"])
+        followers = [
+            build_follower(fv["algorithm"], i, self.swarm, fv) for i in self.swarm.follower_ids
+        ]
+        self.follower_round = PlanningRound(followers, 1.0 / fv["control_rate"])
         self.goal = goal_of(spec[LEADER])
 
         tv = spec[TRACKER].values()
         self.tracker = tracker_from_values(tv, list(self.swarm.ids))
-        self.tracker_timer = Timer(1.0 / tv["control_rate"])
 
         rv = spec[RADIO].values()
         self.driver = driver_from_values(rv, list(self.swarm.ids), self.link)
@@ -165,15 +167,15 @@ class HeadlessGraph:
         self.state_received = -np.inf  # s, when the tracker got it
         self.record = Recording()
 
-    # --- one physics step and the timers due after it
-    # ----------------------------------------------
+    # --- one physics step and what follows from it --------------------------------------------
 
     def step(self) -> StepResult:
-        """arena_sim's step, then every node timer that is due, in the nodes' order."""
+        """arena_sim's step, then what the nodes do with it, in their order."""
         engine = self.engine
         apply_commands(engine, self.link.take_commands())
         result = engine.step()
         t = engine.t
+        self.link.now = t
         self.link.send_telemetry(t)
         self.record.events += [(e.time, int(e.kind), e.ids) for e in result.events]
         for frame in result.mocap:
@@ -184,30 +186,32 @@ class HeadlessGraph:
                 self._publish_state(t)
         if not self.publish_on_frame and self.state_timer.due(t):
             self._publish_state(t)
-        if self.leader_timer.due(t):
-            self._plan(self.leader_round, t)
-        if self.follower_timer.due(t):
-            self._plan(self.follower_round, t)
-        if self.tracker_timer.due(t):
-            for pulse in self.tracker.step(self.state, self.state_received, t):
-                self.record.pulses.append((t, pulse))
-                self.driver.submit(self.deliver_pulse(pulse), t)
         if self.radio_timer.due(t):
-            self.link.now = t
-            for pulse, admitted in self.driver.tick(t):
-                self.record.applied.append((t, pulse.cyborg_id, pulse.duration, int(pulse.kind)))
+            self._record_sent(t, self.driver.tick(t))
         return result
 
     def _publish_state(self, t: float) -> None:
+        """The bridge publishes a state; the planners plan on it as it arrives, the tracker decides
+        as each plan arrives, and the radio sends what that round decided in one frame."""
         if not self.estimator.seen_any:
             return
         self.state = self.deliver_state(self.estimator.snapshot(t))
         self.state_received = t
         self.record.state(self.state)
+        decided = False
+        for planning in (self.leader_round, self.follower_round):
+            for plan in planning.plan(self.state):
+                self.tracker.update_plan(self.deliver_plan(plan, self.state, t))
+                pulse = self.tracker.decide(plan.cyborg_id, self.state, self.state_received, t)
+                if pulse is not None:
+                    self.record.pulses.append((t, pulse))
+                    self.driver.submit(self.deliver_pulse(pulse), t)
+                    decided = True
+        if decided:
+            self._record_sent(t, self.driver.send_pending(t))
 
-    def _plan(self, planning: PlanningRound, t: float) -> None:
-        for plan in planning.plan(self.state):
-            self.tracker.update_plan(self.deliver_plan(plan, self.state, t))
+    def _record_sent(self, t: float, sent: list[tuple[Pulse, object]]) -> None:
+        self.record.applied += [(t, p.cyborg_id, p.duration, int(p.kind)) for p, _ in sent]
 
     # --- the hops between nodes: in memory here; a subclass may put each through its message ---
 

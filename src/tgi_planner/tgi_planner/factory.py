@@ -4,6 +4,7 @@ nodes and the headless batch runs build them the same way.
 
 from __future__ import annotations
 
+import math
 from typing import Any, Protocol
 
 from cyborg_common.config import ConfigError, Defaults
@@ -22,6 +23,7 @@ CONFIG = "tgi_planner.yaml"
 LEADER_DEFAULTS = Defaults(CONFIG, "leader_planner")
 FOLLOWER_DEFAULTS = Defaults(CONFIG, "follower_planner")
 HOST_DEFAULTS = Defaults(CONFIG, "swarm_planners")  # many followers in one process
+STAMP_TOLERANCE = 1e-6  # s: a state one period newer by its stamp counts as one period newer
 
 
 class Planner(Protocol):
@@ -67,17 +69,19 @@ def build_leader(leader_id: int, v: dict[str, Any]) -> GoalPlanner:
 
 
 class PlanningRound:
-    """One control tick of a set of planners: each plans on the newest state, and only when that
-    state is newer than the one they last planned on (no plans on stale data).
-    """
+    """A set of planners that plan on each new swarm state as it arrives, at most once per
+    ``period`` s of state time: a plan is made on the newest state, never on an older one, and
+    without waiting for a timer."""
 
-    def __init__(self, planners: list[Planner]):
+    def __init__(self, planners: list[Planner], period: float):
         self.planners = planners
-        self._planned_stamp: float | None = None
+        self.period = period
+        self._planned_stamp = -math.inf
 
     def plan(self, state: SwarmArrays | None) -> list[Plan]:
-        """The plans for ``state``, or none when it is not newer than the last one planned on."""
-        if state is None or state.stamp == self._planned_stamp:
+        """The plans for ``state``, or none when it is less than a period newer than the last
+        state planned on."""
+        if state is None or state.stamp < self._planned_stamp + self.period - STAMP_TOLERANCE:
             return []
         self._planned_stamp = state.stamp
         return [planner.plan(state) for planner in self.planners]

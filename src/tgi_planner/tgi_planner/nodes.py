@@ -7,8 +7,8 @@ Executables:
 - ``leader_planner``: the leader's go-to-goal planner; the goal from ``goal.position`` or the
   latest ``/swarm/goal``.
 
-A planner plans once per control tick on the newest swarm state, and only when a state newer
-than the one it last planned on has arrived: no plans are made on stale data.
+A planner plans as each swarm state arrives, at most at ``control_rate`` (by the states'
+stamps): a plan is made on the newest state at once, never on an older one.
 """
 
 from __future__ import annotations
@@ -52,7 +52,9 @@ FOLLOWERS_SPEC = ParamSpec(
     "followers", "follower ids hosted in this process: 'all' or e.g. '1-5,9'"
 )
 COMMON = (
-    ParamSpec("control_rate", "Hz, how often a plan is made on the newest swarm state", POSITIVE),
+    ParamSpec(
+        "control_rate", "Hz, the most plans a planner makes per second of state time", POSITIVE
+    ),
 )
 GOAL_POSITION = ParamSpec(
     "goal.position",
@@ -109,26 +111,17 @@ class PlanningNode(Node):
 
 
 class StateFeed:
-    """Subscribes /swarm/state on ``node`` and, once per control tick, has each planner node plan
-    on the newest state (:class:`PlanningRound`: only on a state newer than the last).
-    """
+    """Subscribes /swarm/state on ``node`` and has each planner node plan on each new state as it
+    arrives, at most at ``control_rate`` (:class:`PlanningRound`)."""
 
     def __init__(self, node: Node, planners: list[PlanningNode], control_rate: float):
         self.node = node
         self.planners = planners
-        self.round = PlanningRound([p.planner for p in planners])
-        self._latest: SwarmState | None = None
+        self.round = PlanningRound([p.planner for p in planners], 1.0 / control_rate)
         self.bad_states = 0
         node.create_subscription(SwarmState, "/swarm/state", self._on_state, RELIABLE)
-        node.create_timer(1.0 / control_rate, self._tick)
 
     def _on_state(self, msg: SwarmState) -> None:
-        self._latest = msg
-
-    def _tick(self) -> None:
-        msg, self._latest = self._latest, None
-        if msg is None:
-            return
         try:
             state = from_msg(msg)
         except ValueError as exc:
