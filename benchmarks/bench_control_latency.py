@@ -145,9 +145,9 @@ def measure(n: int, seconds_: float, log_dir: Path) -> dict:
         with ProcessGraph(log_dir / f"latency_{n}") as graph:
             graph.start_all(nodes, timeout=60)
             wait_until(lambda: world.radio, 60, "the first stimulus frame")
-            start = time.time() + WARM_UP
-            frames0 = world.frames
-            time.sleep(WARM_UP + seconds_)
+            time.sleep(WARM_UP)
+            start, frames0 = time.time(), world.frames
+            time.sleep(seconds_)
             end = time.time()
             frame_rate = (world.frames - frames0) / (end - start)
     finally:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cyborg_common.swarm import SwarmDefinition
-from mocap_bridge.estimator import BridgeParams, Rejection, SwarmEstimator, yaw_of
+from mocap_bridge.estimator import BodyTrack, BridgeParams, Rejection, SwarmEstimator, yaw_of
 
 P = BridgeParams(
     tracking_timeout=0.5,
@@ -186,3 +186,22 @@ def test_jump_allowance_is_max_speed_times_dt_plus_tolerance(dx, ok):
         "cyborg01", 1.1, 1.1, (1.0 + dx, 1.0, 0.0), quat(0)
     )  # allowed 0.5 * 0.1 + 0.02 m
     assert (result is None) == ok
+
+
+def test_running_regression_matches_least_squares_over_a_long_wall_clock_run():
+    """The running sums give numpy's least-squares slope to 1e-9 m/s after 30 000 samples with
+    wall-clock stamps (1.8e9 s) and jittered frame times, then again after a re-acquisition."""
+
+    rng = np.random.default_rng(4)
+    track, t, window = BodyTrack(), 1.8e9, 0.5
+    for k in range(30_000):
+        t += 0.01 + rng.uniform(-0.002, 0.002)
+        track.add(t, 2.0 + 0.03 * math.sin(k / 300) + rng.normal(0, 0.001), 1.0 + 1e-6 * k, window)
+        if k == 20_000:
+            track.clear()
+        if k % 997 == 0 or k == 29_999:
+            data = np.array(track.samples)
+            if len(data) >= 3:
+                slope = [np.polyfit(data[:, 0] - data[0, 0], data[:, c], 1)[0] for c in (1, 2)]
+                assert track.velocity() == pytest.approx(slope, abs=1e-9)
+    assert data[-1, 0] - data[0, 0] <= window

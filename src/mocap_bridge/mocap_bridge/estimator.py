@@ -97,7 +97,12 @@ def yaw_of(qx: float, qy: float, qz: float, qw: float) -> float:
 
 
 class BodyTrack:
-    """Valid poses of one body within the velocity window, and its counters."""
+    """Valid poses of one body within the velocity window, and its counters.
+
+    The velocity regression keeps running sums over the window's samples, so a snapshot costs
+    O(1) per body: times and positions relative to a reference sample, and the sums recomputed
+    exactly from the window whenever as many samples have left it as it holds, so rounding
+    never accumulates (amortised O(1))."""
 
     def __init__(self) -> None:
         self.samples: deque[tuple[float, float, float]] = deque()  # (stamp s, x m, y m)
@@ -107,24 +112,59 @@ class BodyTrack:
         self.accepted = 0
         self.rejected: Counter[Rejection] = Counter()
         self.receive_times: deque[float] = deque()  # for the frame rate
+        self._ref = (0.0, 0.0, 0.0)  # (s, m, m) the sums are relative to
+        self._sums = [0.0] * 6  # sum of t, t^2, x, y, t x, t y (relative)
+        self._removed = 0  # samples that left the window since the sums were exact
 
     def position(self) -> tuple[float, float]:
         """m, the last valid position (NaN before the first)."""
         return self.samples[-1][1:] if self.samples else (math.nan, math.nan)
 
+    def add(self, stamp: float, x: float, y: float, window: float) -> None:
+        """Keep a valid sample (s, m, m) and drop those older than ``window`` s before it."""
+        if not self.samples:
+            self._ref = (stamp, x, y)
+        self.samples.append((stamp, x, y))
+        self._accumulate(stamp, x, y, 1.0)
+        while self.samples[0][0] < stamp - window:
+            self._accumulate(*self.samples.popleft(), -1.0)
+            self._removed += 1
+        if self._removed >= len(self.samples):
+            self._recompute()
+
+    def clear(self) -> None:
+        """Forget the window (a re-acquired body: old samples would fake a velocity)."""
+        self.samples.clear()
+        self._recompute()
+
+    def _accumulate(self, stamp: float, x: float, y: float, sign: float) -> None:
+        t, dx, dy = stamp - self._ref[0], x - self._ref[1], y - self._ref[2]
+        s = self._sums
+        s[0] += sign * t
+        s[1] += sign * t * t
+        s[2] += sign * dx
+        s[3] += sign * dy
+        s[4] += sign * t * dx
+        s[5] += sign * t * dy
+
+    def _recompute(self) -> None:
+        self._sums = [0.0] * 6
+        self._removed = 0
+        if self.samples:
+            self._ref = self.samples[0]
+            for sample in self.samples:
+                self._accumulate(*sample, 1.0)
+
     def velocity(self) -> tuple[float, float]:
         """m/s, the least-squares slope of the window's positions (0 with fewer than 3)."""
-        if len(self.samples) < 3:
+        n = len(self.samples)
+        if n < 3:
             return (0.0, 0.0)
-        data = np.asarray(self.samples)
-        t = data[:, 0] - data[:, 0].mean()
-        denom = float(t @ t)
-        if denom <= 0:
+        st, stt, sx, sy, stx, sty = self._sums
+        denom = n * stt - st * st
+        if denom <= 1e-12 * max(n * stt, 1e-300):
             return (0.0, 0.0)
-        return (
-            float(t @ (data[:, 1] - data[:, 1].mean()) / denom),
-            float(t @ (data[:, 2] - data[:, 2].mean()) / denom),
-        )
+        return ((n * stx - st * sx) / denom, (n * sty - st * sy) / denom)
 
 
 class SwarmEstimator:
@@ -157,10 +197,8 @@ class SwarmEstimator:
             return reason
         x, y = position[0], position[1]
         if receive_time - track.last_receive > self.params.tracking_timeout:
-            track.samples.clear()  # re-acquired: old samples would fake a velocity
-        track.samples.append((stamp, x, y))
-        while track.samples and track.samples[0][0] < stamp - self.params.velocity_window:
-            track.samples.popleft()
+            track.clear()  # re-acquired: old samples would fake a velocity
+        track.add(stamp, x, y, self.params.velocity_window)
         track.heading = yaw_of(*orientation)
         track.last_stamp, track.last_receive = stamp, receive_time
         track.accepted += 1
