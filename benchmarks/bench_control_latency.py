@@ -49,6 +49,9 @@ from swarm_experiment.processes import ProcessGraph  # noqa: E402
 FRAME_PERIOD = 0.01  # s: 100 Hz mocap
 SPACING = 0.34  # m between grid neighbours: more than the free range (0.3 m), so all are steered
 WARM_UP = 3.0  # s after the first stimulus frame before anything is counted
+PAIRING_SLACK = 0.001  # s a stimulus may reach this process after the radio frame it is in
+PAIRING_WINDOW = 0.4  # s: a stimulus not in a radio frame by then was not sent (a cyborg's next
+# pulse comes 0.8 s after its last, so a frame is never paired with the pulse after its own)
 
 
 def grid(n: int) -> list[tuple[float, float, float]]:
@@ -172,13 +175,17 @@ def trace(n, states, plans, stimuli, radio, start: float, end: float) -> dict:
     pending: dict[int, list[tuple[float, float]]] = defaultdict(list)  # cyborg -> (received, stamp)
     for t, m in stimuli:
         pending[m.cyborg_id].append((t, seconds(m.header.stamp)))
-    rows = []
+    rows, unpaired = [], 0
     for r, cid in sorted(radio):
         queue = pending[cid]
+        while queue and queue[0][0] < r - PAIRING_WINDOW:  # never sent (refused, or lost)
+            queue.pop(0)
+            unpaired += 1
         while len(queue) > 1 and queue[1][0] <= r:  # the newest stimulus sent before this frame
             queue.pop(0)
-        if not queue:
-            continue
+            unpaired += 1
+        if not queue or queue[0][0] > r + PAIRING_SLACK:
+            continue  # no stimulus seen before this frame: it cannot be paired
         received, stamp = queue.pop(0)
         acted = [(t, st) for t, st in plans_of[cid] if t <= received + 0.001 and st in state_at]
         if not start <= stamp <= end or stamp not in state_at or not acted:
@@ -203,6 +210,7 @@ def trace(n, states, plans, stimuli, radio, start: float, end: float) -> dict:
     return {
         "cyborgs": n,
         "samples": len(rows),
+        "unpaired_stimuli": unpaired,
         "p50_ms": pct(a[:, 0], 50),
         "p95_ms": pct(a[:, 0], 95),
         "p99_ms": pct(a[:, 0], 99),

@@ -76,3 +76,14 @@ def test_bench_planner_hosting():
     hosting = result["planner_hosting"]
     assert set(hosting) == {"processes", "one_process"}
     assert hosting["processes"]["processes"] >= 3 and hosting["one_process"]["plans_per_s"] > 0
+
+
+@pytest.mark.graph
+def test_bench_control_latency():
+    result = run(
+        [sys.executable, str(BENCH / "bench_control_latency.py"), "--sizes", "6", "--seconds", "3"]
+    )
+    r = result["control_latency"]["6"]
+    assert r["samples"] > 5 and 0 < r["p50_ms"] <= r["p95_ms"] <= r["p99_ms"] < 1000
+    assert set(r["hops_p50_ms"]) == {"bridge", "planner", "tracker", "radio"}
+    assert r["mocap_frames_per_s"] > 50

@@ -23,7 +23,14 @@ from cyborg_common.ros2_run import command
 
 from .graph import NodeSpec
 
-__all__ = ["GraphError", "NodeProcess", "ProcessGraph", "stop_on_sigterm", "wait_until"]
+__all__ = [
+    "GraphError",
+    "NodeProcess",
+    "ProcessGraph",
+    "default_run_dir",
+    "stop_on_sigterm",
+    "wait_until",
+]
 
 STOP_GRACE = 20.0  # s a node may take to exit after SIGINT before it is killed
 READY_TIMEOUT = 30.0  # s a node may take to say it is up
@@ -198,6 +205,16 @@ class ProcessGraph:
 
     def __exit__(self, *exc: object) -> None:
         self.stop()
+
+
+def default_run_dir(label: str) -> Path:
+    """Where a run goes unless told: ``runs/<time>-<label>`` in the workspace (``CYBORG_WS``, set by
+    scripts/env.sh), or in the current directory."""
+    return (
+        Path(os.environ.get("CYBORG_WS", "."))
+        / "runs"
+        / f"{time.strftime('%Y%m%d-%H%M%S')}-{label}"
+    )
 
 
 def stop_on_sigterm() -> None:

@@ -25,7 +25,7 @@ from cyborg_common.swarm import swarm_from_values
 from swarm_bag.bag import Bag, BagError
 
 from .graph import BRIDGE, LEADER, RADIO, NodeSpec, goal_of, real_graph
-from .processes import GraphError, ProcessGraph, stop_on_sigterm
+from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
 from .report import run_from_bag, write_report
 
 __all__ = ["leader_mocap_topic", "main"]
@@ -56,9 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--out", type=Path)
     args = ap.parse_args(argv)
-    out = (
-        args.out or Path.cwd() / "runs" / f"real-{time.strftime('%Y%m%d-%H%M%S')}-{args.algorithm}"
-    )
+    out = args.out or default_run_dir(f"real-{args.algorithm}")
     nodes = real_graph(
         args.algorithm,
         out / "bag",

@@ -17,14 +17,13 @@ import random
 import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 from cyborg_common.ros2_run import command
 from swarm_bag.bag import Bag, BagError
 
 from .graph import ARENA_SIM, SimExperiment, sim_graph
-from .processes import GraphError, ProcessGraph, stop_on_sigterm
+from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
 from .report import run_from_bag, write_report
 
 __all__ = ["free_udp_port", "main"]
@@ -87,12 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         print(f"sim_run: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    out = (
-        args.out
-        or Path(os.environ.get("CYBORG_WS", "."))
-        / "runs"
-        / f"{time.strftime('%Y%m%d-%H%M%S')}-{exp.algorithm}-s{exp.seed}"
-    )
+    out = args.out or default_run_dir(f"{exp.algorithm}-s{exp.seed}")
     if (out / "bag").exists():
         print(f"sim_run: {out / 'bag'} exists already; choose another --out", file=sys.stderr)
         return EXIT_USAGE
