@@ -22,12 +22,12 @@ import numpy as np
 import pytest
 
 from graph_harness import ROOT
-from swarm_experiment.batch import run_trial, summarise
+from swarm_experiment.batch import main, parse_sweep, run_trial, summarise, with_overrides
+from swarm_experiment.graph import SimExperiment, sim_graph
 from swarm_experiment.metrics import compute_metrics
 
-pytestmark = pytest.mark.graph
 
-
+@pytest.mark.graph
 @pytest.mark.timeout(300)
 def test_one_seed_headless_and_through_the_graph_agree(tmp_path):
     headless = [compute_metrics(run_trial("tgi", seed, "paper", 60.0)) for seed in range(1, 7)]
@@ -75,3 +75,65 @@ def test_summary_has_mean_std_and_runs_per_algorithm():
         tgi["mean"]["leader_time_to_goal_s"] == 100.0
         and tgi["mean"]["leader_reached_goal_fraction"] == 0.5
     )
+
+
+def batch(tmp_path, name: str, *args: str) -> dict:
+    out = tmp_path / name
+    main(
+        [
+            "--trials",
+            "2",
+            "--algorithms",
+            "tgi,individual",
+            "--duration",
+            "6",
+            "--out",
+            str(out),
+            *args,
+        ]
+    )
+    return json.loads((out / "summary.json").read_text())
+
+
+def test_a_local_cluster_gives_the_summary_of_one_process(tmp_path):
+    """Two workers finish the trials in any order; the summary is the one-process run's."""
+    alone = batch(tmp_path, "alone", "--jobs", "0")
+    cluster = batch(tmp_path, "cluster", "--jobs", "2")
+    assert cluster == alone
+    assert [r["seed"] for r in alone["algorithms"]["tgi"]["runs"]] == [1, 2]
+    assert (tmp_path / "cluster" / "tgi_paths.png").stat().st_size > 10_000
+
+
+def test_a_sweep_runs_each_value_and_tables_and_draws_it(tmp_path):
+    summary = batch(tmp_path, "sweep", "--jobs", "0", "--sweep", "tgi.free_threshold=0,19")
+    by_value = summary["sweeps"]["tgi.free_threshold"]
+    assert set(by_value) == {"0", "19"} and set(by_value["0"]) == {"tgi", "individual"}
+    # M = 19: no follower ever has more than 19 neighbours in its free range, so none moves freely
+    assert (
+        by_value["19"]["tgi"]["mean"]["autonomy_followers"]
+        < by_value["0"]["tgi"]["mean"]["autonomy_followers"]
+    )
+    assert (
+        by_value["19"]["individual"] == by_value["0"]["individual"]
+    )  # individual control has no M
+    assert "## Sweep of tgi.free_threshold" in (tmp_path / "sweep" / "summary.md").read_text()
+    assert (tmp_path / "sweep" / "sweep_tgi.free_threshold.png").stat().st_size > 10_000
+
+
+def test_overrides_reach_every_node_that_has_the_parameter_and_no_other():
+    nodes = with_overrides(
+        sim_graph(SimExperiment()), [("tgi.free_threshold", 7), ("swarm.size", 20)]
+    )
+    by = {n.name: n.values() for n in nodes}
+    assert (
+        by["swarm_planners"]["tgi.free_threshold"] == 7
+        and "tgi.free_threshold" not in by["stim_tracker"]
+    )
+    with pytest.raises(ValueError, match="no node of the graph has a parameter 'tgi.no_such'"):
+        with_overrides(nodes, [("tgi.no_such", 1)])
+    assert parse_sweep("tracker.theta_threshold=0.5, 1.0") == (
+        "tracker.theta_threshold",
+        [0.5, 1.0],
+    )
+    with pytest.raises(ValueError, match="PARAM=V1,V2"):
+        parse_sweep("tgi.free_threshold")

@@ -25,6 +25,7 @@ ROSDEP_KEY = {
     "matplotlib": "python3-matplotlib",
     "serial": "python3-serial",
     "tqdm": "python3-tqdm",
+    "dask": "python3-dask",
     # not in Debian: rosdep's pip keys
     "pymunk": "python3-pymunk-pip",
     "rosbags": "python3-rosbags-pip",

@@ -1,35 +1,76 @@
 """batch: seeded trials per algorithm, their summary and the comparison figures.
 
-    batch --trials N --algorithms tgi,boids,individual [--arena NAME] [--duration S] [--jobs J]
-          --out DIR
+    batch --trials N --algorithms tgi,boids,individual [--arena NAME] [--duration S]
+          [--jobs J] [--scheduler tcp://HOST:PORT] [--sweep PARAM=V1,V2,...]... --out DIR
 
 Each trial is the graph of :func:`swarm_experiment.graph.sim_graph` on the headless transport
 (:mod:`swarm_experiment.headless`): the nodes' cores, built from the values the nodes would run
-with, stepped in their order on simulated time; only DDS is missing. ``--graph`` runs each trial
-through the ``sim_run`` executable instead, over real DDS.
+with, stepped in their order on simulated time; only DDS is missing. The trials are tasks on a
+Dask cluster: a local one of ``--jobs`` worker processes by default, an existing one with
+``--scheduler``, or this process alone with ``--jobs 0``; results stream back as they finish, a
+trial whose worker fails or is lost is retried, and the summary is the same whichever way they
+ran. ``--sweep tgi.free_threshold=3,4,5,6`` runs the trials again for each value of one
+parameter (any node's parameter; one sweep at a time, the others at their defaults) and gives a
+table and a figure per swept parameter. ``--graph`` runs each trial through the ``sim_run``
+executable instead, over real DDS, one after another.
 
-Writes DIR/summary.json ({"trials", "algorithms": {name: {"mean", "std", "runs"}}}),
-DIR/summary.md and DIR/autonomy.png, DIR/entanglements.png, DIR/<algorithm>_paths.png.
+Writes DIR/summary.json ({"trials", "algorithms": {name: {"mean", "std", "runs"}}, "sweeps":
+{param: {value: {name: ...}}}}), DIR/summary.md and DIR/autonomy.png, DIR/entanglements.png,
+DIR/<algorithm>_paths.png, DIR/sweep_<param>.png.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import logging
 import subprocess
 import sys
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import yaml
 from tqdm import tqdm
 
 from cyborg_common.ros2_run import command
 
 from . import figures
-from .graph import SimExperiment, sim_graph
+from .graph import NodeSpec, SimExperiment, sim_graph
 from .headless import HeadlessGraph
 from .metrics import MEASURES, RunData, compute_metrics
+
+RETRIES = 2  # a trial whose worker fails or is lost runs again at most this often
+SWEEP_MEASURES = ("autonomy_followers", "entanglements", "arrived_fraction")  # in sweep tables
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One trial to run: its algorithm, seed, arena, length and parameter overrides."""
+
+    algorithm: str
+    seed: int
+    arena: str
+    duration: float  # s of simulated time at most
+    overrides: tuple[tuple[str, Any], ...] = ()  # (parameter, value), for every node that has it
+    keep_run: bool = False  # return the whole record (for the paths figure), not only the metrics
+
+
+def with_overrides(
+    nodes: Sequence[NodeSpec], overrides: Sequence[tuple[str, Any]]
+) -> list[NodeSpec]:
+    """``nodes`` with each override given to every node that runs with that parameter; a
+    ValueError names a parameter no node has."""
+    nodes = list(nodes)
+    for name, value in overrides:
+        having = [k for k, n in enumerate(nodes) if name in n.values()]
+        if not having:
+            raise ValueError(f"no node of the graph has a parameter {name!r}")
+        for k in having:
+            nodes[k] = replace(nodes[k], parameters={**nodes[k].parameters, name: value})
+    return nodes
 
 
 def run_trial(
@@ -39,44 +80,80 @@ def run_trial(
     duration: float = 300.0,
     cyborgs: int = 20,
     stop_when_arrived: bool = True,
+    overrides: Sequence[tuple[str, Any]] = (),
 ) -> RunData:
     """One headless trial; the record of what happened, for metrics and figures."""
     exp = SimExperiment(
         algorithm=algorithm, cyborgs=cyborgs, seed=seed, arena=arena, duration=duration
     )
-    return HeadlessGraph(sim_graph(exp), algorithm, seed).run(duration, stop_when_arrived)
+    nodes = with_overrides(sim_graph(exp), overrides)
+    return HeadlessGraph(nodes, algorithm, seed).run(duration, stop_when_arrived)
 
 
-def _trial(job: tuple[str, int, str, float]) -> tuple[dict, RunData]:
-    algorithm, seed, arena, duration = job
-    run = run_trial(algorithm, seed, arena, duration)
-    return compute_metrics(run), run
-
-
-def _graph_trial(job: tuple[str, int, str, float], out: Path) -> tuple[dict, None]:
-    algorithm, seed, arena, duration = job
-    run_dir = out / "graph" / f"{algorithm}_{seed:03d}"
-    subprocess.run(
-        command(
-            "swarm_experiment",
-            "sim_run",
-            [
-                "--algorithm",
-                algorithm,
-                "--seed",
-                str(seed),
-                "--arena",
-                arena,
-                "--duration",
-                str(duration),
-                "--out",
-                str(run_dir),
-                "--quiet",
-            ],
-        ),
-        check=True,
+def headless_trial(trial: Trial) -> tuple[dict, RunData | None]:
+    """A trial's metrics (and its record, when it is to be kept): the task a worker runs."""
+    run = run_trial(
+        trial.algorithm, trial.seed, trial.arena, trial.duration, overrides=trial.overrides
     )
+    return compute_metrics(run), run if trial.keep_run else None
+
+
+def graph_trial(trial: Trial, out: Path) -> tuple[dict, None]:
+    """A trial through the ``sim_run`` executable (real node processes over DDS)."""
+    run_dir = out / "graph" / f"{trial.algorithm}_{trial.seed:03d}"
+    argv = [
+        "--algorithm",
+        trial.algorithm,
+        "--seed",
+        str(trial.seed),
+        "--arena",
+        trial.arena,
+        "--duration",
+        str(trial.duration),
+        "--out",
+        str(run_dir),
+        "--quiet",
+    ]
+    subprocess.run(command("swarm_experiment", "sim_run", argv), check=True)
     return json.loads((run_dir / "report" / "metrics.json").read_text()), None
+
+
+def run_headless(
+    trials: Sequence[Trial], jobs: int, scheduler: str | None
+) -> Iterator[tuple[Trial, dict, RunData | None]]:
+    """Each trial with its outcome, as it finishes: on the cluster at ``scheduler``, on a local
+    cluster of ``jobs`` workers, or (``jobs`` 0) in this process."""
+    if jobs <= 0 and not scheduler:
+        for trial in trials:
+            yield trial, *headless_trial(trial)
+        return
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    cluster = (
+        None
+        if scheduler
+        else LocalCluster(
+            n_workers=jobs,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+    )
+    with Client(scheduler or cluster) as client:
+        futures = {client.submit(headless_trial, t, retries=RETRIES, pure=False): t for t in trials}
+        for future in as_completed(futures):
+            yield futures[future], *future.result()
+    if cluster is not None:
+        cluster.close()
+
+
+def parse_sweep(text: str) -> tuple[str, list[Any]]:
+    """'tgi.free_threshold=3,4,5' -> ('tgi.free_threshold', [3, 4, 5]) (values read as YAML)."""
+    name, sep, values = text.partition("=")
+    if not (sep and name.strip() and values.strip()):
+        raise ValueError(f"a sweep is PARAM=V1,V2,..., got {text!r}")
+    return name.strip(), [yaml.safe_load(v) for v in values.split(",")]
 
 
 def summarise(results: dict[str, list[dict]], trials: int) -> dict:
@@ -120,6 +197,24 @@ def summary_markdown(summary: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def sweep_markdown(sweeps: dict) -> str:
+    """One table per swept parameter: each value's mean of the sweep measures, per algorithm."""
+    lines: list[str] = []
+    for name, by_value in sweeps.items():
+        algos = list(next(iter(by_value.values())))
+        lines += [
+            f"## Sweep of {name}",
+            "",
+            f"| {name} | " + " | ".join(f"{a} {m}" for a in algos for m in SWEEP_MEASURES) + " |",
+            "|---:|" + "---:|" * (len(algos) * len(SWEEP_MEASURES)),
+        ]
+        for value, summary in by_value.items():
+            cells = [f"{summary[a]['mean'][m]:.3g}" for a in algos for m in SWEEP_MEASURES]
+            lines.append(f"| {value} | " + " | ".join(cells) + " |")
+        lines += ["", f"![sweep of {name}](sweep_{name}.png)", ""]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> None:
     """Run the trials, write the summary and figures."""
     ap = argparse.ArgumentParser(prog="batch", description=__doc__.split("\n\n")[0])
@@ -129,48 +224,112 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument(
         "--duration", type=float, default=300.0, help="s of simulated time per trial at most"
     )
-    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--jobs", type=int, default=2, help="local workers (0: run in this process)")
+    ap.add_argument(
+        "--scheduler", help="tcp://HOST:PORT of a running Dask cluster to run on instead"
+    )
+    ap.add_argument(
+        "--sweep",
+        action="append",
+        default=[],
+        metavar="PARAM=V1,V2,...",
+        help="run the trials for each value of PARAM (repeatable: one sweep after another)",
+    )
     ap.add_argument("--seed0", type=int, default=1, help="seeds are seed0 .. seed0 + trials - 1")
     ap.add_argument(
-        "--graph", action="store_true", help="run each trial through the ROS graph (sim_run.sh)"
+        "--graph", action="store_true", help="run each trial through the ROS graph (sim_run)"
     )
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv if argv is not None else sys.argv[1:])
+    algorithms = [a.strip() for a in args.algorithms.split(",") if a.strip()]
+    try:
+        sweeps = [parse_sweep(text) for text in args.sweep]
+        for name, values in sweeps:  # a bad name is an error now, not in a worker
+            with_overrides(sim_graph(SimExperiment(arena=args.arena)), [(name, values[0])])
+    except ValueError as exc:
+        ap.error(str(exc))
+    if args.graph and sweeps:
+        ap.error("--sweep runs on the headless transport only")
+    seeds = [args.seed0 + k for k in range(args.trials)]
+    variants = [((name, value),) for name, values in sweeps for value in values] or [()]
+    trials = [
+        Trial(
+            a, seed, args.arena, args.duration, overrides, keep_run=not sweeps and seed == seeds[0]
+        )
+        for overrides in variants
+        for a in algorithms
+        for seed in seeds
+    ]
+    outcomes: dict[tuple, list[tuple[int, dict]]] = {}
+    runs: dict[str, RunData] = {}
+    with tqdm(total=len(trials), desc="trials", unit="trial") as bar:
+        done = (
+            ((t, *graph_trial(t, Path(args.out))) for t in trials)
+            if args.graph
+            else run_headless(trials, args.jobs, args.scheduler)
+        )
+        for trial, metrics, run in done:
+            outcomes.setdefault((trial.overrides, trial.algorithm), []).append(
+                (trial.seed, metrics)
+            )
+            if run is not None:
+                runs[trial.algorithm] = run
+            bar.update()
+
+    def results(overrides: tuple) -> dict[str, list[dict]]:
+        # by seed, whatever order the trials finished in: the same summary however they ran
+        return {
+            a: [m for _, m in sorted(outcomes[(overrides, a)], key=lambda sm: sm[0])]
+            for a in algorithms
+        }
+
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    algorithms = [a.strip() for a in args.algorithms.split(",") if a.strip()]
-    jobs = [
-        (a, args.seed0 + k, args.arena, args.duration)
-        for a in algorithms
-        for k in range(args.trials)
-    ]
-    results: dict[str, list[dict]] = {a: [] for a in algorithms}
-    first_run: dict[str, RunData] = {}
-    autonomy_groups: dict[str, tuple[list[float], list[float]]] = {a: ([], []) for a in algorithms}
-    with tqdm(total=len(jobs), desc="trials", unit="trial") as bar:
-        if args.graph:
-            outcomes = ((job, _graph_trial(job, out)) for job in jobs)
-        else:
-            pool = ProcessPoolExecutor(max_workers=max(1, args.jobs))
-            outcomes = zip(jobs, pool.map(_trial, jobs))
-        for job, (metrics, run) in outcomes:
-            results[job[0]].append(metrics)
-            autonomy_groups[job[0]][0].append(metrics["autonomy_leader"])
-            autonomy_groups[job[0]][1].append(metrics["autonomy_followers"])
-            if run is not None and job[0] not in first_run:
-                first_run[job[0]] = run
-            bar.update()
-        if not args.graph:
-            pool.shutdown()
-    summary = summarise(results, args.trials)
+    if sweeps:
+        summary = {
+            "trials": args.trials,
+            "sweeps": {
+                name: {
+                    str(value): summarise(results(((name, value),)), args.trials)["algorithms"]
+                    for value in values
+                }
+                for name, values in sweeps
+            },
+        }
+        for name, values in sweeps:
+            figures.sweep(
+                name, values, summary["sweeps"][name], SWEEP_MEASURES, out / f"sweep_{name}.png"
+            )
+        markdown = sweep_markdown(summary["sweeps"])
+    else:
+        summary = summarise(results(()), args.trials)
+        write_comparison_figures(summary, runs, args.arena, out)
+        markdown = summary_markdown(summary)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    figures.autonomy_bars(autonomy_groups, out / "autonomy.png")
-    figures.entanglement_box(
-        {a: [r["entanglements"] for r in results[a]] for a in algorithms}, out / "entanglements.png"
-    )
-    arena = SimExperiment(arena=args.arena).load_arena()
-    for a, run in first_run.items():
-        figures.paths(run, out / f"{a}_paths.png", arena.rocks, (arena.width, arena.height))
-    (out / "summary.md").write_text(summary_markdown(summary))
-    print(summary_markdown(summary))
+    (out / "summary.md").write_text(markdown)
+    print(markdown)
     print(f"summary: {out / 'summary.json'}")
+
+
+def write_comparison_figures(
+    summary: dict, runs: dict[str, RunData], arena_name: str, out: Path
+) -> None:
+    """The autonomy bars, the entanglement boxes and each algorithm's first paths."""
+    algos = summary["algorithms"]
+    figures.autonomy_bars(
+        {
+            a: (
+                [r["autonomy_leader"] for r in v["runs"]],
+                [r["autonomy_followers"] for r in v["runs"]],
+            )
+            for a, v in algos.items()
+        },
+        out / "autonomy.png",
+    )
+    figures.entanglement_box(
+        {a: [r["entanglements"] for r in v["runs"]] for a, v in algos.items()},
+        out / "entanglements.png",
+    )
+    arena = SimExperiment(arena=arena_name).load_arena()
+    for a, run in runs.items():
+        figures.paths(run, out / f"{a}_paths.png", arena.rocks, (arena.width, arena.height))

@@ -115,3 +115,22 @@ def min_distance(run: RunData, out: Path) -> None:
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     plt.close(fig)
+
+
+def sweep(name: str, values: list, by_value: dict, measures: tuple[str, ...], out: Path) -> None:
+    """Each measure's mean (with its standard deviation) against the swept parameter's values,
+    one line per algorithm."""
+    fig, axes = plt.subplots(1, len(measures), figsize=(4 * len(measures), 3.5))
+    x = np.arange(len(values))
+    for ax, measure in zip(np.atleast_1d(axes), measures):
+        for algorithm in next(iter(by_value.values())):
+            mean = [by_value[str(v)][algorithm]["mean"][measure] for v in values]
+            std = [by_value[str(v)][algorithm]["std"][measure] for v in values]
+            ax.errorbar(x, mean, yerr=std, marker="o", capsize=3, label=algorithm)
+        ax.set_xticks(x, [str(v) for v in values])
+        ax.set_xlabel(name)
+        ax.set_title(measure)
+    np.atleast_1d(axes)[0].legend()
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
