@@ -54,7 +54,7 @@ def test_sim_graph_starts_arena_sim_last_and_gives_every_node_the_swarm_size():
         == by[ARENA_SIM].values()["base_station.port"]
         == 47001
     )
-    arena = exp.load_arena()
+    arena = exp.loaded_arena
     assert by[BRIDGE].values()["arena_bounds"] == [0.0, arena.width, 0.0, arena.height]
     assert goal_of(by[LEADER]) == exp.goal == (*arena.goal_center, arena.goal_radius)
     assert sim_graph(exp, bag=Path("/tmp/b"))[0].name == RECORDER

@@ -330,6 +330,6 @@ def write_comparison_figures(
         {a: [r["entanglements"] for r in v["runs"]] for a, v in algos.items()},
         out / "entanglements.png",
     )
-    arena = SimExperiment(arena=arena_name).load_arena()
+    arena = SimExperiment(arena=arena_name).loaded_arena
     for a, run in runs.items():
         figures.paths(run, out / f"{a}_paths.png", arena.rocks, (arena.width, arena.height))

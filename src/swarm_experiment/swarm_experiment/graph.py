@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -160,14 +161,15 @@ class SimExperiment:
         """The arena's YAML file."""
         return arena_file(self.arena).resolve()
 
-    def load_arena(self) -> Arena:
-        """The arena, loaded."""
+    @cached_property
+    def loaded_arena(self) -> Arena:
+        """The arena, loaded once (its distance fields take a moment to build)."""
         return Arena.load(self.arena_path)
 
     @property
     def goal(self) -> tuple[float, float, float]:
         """m: the arena's goal region (x, y, radius)."""
-        a = self.load_arena()
+        a = self.loaded_arena
         return (float(a.goal_center[0]), float(a.goal_center[1]), float(a.goal_radius))
 
 
@@ -197,7 +199,7 @@ def sim_graph(
     """The simulated experiment: recorder (when ``bag`` is given), bridge, planners, tracker, radio
     on the simulated base station and, last, arena_sim, which holds the world at t = 0 until the
     bridge (and the recorder) take its mocap."""
-    arena = exp.load_arena()
+    arena = exp.loaded_arena
     gx, gy, radius = exp.goal
     sim = {"use_sim_time": True, "swarm.size": exp.cyborgs}
     goal = {"goal.position": [gx, gy], "goal.radius": radius}

@@ -115,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("sim_run: interrupted; the graph is stopped", file=sys.stderr)
         return 130
-    arena = exp.load_arena()
+    arena = exp.loaded_arena
     try:
         metrics = write_report(
             run_from_bag(Bag(out / "bag"), exp.goal, exp.algorithm, exp.seed),
