@@ -9,13 +9,11 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, NamedTuple, TypeVar
+from typing import Any, NamedTuple
 
 import yaml
 
 __all__ = ["ConfigError", "Defaults", "config_dir", "load_defaults", "params_file_values"]
-
-T = TypeVar("T")
 
 
 class ConfigError(ValueError):

@@ -135,6 +135,7 @@ class HeadlessGraph:
         self.algorithm, self.seed = algorithm, seed
         sim = spec[ARENA_SIM].values()
         self.swarm = swarm_from_values(sim)
+        self.leader_mask = np.array([self.swarm.role(i) is Role.LEADER for i in self.swarm.ids])
         world = build_world(sim, self.swarm)
         self.arena, self.engine = world.arena, world.engine
         self.link = LoopbackLink(world.station)
@@ -240,9 +241,7 @@ class HeadlessGraph:
     def arrived(self) -> bool:
         """The monitor's stop rule, on the true positions (it follows /arena/truth)."""
         inside = in_goal(self.engine.pos[:, 0], self.engine.pos[:, 1], self.goal)
-        return arrived(
-            inside, np.array([self.swarm.role(i) is Role.LEADER for i in self.swarm.ids])
-        )
+        return arrived(inside, self.leader_mask)
 
     def run(self, duration: float, stop_when_arrived: bool = True) -> RunData:
         """Step until ``duration`` s of simulated time or, if asked, until the swarm has arrived."""
