@@ -11,7 +11,9 @@ arena_sim:
     truth_rate: 20.0             # Hz, /arena/truth
     markers_rate: 2.0            # Hz, /arena/markers (insects; static parts once, latched)
     mocap:
-      topic_pattern: "/mocap/{body}/pose"
+      layout: frame              # frame: one cyborg_msgs/MocapFrame per frame; poses: a PoseStamped per body
+      frame_topic: /mocap/frame
+      topic_pattern: "/mocap/{body}/pose"   # layout poses
       frame_id: world
       rate: 100.0                # Hz, a VICON system's usual rate
       position_noise: 0.001      # m, std

@@ -5,5 +5,6 @@
 # cyborg to the origin.
 mocap_bridge:
   ros__parameters:
+    input: poses                 # one PoseStamped per subject
     topic_pattern: "/vicon/{body}/{body}"
     frame_id: world

@@ -4,5 +4,6 @@
 # swarm.body_name_format in config/swarm.yaml).
 mocap_bridge:
   ros__parameters:
+    input: poses                 # vrpn_mocap publishes one PoseStamped per rigid body
     topic_pattern: "/vrpn_mocap/{body}/pose"
     frame_id: world

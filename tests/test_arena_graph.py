@@ -1,5 +1,6 @@
-"""arena_sim as a process: mocap at the configured rate with the configured gaps, radio frames
-over UDP move a simulated insect, /clock faster than wall time at real_time_factor 5.
+"""arena_sim as a process: mocap frames at the configured rate with the configured gaps (one
+MocapFrame per frame by default, a PoseStamped per body with layout poses), radio frames over UDP
+move a simulated insect, /clock faster than wall time at real_time_factor 5.
 """
 
 from __future__ import annotations
@@ -23,9 +24,10 @@ from backpack_radio.protocol import (
     StimulusCommand,
     encode,
 )
+from cyborg_common import mocap_frame
 from cyborg_common.qos import RELIABLE
 from cyborg_common.swarm_state import from_msg
-from cyborg_msgs.msg import ArenaEvent, SwarmState
+from cyborg_msgs.msg import ArenaEvent, MocapFrame, SwarmState
 from graph_harness import wait_until
 
 pytestmark = pytest.mark.graph
@@ -43,10 +45,7 @@ def seconds(stamp) -> float:
 
 def test_mocap_rate_gaps_and_radio_path(graph, probe):
     port = free_udp_port()
-    poses = {
-        b: probe.subscribe(f"/mocap/{b}/pose", PoseStamped, MOCAP_PROBE)
-        for b in ("cyborg00", "cyborg03")
-    }
+    frames = probe.subscribe("/mocap/frame", MocapFrame, MOCAP_PROBE)
     truth = probe.subscribe("/arena/truth", SwarmState, RELIABLE)
     probe.subscribe("/arena/events", ArenaEvent, RELIABLE)
     sim = graph.run(
@@ -67,7 +66,10 @@ def test_mocap_rate_gaps_and_radio_path(graph, probe):
 
     # 100 Hz on the simulated clock (stamps on the 10 ms grid; best-effort delivery to a loaded
     # probe may lose a few of the 400 frames, seen once: 387), and cyborg03 absent for [6, 7.5) s
-    stamps = {b: np.array([seconds(m.header.stamp) for m in msgs]) for b, msgs in poses.items()}
+    shown = [mocap_frame.from_msg(m) for m in list(frames)]
+    stamps = {
+        b: np.array([f.stamp for f in shown if b in f.body_names]) for b in ("cyborg00", "cyborg03")
+    }
     lead = stamps["cyborg00"]
     lead = lead[(lead >= 5.0) & (lead < 9.0)]
     assert len(lead) >= 380 and np.median(np.diff(lead)) == pytest.approx(0.01, abs=1e-6)
@@ -77,7 +79,9 @@ def test_mocap_rate_gaps_and_radio_path(graph, probe):
     assert np.any((occluded > 5.5) & (occluded < 6.0)) and np.any(
         (occluded >= 7.5) & (occluded < 8.0)
     )
-    assert all(abs(m.pose.position.x) > 0.01 for m in poses["cyborg00"])  # never a zero pose
+    assert all(np.all(np.abs(f.position[:, 0]) > 0.01) for f in shown)  # never a zero pose
+    numbers = np.array([f.frame_number for f in shown])
+    assert np.array_equal(numbers, np.round(np.array([f.stamp for f in shown]) * 100))
 
     # a cercal pulse over UDP to an insect free to respond: acked, and the insect runs (responses
     # are not certain, p ~ 0.85, so the pulse is repeated each second until one comes)
@@ -164,13 +168,15 @@ def test_world_holds_at_zero_until_every_mocap_topic_has_its_subscribers(graph, 
         "-p",
         "swarm.size:=2",
         "-p",
+        "mocap.layout:=poses",
+        "-p",
         "start.mocap_subscribers:=1",
         "-p",
         f"base_station.port:={free_udp_port()}",
     )
     # once the probe's cyborg00 subscription is matched, cyborg01 alone holds the world (reported
     # every 5 s)
-    sim.wait_for_output("holding at t = 0: 1 mocap topics (first cyborg01)", timeout=30)
+    sim.wait_for_output("holding at t = 0: 1 mocap topics (first /mocap/cyborg01/pose)", timeout=30)
     assert not clock and not first
     second = probe.subscribe("/mocap/cyborg01/pose", PoseStamped, MOCAP_PROBE)
     sim.wait_for_output("world started", timeout=30)

@@ -24,7 +24,7 @@ from swarm_experiment.graph import (
     sim_graph,
 )
 from swarm_experiment.real_run import leader_mocap_topic
-from swarm_experiment.replay import mocap_pattern
+from swarm_experiment.replay import mocap_pattern, mocap_source
 
 
 def test_ros_values_are_what_rcl_parses_back():
@@ -98,11 +98,20 @@ def test_replan_reads_the_bags_own_mocap_topics():
     )
     assert mocap_pattern({"/vicon/cyborg00/cyborg00": pose}, bodies) == "/vicon/{body}/{body}"
     assert mocap_pattern({"/other/thing": pose}, bodies) is None
-    nodes = replan_graph("tgi", Path("/tmp/b"), "/vrpn_mocap/{body}/pose")
-    assert (
-        next(n for n in nodes if n.name == BRIDGE).values()["topic_pattern"]
-        == "/vrpn_mocap/{body}/pose"
+    vrpn = {"/vrpn_mocap/cyborg00/pose": pose, "/vrpn_mocap/cyborg01/pose": pose}
+    mocap, played = mocap_source(vrpn, bodies)
+    assert mocap == {"input": "poses", "topic_pattern": "/vrpn_mocap/{body}/pose"}
+    assert sorted(played) == sorted(vrpn)
+    ours = {"/mocap/frame": "cyborg_msgs/msg/MocapFrame", "/clock": "x", **vrpn}
+    assert mocap_source(ours, bodies) == (
+        {"input": "frame", "frame_topic": "/mocap/frame"},
+        ["/mocap/frame"],
     )
+    with pytest.raises(ValueError, match="no mocap frame or pose topics"):
+        mocap_source({"/other/thing": pose}, bodies)
+    nodes = replan_graph("tgi", Path("/tmp/b"), mocap)
+    bridge = next(n for n in nodes if n.name == BRIDGE).values()
+    assert bridge["topic_pattern"] == "/vrpn_mocap/{body}/pose" and bridge["input"] == "poses"
     assert next(n for n in nodes if n.name == RADIO).values()["transport"] == "dry_run"
 
 

@@ -13,8 +13,9 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
+from cyborg_common import mocap_frame
 from cyborg_common.swarm_state import SwarmArrays, fill_msg, from_msg
-from cyborg_msgs.msg import ArenaEvent, BackpackStatus, MotionPlan, Stimulus, SwarmState
+from cyborg_msgs.msg import ArenaEvent, BackpackStatus, MocapFrame, MotionPlan, Stimulus, SwarmState
 
 MSG_DIR = Path(__file__).resolve().parents[1] / "src" / "cyborg_msgs" / "msg"
 
@@ -96,7 +97,28 @@ def sample_event() -> ArenaEvent:
     return e
 
 
-SAMPLES = [sample_swarm_state, sample_plan, sample_stimulus, sample_status, sample_event]
+def sample_pose_frame() -> mocap_frame.PoseFrame:
+    return mocap_frame.PoseFrame(
+        stamp=7.01,
+        frame_number=701,
+        body_names=("cyborg00", "cyborg03"),
+        position=np.array([[0.5, 1.25, 0.02], [3.0, -0.125, 0.0]]),
+        orientation=np.array([[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.0]]),
+    )
+
+
+def sample_mocap_frame() -> MocapFrame:
+    return mocap_frame.fill_msg(MocapFrame(), sample_pose_frame(), "world")
+
+
+SAMPLES = [
+    sample_swarm_state,
+    sample_plan,
+    sample_stimulus,
+    sample_status,
+    sample_event,
+    sample_mocap_frame,
+]
 
 
 @pytest.mark.parametrize("make", SAMPLES, ids=lambda f: f.__name__)
@@ -152,3 +174,21 @@ def test_swarm_state_with_unequal_arrays_is_refused():
     msg.x = msg.x[:-1]
     with pytest.raises(ValueError, match="unequal length.*x"):
         from_msg(msg)
+
+
+def test_pose_frame_round_trips_through_its_message():
+    sent = sample_pose_frame()
+    got = mocap_frame.from_msg(
+        deserialize_message(serialize_message(sample_mocap_frame()), MocapFrame)
+    )
+    assert got.stamp == pytest.approx(sent.stamp, abs=1e-9) and got.frame_number == 701
+    assert got.body_names == sent.body_names and len(got) == 2
+    assert np.array_equal(got.position, sent.position)
+    assert np.array_equal(got.orientation, sent.orientation)
+
+
+def test_mocap_frame_whose_arrays_do_not_match_its_bodies_is_refused():
+    msg = sample_mocap_frame()
+    msg.orientation = msg.orientation[:-1]
+    with pytest.raises(ValueError, match="2 bodies needs 6 position and 8 orientation"):
+        mocap_frame.from_msg(msg)

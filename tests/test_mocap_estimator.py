@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from cyborg_common.mocap_frame import PoseFrame
 from cyborg_common.swarm import SwarmDefinition
 from mocap_bridge.estimator import BodyTrack, BridgeParams, Rejection, SwarmEstimator, yaw_of
 
@@ -123,6 +124,24 @@ def test_unknown_bodies_are_counted():
     est = SwarmEstimator(SWARM, P)
     assert est.add_pose("cyborg77", 1.0, 1.0, (1.0, 1.0, 0.0), quat(0)) is Rejection.UNKNOWN_BODY
     assert est.unknown["cyborg77"] == 1
+
+
+def test_a_frame_takes_each_body_as_its_pose_would_and_names_what_it_dropped():
+    est = SwarmEstimator(SWARM, P)
+    frame = PoseFrame(
+        1.0,
+        100,
+        ("cyborg00", "cyborg77", "cyborg02"),
+        np.array([[1.0, 1.0, 0.0], [2.0, 2.0, 0.0], [math.nan, 1.0, 0.0]]),
+        np.array([quat(0.3), quat(0.0), quat(0.0)]),
+    )
+    assert est.add_frame(frame, 1.002) == [
+        ("cyborg77", Rejection.UNKNOWN_BODY),
+        ("cyborg02", Rejection.NON_FINITE),
+    ]
+    s = est.snapshot(now=1.002)
+    assert s.tracked.tolist() == [True, False, False] and s.heading[0] == pytest.approx(0.3)
+    assert est.tracks["cyborg00"].last_stamp == 1.0 and est.unknown["cyborg77"] == 1
 
 
 def test_a_slightly_non_unit_quaternion_is_accepted_with_its_yaw():

@@ -1,4 +1,5 @@
-"""mocap_bridge as a process: 20 pose topics in, one swarm state out; loss and re-acquisition."""
+"""mocap_bridge as a process: 20 pose topics (vrpn-style) or one MocapFrame topic in, one swarm
+state out; loss, re-acquisition, bad input dropped and counted."""
 
 from __future__ import annotations
 
@@ -6,13 +7,15 @@ import math
 import threading
 import time
 
+import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 
+from cyborg_common import mocap_frame
 from cyborg_common.qos import MOCAP, RELIABLE
 from cyborg_common.swarm_state import from_msg
-from cyborg_msgs.msg import SwarmState
+from cyborg_msgs.msg import MocapFrame, SwarmState
 from graph_harness import wait_until
 
 pytestmark = pytest.mark.graph
@@ -66,7 +69,7 @@ class MocapFeed:
 def test_twenty_bodies_become_one_swarm_state_with_loss_and_reacquisition(graph, probe):
     states = probe.subscribe("/swarm/state", SwarmState, RELIABLE)
     diags = probe.subscribe("/diagnostics", DiagnosticArray, RELIABLE)
-    bridge = graph.run("mocap_bridge", "mocap_bridge")
+    bridge = graph.run("mocap_bridge", "mocap_bridge", "--ros-args", "-p", "input:=poses")
     feed = MocapFeed(probe)
     try:
         probe.wait_for_publishers("/swarm/state")
@@ -141,7 +144,15 @@ def test_twenty_bodies_become_one_swarm_state_with_loss_and_reacquisition(graph,
 
 def test_publish_on_frame_gives_one_state_per_mocap_frame(graph, probe):
     states = probe.subscribe("/swarm/state", SwarmState, RELIABLE)
-    graph.run("mocap_bridge", "mocap_bridge", "--ros-args", "-p", "publish_on_frame:=true")
+    graph.run(
+        "mocap_bridge",
+        "mocap_bridge",
+        "--ros-args",
+        "-p",
+        "publish_on_frame:=true",
+        "-p",
+        "input:=poses",
+    )
     feed = MocapFeed(probe)
     try:
         wait_until(
@@ -155,3 +166,53 @@ def test_publish_on_frame_gives_one_state_per_mocap_frame(graph, probe):
         feed.close()
     assert 30 < rate < 150, rate  # the feed's ~100 Hz frames (fewer under load), not 20 Hz
     assert len(set(stamps)) == len(stamps)  # each frame once
+
+
+def test_frame_input_gives_a_state_per_frame_and_drops_a_malformed_frame_whole(graph, probe):
+    states = probe.subscribe("/swarm/state", SwarmState, RELIABLE)
+    diags = probe.subscribe("/diagnostics", DiagnosticArray, RELIABLE)
+    bridge = graph.run("mocap_bridge", "mocap_bridge")  # the default: input frame, on each frame
+    pub = probe.publisher("/mocap/frame", MocapFrame, MOCAP)
+    probe.wait_for_publishers("/swarm/state")
+    wait_until(lambda: pub.get_subscription_count() > 0, 30, "the bridge subscribed /mocap/frame")
+    bodies = tuple(f"cyborg{k:02d}" for k in range(N))
+    t0 = time.time()
+
+    def frame(number: int) -> MocapFrame:
+        poses = [truth(k, 0.01 * number) for k in range(N)]
+        shown = mocap_frame.PoseFrame(
+            t0 + 0.01 * number,
+            number,
+            bodies,
+            np.array([(x, y, 0.01) for x, y, _ in poses]),
+            np.array([(0.0, 0.0, math.sin(a / 2), math.cos(a / 2)) for _, _, a in poses]),
+        )
+        return mocap_frame.fill_msg(MocapFrame(), shown, "world")
+
+    malformed = frame(150)
+    malformed.position = malformed.position[:-3]  # 19 positions for 20 names
+    for number in range(1, 301):
+        pub.publish(malformed if number == 150 else frame(number))
+        time.sleep(0.01)
+
+    def counted():
+        for arr in diags[-3:]:
+            for st in arr.status:
+                values = {kv.key: kv.value for kv in st.values}
+                if st.name == "mocap_bridge: input" and values["malformed_frames"] != "0":
+                    return values
+        return None
+
+    values = wait_until(counted, 10, "the malformed frame counted on /diagnostics")
+    assert values["malformed_frames"] == "1"
+    probe.wait_for_messages("/swarm/state", 250, timeout=10)
+    received = [from_msg(m) for m in list(states)]
+    stamps = [round((s.stamp - t0) * 100) for s in received]
+    # one state per well-formed frame, each stamped with its frame (best effort may lose a few)
+    assert len(set(stamps)) == len(stamps) and 150 not in stamps and len(stamps) >= 250
+    last = received[-1]
+    assert last.tracked.all()
+    x, y, yaw = truth(7, last.stamp - t0)
+    assert last.x[7] == pytest.approx(x, abs=1e-9) and last.heading[7] == pytest.approx(yaw)
+    assert bridge.stop() == 0
+    assert "dropped a mocap frame: MocapFrame of 20 bodies needs 60 position" in bridge.output()

@@ -73,7 +73,7 @@ def test_planner_processes_publish_the_core_plans(graph, probe):
             v = defaults("leader_planner")
             core = build_leader(0, v)
         else:
-            v = defaults("follower_planner")
+            v = defaults("follower_planner" if msg.cyborg_id == 3 else "swarm_planners")
             if msg.cyborg_id != 3:
                 v["tgi.free_threshold"] = 4  # the override given to swarm_planners
             core = build_follower("tgi", msg.cyborg_id, swarm_def, v)

@@ -79,12 +79,15 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     state_stamps: list[int] = []  # ns, in the order the recorder got them
     newer_before: list[int] = []  # per stimulus: states newer than its own recorded before it
     stimulus_stamps: list[int] = []
+    frame_numbers: list[int] = []
     with mcap_path.open("rb") as f:
         reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         for _, channel, _, decoded in reader.iter_decoded_messages():
             counts[channel.topic] += 1
             stamp = getattr(getattr(decoded, "header", None), "stamp", None)
-            if channel.topic == "/swarm/state":
+            if channel.topic == "/mocap/frame":
+                frame_numbers.append(decoded.frame_number)
+            elif channel.topic == "/swarm/state":
                 state = decoded
                 state_stamps.append(stamp.sec * 10**9 + stamp.nanosec)
             elif channel.topic == "/swarm/stimulus":
@@ -93,10 +96,11 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
                 newer_before.append(sum(1 for t in state_stamps[-20:] if t > ns))
     missing = [t for t in CONTRACT if counts[t] == 0]
     assert not missing, f"empty or absent: {missing}; counts: {dict(counts)}"
-    mocap = [t for t in counts if t.startswith("/mocap/") and t.endswith("/pose")]
-    assert len(mocap) == 20 and all(
-        counts[t] > 1000 for t in mocap
-    )  # 100 Hz for 45 s, less start-up
+    # one MocapFrame per 10 ms frame for 45 s: every frame recorded, numbered without a gap
+    assert counts["/mocap/frame"] >= 4400 and frame_numbers == list(
+        range(frame_numbers[0], frame_numbers[0] + len(frame_numbers))
+    )
+    assert not [t for t in counts if t.endswith("/pose")]  # no per-body topics besides
     assert len(state.id) == 20 and len(state.x) == 20 and sum(state.tracked) >= 18
     # each stimulus is decided on a state the bridge published, and on the newest the tracker
     # had: at most one newer state (in flight to the tracker) reached the recorder before it

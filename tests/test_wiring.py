@@ -2,8 +2,8 @@
 
 The batch's :class:`HeadlessGraph` hands each hop's value straight to the next core. Here a
 subclass puts every hop through the message the nodes exchange, serialised to CDR and back as
-DDS carries it, with the nodes' own conversion functions (arena_sim's pose message, the bridge's
-reading of it, the swarm state's and the plan's messages, the tracker's plan input, the
+DDS carries it, with the nodes' own conversion functions (arena_sim's mocap frame message, the
+bridge's reading of it, the swarm state's and the plan's messages, the tracker's plan input, the
 stimulus). Same seed, same configuration (with a scripted marker loss, which the nodes apply):
 the tracker must decide the same pulses for the first simulated minute: the same cyborgs, kinds,
 amplitudes and times, and the values it reports of the state that caused it (heading error,
@@ -14,16 +14,19 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
 from geometry_msgs.msg import PoseStamped
 from rclpy.serialization import deserialize_message, serialize_message
 
 from arena_sim.node import pose_msg
+from cyborg_common import mocap_frame
 from cyborg_common import pulse as pulse_msg
 from cyborg_common.swarm_state import fill_msg, from_msg
-from cyborg_msgs.msg import Stimulus, SwarmState
+from cyborg_msgs.msg import MocapFrame, Stimulus, SwarmState
+from mocap_bridge.estimator import estimator_from_values
 from mocap_bridge.node import pose_of
 from stim_tracker.node import plan_input
-from swarm_experiment.graph import ARENA_SIM, SimExperiment, sim_graph
+from swarm_experiment.graph import ARENA_SIM, BRIDGE, SimExperiment, sim_graph
 from swarm_experiment.headless import HeadlessGraph
 from tgi_planner.nodes import plan_to_msg
 
@@ -47,8 +50,10 @@ def over_the_wire(msg):
 class MessageWiring(HeadlessGraph):
     """Every hop through its message, as between the node processes."""
 
-    def deliver_pose(self, frame, i):
-        return pose_of(over_the_wire(pose_msg(frame, i, "world")))
+    def deliver_frame(self, frame):
+        shown = frame.shown(self.swarm.bodies)
+        msg = over_the_wire(mocap_frame.fill_msg(MocapFrame(), shown, "world"))
+        return mocap_frame.from_msg(msg)
 
     def deliver_state(self, state):
         return from_msg(over_the_wire(fill_msg(SwarmState(), state)))
@@ -99,3 +104,41 @@ def test_a_pose_message_carries_what_the_bridge_reads():
     msg.pose.position.x, msg.pose.orientation.w = 1.25, 1.0
     stamp, position, orientation = pose_of(msg)
     assert stamp == 12.5 and position == (1.25, 0.0, 0.0) and orientation == (0.0, 0.0, 0.0, 1.0)
+
+
+class PerBodyPoses(HeadlessGraph):
+    """The bridge fed as vrpn_mocap feeds it: one PoseStamped per visible body, besides the
+    frame message the simulated graph uses; both estimates are kept."""
+
+    def __init__(self, *args):
+        super().__init__(*args)
+        nodes = args[0]
+        bridge = next(n for n in nodes if n.name == BRIDGE).values()
+        self.pose_estimator = estimator_from_values(bridge, self.swarm)
+        self.differences: list[float] = []
+
+    def deliver_frame(self, frame):
+        for i in np.flatnonzero(frame.visible):
+            stamp, position, orientation = pose_of(over_the_wire(pose_msg(frame, i, "world")))
+            self.pose_estimator.add_pose(
+                self.swarm.bodies[i], stamp, self.engine.t, position, orientation
+            )
+        return super().deliver_frame(frame)
+
+    def deliver_state(self, state):
+        other = self.pose_estimator.snapshot(self.engine.t)
+        assert np.array_equal(other.tracked, state.tracked)
+        self.differences.append(
+            max(
+                float(np.nanmax(np.abs(getattr(other, f) - getattr(state, f))))
+                for f in ("x", "y", "heading", "vx", "vy")
+            )
+        )
+        return state
+
+
+def test_per_body_poses_and_frame_messages_give_the_bridge_the_same_state():
+    g = PerBodyPoses(graph("tgi"), "tgi", 3)
+    g.run(30.0, stop_when_arrived=False)
+    assert len(g.differences) > 2000  # a state per 100 Hz frame
+    assert max(g.differences) == 0.0

@@ -13,6 +13,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Stimulus.msg"
   "msg/BackpackStatus.msg"
   "msg/ArenaEvent.msg"
+  "msg/MocapFrame.msg"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 

@@ -11,11 +11,13 @@ absent from the frame: never a zero pose, never a stale one.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 
+from cyborg_common.mocap_frame import PoseFrame
 from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, check_fields, param
 
 
@@ -64,10 +66,22 @@ class MocapParams:
 class MocapFrame:
     """One mocap frame: every body's pose at ``stamp``, and which bodies it shows."""
 
+    number: int  # frame k is at k / rate s
     stamp: float  # s
     visible: np.ndarray  # (n,) bool
     position: np.ndarray  # (n, 3) m
     orientation: np.ndarray  # (n, 4) quaternion x, y, z, w
+
+    def shown(self, bodies: Sequence[str]) -> PoseFrame:
+        """What a multi-body mocap driver reports of this frame: the visible bodies only."""
+        idx = np.flatnonzero(self.visible)
+        return PoseFrame(
+            self.stamp,
+            self.number,
+            tuple(bodies[i] for i in idx),
+            self.position[idx],
+            self.orientation[idx],
+        )
 
 
 class MocapEmulator:
@@ -101,7 +115,8 @@ class MocapEmulator:
         last = int(math.floor(t1 / self.period + 1e-9))
         if last < self.next_index:
             return []
-        stamps = np.arange(self.next_index, last + 1) * self.period
+        numbers = np.arange(self.next_index, last + 1)
+        stamps = numbers * self.period
         self.next_index = last + 1
         k = len(stamps)
         a = ((stamps - t0) / (t1 - t0) if t1 > t0 else np.ones(k))[:, None]
@@ -115,7 +130,13 @@ class MocapEmulator:
         q = quaternion(yaw0 + a * dyaw + self.yaw_noise * noise[:, :, 3], flipped)
         dropout = self.rng.random((k, self.n)) < self.occlusion_rate * self.period
         return [
-            MocapFrame(float(stamps[f]), self._visible(stamps[f], dropout[f]), position[f], q[f])
+            MocapFrame(
+                int(numbers[f]),
+                float(stamps[f]),
+                self._visible(stamps[f], dropout[f]),
+                position[f],
+                q[f],
+            )
             for f in range(k)
         ]
 

@@ -1,8 +1,10 @@
 """arena_sim node: the simulated world, publishing what the lab's world would.
 
 - ``/clock``: the simulator is the time source (it runs with ``use_sim_time`` false);
-- emulated mocap: ``geometry_msgs/PoseStamped`` per visible body on ``mocap.topic_pattern``,
-  stamped with the simulated frame time, like a real driver (occluded bodies are not published);
+- emulated mocap, stamped with the simulated frame time like a real driver, occluded bodies
+  absent: with ``mocap.layout`` "frame", one ``cyborg_msgs/MocapFrame`` of all visible bodies
+  per frame on ``mocap.frame_topic``, as a multi-body driver publishes; with "poses", one
+  ``geometry_msgs/PoseStamped`` per visible body on ``mocap.topic_pattern``, as vrpn_mocap does;
 - ``/arena/truth`` (SwarmState with responsiveness and condition), ``/arena/events``,
   ``/arena/markers`` (static geometry latched once, insects at ``markers_rate``);
 - the simulated radio base station on UDP loopback: the only way stimuli reach the insects.
@@ -28,13 +30,24 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from visualization_msgs.msg import Marker, MarkerArray
 
+from cyborg_common.mocap_frame import MocapLayout
+from cyborg_common.mocap_frame import fill_msg as fill_frame_msg
 from cyborg_common.node_main import main_for
-from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, Check, ParamSpec, in_range, specs_of
+from cyborg_common.parameter import (
+    NON_NEGATIVE,
+    POSITIVE,
+    Check,
+    ParamSpec,
+    in_range,
+    one_of,
+    specs_of,
+)
 from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.qos import LATCHED, MOCAP, RELIABLE
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import fill_msg
 from cyborg_msgs.msg import ArenaEvent, SwarmState
+from cyborg_msgs.msg import MocapFrame as MocapFrameMsg
 
 from .base_station import BaseStationParams, UdpBaseStation
 from .engine import Event
@@ -63,8 +76,15 @@ SPECS = (
     ParamSpec("truth_rate", "Hz of /arena/truth", POSITIVE),
     ParamSpec("markers_rate", "Hz of the insects on /arena/markers", POSITIVE),
     ParamSpec(
+        "mocap.layout",
+        "'frame': one MocapFrame per frame on mocap.frame_topic; 'poses': a PoseStamped per body "
+        "on mocap.topic_pattern",
+        one_of(*(m.value for m in MocapLayout)),
+    ),
+    ParamSpec("mocap.frame_topic", "topic of the MocapFrame messages (layout 'frame')"),
+    ParamSpec(
         "mocap.topic_pattern",
-        "pose topic per body; {body} is the body name",
+        "pose topic per body (layout 'poses'); {body} is the body name",
         Check(lambda v: "{body}" in v, "a string containing {body}"),
     ),
     ParamSpec("mocap.frame_id", "frame of the emulated poses"),
@@ -102,10 +122,16 @@ class ArenaSim(Node):
         self._next_markers = 0.0
 
         self.clock_pub = self.create_publisher(ClockMsg, "/clock", 10)
-        self.pose_pubs = [
-            self.create_publisher(PoseStamped, v["mocap.topic_pattern"].format(body=b), MOCAP)
-            for b in self.swarm.bodies
-        ]
+        self.layout = MocapLayout(v["mocap.layout"])
+        if self.layout is MocapLayout.FRAME:
+            self.frame_pub = self.create_publisher(MocapFrameMsg, v["mocap.frame_topic"], MOCAP)
+            self.mocap_pubs = [self.frame_pub]
+        else:
+            self.pose_pubs = [
+                self.create_publisher(PoseStamped, v["mocap.topic_pattern"].format(body=b), MOCAP)
+                for b in self.swarm.bodies
+            ]
+            self.mocap_pubs = self.pose_pubs
         self.truth_pub = self.create_publisher(SwarmState, "/arena/truth", RELIABLE)
         self.events_pub = self.create_publisher(ArenaEvent, "/arena/events", RELIABLE)
         # latched: a late RViz or Foxglove gets the last full picture (static geometry and insects)
@@ -146,8 +172,8 @@ class ArenaSim(Node):
     def _ready_to_start(self) -> bool:
         now = time.monotonic()
         missing = [
-            b
-            for b, pub in zip(self.swarm.bodies, self.pose_pubs)
+            pub.topic_name
+            for pub in self.mocap_pubs
             if pub.get_subscription_count() < self.start_subscribers
         ]
         if missing:
@@ -185,6 +211,10 @@ class ArenaSim(Node):
             self.markers_pub.publish(self.marker_factory.insects(self._static, self.engine))
 
     def _publish_frame(self, frame: MocapFrame) -> None:
+        if self.layout is MocapLayout.FRAME:
+            shown = frame.shown(self.swarm.bodies)
+            self.frame_pub.publish(fill_frame_msg(MocapFrameMsg(), shown, self.frame_id))
+            return
         for i in np.flatnonzero(frame.visible):
             self.pose_pubs[i].publish(pose_msg(frame, i, self.frame_id))
 

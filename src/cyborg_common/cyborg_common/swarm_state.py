@@ -79,7 +79,9 @@ class SwarmArrays:
         )
 
 
-def _as_array(typecode: str, values: np.ndarray) -> array.array:
+def as_array(typecode: str, values: np.ndarray) -> array.array:
+    """``values`` as the ``array.array`` a message's primitive sequence field takes without
+    rosidl's per-element check (typecode 'd', 'H', 'B', ...)."""
     out = array.array(typecode)
     out.frombytes(np.ascontiguousarray(values, dtype=np.dtype(typecode)).tobytes())
     return out
@@ -89,11 +91,11 @@ def fill_msg(msg, state: SwarmArrays):
     """Write ``state`` into a cyborg_msgs/SwarmState instance and return it."""
     msg.header.stamp.sec, msg.header.stamp.nanosec = to_parts(state.stamp)
     msg.header.frame_id = state.frame_id
-    msg.id = _as_array("H", state.id)
-    msg.role = _as_array("B", state.role)
+    msg.id = as_array("H", state.id)
+    msg.role = as_array("B", state.role)
     msg.tracked = [bool(t) for t in state.tracked]
     for name in _FLOAT_FIELDS:
-        setattr(msg, name, _as_array("d", getattr(state, name)))
+        setattr(msg, name, as_array("d", getattr(state, name)))
     return msg
 
 

@@ -23,12 +23,14 @@ from __future__ import annotations
 
 import math
 from collections import Counter, deque
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
 
 from cyborg_common.config import Defaults
+from cyborg_common.mocap_frame import PoseFrame
 from cyborg_common.parameter import (
     NON_NEGATIVE,
     POSITIVE,
@@ -183,10 +185,11 @@ class SwarmEstimator:
         body: str,
         stamp: float,
         receive_time: float,
-        position: tuple[float, float, float],
-        orientation: tuple[float, float, float, float],
+        position: Sequence[float],
+        orientation: Sequence[float],
     ) -> Rejection | None:
-        """Check one pose and keep it when valid; returns why it was dropped, or None."""
+        """Check one pose (position x, y, z in m; quaternion x, y, z, w) and keep it when valid;
+        returns why it was dropped, or None."""
         track = self.tracks.get(body)
         if track is None:
             self.unknown[body] += 1
@@ -208,13 +211,25 @@ class SwarmEstimator:
         self.newest_stamp = max(self.newest_stamp, stamp)
         return None
 
+    def add_frame(self, frame: PoseFrame, receive_time: float) -> list[tuple[str, Rejection]]:
+        """Every body of one multi-body frame, as :meth:`add_pose` takes them one by one; the
+        (body, reason) of each dropped pose."""
+        rejected = []
+        for body, position, orientation in zip(
+            frame.body_names, frame.position.tolist(), frame.orientation.tolist()
+        ):
+            reason = self.add_pose(body, frame.stamp, receive_time, position, orientation)
+            if reason is not None:
+                rejected.append((body, reason))
+        return rejected
+
     def _check(
         self,
         track: BodyTrack,
         stamp: float,
         receive_time: float,
-        position: tuple[float, float, float],
-        orientation: tuple[float, float, float, float],
+        position: Sequence[float],
+        orientation: Sequence[float],
     ) -> Rejection | None:
         p = self.params
         if not all(map(math.isfinite, (stamp, *position, *orientation))):

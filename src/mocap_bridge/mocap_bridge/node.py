@@ -1,9 +1,14 @@
-"""mocap_bridge node: one PoseStamped subscription per body in, /swarm/state and /diagnostics out.
+"""mocap_bridge node: mocap in, /swarm/state and /diagnostics out.
 
     ros2 run mocap_bridge mocap_bridge --ros-args --params-file config/mocap_vrpn.yaml
 
-Publishes at ``publish_rate`` or, with ``publish_on_frame``, once per mocap frame: when every
-tracked body has reported the newest stamp, or when a newer frame begins first.
+Input ``frame``: one cyborg_msgs/MocapFrame per frame on ``frame_topic`` (arena_sim, multi-body
+drivers); a frame whose arrays do not match its body names is dropped whole and counted. Input
+``poses``: one PoseStamped subscription per body on ``topic_pattern`` (vrpn_mocap, Vicon).
+
+Publishes at ``publish_rate`` or, with ``publish_on_frame``, once per mocap frame: as each
+MocapFrame arrives, or, from per-body poses, when every tracked body has reported the newest
+stamp, or when a newer frame begins first.
 """
 
 from __future__ import annotations
@@ -15,20 +20,28 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 
+from cyborg_common.mocap_frame import MocapLayout
+from cyborg_common.mocap_frame import from_msg as frame_from_msg
 from cyborg_common.node_main import main_for
-from cyborg_common.parameter import POSITIVE, Check, ParamSpec, specs_of
+from cyborg_common.parameter import POSITIVE, Check, ParamSpec, one_of, specs_of
 from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.qos import MOCAP, RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import fill_msg
-from cyborg_msgs.msg import SwarmState
+from cyborg_msgs.msg import MocapFrame, SwarmState
 
 from .estimator import DEFAULTS, BridgeParams, Rejection, estimator_from_values
 
 SPECS = (
     ParamSpec(
+        "input",
+        "'frame': MocapFrame messages on frame_topic; 'poses': a PoseStamped per body",
+        one_of(*(m.value for m in MocapLayout)),
+    ),
+    ParamSpec("frame_topic", "topic of the MocapFrame messages (input 'frame')"),
+    ParamSpec(
         "topic_pattern",
-        "pose topic of each rigid body; {body} is replaced by the body name",
+        "pose topic of each rigid body (input 'poses'); {body} is replaced by the body name",
         Check(lambda v: "{body}" in v, "a string containing {body}"),
     ),
     ParamSpec("frame_id", "frame of the published swarm state (the mocap's world frame)"),
@@ -57,8 +70,10 @@ class MocapBridge(Node):
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         self.expected_rate = tuple(v["expected_rate"])
+        self.layout = MocapLayout(v["input"])
         self.pattern = v["topic_pattern"]
         self.on_frame = v["publish_on_frame"]
+        self.malformed_frames = 0
         self._last_warned: dict[tuple[str, str], float] = {}
         self._frame_stamp = -math.inf
         self._frame_bodies: set[str] = set()
@@ -66,22 +81,25 @@ class MocapBridge(Node):
 
         self.state_pub = self.create_publisher(SwarmState, "/swarm/state", RELIABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
-        for body in self.swarm.bodies:
-            self.create_subscription(
-                PoseStamped,
-                self.pattern.format(body=body),
-                lambda msg, body=body: self._on_pose(body, msg),
-                MOCAP,
-            )
+        if self.layout is MocapLayout.FRAME:
+            source = v["frame_topic"]
+            self.create_subscription(MocapFrame, source, self._on_frame, MOCAP)
+        else:
+            source = self.pattern.format(body="<body>")
+            for body in self.swarm.bodies:
+                self.create_subscription(
+                    PoseStamped,
+                    self.pattern.format(body=body),
+                    lambda msg, body=body: self._on_pose(body, msg),
+                    MOCAP,
+                )
         if not self.on_frame:
             self.create_timer(1.0 / v["publish_rate"], self._publish)
         self.create_timer(1.0 / v["diagnostics_rate"], self._publish_diagnostics)
         self._topic_regex = re.compile(
             "^" + re.escape(self.pattern).replace(re.escape("{body}"), "([^/]+)") + "$"
         )
-        self.get_logger().info(
-            f"bridging {self.swarm.size} bodies from {self.pattern.format(body='<body>')}"
-        )
+        self.get_logger().info(f"bridging {self.swarm.size} bodies from {source}")
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -99,6 +117,21 @@ class MocapBridge(Node):
             return
         if self.on_frame:
             self._frame_step(body, stamp)
+
+    def _on_frame(self, msg: MocapFrame) -> None:
+        try:
+            frame = frame_from_msg(msg)
+        except ValueError as exc:
+            self.malformed_frames += 1
+            self.get_logger().warning(
+                f"dropped a mocap frame: {exc} ({self.malformed_frames} so far)",
+                throttle_duration_sec=WARN_EVERY,
+            )
+            return
+        for body, reason in self.estimator.add_frame(frame, self._now()):
+            self._warn(body, reason)
+        if self.on_frame:
+            self._publish()  # a frame message is complete by definition
 
     def _frame_step(self, body: str, stamp: float) -> None:
         if stamp > self._frame_stamp:
@@ -177,7 +210,11 @@ class MocapBridge(Node):
                     values=[KeyValue(key=k, value=x) for k, x in values],
                 )
             )
-        unknown = self._discover_unknown_bodies()
+        unknown = (
+            self._discover_unknown_bodies()
+            if self.layout is MocapLayout.POSES
+            else sorted(self.estimator.unknown)
+        )
         arr.status.append(
             DiagnosticStatus(
                 level=DiagnosticStatus.WARN if unknown else DiagnosticStatus.OK,
@@ -188,7 +225,26 @@ class MocapBridge(Node):
                 ],
             )
         )
+        arr.status.append(
+            DiagnosticStatus(
+                level=DiagnosticStatus.WARN if self.malformed_frames else DiagnosticStatus.OK,
+                name="mocap_bridge: input",
+                message=f"{self.layout.value}",
+                values=[KeyValue(key="malformed_frames", value=str(self.malformed_frames))],
+            )
+        )
         self.diag_pub.publish(arr)
+
+    def destroy_node(self) -> None:
+        """Log what the bridge took of the mocap over its run, then destroy the node."""
+        tracks = self.estimator.tracks.values()
+        unknown = sum(self.estimator.unknown.values())
+        dropped = sum(sum(t.rejected.values()) for t in tracks) + unknown
+        self.get_logger().info(
+            f"bridged {sum(t.accepted for t in tracks)} poses; dropped {dropped} poses and "
+            f"{self.malformed_frames} malformed frames"
+        )
+        super().destroy_node()
 
 
 def pose_of(

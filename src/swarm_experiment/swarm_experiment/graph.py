@@ -102,13 +102,11 @@ class NodeSpec:
         ros += [a for k, v in self.parameters.items() for a in ("-p", f"{k}:={ros_value(v)}")]
         return [*self.arguments, *(["--ros-args", *ros] if ros else [])]
 
-    def values(self, defaults: Defaults | None = None) -> dict[str, Any]:
+    def values(self) -> dict[str, Any]:
         """The parameter values the node runs with: the swarm's and its own defaults, then its
-        parameter files' sections for it, then ``parameters``. ``defaults`` replaces its own
-        section (the followers hosted by ``swarm_planners`` read ``follower_planner``'s).
+        parameter files' sections for it, then ``parameters``.
         """
-        section = defaults or self.defaults
-        values = {**SWARM_DEFAULTS.load(), **(section.load() if section else {})}
+        values = {**SWARM_DEFAULTS.load(), **(self.defaults.load() if self.defaults else {})}
         for path in self.params_files:
             values.update(params_file_values(path, self.name))
         values.update(self.parameters)
@@ -240,14 +238,14 @@ def real_graph(
     ]
 
 
-def replan_graph(algorithm: str, bag: Path, mocap_pattern: str) -> list[NodeSpec]:
-    """Fresh bridge, planners and tracker on a recorded run's mocap, the radio in dry run, and a
-    recorder of their new decisions.
+def replan_graph(algorithm: str, bag: Path, mocap: Mapping[str, str]) -> list[NodeSpec]:
+    """Fresh bridge, planners and tracker on a recorded run's mocap (``mocap``: the bridge's
+    parameters that read it), the radio in dry run, and a recorder of their new decisions.
     """
     sim = {"use_sim_time": True}
     return [
         node(RECORDER, sim, (*REPLANNED_TOPICS, "-o", str(bag))),
-        node(BRIDGE, {**sim, "topic_pattern": mocap_pattern}),
+        node(BRIDGE, {**sim, **mocap}),
         node(PLANNERS, {**sim, "algorithm": algorithm}),
         node(LEADER, sim),
         node(TRACKER, sim),

@@ -6,7 +6,8 @@ builders the nodes themselves call, and steps them on simulated time in the orde
 callbacks run:
 
 1. arena_sim, each physics step: the base station's commands reach the insects, the engine
-   steps, its mocap frames go to the bridge (``on_pose``), telemetry goes back to the radio;
+   steps, its mocap frames go to the bridge (as the MocapFrame messages of the simulated graph),
+   telemetry goes back to the radio;
 2. the control chain, as the nodes run it, event by event: the bridge publishes a state on each
    complete frame (or at ``publish_rate`` without ``publish_on_frame``), the leader and the
    followers plan on it as it arrives (at most at their ``control_rate``), the tracker decides
@@ -22,7 +23,7 @@ hold them: /swarm/state, /radio/applied (what the driver sent), /arena/events.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -32,13 +33,14 @@ from arena_sim.mocap import MocapFrame
 from arena_sim.world import apply_commands, build_world
 from backpack_radio.driver import driver_from_values
 from cyborg_common.contract import Role
+from cyborg_common.mocap_frame import PoseFrame
 from cyborg_common.pulse import Pulse
 from cyborg_common.stamps import wire_time
 from cyborg_common.swarm import swarm_from_values
 from cyborg_common.swarm_state import SwarmArrays
 from mocap_bridge.estimator import estimator_from_values
 from stim_tracker.tracker import PlanInput, tracker_from_values
-from tgi_planner.factory import FOLLOWER_DEFAULTS, PlanningRound, build_follower, build_leader
+from tgi_planner.factory import PlanningRound, build_followers, build_leader
 from tgi_planner.plan import Plan
 
 from .arrival import arrived, in_goal
@@ -147,14 +149,13 @@ class HeadlessGraph:
         self.state_timer = Timer(1.0 / bridge["publish_rate"])
 
         lv = spec[LEADER].values()
-        fv = spec[PLANNERS].values(FOLLOWER_DEFAULTS)
+        fv = spec[PLANNERS].values()
         self.leader_round = PlanningRound(
             [build_leader(self.swarm.leader_id, lv)], 1.0 / lv["control_rate"]
         )
-        followers = [
-            build_follower(fv["algorithm"], i, self.swarm, fv) for i in self.swarm.follower_ids
-        ]
-        self.follower_round = PlanningRound(followers, 1.0 / fv["control_rate"])
+        self.follower_round = PlanningRound(
+            build_followers(fv, self.swarm), 1.0 / fv["control_rate"]
+        )
         self.goal = goal_of(spec[LEADER])
 
         tv = spec[TRACKER].values()
@@ -180,9 +181,7 @@ class HeadlessGraph:
         self.link.send_telemetry(t)
         self.record.events += [(e.time, int(e.kind), e.ids) for e in result.events]
         for frame in result.mocap:
-            for i in np.flatnonzero(frame.visible):
-                stamp, position, orientation = self.deliver_pose(frame, i)
-                self.estimator.add_pose(self.swarm.bodies[i], stamp, t, position, orientation)
+            self.estimator.add_frame(self.deliver_frame(frame), t)
             if self.publish_on_frame:
                 self._publish_state(t)
         if not self.publish_on_frame and self.state_timer.due(t):
@@ -216,11 +215,10 @@ class HeadlessGraph:
 
     # --- the hops between nodes: in memory here; a subclass may put each through its message ---
 
-    def deliver_pose(self, frame: MocapFrame, i: int) -> tuple[float, tuple, tuple]:
-        """Body ``i`` of a mocap frame as the bridge receives it: stamp (s, in whole nanoseconds as
-        a message carries it), position (m), quaternion.
-        """
-        return wire_time(frame.stamp), tuple(frame.position[i]), tuple(frame.orientation[i])
+    def deliver_frame(self, frame: MocapFrame) -> PoseFrame:
+        """A mocap frame as the bridge receives it: its visible bodies, stamped in whole
+        nanoseconds as a message carries the stamp."""
+        return replace(frame.shown(self.swarm.bodies), stamp=wire_time(frame.stamp))
 
     def deliver_state(self, state: SwarmArrays) -> SwarmArrays:
         """A published swarm state as its subscribers receive it."""

@@ -6,8 +6,8 @@ Without --replan the whole bag is played with /clock, for RViz, Foxglove or othe
 --replan only /clock, /swarm/goal and the bag's mocap poses are played into a fresh bridge,
 planners and tracker (radio in dry run); their /swarm/state, /swarm/plans, /swarm/stimulus and
 /radio/applied go to DIR (default BAG_replan) with a report, so a planner change can be tried on
-a recorded real experiment. The bridge reads the mocap topics the bag holds, whatever driver
-named them.
+a recorded real experiment. The bridge reads the mocap the bag holds: its MocapFrame topic, or
+the per-body pose topics, whatever driver named them.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from cyborg_common.mocap_frame import MocapLayout
 from cyborg_common.ros2_run import command
 from cyborg_common.swarm import DEFAULTS as SWARM_DEFAULTS
 from cyborg_common.swarm import swarm_from_values
@@ -27,10 +28,11 @@ from .graph import LEADER, goal_of, replan_graph
 from .processes import GraphError, ProcessGraph, stop_on_sigterm
 from .report import run_from_bag, write_report
 
-__all__ = ["main", "mocap_pattern"]
+__all__ = ["main", "mocap_pattern", "mocap_source"]
 
 EXIT_FAILED, EXIT_USAGE = 1, 2
 POSE_TYPE = "geometry_msgs/msg/PoseStamped"
+FRAME_TYPE = "cyborg_msgs/msg/MocapFrame"
 BODY = "{body}"
 
 
@@ -45,6 +47,20 @@ def mocap_pattern(topics: dict[str, str], bodies: list[str]) -> str | None:
             name = next(body for body in bodies if body in parts)
             return "/".join(BODY if part == name else part for part in parts)
     return None
+
+
+def mocap_source(topics: dict[str, str], bodies: list[str]) -> tuple[dict[str, str], list[str]]:
+    """The bridge parameters that read the bag's mocap (``{topic: type}``), and the topics to play:
+    its MocapFrame topic if it has one, else its per-body pose topics. ValueError if it has
+    neither."""
+    frames = sorted(t for t, kind in topics.items() if kind == FRAME_TYPE)
+    if frames:
+        return {"input": MocapLayout.FRAME.value, "frame_topic": frames[0]}, frames[:1]
+    pattern = mocap_pattern(topics, bodies)
+    if pattern is None:
+        raise ValueError("it holds no mocap frame or pose topics to replan from")
+    poses = [t for t, kind in topics.items() if kind == POSE_TYPE]
+    return {"input": MocapLayout.POSES.value, "topic_pattern": pattern}, poses
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -72,19 +88,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"replay: {exc}", file=sys.stderr)
         return EXIT_FAILED
     topics = {name: t.msgtype for name, t in bag.topics.items()}
-    pattern = mocap_pattern(topics, swarm_from_values(SWARM_DEFAULTS.load()).bodies)
-    if pattern is None:
-        print(f"replay: {bag_path} holds no mocap pose topics to replan from", file=sys.stderr)
+    try:
+        mocap, played = mocap_source(topics, swarm_from_values(SWARM_DEFAULTS.load()).bodies)
+    except ValueError as exc:
+        print(f"replay: {bag_path}: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    played = [t for t, kind in topics.items() if kind == POSE_TYPE] + [
-        t for t in ("/swarm/goal",) if t in topics
-    ]
-    nodes = replan_graph(args.algorithm, out / "bag", pattern)
+    played += [t for t in ("/swarm/goal",) if t in topics]
+    nodes = replan_graph(args.algorithm, out / "bag", mocap)
     stop_on_sigterm()
     try:
         with ProcessGraph(out / "logs") as graph:
             graph.start_all(nodes)
-            # the bridge on every pose topic, the leader on /swarm/goal
+            # the bridge on the mocap topics, the leader on /swarm/goal
             argv_play = command(
                 play[0], play[1], [*play[2:], "--topics", *played, "--wait-for-subscribers", "1"]
             )

@@ -58,6 +58,30 @@ def build_follower(
     raise ConfigError(f"algorithm must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
 
 
+def parse_followers(text: str, swarm: SwarmDefinition) -> list[int]:
+    """'all' or a list such as '1-5,9' of follower ids; ConfigError for anything else."""
+    if text.strip() == "all":
+        return swarm.follower_ids
+    ids: list[int] = []
+    try:
+        for part in text.split(","):
+            lo, _, hi = part.strip().partition("-")
+            ids.extend(range(int(lo), int(hi or lo) + 1))
+    except ValueError as exc:
+        raise ConfigError(f"followers must be 'all' or ids such as '1-5,9', got {text!r}") from exc
+    bad = [i for i in ids if i not in swarm.follower_ids]
+    if bad:
+        raise ConfigError(f"followers names ids that are not followers: {bad}")
+    return ids
+
+
+def build_followers(v: dict[str, Any], swarm: SwarmDefinition) -> list[Planner]:
+    """The planners of the followers ``v["followers"]`` names, all with the values ``v``."""
+    return [
+        build_follower(v["algorithm"], i, swarm, v) for i in parse_followers(v["followers"], swarm)
+    ]
+
+
 def build_leader(leader_id: int, v: dict[str, Any]) -> GoalPlanner:
     """The leader's goal planner from declared parameter values."""
     try:

@@ -2,8 +2,10 @@
 
 Executables:
 - ``follower_planner``: one follower (``-p follower_id:=3``), algorithm tgi | boids | individual.
-- ``swarm_planners``: many follower planners in one process, one node each on one executor
-  (``-p followers:=all`` or ``"1-5,9"``), for machines with few cores; the same plans.
+- ``swarm_planners``: many followers' planners in one node (``-p followers:=all`` or
+  ``"1-5,9"``): one subscription, one publisher, the parameters declared once for all of them;
+  the same plans as one ``follower_planner`` each, at a fraction of the cost (a node per follower
+  would put each one's parameter services in the executor's wait set, rebuilt at every wake-up).
 - ``leader_planner``: the leader's go-to-goal planner; the goal from ``goal.position`` or the
   latest ``/swarm/goal``.
 
@@ -18,13 +20,13 @@ from collections.abc import Callable
 
 from geometry_msgs.msg import PointStamped
 from rclpy.node import Node
+from rclpy.publisher import Publisher
 
 from cyborg_common.node_main import main_for
 from cyborg_common.parameter import POSITIVE, Check, ParamSpec, one_of, specs_of
 from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_common.stamps import to_parts
-from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_msgs.msg import MotionPlan, SwarmState
 
@@ -37,6 +39,7 @@ from .factory import (
     Planner,
     PlanningRound,
     build_follower,
+    build_followers,
     build_leader,
 )
 from .individual import IndividualParams
@@ -96,28 +99,28 @@ Configure = Callable[[Node], tuple[Planner, float]]
 
 
 class PlanningNode(Node):
-    """Publishes one cyborg's plans on /swarm/plans.
+    """Plans one cyborg's motion on each swarm state and publishes it on /swarm/plans.
 
     ``configure(node)`` declares the node's parameters and returns its planner and control rate.
-    A stand-alone node feeds itself from /swarm/state; hosted ones are fed by the host's feed.
     """
 
-    def __init__(self, name: str, configure: Configure, standalone: bool = True):
+    def __init__(self, name: str, configure: Configure):
         super().__init__(name)
-        self.planner, self.control_rate = configure(self)
-        self.plans_pub = self.create_publisher(MotionPlan, "/swarm/plans", RELIABLE)
-        if standalone:
-            self.feed = StateFeed(self, [self], self.control_rate)
+        self.planner, control_rate = configure(self)
+        publisher = self.create_publisher(MotionPlan, "/swarm/plans", RELIABLE)
+        self.feed = StateFeed(self, [self.planner], publisher, control_rate)
 
 
 class StateFeed:
-    """Subscribes /swarm/state on ``node`` and has each planner node plan on each new state as it
-    arrives, at most at ``control_rate`` (:class:`PlanningRound`)."""
+    """Subscribes /swarm/state on ``node`` and has each planner plan on each new state as it
+    arrives, at most at ``control_rate`` (:class:`PlanningRound`), publishing the plans."""
 
-    def __init__(self, node: Node, planners: list[PlanningNode], control_rate: float):
+    def __init__(
+        self, node: Node, planners: list[Planner], publisher: Publisher, control_rate: float
+    ):
         self.node = node
-        self.planners = planners
-        self.round = PlanningRound([p.planner for p in planners], 1.0 / control_rate)
+        self.publisher = publisher
+        self.round = PlanningRound(planners, 1.0 / control_rate)
         self.bad_states = 0
         node.create_subscription(SwarmState, "/swarm/state", self._on_state, RELIABLE)
 
@@ -131,52 +134,43 @@ class StateFeed:
                 throttle_duration_sec=5.0,
             )
             return
-        for planner, plan in zip(self.planners, self.round.plan(state)):
-            planner.plans_pub.publish(plan_to_msg(plan, state))
+        for plan in self.round.plan(state):
+            self.publisher.publish(plan_to_msg(plan, state))
 
 
-def configure_follower(follower_id: int | None) -> Configure:
-    """Parameters of a follower planner; ``follower_id`` None reads the ``follower_id``
-    parameter."""
-
-    def configure(node: Node) -> tuple[Planner, float]:
-        defaults = FOLLOWER_DEFAULTS.load()
-        swarm = declare_swarm(node)
-        cyborg_id = follower_id
-        if cyborg_id is None:
-            # no default in config/: each follower node is told its id (-1 = not given)
-            cyborg_id = declare_parameters(node, (FOLLOWER_ID_SPEC,), {"follower_id": -1})[
-                "follower_id"
-            ]
-        if cyborg_id not in swarm.follower_ids:
-            raise ParameterError(
-                f"follower_id must be a follower's id ({swarm.follower_ids[0]} to "
-                f"{swarm.follower_ids[-1]}, not the leader {swarm.leader_id}), got {cyborg_id}"
-            )
-        algorithm = declare_parameters(node, (ALGORITHM_SPEC,), defaults)["algorithm"]
-        v = declare_parameters(node, specs_for(algorithm), defaults)
-        return build_follower(algorithm, cyborg_id, swarm, v), v["control_rate"]
-
-    return configure
+def declare_follower(node: Node, defaults: dict) -> dict:
+    """Declare the follower parameters (algorithm, control rate, the algorithm's own) on ``node``;
+    their values."""
+    v = declare_parameters(node, (ALGORITHM_SPEC,), defaults)
+    return v | declare_parameters(node, specs_for(v["algorithm"]), defaults)
 
 
-def parse_followers(text: str, swarm: SwarmDefinition) -> list[int]:
-    """'all' or a list such as '1-5,9' of follower ids."""
-    if text.strip() == "all":
-        return swarm.follower_ids
-    ids: list[int] = []
-    try:
-        for part in text.split(","):
-            lo, _, hi = part.strip().partition("-")
-            ids.extend(range(int(lo), int(hi or lo) + 1))
-    except ValueError:
+def configure_follower(node: Node) -> tuple[Planner, float]:
+    """A ``follower_planner`` node's parameters: its ``follower_id`` and the follower ones."""
+    swarm = declare_swarm(node)
+    # no default in config/: each follower node is told its id (-1 = not given)
+    cyborg_id = declare_parameters(node, (FOLLOWER_ID_SPEC,), {"follower_id": -1})["follower_id"]
+    if cyborg_id not in swarm.follower_ids:
         raise ParameterError(
-            f"followers must be 'all' or ids such as '1-5,9', got {text!r}"
-        ) from None
-    bad = [i for i in ids if i not in swarm.follower_ids]
-    if bad:
-        raise ParameterError(f"followers names ids that are not followers: {bad}")
-    return ids
+            f"follower_id must be a follower's id ({swarm.follower_ids[0]} to "
+            f"{swarm.follower_ids[-1]}, not the leader {swarm.leader_id}), got {cyborg_id}"
+        )
+    v = declare_follower(node, FOLLOWER_DEFAULTS.load())
+    return build_follower(v["algorithm"], cyborg_id, swarm, v), v["control_rate"]
+
+
+class SwarmPlannersNode(Node):
+    """The followers' planners hosted in one node."""
+
+    def __init__(self) -> None:
+        super().__init__("swarm_planners")
+        swarm = declare_swarm(self)
+        defaults = HOST_DEFAULTS.load()
+        v = declare_parameters(self, (FOLLOWERS_SPEC,), defaults) | declare_follower(self, defaults)
+        planners = build_followers(v, swarm)
+        publisher = self.create_publisher(MotionPlan, "/swarm/plans", RELIABLE)
+        self.feed = StateFeed(self, planners, publisher, v["control_rate"])
+        self.get_logger().info(f"planning {len(planners)} followers ({v['algorithm']})")
 
 
 class LeaderPlannerNode(PlanningNode):
@@ -206,35 +200,12 @@ class LeaderPlannerNode(PlanningNode):
 
 def follower_main() -> None:
     """Run one follower planner."""
-    main_for(lambda: PlanningNode("follower_planner", configure_follower(None)))
+    main_for(lambda: PlanningNode("follower_planner", configure_follower))
 
 
 def swarm_main() -> None:
-    """Many follower planners in one process: one node each, fed by one shared subscription and
-    timer on the host node, so the executor's work does not grow with the number of nodes.
-    """
-
-    def make() -> list[Node]:
-        host = Node("swarm_planners")
-        nodes: list[Node] = [host]
-        try:
-            swarm = declare_swarm(host)
-            v = declare_parameters(host, (FOLLOWERS_SPEC,) + COMMON, HOST_DEFAULTS.load())
-            for i in parse_followers(v["followers"], swarm):
-                nodes.append(
-                    PlanningNode(
-                        f"follower_planner_{i:02d}", configure_follower(i), standalone=False
-                    )
-                )
-            StateFeed(host, nodes[1:], v["control_rate"])
-            host.get_logger().info(f"planning {len(nodes) - 1} followers")
-        except Exception:
-            for n in nodes:
-                n.destroy_node()
-            raise
-        return nodes
-
-    main_for(make)
+    """Run the followers' planners in one node."""
+    main_for(SwarmPlannersNode)
 
 
 def leader_main() -> None:
