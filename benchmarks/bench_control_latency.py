@@ -3,10 +3,12 @@ stimulus decided on it, each frame traced on its own, with the time of every hop
 
 The graph is the real one (mocap_bridge, swarm_planners, leader_planner, stim_tracker,
 backpack_radio, each a process over Fast DDS on loopback), on wall time. This script is the
-world around it: it publishes every body's PoseStamped at 100 Hz, stamped with the wall time of
-its frame, and it is the radio base station (arena_sim's, on UDP loopback), stamping each
-stimulus frame as it arrives. The cyborgs stand on a grid wider than the free range, each facing
-away from the crowd, so every one is steered again and again (TGI's move-toward-crowd).
+world around it: it publishes the mocap at 100 Hz, stamped with the wall time of its frame (with
+``--layout frame``, arena_sim's: one MocapFrame per frame; with ``poses``, a vrpn-style driver's:
+a PoseStamped per body), and it is the radio base station (arena_sim's, on UDP loopback),
+stamping each stimulus frame as it arrives. The cyborgs stand on a grid wider than the free
+range, each facing away from the crowd, so every one is steered again and again (TGI's
+move-toward-crowd).
 
 A stimulus on /swarm/stimulus carries the stamp of the state it was decided on, which carries the
 newest mocap frame's stamp; the same stamp on /swarm/state and /swarm/plans gives each hop:
@@ -14,7 +16,7 @@ bridge (frame -> state), planner (state -> plan), tracker (plan -> stimulus), ra
 radio frame). The hop times are when this process received each message, which is when the
 next node did too, give or take a DDS delivery.
 
-    python benchmarks/bench_control_latency.py [--sizes 20,100] [--seconds 20]
+    python benchmarks/bench_control_latency.py [--sizes 20,100] [--seconds 20] [--layout frame]
 """
 
 from __future__ import annotations
@@ -39,9 +41,11 @@ from geometry_msgs.msg import PoseStamped  # noqa: E402
 
 from arena_sim.base_station import BaseStation, BaseStationParams, UdpBaseStation  # noqa: E402
 from backpack_radio.protocol import StimulusCommand  # noqa: E402
+from cyborg_common import mocap_frame  # noqa: E402
+from cyborg_common.mocap_frame import MocapLayout  # noqa: E402
 from cyborg_common.qos import MOCAP, RELIABLE  # noqa: E402
 from cyborg_common.stamps import seconds  # noqa: E402
-from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmState  # noqa: E402
+from cyborg_msgs.msg import MocapFrame, MotionPlan, Stimulus, SwarmState  # noqa: E402
 from graph_harness import Probe, wait_until  # noqa: E402
 from swarm_experiment.graph import BRIDGE, LEADER, PLANNERS, RADIO, TRACKER, node  # noqa: E402
 from swarm_experiment.processes import ProcessGraph  # noqa: E402
@@ -65,11 +69,20 @@ def grid(n: int) -> list[tuple[float, float, float]]:
 class World:
     """The mocap feed (100 Hz, wall-clock stamps) and the base station, each on its own thread."""
 
-    def __init__(self, probe: Probe, n: int):
+    def __init__(self, probe: Probe, n: int, layout: MocapLayout):
         self.poses = grid(n)
-        self.pubs = [
-            probe.publisher(f"/mocap/cyborg{k:02d}/pose", PoseStamped, MOCAP) for k in range(n)
-        ]
+        self.layout = layout
+        if layout is MocapLayout.FRAME:
+            self.frame_pub = probe.publisher("/mocap/frame", MocapFrame, MOCAP)
+            self.names = tuple(f"cyborg{k:02d}" for k in range(n))
+            self.position = np.array([(x, y, 0.02) for x, y, _ in self.poses])
+            self.orientation = np.array(
+                [(0.0, 0.0, math.sin(a / 2), math.cos(a / 2)) for _, _, a in self.poses]
+            )
+        else:
+            self.pubs = [
+                probe.publisher(f"/mocap/cyborg{k:02d}/pose", PoseStamped, MOCAP) for k in range(n)
+            ]
         self.station = UdpBaseStation(
             "127.0.0.1", 0, BaseStation(n, BaseStationParams(1.0, 4.1, 0.0, 0.0))
         )
@@ -86,6 +99,18 @@ class World:
         next_frame = time.time()
         while not self._stop.is_set():
             stamp = time.time()
+            self._publish(stamp)
+            self.frames += 1
+            next_frame += FRAME_PERIOD
+            time.sleep(max(0.0, next_frame - time.time()))
+
+    def _publish(self, stamp: float) -> None:
+        if self.layout is MocapLayout.FRAME:
+            shown = mocap_frame.PoseFrame(
+                stamp, self.frames, self.names, self.position, self.orientation
+            )
+            self.frame_pub.publish(mocap_frame.fill_msg(MocapFrame(), shown, "world"))
+        else:
             sec, nanosec = int(stamp), int((stamp % 1) * 1e9)
             for pub, (x, y, yaw) in zip(self.pubs, self.poses):
                 msg = PoseStamped()
@@ -97,9 +122,6 @@ class World:
                     math.cos(yaw / 2),
                 )
                 pub.publish(msg)
-            self.frames += 1
-            next_frame += FRAME_PERIOD
-            time.sleep(max(0.0, next_frame - time.time()))
 
     def _listen(self) -> None:
         import select
@@ -129,16 +151,16 @@ def stamped(probe: Probe, topic: str, msg_type: type) -> list[tuple[float, objec
     return out
 
 
-def measure(n: int, seconds_: float, log_dir: Path) -> dict:
+def measure(n: int, seconds_: float, layout: MocapLayout, log_dir: Path) -> dict:
     """Latency figures for ``n`` cyborgs over ``seconds_`` s of steady stimulation."""
     probe = Probe("latency_bench")
     states = stamped(probe, "/swarm/state", SwarmState)
     plans = stamped(probe, "/swarm/plans", MotionPlan)
     stimuli = stamped(probe, "/swarm/stimulus", Stimulus)
-    world = World(probe, n)
+    world = World(probe, n, layout)
     size = {"swarm.size": n}
     nodes = [
-        node(BRIDGE, size),
+        node(BRIDGE, {**size, "input": layout.value}),
         node(PLANNERS, size),
         node(LEADER, size),
         node(TRACKER, size),
@@ -224,18 +246,26 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", default="20,100")
     ap.add_argument("--seconds", type=float, default=20.0, help="s of measuring per size")
+    ap.add_argument(
+        "--layout",
+        choices=[m.value for m in MocapLayout],
+        default=MocapLayout.FRAME.value,
+        help="the mocap as arena_sim publishes it (frame) or as vrpn_mocap does (poses)",
+    )
     args = ap.parse_args()
+    layout = MocapLayout(args.layout)
     log_dir = Path(os.environ.get("TMPDIR", "/tmp")) / "bench_control_latency"
     results = {}
     for n in map(int, args.sizes.split(",")):
-        r = results[str(n)] = measure(n, args.seconds, log_dir)
+        r = results[str(n)] = measure(n, args.seconds, layout, log_dir)
         print(
-            f"{n:>4} cyborgs: p50 {r['p50_ms']} ms, p95 {r['p95_ms']} ms, p99 {r['p99_ms']} ms "
+            f"{n:>4} cyborgs ({layout.value}): p50 {r['p50_ms']} ms, p95 {r['p95_ms']} ms, "
+            f"p99 {r['p99_ms']} ms "
             f"({r['samples']} frames traced, mocap at {r['mocap_frames_per_s']} Hz); hops p50 "
             + ", ".join(f"{h} {v} ms" for h, v in r["hops_p50_ms"].items()),
             flush=True,
         )
-    print(json.dumps({"control_latency": results}))
+    print(json.dumps({"control_latency": results, "layout": layout.value}))
 
 
 if __name__ == "__main__":

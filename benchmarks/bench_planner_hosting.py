@@ -13,49 +13,22 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 os.environ.setdefault("ROS_DOMAIN_ID", "157")
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+
+from proc_stats import cpu_seconds, proc_tree, rss_mb  # noqa: E402
 
 from cyborg_common.qos import RELIABLE  # noqa: E402
 from cyborg_common.swarm_state import fill_msg  # noqa: E402
 from cyborg_msgs.msg import MotionPlan, SwarmState  # noqa: E402
 from graph_harness import Graph, Probe, wait_until  # noqa: E402
 from swarm_factory import swarm  # noqa: E402
-
-TICKS = os.sysconf("SC_CLK_TCK")
-
-
-def proc_tree(pid: int) -> list[int]:
-    """``pid`` and all its descendants."""
-    out = subprocess.run(
-        ["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True, text=True
-    ).stdout.split()
-    return [pid] + [q for c in map(int, out) for q in proc_tree(c)]
-
-
-def cpu_seconds(pids: list[int]) -> float:
-    """User plus system CPU seconds of the processes, from /proc."""
-    total = 0
-    for pid in pids:
-        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-        total += int(fields[11]) + int(fields[12])
-    return total / TICKS
-
-
-def rss_mb(pids: list[int]) -> float:
-    """Summed resident set size (MB) of the processes."""
-    kb = 0
-    for pid in pids:
-        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-            if line.startswith("VmRSS:"):
-                kb += int(line.split()[1])
-    return kb / 1024
 
 
 def measure(mode: str, followers: int, seconds: float, log_dir: Path) -> dict:

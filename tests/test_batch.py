@@ -16,13 +16,25 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
+import threading
+import time
 
 import numpy as np
 import pytest
+from dask.distributed import Client, LocalCluster
 
 from graph_harness import ROOT
-from swarm_experiment.batch import main, parse_sweep, run_trial, summarise, with_overrides
+from swarm_experiment.batch import (
+    Trial,
+    main,
+    parse_sweep,
+    run_headless,
+    run_trial,
+    summarise,
+    with_overrides,
+)
 from swarm_experiment.graph import SimExperiment, sim_graph
 from swarm_experiment.metrics import compute_metrics
 
@@ -137,3 +149,30 @@ def test_overrides_reach_every_node_that_has_the_parameter_and_no_other():
     )
     with pytest.raises(ValueError, match="PARAM=V1,V2"):
         parse_sweep("tgi.free_threshold")
+
+
+def test_a_trial_on_a_worker_that_dies_is_run_again_and_gives_the_same_metrics():
+    """A worker killed mid-trial (SIGKILL, as an out-of-memory kill does): the scheduler runs its
+    trial on another worker, and every trial's metrics are the one-process run's."""
+    trials = [Trial("tgi", seed, "paper", 40.0) for seed in (1, 2, 3, 4)]
+    alone = {t.seed: m for t, m, _ in run_headless(trials, 0, None)}
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster:
+        with Client(cluster) as client:
+            killed: list[str] = []
+
+            def kill_a_busy_worker() -> None:
+                # once a trial is running, kill the process running it
+                deadline = time.monotonic() + 60
+                while not killed and time.monotonic() < deadline:
+                    busy = [w for w, keys in client.processing().items() if keys]
+                    if busy:
+                        pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
+                        os.kill(pid, signal.SIGKILL)
+                        killed.append(busy[0])
+
+            killer = threading.Thread(target=kill_a_busy_worker)
+            killer.start()
+            got = {t.seed: m for t, m, _ in run_headless(trials, 2, cluster.scheduler_address)}
+            killer.join()
+    assert killed, "no worker was killed"
+    assert got == alone

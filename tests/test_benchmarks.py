@@ -79,11 +79,34 @@ def test_bench_planner_hosting():
 
 
 @pytest.mark.graph
-def test_bench_control_latency():
+@pytest.mark.parametrize("layout", ["frame", "poses"])
+def test_bench_control_latency(layout):
     result = run(
-        [sys.executable, str(BENCH / "bench_control_latency.py"), "--sizes", "6", "--seconds", "3"]
+        [
+            sys.executable,
+            str(BENCH / "bench_control_latency.py"),
+            "--sizes",
+            "6",
+            "--seconds",
+            "3",
+            "--layout",
+            layout,
+        ]
     )
+    assert result["layout"] == layout
     r = result["control_latency"]["6"]
     assert r["samples"] > 5 and 0 < r["p50_ms"] <= r["p95_ms"] <= r["p99_ms"] < 1000
     assert set(r["hops_p50_ms"]) == {"bridge", "planner", "tracker", "radio"}
     assert r["mocap_frames_per_s"] > 50
+
+
+@pytest.mark.graph
+def test_bench_graph_scale():
+    result = run(
+        [sys.executable, str(BENCH / "bench_graph_scale.py"), "--sizes", "6", "--seconds", "3"]
+    )
+    r = result["graph_scale"]["6"]
+    assert r["real_time_factor"] > 0.5 and r["mocap_frames_published"] > 300
+    assert 0 < r["recorder_kept"] <= 1 and 0 < r["bridge_took"] <= 1
+    assert set(r["cores"]) == set(r["rss_mb"]) and len(r["cores"]) == 7
+    assert all(v > 0 for v in r["rss_mb"].values())
