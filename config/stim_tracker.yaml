@@ -6,13 +6,13 @@ stim_tracker:
       theta_threshold: 1.0      # rad (57 deg): below it no steering; above the 80-150 deg response, no overshoot loop
       v_threshold: 0.02         # m/s: accelerate a cyborg slower than this (free walking is ~0.03)
       steer_amplitude: 2.0      # V, within the 1-4 V of the published turning responses
-      accel_gain: 2.0           # V/m: 1 V at 0.5 m from the target, 2.5 V from 1.25 m on
-      accel_min: 1.0            # V
+      accel_gain: 2.0           # V/m: amplitude proportional to the distance to the target (2.5 V from 1.25 m on)
       max_amplitude: 2.5        # V, never above
       pulse_duration: 0.5       # s  } published G. portentosa stimulation: 0.5 s at 50 Hz
       pulse_frequency: 50.0     # Hz }
-      refractory: 0.3           # s after a pulse before the next: limits habituation
-      duty_limit: 0.6           # a cyborg is stimulated at most 60 % of any duty_window (radio's net: 0.7)
+      hardware_protection: false  # the paper profile: nothing but the thresholds gates a pulse
+      refractory: 0.3           # s after a pulse before the next (hardware_protection only)
+      duty_limit: 0.6           # share of any duty_window stimulated at most (hardware_protection only)
       duty_window: 10.0         # s
       state_timeout: 0.5        # s: older states and poses get nothing
       plan_timeout: 0.5         # s: older plans get nothing (5 control periods)

@@ -88,7 +88,11 @@ def rotate(s: SwarmArrays, angle: float, shift: np.ndarray) -> SwarmArrays:
 
 
 def generic(s: SwarmArrays, i: int) -> bool:
-    """No neighbour of i sits within rounding of a range or sector border."""
+    """No neighbour of i sits within rounding of a range or sector border, and no two cyborgs
+    within rounding of each other (the target cyborg's tie-breaks round distances to 1 nm)."""
+    pairs = np.hypot(*(s.positions[:, None, :] - s.positions[None, :, :]).transpose(2, 0, 1))
+    if np.any(pairs[np.triu_indices(len(s), 1)] < 1e-6):
+        return False
     off = s.positions - s.positions[i]
     d = np.hypot(*off.T)
     rel = np.mod(np.arctan2(off[:, 1], off[:, 0]) - s.heading[i], TWO_PI) * (P.sectors / TWO_PI)

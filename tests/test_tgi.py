@@ -174,13 +174,15 @@ def test_desired_motion_follows_the_formulas():
     v = 0.5 * f_m + 0.02 * f_r
     np.testing.assert_allclose(p.desired_velocity, v)
     np.testing.assert_allclose(p.desired_position, q_i + v * 0.1)
-    np.testing.assert_allclose(p.desired_orientation, v / np.linalg.norm(v))
+    # o_des = phi(f_m) (eq. 5): toward the target cyborg, without the repulsion term
+    np.testing.assert_allclose(p.desired_orientation, f_m / np.linalg.norm(f_m))
 
 
 def test_repulsion_alone_points_away_from_neighbours():
     params = TGIParams(**{**P.__dict__, "k_m": 0.0, "k_r": 1.0})
     p = plan([(ME, 0, 0), (1, 0.5, 0.0)], params)
     np.testing.assert_allclose(p.desired_velocity, (-2.0, 0.0))
+    np.testing.assert_allclose(p.desired_orientation, (-1.0, 0.0), atol=1e-12)  # V_des's
 
 
 def test_cancelling_attraction_and_repulsion_holds():

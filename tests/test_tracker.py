@@ -17,16 +17,17 @@ P = TrackerParams(
     v_threshold=0.02,
     steer_amplitude=2.0,
     accel_gain=2.0,
-    accel_min=1.0,
     max_amplitude=2.5,
     pulse_duration=0.5,
     pulse_frequency=50.0,
+    hardware_protection=False,  # the paper profile
     refractory=0.3,
     duty_limit=0.6,
     duty_window=10.0,
     state_timeout=0.5,
     plan_timeout=0.5,
 )
+PROTECTED = TrackerParams(**{**P.__dict__, "hardware_protection": True})
 MTC, HOLD, FREE, GOAL, FLOCK = 2, 0, 1, 3, 4
 
 
@@ -106,9 +107,17 @@ def test_heading_error_convention():
     assert heading_error(0.0, math.pi) == pytest.approx(math.pi)  # exactly behind: +pi, a left turn
 
 
-@pytest.mark.parametrize("distance, amplitude", [(0.6, 1.2), (0.2, 1.0), (5.0, 2.5), (1.25, 2.5)])
-def test_accelerate_amplitude_scales_with_the_distance_within_bounds(distance, amplitude):
+@pytest.mark.parametrize(
+    "distance, amplitude", [(0.05, 0.1), (0.2, 0.4), (0.6, 1.2), (1.25, 2.5), (5.0, 2.5)]
+)
+def test_accelerate_amplitude_is_proportional_to_the_distance_capped_at_2_5_volts(
+    distance, amplitude
+):
     assert decide(0.0, 0.0, 0.0, target=(distance, 0.0)).amplitude == pytest.approx(amplitude)
+
+
+def test_a_cyborg_on_its_target_gets_no_zero_volt_pulse():
+    assert decide(0.0, 0.0, 0.0, target=(0.0, 0.0)) is None
 
 
 def stream(tracker: Tracker, seconds: float, rate: float = 10.0, desired: float = 2.0):
@@ -124,16 +133,26 @@ def stream(tracker: Tracker, seconds: float, rate: float = 10.0, desired: float 
     return pulses
 
 
-def test_no_pulse_while_one_runs_and_refractory_after_it():
-    pulses = stream(Tracker(P, [3]), 3.0)
+def test_paper_profile_gates_nothing_but_a_running_pulse():
+    """A cyborg that needs steering at every plan is stimulated back to back (the paper's
+    tracker has no refractory time or duty limit), one pulse train at a time."""
+    t = Tracker(P, [3])
+    pulses = stream(t, 60.0)
+    starts = [ts for ts, _ in pulses]
+    assert all(b - a == pytest.approx(0.5) for a, b in zip(starts, starts[1:]))
+    assert t.autonomy(3, 60.0) < 0.01
+
+
+def test_hardware_protection_adds_refractory_time():
+    pulses = stream(Tracker(PROTECTED, [3]), 3.0)
     starts = [t for t, _ in pulses]
     gaps = [b - a for a, b in zip(starts, starts[1:])]
     assert all(g >= P.pulse_duration + P.refractory - 1e-9 for g in gaps)
     assert gaps[0] == pytest.approx(0.8)  # 0.5 s pulse + 0.3 s refractory, on the 10 Hz grid
 
 
-def test_duty_cycle_limit_under_a_stream_of_plans():
-    params = TrackerParams(**{**P.__dict__, "refractory": 0.0, "duty_limit": 0.3})
+def test_hardware_protection_holds_the_duty_limit_under_a_stream_of_plans():
+    params = TrackerParams(**{**PROTECTED.__dict__, "refractory": 0.0, "duty_limit": 0.3})
     t = Tracker(params, [3])
     pulses = stream(t, 60.0)
     for start in range(0, 50):
@@ -168,26 +187,22 @@ def test_unknown_cyborgs_are_ignored():
 @given(
     st.floats(0.01, 1e6),
     st.floats(0.01, 1e6),
-    st.floats(0.01, 2.5),
     st.floats(0, 100),
     st.floats(-4, 4),
 )
-def test_never_above_2_5_volts_whatever_the_gains(steer, gain, accel_min, distance, desired):
-    params = TrackerParams(
-        **{**P.__dict__, "steer_amplitude": steer, "accel_gain": gain, "accel_min": accel_min}
-    )
+def test_never_above_2_5_volts_whatever_the_gains(steer, gain, distance, desired):
+    params = TrackerParams(**{**P.__dict__, "steer_amplitude": steer, "accel_gain": gain})
     pulse = decide(desired, 0.0, 0.0, target=(distance, 0.0), params=params)
-    assert pulse is not None and 0 < pulse.amplitude <= 2.5
+    assert pulse is None or 0 < pulse.amplitude <= 2.5
 
 
 @pytest.mark.parametrize(
     "change",
     [
         dict(max_amplitude=3.0),
-        dict(accel_min=2.6),
         dict(theta_threshold=0.0),
         dict(duty_limit=0.0),
-        dict(pulse_duration=7.0),
+        dict(hardware_protection=True, pulse_duration=7.0),
         dict(v_threshold=math.nan),
     ],
 )

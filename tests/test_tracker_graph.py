@@ -35,7 +35,7 @@ def test_plans_and_states_in_stimuli_out(graph, probe):
         (2, 1.25, 1.0, 0.0, True, 0.0, 0.0),
         (3, 1.0, 2.0, 0.0, True, 0.0, 0.0),
         (4, 2.0, 2.0, 0.0, False, 0.0, 0.0),
-        (5, 2.0, 1.0, 0.0, True, 0.05, 0.0),
+        (5, 2.0, 1.0, 0.0, True, 0.2, 0.0),
     ]
     plans = [
         plan(1, MotionPlan.MODE_MOVE_TOWARD_CROWD, math.pi / 2),
@@ -53,8 +53,7 @@ def test_plans_and_states_in_stimuli_out(graph, probe):
         return {m.cyborg_id for m in stimuli} >= {1, 2}
 
     wait_until(feed, 30, "stimuli for cyborgs 1 and 2", poll=0.05)
-    # keep feeding for more than a pulse and its refractory time: the pattern repeats, nothing else
-    # appears
+    # keep feeding for more than a pulse: the pattern repeats, nothing else appears
     n = len(stimuli)
     wait_until(lambda: feed() and len(stimuli) >= n + 2, 30, "repeated stimuli", poll=0.05)
     by_id = {}
@@ -72,7 +71,6 @@ def test_plans_and_states_in_stimuli_out(graph, probe):
         1.5
     )  # 2 V/m x 0.75 m
     starts = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in by_id[1]]
-    assert all(
-        b - a >= 0.8 - 0.01 for a, b in zip(starts, starts[1:])
-    )  # pulse 0.5 s + refractory 0.3 s
+    # one pulse train at a time (the paper profile has no refractory time)
+    assert all(b - a >= 0.5 - 0.01 for a, b in zip(starts, starts[1:]))
     assert tracker.stop() == 0

@@ -17,5 +17,5 @@ int16 target_sector               # index of the target sector, -1 when none
 int32 target_cyborg_id            # id of the target cyborg, -1 when none (e.g. a last known position)
 geometry_msgs/Point target_position   # m, p_target (or p_goal): what the cyborg is steered toward
 geometry_msgs/Point desired_position  # m, q_des = q_i + V_des dt
-float64 desired_orientation           # rad, angle of o_des = V_des / |V_des|
+float64 desired_orientation           # rad, angle of o_des = phi(f_m) (eq. 5; V_des's if f_m is 0)
 geometry_msgs/Vector3 desired_velocity  # m/s, V_des = k_m f_m + k_r f_r

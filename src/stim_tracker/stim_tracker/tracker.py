@@ -10,8 +10,6 @@ import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-import numpy as np
-
 from cyborg_common.config import Defaults
 from cyborg_common.contract import MAX_AMPLITUDE_V, STEERED_MODES, StimulusKind
 from cyborg_common.duty import DutyWindow
@@ -32,7 +30,7 @@ DEFAULTS = Defaults("stim_tracker.yaml", "stim_tracker")
 
 @dataclass(frozen=True)
 class TrackerParams:
-    """The tracker's thresholds, amplitudes, timing and protection limits."""
+    """The tracker's thresholds, amplitudes, timing and (optional) hardware protection."""
 
     SECTION: ClassVar[str] = "tracker."
 
@@ -46,15 +44,21 @@ class TrackerParams:
     accel_gain: float = param(
         "V/m: accelerate amplitude per m of distance to the target", NON_NEGATIVE
     )
-    accel_min: float = param("V, lowest accelerate amplitude (at most max_amplitude)", POSITIVE)
     max_amplitude: float = param(
         f"V, highest amplitude of any pulse (at most {MAX_AMPLITUDE_V})",
         in_range(0, MAX_AMPLITUDE_V, closed_low=False),
     )
     pulse_duration: float = param("s of one pulse train", POSITIVE)
     pulse_frequency: float = param("Hz, pulse frequency within a train", POSITIVE)
-    refractory: float = param("s after a pulse ends before the next may start", NON_NEGATIVE)
-    duty_limit: float = param("share of duty_window a cyborg may be stimulated", UNIT_INTERVAL)
+    hardware_protection: bool = param(
+        "our addition, not the paper's: with it, refractory and duty_limit also gate pulses"
+    )
+    refractory: float = param(
+        "s after a pulse ends before the next may start (hardware_protection)", NON_NEGATIVE
+    )
+    duty_limit: float = param(
+        "share of duty_window a cyborg may be stimulated (hardware_protection)", UNIT_INTERVAL
+    )
     duty_window: float = param("s over which duty_limit holds", POSITIVE)
     state_timeout: float = param(
         "s: a state (or a pose in it) older than this gets no stimulus", POSITIVE
@@ -63,9 +67,7 @@ class TrackerParams:
 
     def __post_init__(self) -> None:
         check_fields(self)
-        if self.accel_min > self.max_amplitude:
-            raise ValueError("parameter 'tracker.accel_min' must not exceed tracker.max_amplitude")
-        if self.pulse_duration > self.duty_limit * self.duty_window:
+        if self.hardware_protection and self.pulse_duration > self.duty_limit * self.duty_window:
             raise ValueError(
                 "one tracker.pulse_duration must fit within tracker.duty_limit * "
                 "tracker.duty_window"
@@ -107,7 +109,7 @@ class Tracker:
         self.params = params
         self.plans: dict[int, PlanInput] = {}
         self.counters = {i: CyborgCounters() for i in cyborg_ids}
-        self._busy_until = {i: -math.inf for i in cyborg_ids}  # s: pulse end + refractory
+        self._busy_until = {i: -math.inf for i in cyborg_ids}  # s: pulse end (+ refractory)
         self.duty = {i: DutyWindow(params.duty_window) for i in cyborg_ids}
         self.started = None  # s, first step: the start of the autonomy accounting
 
@@ -150,10 +152,13 @@ class Tracker:
         plan = self.plans.get(cid)
         if plan is None or now - plan.received > p.plan_timeout or plan.mode not in STEERED_MODES:
             return None
-        # 3. no pulse while one runs or during the refractory time, 4. within the duty cycle
+        # 3. a backpack runs one pulse train at a time: none while one runs
+        if now < self._busy_until[cid]:
+            return None
+        # 4. only with hardware protection (not in the paper): refractory time and duty limit
         if (
-            now < self._busy_until[cid]
-            or self.duty[cid].used(now) + p.pulse_duration > p.duty_limit * p.duty_window + 1e-9
+            p.hardware_protection
+            and self.duty[cid].used(now) + p.pulse_duration > p.duty_limit * p.duty_window + 1e-9
         ):
             return None
         theta = heading_error(plan.desired_orientation, float(state.moving_direction[k]))
@@ -174,7 +179,9 @@ class Tracker:
             d = math.hypot(
                 plan.target_position[0] - state.x[k], plan.target_position[1] - state.y[k]
             )
-            amplitude = float(np.clip(p.accel_gain * d, p.accel_min, p.max_amplitude))
+            amplitude = min(p.accel_gain * d, p.max_amplitude)
+            if amplitude <= 0.0:
+                return None  # on its target: a 0 V pulse is no stimulus
             return Pulse(
                 cid,
                 StimulusKind.ACCELERATE,
@@ -191,7 +198,8 @@ class Tracker:
         c.pulses[pulse.kind] += 1
         c.stimulated_time += pulse.duration
         c.last_stimulus = now
-        self._busy_until[pulse.cyborg_id] = now + pulse.duration + self.params.refractory
+        refractory = self.params.refractory if self.params.hardware_protection else 0.0
+        self._busy_until[pulse.cyborg_id] = now + pulse.duration + refractory
         self.duty[pulse.cyborg_id].add(now, pulse.duration)
 
     def autonomy(self, cid: int, now: float) -> float:

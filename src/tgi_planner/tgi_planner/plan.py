@@ -26,15 +26,16 @@ class Plan:
     target_position: tuple[float, float] | None = None  # m
     desired_velocity: tuple[float, float] | None = None  # m/s, V_des
     desired_position: tuple[float, float] | None = None  # m, q_des = q_i + V_des dt
+    # m/s, k_m f_m: the attraction alone (the paper's eq. 5: o_des = phi(f_m)), when V_des adds
+    # other terms (TGI's repulsion); None (or zero): o_des is V_des's direction
+    attraction: tuple[float, float] | None = None
 
     @property
     def desired_orientation(self) -> tuple[float, float] | None:
-        """o_des = V_des / |V_des| (unit vector), or None without desired motion."""
-        if self.desired_velocity is None:
-            return None
-        vx, vy = self.desired_velocity
-        n = math.hypot(vx, vy)
-        return (vx / n, vy / n)
+        """o_des = f_m / |f_m| (unit vector; f_m is V_des unless the plan says otherwise), or
+        None without desired motion."""
+        heading = self.desired_heading
+        return None if heading is None else (math.cos(heading), math.sin(heading))
 
     @property
     def message_orientation(self) -> float:
@@ -52,7 +53,9 @@ class Plan:
         """Angle of o_des (rad), or None."""
         if self.desired_velocity is None:
             return None
-        return math.atan2(self.desired_velocity[1], self.desired_velocity[0])
+        a = self.attraction
+        fx, fy = a if a and math.hypot(*a) >= MIN_DESIRED_SPEED else self.desired_velocity
+        return math.atan2(fy, fx)
 
 
 def steer(

@@ -182,7 +182,8 @@ class TGIFollower:
         target_id: int,
     ) -> Plan:
         p = self.params
-        v_des = p.k_m * (target - q_i) + p.k_r * repulsion(n_i)
+        f_m = p.k_m * (target - q_i)
+        v_des = f_m + p.k_r * repulsion(n_i)
         return steer(
             self.cyborg_id,
             PlanMode.MOVE_TOWARD_CROWD,
@@ -194,6 +195,7 @@ class TGIFollower:
             target_sector=sector,
             target_cyborg_id=target_id,
             target_position=(float(target[0]), float(target[1])),
+            attraction=(float(f_m[0]), float(f_m[1])),
         )
 
     def _leader_untracked(self, state: SwarmArrays) -> bool:
