@@ -25,7 +25,7 @@
       w_cohesion: 1.0
       w_leader: 1.0
       speed: 0.05               # m/s, |V_des| per unit-weight steering vector
-    leader:                     # stall recovery (Tran-Ngoc et al. 2023)
+    conventional:               # the leader's and individual control's stall recovery (Tran-Ngoc et al. 2023)
       stall_window: 10.0        # s
       stall_progress: 0.05      # m, less progress toward the goal over the window is a stall
       escape_angle: 1.5708      # rad, 90 degrees off the goal direction, sides alternating

@@ -1,4 +1,5 @@
-"""The leader's goal planner, BOIDS and individual control on hand-made configurations."""
+"""The conventional controller (the leader's and individual control's), BOIDS, on hand-made
+configurations."""
 
 from __future__ import annotations
 
@@ -8,10 +9,11 @@ import numpy as np
 import pytest
 
 from cyborg_common.contract import PlanMode
+from cyborg_common.swarm import SwarmDefinition
 from swarm_factory import swarm
 from tgi_planner.boids import BoidsFollower, BoidsParams
-from tgi_planner.individual import IndividualFollower, IndividualParams
-from tgi_planner.leader import GoalParams, GoalPlanner
+from tgi_planner.conventional import GoalParams, GoalPlanner
+from tgi_planner.factory import FOLLOWER_DEFAULTS, LEADER_DEFAULTS, build_follower, build_leader
 
 G = GoalParams(
     goal_radius=0.3,
@@ -23,7 +25,6 @@ G = GoalParams(
     escape_duration=5.0,
     dt=0.1,
 )
-INDIVIDUAL = IndividualParams(goal_radius=0.3, arrival_tolerance=0.1, speed_gain=1.0, dt=0.1)
 GOAL = (3.0, 1.0)
 
 
@@ -77,7 +78,7 @@ def test_the_arrival_tolerance_must_lie_within_the_goal_region(tolerance):
             dt=0.1,
         )
     with pytest.raises(ValueError, match="arrival_tolerance"):
-        IndividualParams(goal_radius=0.3, arrival_tolerance=tolerance, speed_gain=1.0, dt=0.1)
+        GoalParams(**{**G.__dict__, "arrival_tolerance": tolerance})
 
 
 def test_a_stalled_leader_turns_away_then_retries_on_alternating_sides():
@@ -145,9 +146,22 @@ B = BoidsParams(
 def test_boids_separation_acts_on_a_close_pair():
     p = BoidsFollower(3, 0, B).plan(swarm([(3, 1.0, 1.0), (4, 1.08, 1.0)]))
     assert p.mode is PlanMode.FLOCK
-    assert (
-        p.desired_velocity[0] < 0
-    )  # separation (1.5) beats cohesion (1.0): pushed away, i.e. stimulated
+    np.testing.assert_allclose(p.desired_velocity, (-0.075, 0.0))  # away, 1.5 x 0.05 m/s
+    np.testing.assert_allclose(p.target_position, (0.85, 1.0))  # one separation range away
+
+
+def test_boids_separation_dominates_the_crowd_and_the_leader():
+    """A touching pair with the leader and a crowd beyond the partner: separated, not steered
+    on into the crowd (a weighted sum would point at the crowd here)."""
+    crowd = [(k, 1.6 + 0.05 * k, 1.0) for k in range(5, 12)]
+    p = BoidsFollower(3, 0, B).plan(swarm([(3, 1.0, 1.0), (4, 1.05, 1.0), (0, 1.5, 1.0), *crowd]))
+    assert p.desired_velocity[0] < 0 and p.target_cyborg_id == -1
+
+
+def test_boids_with_zero_separation_weight_only_flocks():
+    params = BoidsParams(**{**B.__dict__, "w_separation": 0.0})
+    p = BoidsFollower(3, 0, params).plan(swarm([(3, 1.0, 1.0), (4, 1.08, 1.0)]))
+    assert p.desired_velocity[0] > 0  # cohesion toward the partner
 
 
 def test_boids_without_close_neighbours_gathers():
@@ -172,7 +186,7 @@ def test_boids_alone_holds():
 
 
 def test_individual_control_always_steers_at_the_goal():
-    f = IndividualFollower(7, INDIVIDUAL, GOAL)
+    f = GoalPlanner(7, G, GOAL, "individual")
     p = f.plan(swarm([(7, 3.0, 0.0), (8, 3.05, 0.0)]))  # a neighbour at 5 cm changes nothing
     assert p.mode is PlanMode.GO_TO_GOAL and direction(p) == pytest.approx(90.0)
     assert (
@@ -180,3 +194,19 @@ def test_individual_control_always_steers_at_the_goal():
     )  # in the region, not yet arrived
     assert f.plan(swarm([(7, 3.0, 0.95)])).mode is PlanMode.HOLD
     assert f.plan(swarm([(7, 3.0, 0.8)])).mode is PlanMode.HOLD  # arrived: stays
+
+
+def test_individual_control_is_the_leaders_conventional_controller_with_its_parameters():
+    v = {**FOLLOWER_DEFAULTS.load(), "algorithm": "individual"}
+    follower = build_follower("individual", 5, SwarmDefinition(size=20), v)
+    leader = build_leader(0, LEADER_DEFAULTS.load())
+    assert isinstance(follower, GoalPlanner) and follower.params == leader.params
+    assert follower.plan(swarm([(5, 1.0, 1.0)])).algorithm == "individual"
+
+
+def test_individual_control_escapes_a_stall_as_the_leader_does():
+    f = GoalPlanner(7, G, GOAL, "individual")
+    plans = [f.plan(swarm([(7, 1.0, 1.0)], stamp=0.5 * k)) for k in range(25)]
+    # stuck at (1, 1) for 10 s: the 11th second steers 90 degrees off the goal direction
+    assert direction(plans[0]) == pytest.approx(0.0)
+    assert abs(direction(plans[-1])) == pytest.approx(90.0)

@@ -1,17 +1,21 @@
 """BOIDS (Reynolds 1987) with leader following, the baseline of the entanglement comparison.
 
-Within its sensing range r_s a follower is steered by the weighted sum of unit vectors:
+Within its sensing range r_s a follower with a neighbour closer than ``separation_range`` is
+separated: the paper's BOIDS "applied [separation] to stimulate the cyborgs to move away from
+each other", so separation alone decides its motion, away from its close neighbours (the
+direction of -sum (q_j - q_i) / d^2 over them), toward the point ``separation_range`` away in
+that direction (the tracker's acceleration is proportional to that distance). Otherwise it is
+steered by the weighted sum of unit vectors:
 
-- separation: away from neighbours closer than ``separation_range``, each weighted 1/d
-  (direction of -sum (q_j - q_i) / d^2); this acts exactly on close pairs, as the paper's BOIDS
-  did, which is what stimulates insects that are already touching;
 - alignment: along the neighbours' mean velocity;
 - cohesion: toward the neighbours' centroid;
 - leader following: toward the leader when it is sensed.
 
-Weights default to the common steering-behaviour values (separation 1.5, alignment 1.0,
-cohesion 1.0) with leader following 1.0. There is no free motion: any neighbour in range means
-a desired motion (mode FLOCK); no neighbour means HOLD.
+Weights default to the common steering-behaviour values (alignment 1.0, cohesion 1.0) with
+leader following 1.0; ``w_separation`` scales |V_des| while separating. Summing separation
+with the others instead (the common steering form) can leave a touching pair steered toward
+the crowd, not apart. There is no free motion: any neighbour in range means a desired motion
+(mode FLOCK); no neighbour means HOLD.
 """
 
 from __future__ import annotations
@@ -25,7 +29,7 @@ from cyborg_common.contract import PlanMode
 from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, check_fields, param
 from cyborg_common.swarm_state import SwarmArrays
 
-from .neighbourhood import MIN_TERM_DISTANCE, sense
+from .neighbourhood import MIN_TERM_DISTANCE, Neighbourhood, sense
 from .plan import Plan, steer
 
 ALGORITHM = "boids"
@@ -41,7 +45,7 @@ class BoidsParams:
     separation_range: float = param(
         "m, neighbours closer than this push apart (< sensing_range)", POSITIVE
     )
-    w_separation: float = param("weight of separation", NON_NEGATIVE)
+    w_separation: float = param("|V_des| of a separating follower, in units of speed", NON_NEGATIVE)
     w_alignment: float = param("weight of alignment", NON_NEGATIVE)
     w_cohesion: float = param("weight of cohesion", NON_NEGATIVE)
     w_leader: float = param("weight of leader following", NON_NEGATIVE)
@@ -80,30 +84,40 @@ class BoidsFollower:
             return Plan(self.cyborg_id, PlanMode.HOLD, ALGORITHM)
         q_i = state.positions[i]
         close = n_i.within(p.separation_range)
-        d = np.maximum(close.distances, MIN_TERM_DISTANCE)
-        separation = (
-            _unit(-np.sum(close.offsets / (d**2)[:, None], axis=0)) if len(close) else np.zeros(2)
-        )
+        if len(close) and p.w_separation > 0:
+            d = np.maximum(close.distances, MIN_TERM_DISTANCE)
+            away = _unit(-np.sum(close.offsets / (d**2)[:, None], axis=0))
+            if np.any(away):
+                return self._flock(
+                    q_i, p.speed * p.w_separation * away, q_i + p.separation_range * away, n_i, -1
+                )
         alignment = _unit(np.array([state.vx[n_i.rows].mean(), state.vy[n_i.rows].mean()]))
         centroid = n_i.offsets.mean(axis=0)
         cohesion = _unit(centroid)
         leader = n_i.offsets[n_i.is_leader]
         following = _unit(leader[0]) if len(leader) else np.zeros(2)
         v_des = p.speed * (
-            p.w_separation * separation
-            + p.w_alignment * alignment
-            + p.w_cohesion * cohesion
-            + p.w_leader * following
+            p.w_alignment * alignment + p.w_cohesion * cohesion + p.w_leader * following
         )
         target = q_i + (leader[0] if len(leader) else centroid)
+        return self._flock(q_i, v_des, target, n_i, self.leader_id if len(leader) else -1)
+
+    def _flock(
+        self,
+        q_i: np.ndarray,
+        v_des: np.ndarray,
+        target: np.ndarray,
+        n_i: Neighbourhood,
+        target_id: int,
+    ) -> Plan:
         return steer(
             self.cyborg_id,
             PlanMode.FLOCK,
             ALGORITHM,
             q_i,
             v_des,
-            p.dt,
+            self.params.dt,
             weighted_neighbour_count=float(len(n_i)),
-            target_cyborg_id=self.leader_id if len(leader) else -1,
+            target_cyborg_id=target_id,
             target_position=(float(target[0]), float(target[1])),
         )

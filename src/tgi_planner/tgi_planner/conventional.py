@@ -1,14 +1,16 @@
-"""The leader's planner: go to the goal, negotiate obstacles by turning away when progress stalls.
+"""The conventional controller: one cyborg driven to a goal it knows, negotiating obstacles by
+turning away when its progress stalls. The TGI leader and every cyborg under individual control
+(the paper's baseline, its ref. 18) use it, with the same parameters.
 
 After Tran-Ngoc et al., "Intelligent insect-computer hybrid robot" (Adv. Intell. Syst. 2023):
-the leader is steered straight at the goal; when its distance to the goal has not shrunk by
+the cyborg is steered straight at the goal; when its distance to the goal has not shrunk by
 ``stall_progress`` over the last ``stall_window`` seconds it is stuck (a rock, a wall, a hill it
 cannot climb), so it is steered ``escape_angle`` away from the goal direction for
 ``escape_duration``, alternating sides on successive escapes, and then retries. It is driven to
 the goal point (the paper's f_m = p_goal - q_0) until within ``arrival_tolerance`` of it, and then
 holds (no stimulus) for as long as it stays inside the goal region (``goal_radius``); stopping at
-the region's edge instead would leave the crowd that follows it mostly outside. While the
-leader is untracked it holds too.
+the region's edge instead would leave the crowd that follows a leader mostly outside. While the
+cyborg is untracked it holds too.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from cyborg_common.swarm_state import SwarmArrays
 
 from .plan import Plan, steer
 
-ALGORITHM = "leader"
+LEADER = "leader"  # the plans' algorithm name for the TGI leader
 
 
 class Arrival:
@@ -81,28 +83,30 @@ def check_arrival(arrival_tolerance: float, goal_radius: float) -> None:
 
 @dataclass(frozen=True)
 class GoalParams:
-    """The leader's goal, gain and stall recovery."""
+    """The conventional controller's goal region, gain and stall recovery."""
 
     goal_radius: float = goal_radius_param()
     arrival_tolerance: float = arrival_tolerance_param()
     speed_gain: float = speed_gain_param()
     stall_window: float = param(
-        "s, how far back the leader's progress is measured", POSITIVE, name="leader.stall_window"
+        "s, how far back the cyborg's progress is measured",
+        POSITIVE,
+        name="conventional.stall_window",
     )
     stall_progress: float = param(
         "m, less progress toward the goal over the window is a stall",
         POSITIVE,
-        name="leader.stall_progress",
+        name="conventional.stall_progress",
     )
     escape_angle: float = param(
         "rad, how far from the goal direction an escape steers",
         in_range(0, math.pi, False),
-        name="leader.escape_angle",
+        name="conventional.escape_angle",
     )
     escape_duration: float = param(
         "s, how long an escape lasts before retrying the goal",
         POSITIVE,
-        name="leader.escape_duration",
+        name="conventional.escape_duration",
     )
     dt: float  # s, q_des = q + V_des dt: one control period, not a parameter of its own
 
@@ -122,7 +126,7 @@ def go_to(
     dt: float,
     arrival: Arrival,
 ) -> Plan:
-    """Straight at ``goal``, or HOLD once arrived. Shared with individual control."""
+    """Straight at ``goal``, or HOLD once arrived."""
     target = (float(goal[0]), float(goal[1]))
     if arrival.holds(float(np.hypot(*(goal - q)))):
         return Plan(cyborg_id, PlanMode.HOLD, algorithm, target_position=target)
@@ -132,10 +136,14 @@ def go_to(
 
 
 class GoalPlanner:
-    """The leader's planner (see the module docstring)."""
+    """The conventional controller of one cyborg (see the module docstring); ``algorithm`` names
+    its plans ("leader" for TGI's leader, "individual" under individual control)."""
 
-    def __init__(self, cyborg_id: int, params: GoalParams, goal: tuple[float, float]):
+    def __init__(
+        self, cyborg_id: int, params: GoalParams, goal: tuple[float, float], algorithm: str = LEADER
+    ):
         self.cyborg_id = cyborg_id
+        self.algorithm = algorithm
         self.params = params
         self.goal = np.asarray(goal, dtype=float)
         self.arrival = Arrival(params.arrival_tolerance, params.goal_radius)
@@ -152,11 +160,11 @@ class GoalPlanner:
         self._escape_until = -math.inf
 
     def plan(self, state: SwarmArrays) -> Plan:
-        """The leader's plan on ``state``."""
+        """The cyborg's plan on ``state``."""
         p = self.params
         i = state.index_of(self.cyborg_id)
         if i is None or not state.tracked[i]:
-            return Plan(self.cyborg_id, PlanMode.HOLD, ALGORITHM)
+            return Plan(self.cyborg_id, PlanMode.HOLD, self.algorithm)
         t, q = state.stamp, state.positions[i]
         if t < self._last_t:  # time went backwards (a replay restarted): start over
             self.set_goal(tuple(self.goal))
@@ -165,13 +173,15 @@ class GoalPlanner:
         distance = float(np.hypot(*to_goal))
         if self.arrival.holds(distance):
             self._history.clear()
-            return go_to(self.cyborg_id, ALGORITHM, q, self.goal, p.speed_gain, p.dt, self.arrival)
+            return go_to(
+                self.cyborg_id, self.algorithm, q, self.goal, p.speed_gain, p.dt, self.arrival
+            )
         if t >= self._escape_until:
             # Progress is measured only while going for the goal, so each retry gets a full window.
             self._record(t, distance)
             if not self._stalled(t):
                 return go_to(
-                    self.cyborg_id, ALGORITHM, q, self.goal, p.speed_gain, p.dt, self.arrival
+                    self.cyborg_id, self.algorithm, q, self.goal, p.speed_gain, p.dt, self.arrival
                 )
             self._escape_until = t + p.escape_duration
             self._escape_side = -self._escape_side
@@ -181,7 +191,7 @@ class GoalPlanner:
         return steer(
             self.cyborg_id,
             PlanMode.GO_TO_GOAL,
-            ALGORITHM,
+            self.algorithm,
             q,
             v_des,
             p.dt,

@@ -13,8 +13,7 @@ from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays
 
 from .boids import BoidsFollower, BoidsParams
-from .individual import IndividualFollower, IndividualParams
-from .leader import GoalParams, GoalPlanner
+from .conventional import GoalParams, GoalPlanner
 from .plan import Plan
 from .tgi import TGIFollower, TGIParams
 
@@ -50,9 +49,8 @@ def build_follower(
         if algorithm == "boids":
             return BoidsFollower(cyborg_id, swarm.leader_id, from_values(BoidsParams, v, dt=_dt(v)))
         if algorithm == "individual":
-            return IndividualFollower(
-                cyborg_id, from_values(IndividualParams, v, dt=_dt(v)), tuple(v["goal.position"])
-            )
+            params = from_values(GoalParams, v, dt=_dt(v))
+            return GoalPlanner(cyborg_id, params, tuple(v["goal.position"]), "individual")
     except ValueError as exc:
         raise ConfigError(str(exc)) from exc
     raise ConfigError(f"algorithm must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")

@@ -31,6 +31,7 @@ from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_msgs.msg import MotionPlan, SwarmState
 
 from .boids import BoidsParams
+from .conventional import GoalParams
 from .factory import (
     ALGORITHMS,
     FOLLOWER_DEFAULTS,
@@ -42,8 +43,6 @@ from .factory import (
     build_followers,
     build_leader,
 )
-from .individual import IndividualParams
-from .leader import GoalParams
 from .plan import Plan
 from .tgi import TGIParams
 
@@ -71,7 +70,7 @@ def specs_for(algorithm: str) -> tuple[ParamSpec, ...]:
     return COMMON + {
         "tgi": specs_of(TGIParams),
         "boids": specs_of(BoidsParams),
-        "individual": (GOAL_POSITION, *specs_of(IndividualParams)),
+        "individual": (GOAL_POSITION, *specs_of(GoalParams)),
     }.get(algorithm, ())
 
 
