@@ -87,6 +87,7 @@ def test_summary_has_mean_std_and_runs_per_algorithm():
         tgi["mean"]["leader_time_to_goal_s"] == 100.0
         and tgi["mean"]["leader_reached_goal_fraction"] == 0.5
     )
+    assert tgi["mean"]["gathered_fraction"] == 0.0 and tgi["mean"]["time_to_gathered_s"] is None
 
 
 def batch(tmp_path, name: str, *args: str) -> dict:

@@ -18,6 +18,7 @@ setup(
             "real_run = swarm_experiment.real_run:main",
             "replay = swarm_experiment.replay:main",
             "batch = swarm_experiment.batch:main",
+            "calibrate = swarm_experiment.calibrate:main",
             "report = swarm_experiment.report:main",
             "monitor = swarm_experiment.monitor:main",
         ],

@@ -1,27 +1,55 @@
 """When a trial is over because the swarm has arrived (pure): one rule for the monitor of a
 graph run and for the headless batch.
+
+The paper's trials ran until the swarm reached the goal area (its Fig. 3b-d show the final
+positions: the swarm gathered round the leader at the goal). Here that is: the leader inside the
+goal region (``goal.radius``, where a conventionally controlled cyborg holds once arrived) and
+90 % of the swarm within ``GOAL_AREA_RADIUS`` of the goal point. 0.6 m because followers that
+gather round a held leader in TGI's free motion keep about the free range (0.3 m) between
+neighbours, and 20 of them spread that way cover a disc of about 0.6 m radius; asking the whole
+crowd into the 0.4 m region would keep trials running, the leader holding, long after the swarm
+has gathered.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ARRIVED_FRACTION", "arrived", "in_goal"]
+__all__ = ["ARRIVED_FRACTION", "GOAL_AREA_RADIUS", "arrived", "in_goal", "in_goal_area"]
 
 ARRIVED_FRACTION = 0.9
-"""Share of the swarm that must be in the goal region, with the leader, for the swarm to have
-arrived."""
+"""Share of the swarm that must be in the goal area, with the leader in the goal region, for the
+swarm to have arrived."""
+GOAL_AREA_RADIUS = 0.6
+"""m from the goal point: the goal area the swarm gathers in."""
+
+
+def _distance(x: np.ndarray, y: np.ndarray, goal: tuple[float, float, float]) -> np.ndarray:
+    return np.hypot(np.asarray(x) - goal[0], np.asarray(y) - goal[1])
 
 
 def in_goal(x: np.ndarray, y: np.ndarray, goal: tuple[float, float, float]) -> np.ndarray:
     """Which positions (m) lie in the goal region ``(x m, y m, radius m)``."""
-    gx, gy, radius = goal
-    return np.hypot(np.asarray(x) - gx, np.asarray(y) - gy) <= radius
+    return _distance(x, y, goal) <= goal[2]
 
 
-def arrived(inside: np.ndarray, leader: np.ndarray, fraction: float = ARRIVED_FRACTION) -> bool:
-    """The leader (``leader``: a mask of the swarm) and ``fraction`` of the swarm are inside."""
-    inside = np.asarray(inside, bool)
+def in_goal_area(x: np.ndarray, y: np.ndarray, goal: tuple[float, float, float]) -> np.ndarray:
+    """Which positions (m) lie within :data:`GOAL_AREA_RADIUS` of the goal point."""
+    return _distance(x, y, goal) <= GOAL_AREA_RADIUS
+
+
+def arrived(
+    x: np.ndarray,
+    y: np.ndarray,
+    goal: tuple[float, float, float],
+    leader: np.ndarray,
+    fraction: float = ARRIVED_FRACTION,
+) -> bool:
+    """The leader (``leader``: a mask of the swarm) in the goal region and ``fraction`` of the
+    swarm in the goal area."""
+    area = in_goal_area(x, y, goal)
     return bool(
-        len(inside) > 0 and np.any(inside & np.asarray(leader, bool)) and inside.mean() >= fraction
+        len(area) > 0
+        and np.any(in_goal(x, y, goal) & np.asarray(leader, bool))
+        and area.mean() >= fraction - 1e-9
     )

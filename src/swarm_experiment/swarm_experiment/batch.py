@@ -38,11 +38,16 @@ from tqdm import tqdm
 from cyborg_common.ros2_run import command
 
 from . import figures
+from .comparison import comparison_markdown
 from .graph import NodeSpec, SimExperiment, sim_graph
 from .headless import HeadlessGraph
 from .metrics import MEASURES, RunData, compute_metrics
 
 RETRIES = 2  # a trial whose worker fails or is lost runs again at most this often
+EVENT_SHARES = {  # a time to an event: the share of runs where it happened
+    "leader_time_to_goal_s": "leader_reached_goal_fraction",
+    "time_to_gathered_s": "gathered_fraction",
+}
 SWEEP_MEASURES = ("autonomy_followers", "entanglements", "arrived_fraction")  # in sweep tables
 
 
@@ -157,20 +162,18 @@ def parse_sweep(text: str) -> tuple[str, list[Any]]:
 
 
 def summarise(results: dict[str, list[dict]], trials: int) -> dict:
-    """Mean, standard deviation and runs of every numeric metric, per algorithm."""
+    """Mean and standard deviation of every measure over the runs that have it (a time to an
+    event only over those where it happened; the share of runs where it did beside it), and the
+    runs, per algorithm."""
     out = {"trials": trials, "algorithms": {}}
     for algorithm, runs in results.items():
-        numeric = [k for k, v in runs[0].items() if isinstance(v, (int, float)) and k != "seed"]
         mean, std = {}, {}
-        for k in numeric:
-            values = [r[k] for r in runs if r[k] is not None]
+        for k in MEASURES:
+            values = [r[k] for r in runs if r.get(k) is not None]
             mean[k] = round(float(np.mean(values)), 4) if values else None
             std[k] = round(float(np.std(values)), 4) if values else None
-        reached = [
-            r["leader_time_to_goal_s"] for r in runs if r["leader_time_to_goal_s"] is not None
-        ]
-        mean["leader_time_to_goal_s"] = round(float(np.mean(reached)), 2) if reached else None
-        mean["leader_reached_goal_fraction"] = round(len(reached) / len(runs), 3)
+        for event, share in EVENT_SHARES.items():
+            mean[share] = round(sum(r.get(event) is not None for r in runs) / len(runs), 3)
         out["algorithms"][algorithm] = {"mean": mean, "std": std, "runs": runs}
     return out
 
@@ -192,8 +195,11 @@ def summary_markdown(summary: dict) -> str:
                 "n/a" if m is None else (f"{m:.3g} +- {s:.2g}" if s is not None else f"{m:.3g}")
             )
         lines.append(f"| {k} | " + " | ".join(cells) + " |")
-    lines += ["", "![autonomy](autonomy.png)", "", "![entanglements](entanglements.png)", ""]
-    lines += [f"![{a} paths]({a}_paths.png)" for a in algos]
+    lines += ["", comparison_markdown(summary)]
+    lines += ["![autonomy](autonomy.png)", "", "![entanglements](entanglements.png)", ""]
+    lines += [
+        f"![{a} paths]({a}_paths.png) ![{a} minimum distance]({a}_min_distance.png)" for a in algos
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -319,7 +325,7 @@ def write_comparison_figures(
     figures.autonomy_bars(
         {
             a: (
-                [r["autonomy_leader"] for r in v["runs"]],
+                [r["autonomy_leader_approach"] for r in v["runs"]],
                 [r["autonomy_followers"] for r in v["runs"]],
             )
             for a, v in algos.items()
@@ -333,3 +339,4 @@ def write_comparison_figures(
     arena = SimExperiment(arena=arena_name).loaded_arena
     for a, run in runs.items():
         figures.paths(run, out / f"{a}_paths.png", arena.rocks, (arena.width, arena.height))
+        figures.min_distance(run, out / f"{a}_min_distance.png")

@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .metrics import RunData, min_pair_distance_series  # noqa: E402
+from .metrics import RunData, closest_pairs  # noqa: E402
 
 ENTANGLEMENT_LINE = 0.06  # m: closer than this, cyborgs entangle (paper, Fig. 4d, 4e)
 
@@ -65,12 +65,13 @@ def paths(
 
 
 def autonomy_bars(groups: dict[str, tuple[list[float], list[float]]], out: Path) -> None:
-    """Fig. 3e: degree of autonomy of the leader and of the followers, mean and std, per group."""
+    """Fig. 3e: degree of autonomy of the leader (under conventional control: over its approach)
+    and of the followers, mean and std, per group."""
     fig, ax = plt.subplots(figsize=(1.8 + 1.6 * len(groups), 4))
     labels = list(groups)
     x = np.arange(len(labels))
     for offset, idx, color, name in (
-        (-0.2, 0, "gold", "leader"),
+        (-0.2, 0, "gold", "leader (conventional control, approach)"),
         (0.2, 1, "tab:blue", "followers"),
     ):
         means = [np.mean(groups[g][idx]) for g in labels]
@@ -99,14 +100,14 @@ def entanglement_box(counts: dict[str, list[int]], out: Path) -> None:
 def min_distance(run: RunData, out: Path) -> None:
     """Fig. 4d, 4e: the smallest pair distance over time, red where one of that pair was
     stimulated."""
-    series = min_pair_distance_series(run)
+    series, pair = closest_pairs(run)
     t = run.times - run.times[0]
     fig, ax = plt.subplots(figsize=(7, 3.5))
     ax.plot(t, series, color="0.3", lw=0.8)
     stim = np.zeros(len(t), dtype=bool)
-    for ts, _, d, _ in run.applied:
-        stim |= (run.times >= ts) & (run.times <= ts + d)
-    ax.scatter(t[stim], series[stim], s=6, color="red", label="a cyborg stimulated")
+    for ts, cid, d, _ in run.applied:
+        stim |= (run.times >= ts) & (run.times <= ts + d) & np.any(pair == cid, axis=1)
+    ax.scatter(t[stim], series[stim], s=6, color="red", label="one of the pair stimulated")
     ax.axhline(ENTANGLEMENT_LINE, color="red", ls="--", lw=0.8, label="6 cm")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("min pair distance (m)")
@@ -131,6 +132,37 @@ def sweep(name: str, values: list, by_value: dict, measures: tuple[str, ...], ou
         ax.set_xlabel(name)
         ax.set_title(measure)
     np.atleast_1d(axes)[0].legend()
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def calibration(rows: list[dict], target: float, tolerance: float, out: Path) -> None:
+    """The calibration search: the leader's approach autonomy (mean, sd) against v_threshold,
+    one line per theta_threshold, with the target band; hollow markers where the leader reached
+    the goal in fewer than 90 % of the trials."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.axhspan(target - tolerance, target + tolerance, color="green", alpha=0.15, label="paper")
+    for theta in sorted({r["theta"] for r in rows}):
+        line = sorted((r for r in rows if r["theta"] == theta), key=lambda r: r["v"])
+        v = [r["v"] for r in line]
+        bar = ax.errorbar(
+            v, [r["mean"] for r in line], yerr=[r["sd"] for r in line], capsize=3, marker=""
+        )
+        for r in line:
+            full = r["leader_reached_fraction"] >= 0.9
+            ax.plot(
+                r["v"],
+                r["mean"],
+                "o",
+                color=bar[0].get_color(),
+                markerfacecolor=bar[0].get_color() if full else "none",
+            )
+        bar.set_label(f"theta_threshold {theta:g} rad")
+    ax.set_xlabel("v_threshold (m/s)")
+    ax.set_ylabel("leader autonomy, approach")
+    ax.set_ylim(0, 1)
+    ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)

@@ -43,7 +43,7 @@ from stim_tracker.tracker import PlanInput, tracker_from_values
 from tgi_planner.factory import PlanningRound, build_followers, build_leader
 from tgi_planner.plan import Plan
 
-from .arrival import arrived, in_goal
+from .arrival import arrived
 from .graph import ARENA_SIM, BRIDGE, LEADER, PLANNERS, RADIO, TRACKER, NodeSpec, goal_of
 from .metrics import RunData
 
@@ -238,8 +238,7 @@ class HeadlessGraph:
 
     def arrived(self) -> bool:
         """The monitor's stop rule, on the true positions (it follows /arena/truth)."""
-        inside = in_goal(self.engine.pos[:, 0], self.engine.pos[:, 1], self.goal)
-        return arrived(inside, self.leader_mask)
+        return arrived(self.engine.pos[:, 0], self.engine.pos[:, 1], self.goal, self.leader_mask)
 
     def run(self, duration: float, stop_when_arrived: bool = True) -> RunData:
         """Step until ``duration`` s of simulated time or, if asked, until the swarm has arrived."""

@@ -3,6 +3,9 @@ a headless batch trial, so sim, real and batch runs are measured alike.
 
 Degree of autonomy (the paper's definition): for each cyborg, the share of the run without
 stimulation, stimulation being the union of the applied pulses' intervals [t, t + duration].
+``autonomy_leader_approach`` is the leader's over its approach only (from the start until it
+first is in the goal region, or the whole run if it never is): the period it is under
+conventional control toward the goal, on which the tracker is calibrated.
 """
 
 from __future__ import annotations
@@ -15,18 +18,23 @@ from scipy.spatial.distance import pdist
 
 from cyborg_common.contract import ArenaEventKind
 
-from .arrival import in_goal
+from .arrival import ARRIVED_FRACTION, GOAL_AREA_RADIUS, in_goal
+
+GOAL_DISTANCES = (0.2, 0.4, 0.6, 0.8, 1.0)  # m from the goal point: the arrival curve's steps
 
 RUN_KEYS = ("algorithm", "seed", "cyborgs")
 """What a run is: the keys of :func:`compute_metrics` that name it."""
 MEASURES = (
     "duration_s",
     "autonomy_leader",
+    "autonomy_leader_approach",
     "autonomy_followers",
     "stimulated_time_followers_s",
     "pulses_total",
     "entanglements",
     "arrived_fraction",
+    *(f"within_{d:.1f}m_fraction" for d in GOAL_DISTANCES),
+    "time_to_gathered_s",
     "leader_time_to_goal_s",
     "min_pair_distance_m",
     "overturns",
@@ -61,9 +69,9 @@ class RunData:
         return float(self.times[-1] - self.times[0]) if len(self.times) > 1 else 0.0
 
 
-def stimulated_time(run: RunData, cyborg_id: int) -> float:
-    """S of the run covered by the union of the cyborg's pulses."""
-    t0, t1 = run.times[0], run.times[-1]
+def stimulated_time(run: RunData, cyborg_id: int, until: float | None = None) -> float:
+    """S of the run (up to ``until`` s, if given) covered by the union of the cyborg's pulses."""
+    t0, t1 = run.times[0], run.times[-1] if until is None else until
     spans = sorted((max(t, t0), min(t + d, t1)) for t, i, d, _ in run.applied if i == cyborg_id)
     total, end = 0.0, -math.inf
     for a, b in spans:
@@ -78,20 +86,39 @@ def stimulated_time(run: RunData, cyborg_id: int) -> float:
     return total
 
 
-def autonomy(run: RunData, cyborg_id: int) -> float:
-    """The degree of autonomy of one cyborg: the share of the run without stimulation."""
-    return 1.0 - stimulated_time(run, cyborg_id) / run.duration if run.duration > 0 else 1.0
+def autonomy(run: RunData, cyborg_id: int, until: float | None = None) -> float:
+    """The degree of autonomy of one cyborg: the share of the run (up to ``until`` s, if given)
+    without stimulation."""
+    span = run.duration if until is None else until - float(run.times[0])
+    return 1.0 - stimulated_time(run, cyborg_id, until) / span if span > 0 else 1.0
 
 
-def min_pair_distance_series(run: RunData) -> np.ndarray:
-    """(k,) m: the smallest distance between two tracked cyborgs at each state (inf if fewer than
-    2)."""
-    out = np.full(len(run.times), np.inf)
+def closest_pairs(run: RunData) -> tuple[np.ndarray, np.ndarray]:
+    """At each state, the smallest distance between two tracked cyborgs ((k,) m, inf if fewer
+    than 2) and their ids ((k, 2), -1 then)."""
+    distance = np.full(len(run.times), np.inf)
+    pair = np.full((len(run.times), 2), -1)
     for k in range(len(run.times)):
-        seen = run.tracked[k]
-        if seen.sum() >= 2:
-            out[k] = pdist(np.column_stack((run.x[k, seen], run.y[k, seen]))).min()
-    return out
+        seen = np.flatnonzero(run.tracked[k])
+        if len(seen) >= 2:
+            d = pdist(np.column_stack((run.x[k, seen], run.y[k, seen])))
+            a, b = np.triu_indices(len(seen), 1)
+            j = int(np.argmin(d))
+            distance[k], pair[k] = d[j], run.ids[seen[[a[j], b[j]]]]
+    return distance, pair
+
+
+def goal_distances(run: RunData) -> np.ndarray:
+    """(k, n) m: each cyborg's distance from the goal point at each state."""
+    return np.hypot(run.x - run.goal[0], run.y - run.goal[1])
+
+
+def time_to_gathered(run: RunData) -> float | None:
+    """S from the start until 90 % of the swarm first was within 0.6 m of the goal point (None
+    if never)."""
+    share = np.mean(goal_distances(run) <= GOAL_AREA_RADIUS, axis=1)
+    hits = np.flatnonzero(share >= ARRIVED_FRACTION - 1e-9)
+    return float(run.times[hits[0]] - run.times[0]) if len(hits) else None
 
 
 def compute_metrics(run: RunData) -> dict:
@@ -114,6 +141,9 @@ def compute_metrics(run: RunData) -> dict:
         "cyborgs": len(ids),
         "duration_s": round(run.duration, 3),
         "autonomy_leader": round(autonomy(run, run.leader_id), 4),
+        "autonomy_leader_approach": round(
+            autonomy(run, run.leader_id, float(run.times[reached[0]]) if reached else None), 4
+        ),
         "autonomy_followers": round(float(np.mean([autonomy(run, i) for i in followers])), 4)
         if followers
         else None,
@@ -125,10 +155,15 @@ def compute_metrics(run: RunData) -> dict:
             1 for _, kind, _ in run.events if kind == ArenaEventKind.ENTANGLEMENT_START
         ),
         "arrived_fraction": round(float(np.mean(in_goal(run.x[-1], run.y[-1], run.goal))), 4),
+        **{
+            f"within_{d:.1f}m_fraction": round(float(np.mean(goal_distances(run)[-1] <= d)), 4)
+            for d in GOAL_DISTANCES
+        },
+        "time_to_gathered_s": None if (t90 := time_to_gathered(run)) is None else round(t90, 3),
         "leader_time_to_goal_s": round(float(run.times[reached[0]] - run.times[0]), 3)
         if reached
         else None,
-        "min_pair_distance_m": round(float(np.min(min_pair_distance_series(run))), 4),
+        "min_pair_distance_m": round(float(np.min(closest_pairs(run)[0])), 4),
         "overturns": sum(1 for _, kind, _ in run.events if kind == ArenaEventKind.OVERTURN),
         "mocap_loss_s": round(untracked_s, 3),
     }

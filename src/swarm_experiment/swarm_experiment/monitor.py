@@ -3,8 +3,8 @@
     monitor --duration S --goal X Y R [--arrived F] [--publish-goal] [--quiet]
 
 Follows /clock and /arena/truth (or, without arena_sim, /swarm/state); exits 0 when the
-simulated duration has passed or when the leader and ``--arrived`` of the swarm are in the goal
-region (:mod:`swarm_experiment.arrival`, the batch's rule too), printing why. With
+simulated duration has passed or when the leader is in the goal region and ``--arrived`` of the
+swarm in the goal area (:mod:`swarm_experiment.arrival`, the batch's rule too), printing why. With
 ``--publish-goal`` it is also the operator: it publishes the goal on /swarm/goal (latched), so
 the run's goal is in its bag. sim_run waits on it, then stops the graph.
 """
@@ -27,7 +27,7 @@ from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_msgs.msg import SwarmState
 
-from .arrival import ARRIVED_FRACTION, arrived, in_goal
+from .arrival import ARRIVED_FRACTION, arrived, in_goal_area
 
 
 class Monitor(Node):
@@ -52,9 +52,11 @@ class Monitor(Node):
         self.sim_time = seconds(msg.clock)
 
     def _on_state(self, msg: SwarmState) -> None:
-        inside = in_goal(msg.x, msg.y, tuple(self.args.goal))
-        self.n, self.at_goal = len(inside), int(inside.sum())
-        self.arrived = arrived(inside, np.asarray(msg.role) == Role.LEADER, self.args.arrived)
+        goal = tuple(self.args.goal)
+        area = in_goal_area(msg.x, msg.y, goal)
+        self.n, self.at_goal = len(area), int(area.sum())
+        leader = np.asarray(msg.role) == Role.LEADER
+        self.arrived = arrived(msg.x, msg.y, goal, leader, self.args.arrived)
 
 
 def main() -> None:
@@ -66,7 +68,8 @@ def main() -> None:
         "--arrived",
         type=float,
         default=ARRIVED_FRACTION,
-        help="share of the swarm in the goal region, with the leader, that ends the run",
+        help="share of the swarm in the goal area, with the leader in the goal region, that ends "
+        "the run",
     )
     ap.add_argument("--quiet", action="store_true")
     ap.add_argument(
@@ -91,7 +94,7 @@ def main() -> None:
             rclpy.spin_once(node, timeout_sec=0.2)
             done = min(round(node.sim_time), bar.total)
             if done != bar.n:
-                bar.set_postfix_str(f"at goal {node.at_goal}/{node.n}", refresh=False)
+                bar.set_postfix_str(f"in the goal area {node.at_goal}/{node.n}", refresh=False)
                 bar.update(done - bar.n)
             if node.sim_time >= args.duration:
                 reason = f"duration reached ({args.duration:g} s)"
@@ -99,7 +102,7 @@ def main() -> None:
             if node.arrived:
                 reason = (
                     f"swarm arrived at {node.sim_time:.1f} s "
-                    f"({node.at_goal}/{node.n} in the goal region)"
+                    f"({node.at_goal}/{node.n} in the goal area)"
                 )
                 break
             if node.sim_time == 0.0 and time.monotonic() - start > args.startup_timeout:

@@ -1,0 +1,105 @@
+"""The paper's comparison, as a table of predictions beside the paper's figures (pure + scipy).
+
+Each row compares two samples over the trials of a batch with TGI, BOIDS and individual control:
+mean +- sd of each, their ratio where the paper states one, and a two-sided Mann-Whitney U
+p-value (scipy.stats), the test for two small samples that assumes no distribution.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.stats import mannwhitneyu
+
+__all__ = ["ALGORITHMS", "ROWS", "comparison_markdown"]
+
+ALGORITHMS = ("tgi", "boids", "individual")
+
+
+@dataclass(frozen=True)
+class Row:
+    """One comparison: ``measure`` of algorithm ``a`` against ``measure_b`` of ``b``."""
+
+    label: str
+    paper: str
+    a: str
+    measure: str
+    b: str
+    measure_b: str
+    ratio: bool  # the paper states a ratio (a / b), not two levels
+
+
+ROWS = (
+    Row(
+        "degree of autonomy: TGI followers vs the conventionally controlled leader (approach)",
+        "0.50 vs 0.26",
+        "tgi",
+        "autonomy_followers",
+        "tgi",
+        "autonomy_leader_approach",
+        False,
+    ),
+    Row(
+        "degree of autonomy: TGI followers vs the leader over the whole trial",
+        "0.50 vs 0.26",
+        "tgi",
+        "autonomy_followers",
+        "tgi",
+        "autonomy_leader",
+        False,
+    ),
+    Row(
+        "stimulated time per follower (s): TGI / individual control",
+        "about 0.5",
+        "tgi",
+        "stimulated_time_followers_s",
+        "individual",
+        "stimulated_time_followers_s",
+        True,
+    ),
+    Row(
+        "entanglements: TGI / BOIDS",
+        "under 0.15 (over 85 % fewer)",
+        "tgi",
+        "entanglements",
+        "boids",
+        "entanglements",
+        True,
+    ),
+)
+
+
+def _values(summary: dict, algorithm: str, measure: str) -> np.ndarray:
+    runs = summary["algorithms"][algorithm]["runs"]
+    return np.array([r[measure] for r in runs if r.get(measure) is not None], dtype=float)
+
+
+def _level(v: np.ndarray) -> str:
+    return f"{v.mean():.3g} +- {v.std():.2g}" if len(v) else "n/a"
+
+
+def comparison_markdown(summary: dict) -> str:
+    """The comparison table ('' unless the batch ran all three algorithms)."""
+    if not set(ALGORITHMS) <= set(summary["algorithms"]):
+        return ""
+    lines = [
+        "## The paper's comparison, predicted",
+        "",
+        "| comparison | paper | this batch | ratio | Mann-Whitney U p |",
+        "|---|---|---|---:|---:|",
+    ]
+    for row in ROWS:
+        a, b = _values(summary, row.a, row.measure), _values(summary, row.b, row.measure_b)
+        ratio = f"{a.mean() / b.mean():.2f}" if row.ratio and len(b) and b.mean() else ""
+        p = mannwhitneyu(a, b, alternative="two-sided").pvalue if len(a) and len(b) else np.nan
+        lines.append(
+            f"| {row.label} | {row.paper} | {_level(a)} vs {_level(b)} | {ratio} | {p:.2g} |"
+        )
+    tgi = summary["algorithms"]["tgi"]["mean"]
+    lines += [
+        f"| TGI trials in which the swarm gathered in the goal area | 10 of 10 | "
+        f"{tgi['gathered_fraction']:.0%} of {summary['trials']} | | |",
+        "",
+    ]
+    return "\n".join(lines)

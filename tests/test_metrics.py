@@ -1,0 +1,93 @@
+"""swarm_experiment's metrics on hand-made runs (pure)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from swarm_experiment.arrival import arrived
+from swarm_experiment.metrics import (
+    RunData,
+    autonomy,
+    closest_pairs,
+    compute_metrics,
+    time_to_gathered,
+)
+
+GOAL = (3.0, 1.0, 0.4)
+
+
+def run(applied=(), final_distances=(0.1, 0.3, 0.5, 0.7, 0.9, 1.1, 0.05, 0.05, 0.05, 0.05)):
+    """Ten cyborgs on a line toward the goal, reaching the given distances from it at t = 10 s."""
+    times = np.linspace(0.0, 10.0, 11)
+    final = np.asarray(final_distances)
+    start = final + 2.0
+    d = start[None, :] + (final - start)[None, :] * (times / 10.0)[:, None]
+    n = len(final)
+    return RunData(
+        "tgi",
+        1,
+        np.arange(n),
+        0,
+        times,
+        GOAL[0] - d,
+        np.full((len(times), n), GOAL[1]),
+        np.ones((len(times), n), dtype=bool),
+        GOAL,
+        list(applied),
+    )
+
+
+def test_the_arrival_curve_counts_the_swarm_within_each_distance_at_the_end():
+    m = compute_metrics(run())
+    assert [m[f"within_{d:.1f}m_fraction"] for d in (0.2, 0.4, 0.6, 0.8, 1.0)] == [
+        0.5,
+        0.6,
+        0.7,
+        0.8,
+        0.9,
+    ]
+    assert m["arrived_fraction"] == 0.6  # the 0.4 m goal region
+
+
+def test_gathered_is_the_first_time_90_percent_are_within_0_6_m():
+    r = run(final_distances=(0.1,) * 9 + (5.0,))
+    # distance 2.1 - 2 t / 10 for nine of ten: within 0.6 m from t = 7.5 s, first state at 8 s
+    assert time_to_gathered(r) == pytest.approx(8.0)
+    assert time_to_gathered(run(final_distances=(0.1,) * 8 + (5.0, 5.0))) is None
+    assert (
+        compute_metrics(run(final_distances=(0.1,) * 8 + (5.0, 5.0)))["time_to_gathered_s"] is None
+    )
+
+
+def test_autonomy_counts_overlapping_pulses_once():
+    r = run(applied=[(1.0, 0, 0.5, 0), (1.25, 0, 0.5, 0), (9.8, 0, 0.5, 0)])
+    # [1, 1.75] and [9.8, 10] (the run ends at 10 s): 0.95 s of 10 s
+    assert autonomy(r, 0) == pytest.approx(1 - 0.95 / 10)
+    assert autonomy(r, 1) == 1.0
+
+
+def test_arrived_needs_the_leader_in_the_goal_region_and_90_percent_in_the_goal_area():
+    leader = np.array([True] + [False] * 9)
+    x = GOAL[0] - np.array([0.3] + [0.55] * 8 + [2.0])  # 9 of 10 within 0.6 m
+    y = np.full(10, GOAL[1])
+    assert arrived(x, y, GOAL, leader)
+    assert not arrived(x - np.array([0.2] + [0.0] * 9), y, GOAL, leader)  # leader 0.5 m out
+    assert not arrived(x - np.array([0.0] * 8 + [0.1, 0.0]), y, GOAL, leader)  # 8 of 10
+
+
+def test_the_leaders_approach_autonomy_ends_when_it_first_is_in_the_goal_region():
+    # the leader (final distance 0.1 m) enters the 0.4 m region when 2.1 - 2 t / 10 <= 0.4: 8.5 s,
+    # first state at 9 s; stimulated [1, 4] and [9.5, 10]
+    r = run(applied=[(1.0, 0, 3.0, 0), (9.5, 0, 0.5, 0)])
+    m = compute_metrics(r)
+    assert m["leader_time_to_goal_s"] == 9.0
+    assert m["autonomy_leader_approach"] == pytest.approx(1 - 3.0 / 9.0, abs=1e-4)
+    assert m["autonomy_leader"] == pytest.approx(1 - 3.5 / 10.0, abs=1e-4)
+
+
+def test_closest_pairs_name_the_two_nearest_cyborgs_at_each_state():
+    r = run(final_distances=(0.1, 0.15, 1.0))
+    distance, pair = closest_pairs(r)
+    np.testing.assert_allclose(distance[-1], 0.05, atol=1e-9)
+    assert pair[-1].tolist() == [0, 1]
