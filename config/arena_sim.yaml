@@ -75,9 +75,10 @@ arena_sim:
       entangle_duration_sigma: 0.6
       entangled_speed_factor: 0.1
       entangle_refractory: 10.0  # s
-      uphill_slowdown: 3.0
-      slope_drift: 0.05          # m/s per unit slope
-      overturn_slope: 0.25
+      climb_speed_loss: 0.44     # share of speed lost per unit sine of the uphill grade
+      repose_angle_deg: 30.0     # deg, dry sand
+      sand_slip_exponent: 2.0
+      overturn_slope: 0.47       # rise per run (25 deg)
       overturn_rate_per_slope: 0.1    # 1/s per unit slope above overturn_slope
       collision_overturn_rate: 0.01   # 1/s
       wedge_rate: 0.02           # 1/s while moving in contact with a rock

@@ -7,8 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from arena_factory import arena, engine
-from arena_sim.behaviour import wrap
+from arena_factory import arena, engine, model, params
+from arena_sim.arena import Arena
+from arena_sim.behaviour import on_slope, wrap
+from arena_sim.engine import ArenaEngine
 from arena_sim.mocap import MocapParams, ScriptedOcclusion
 from backpack_radio.protocol import Channel
 from cyborg_common.contract import ArenaEventKind, Condition
@@ -194,6 +196,72 @@ def test_a_neighbour_helps_an_overturned_insect_recover():
     aided = np.mean([recovery_time(s, True) for s in range(40)])
     alone = np.mean([recovery_time(s, False) for s in range(40)])
     assert aided < 8 and alone > 15 and alone > 3 * aided  # a few seconds against tens of seconds
+
+
+def slope_at(degrees: float) -> np.ndarray:
+    """The gradient of a plane rising eastward at ``degrees``."""
+    return np.array([[math.tan(math.radians(degrees)), 0.0]])
+
+
+EAST, NORTH = np.array([[1.0, 0.0]]), np.array([[0.0, 1.0]])
+
+
+def test_a_sand_slope_the_literature_says_they_walk_is_climbed_steeper_ones_slide():
+    m = model()
+    net = {}
+    for deg in (0, 10, 15, 20, 25, 30, 40):
+        factor, slip = on_slope(m, slope_at(deg), EAST)
+        net[deg] = float(factor[0] + slip[0, 0])  # uphill progress per unit flat speed
+    assert net[0] == 1.0 and net[15] > 0.4  # a 15 degree sand hill: climbed at half speed or so
+    assert all(net[a] > net[b] for a, b in zip((0, 10, 15, 20, 25), (10, 15, 20, 25, 30)))
+    assert net[25] < 0  # near the angle of repose the sand carries it down
+    assert net[30] == net[40] == -1.0  # at and above it the slope fails: it slides
+    # downhill and across: no climbing cost, only the slip down the fall line
+    factor, slip = on_slope(m, slope_at(15), NORTH)
+    assert factor[0] == pytest.approx(
+        1 - (math.tan(math.radians(15)) / math.tan(math.radians(30))) ** 2
+    )
+    assert slip[0, 1] == 0.0 and slip[0, 0] < 0
+
+
+def ridge_crossings(tmp_path, degrees: float, seeds: int = 5) -> tuple[int, int]:
+    """Free insects walking east at a ridge of sand whose flanks reach ``degrees``: how many
+    crossed it in 120 s, and how many overturns happened."""
+    # Gaussian bumps 0.1 m apart along the ridge: their sum is sqrt(2 pi) sigma / 0.1 times one
+    # bump's height, and its steepest flank h / sigma e^-1/2
+    sigma = 0.2
+    ridge = math.tan(math.radians(degrees)) * sigma / math.exp(-0.5)
+    height = ridge * 0.1 / (math.sqrt(2 * math.pi) * sigma)
+    bumps = "".join(
+        f"  - {{center: [1.5, {y:.2f}], height: {height:.5f}, sigma: {sigma}}}\n"
+        for y in np.arange(-0.2, 1.21, 0.1)
+    )
+    field = tmp_path / f"ridge_{degrees:g}.yaml"
+    field.write_text(
+        "name: ridge\nsize: [3.0, 1.0]\nstart: {center: [0.3, 0.5], size: [0.2, 0.2]}\n"
+        "goal: {center: [2.7, 0.5], radius: 0.2}\nground: {speed_scale: 0.85, turn_scale: 1.2}\n"
+        f"hills:\n{bumps}"
+    )
+    a = Arena.load(field)
+    _, slope = a.terrain(np.array([[1.5 - sigma, 0.5]]))
+    assert math.degrees(math.atan(slope[0, 0])) == pytest.approx(degrees, abs=1.0)
+    crossed, events = 0, []
+    walker = model(rest_bout_mean=1e-3, walk_bout_mean=1e6, turn_noise=0.0)
+    for seed in range(seeds):
+        e = ArenaEngine(a, walker, 1, seed, dt=params()["physics_dt"])
+        e.place(0, 1.0, 0.5, 0.0)
+        run(e, 120.0, events)
+        crossed += e.pos[0, 0] > 2.0
+    return crossed, sum(ev.kind == ArenaEventKind.OVERTURN for ev in events)
+
+
+def test_a_free_insect_crosses_a_15_degree_hill_of_sand(tmp_path):
+    assert ridge_crossings(tmp_path, 15.0) == (5, 0)
+
+
+def test_a_flank_near_the_angle_of_repose_stops_it(tmp_path):
+    # the sand carries it back down before it reaches the overturning grade (25 degrees)
+    assert ridge_crossings(tmp_path, 27.0)[0] == 0
 
 
 def test_hills_slow_uphill_walkers():

@@ -23,6 +23,14 @@ from scipy import ndimage
 from cyborg_common.config import config_dir
 
 
+def load_arena(name: str | Path) -> "Arena":
+    """The arena ``name`` names: ``random:SEED`` (:mod:`arena_sim.generate`), a name in
+    config/arenas/ or a YAML path; ValueError if there is none."""
+    from .generate import generate, is_generated  # generate builds on this module's Arena
+
+    return generate(str(name)) if is_generated(str(name)) else Arena.load(arena_file(name))
+
+
 def arena_file(name: str | Path) -> Path:
     """An arena by name (a file in config/arenas/) or by path to a YAML file."""
     path = Path(name)

@@ -20,6 +20,8 @@ from scipy.spatial import cKDTree
 from backpack_radio.protocol import Channel  # the backpack's stimulation channels
 from cyborg_common.contract import MAX_AMPLITUDE_V, ArenaEventKind, Condition
 
+from .model import InsectModel
+
 __all__ = [
     "ENTANGLED",
     "OVERTURNED",
@@ -29,6 +31,7 @@ __all__ = [
     "WEDGED",
     "Event",
     "InsectBehaviour",
+    "on_slope",
     "wrap",
 ]
 
@@ -49,6 +52,27 @@ class Event:
 def wrap(a: np.ndarray | float) -> np.ndarray | float:
     """Angles (rad) wrapped into [-pi, pi)."""
     return np.mod(np.asarray(a) + math.pi, 2 * math.pi) - math.pi
+
+
+def on_slope(
+    model: InsectModel, slope: np.ndarray, direction: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """How a sand slope changes walking: the (n,) factor of the speed along the heading, and the
+    (n, 2) downhill slip as a share of the speed the legs would make on the flat.
+
+    Climbing costs ``climb_speed_loss`` x sin(uphill grade along the heading) of the speed
+    (downhill and across: nothing). On sand the footing slips: a share (tan grade / tan
+    repose)^``sand_slip_exponent`` of each stride, capped at 1, is lost and carries the insect
+    down the fall line; at the angle of repose the slope fails and nothing holds.
+    ``slope``: (n, 2) terrain gradient (rise per run); ``direction``: (n, 2) unit headings.
+    """
+    grade = np.hypot(slope[:, 0], slope[:, 1])
+    rise = np.maximum(np.sum(slope * direction, axis=1), 0.0)
+    climb = 1.0 - model.climb_speed_loss * rise / np.sqrt(1.0 + rise**2)
+    ratio = grade / math.tan(math.radians(model.repose_angle_deg))
+    slip = np.minimum(ratio**model.sand_slip_exponent, 1.0)
+    fall = -slope / np.maximum(grade, 1e-12)[:, None]
+    return np.clip(climb, 0.0, 1.0) * (1.0 - slip), slip[:, None] * fall
 
 
 class InsectBehaviour:
@@ -150,22 +174,24 @@ class InsectBehaviour:
             omega += m.avoid_gain * avoid * np.where(responding, m.response_avoidance, 1.0)
             slow = np.where(responding, 1.0, slow)
         omega = np.clip(omega, -m.max_turn_rate, m.max_turn_rate)
-        # hills: uphill slows, a side slope drifts the insect downhill
-        slope = self._slope
-        uphill = np.sum(slope * direction, axis=1)
-        terrain = np.clip(1 - m.uphill_slowdown * np.maximum(uphill, 0.0), 0.1, 1.0)
+        # hills of sand: climbing slows, and the sand slips downhill under the feet
+        terrain, slip = on_slope(m, self._slope, direction)
         speed = self.ind.walk_speed * ground_speed * terrain * slow
-        drift = -m.slope_drift * slope
         mode = self.mode
         responding = mode == RESPOND
         speed = np.where(responding, self.resp_speed * ground_speed * terrain, speed)
+        # the slip is a share of the speed the legs would make on the flat
+        drift = (
+            slip
+            * (np.where(responding, self.resp_speed, self.ind.walk_speed) * ground_speed)[:, None]
+        )
         omega = np.where(responding, self.resp_turn + 0.2 * omega, omega)
         entangled = mode == ENTANGLED
         speed = np.where(entangled, speed * m.entangled_speed_factor, speed)
         still = (mode == REST) | (mode == WEDGED) | (mode == OVERTURNED)
         speed[still] = 0.0
         omega[still] = 0.0
-        drift[(mode == WEDGED) | (mode == REST)] = 0.0
+        drift[still] = 0.0  # resting feet hold below the angle of repose
         # an entangled climber moves on top of its partner
         climbing = np.flatnonzero(entangled & (self.partner >= 0))
         if len(climbing):

@@ -11,7 +11,7 @@ step:
    thigmotaxis, corner settling);
 3. each insect's speed and turn rate: correlated random turning, wall and rock following on
    antenna contact, turning away from neighbours ahead (weak while responding), sand and
-   hill effects (uphill slows, a side slope makes it drift downhill);
+   hill effects (climbing slows, the sand slips downhill under the feet: ``behaviour.on_slope``);
 4. pymunk moves the capsule bodies with those velocities and resolves contacts
    (:mod:`arena_sim.physics`);
 5. hazards on the new state: entanglement of insects in contact (high when one of them is

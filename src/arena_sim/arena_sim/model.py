@@ -105,9 +105,19 @@ class InsectModel:
     entangle_refractory: float = param(
         "s after an entanglement ends in which the pair climbs off, not on", FINITE
     )
-    uphill_slowdown: float = param("k of the uphill speed factor 1 - k * uphill slope", FINITE)
-    slope_drift: float = param("m/s of downhill drift per unit slope", FINITE)
-    overturn_slope: float = param("slope above which overturns can happen", FINITE)
+    climb_speed_loss: float = param(
+        "share of the walking speed lost climbing, per unit sine of the uphill grade", FINITE
+    )
+    repose_angle_deg: float = param(
+        "deg, the sand's angle of repose: no uphill progress, the sand slides, at and above it",
+        FINITE,
+    )
+    sand_slip_exponent: float = param(
+        "slip on sand = (tan grade / tan repose angle) ** this", FINITE
+    )
+    overturn_slope: float = param(
+        "slope (rise per run) above which moving insects can overturn", FINITE
+    )
     overturn_rate_per_slope: float = param(
         "1/s of overturning per unit slope above overturn_slope", FINITE
     )

@@ -17,7 +17,7 @@ from cyborg_common.config import Defaults
 from cyborg_common.parameter import from_values
 from cyborg_common.swarm import SwarmDefinition
 
-from .arena import Arena, arena_file
+from .arena import Arena, load_arena
 from .base_station import BaseStation, BaseStationParams, Command, StopCommand
 from .engine import ArenaEngine
 from .mocap import MocapParams, parse_scripted
@@ -40,7 +40,7 @@ class World:
 def build_world(values: Mapping[str, Any], swarm: SwarmDefinition) -> World:
     """The world the parameter values describe; ValueError names a bad value."""
     model = from_values(InsectModel, values)
-    arena = Arena.load(arena_file(values["arena"]))
+    arena = load_arena(values["arena"])
     mocap = from_values(
         MocapParams,
         values,
