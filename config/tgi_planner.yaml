@@ -28,8 +28,10 @@
     conventional:               # the leader's and individual control's stall recovery (Tran-Ngoc et al. 2023)
       stall_window: 10.0        # s
       stall_progress: 0.05      # m, less progress toward the goal over the window is a stall
-      escape_angle: 1.5708      # rad, 90 degrees off the goal direction, sides alternating
-      escape_duration: 6.0      # s
+      escape_angle: 1.5708      # rad, 90 degrees off the goal direction
+      escape_duration: 6.0      # s, the first escape at an obstacle
+      stall_radius: 0.3         # m: a stall this close to the last is the same obstacle: the escape doubles
+      max_escalations: 3        # 6, 12, 24 s on one side, then the other side
 
 follower_planner:
   ros__parameters:

@@ -23,6 +23,8 @@ G = GoalParams(
     stall_progress=0.05,
     escape_angle=math.pi / 2,
     escape_duration=5.0,
+    stall_radius=0.3,
+    max_escalations=3,
     dt=0.1,
 )
 GOAL = (3.0, 1.0)
@@ -75,22 +77,47 @@ def test_the_arrival_tolerance_must_lie_within_the_goal_region(tolerance):
             stall_progress=0.05,
             escape_angle=math.pi / 2,
             escape_duration=5.0,
+            stall_radius=0.3,
+            max_escalations=3,
             dt=0.1,
         )
     with pytest.raises(ValueError, match="arrival_tolerance"):
         GoalParams(**{**G.__dict__, "arrival_tolerance": tolerance})
 
 
-def test_a_stalled_leader_turns_away_then_retries_on_alternating_sides():
-    g = GoalPlanner(0, G, GOAL)
-    headings = [
-        (t, direction(g.plan(swarm([(0, 1.0, 1.0)], stamp=t)))) for t in np.arange(0, 40, 0.5)
-    ]
-    by_time = dict(headings)
-    assert by_time[5.0] == pytest.approx(0.0)  # not yet stalled
-    assert by_time[12.0] == pytest.approx(-90.0)  # stalled at t = 10: first escape to the right
-    assert by_time[16.0] == pytest.approx(0.0)  # escape over at t = 15: retry the goal
-    assert by_time[27.0] == pytest.approx(90.0)  # stalled again at t = 25: now to the left
+def escapes(g: GoalPlanner, track, until: float) -> list[tuple[float, float, float]]:
+    """(start s, end s, degrees off the goal direction) of each escape of ``g`` along
+    ``track(t) -> (x, y)``."""
+    out, current = [], None
+    for t in np.arange(0, until, 0.5):
+        x, y = track(t)
+        to_goal = math.degrees(math.atan2(GOAL[1] - y, GOAL[0] - x))
+        heading = (direction(g.plan(swarm([(0, x, y)], stamp=t))) - to_goal + 180) % 360 - 180
+        if abs(heading) > 1e-6 and current is None:
+            current = [t, t, heading]
+        elif abs(heading) > 1e-6:
+            current[1] = t
+        elif current is not None:
+            out.append(tuple(current))
+            current = None
+    return out
+
+
+def test_stalls_at_one_obstacle_double_the_escape_on_one_side_then_try_the_other():
+    # stuck at one point (a wide rock): stalls at 10 s, then a full window after each escape
+    seen = escapes(GoalPlanner(0, G, GOAL), lambda t: (1.0, 1.0), 100.0)
+    starts = [s for s, _, _ in seen]
+    lengths = [e - s + 0.5 for s, e, _ in seen]
+    sides = [d for _, _, d in seen]
+    assert starts[:4] == [10.0, 25.0, 45.0, 75.0]
+    assert lengths[:4] == [5.0, 10.0, 20.0, 5.0]  # doubling, then the first duration again ...
+    assert sides[:4] == pytest.approx([90.0, 90.0, 90.0, -90.0])  # ... on the other side
+
+
+def test_a_stall_at_another_obstacle_starts_from_the_first_escape():
+    # stuck, then moved 1 m on during the first escape: the next stall is somewhere else
+    seen = escapes(GoalPlanner(0, G, GOAL), lambda t: (1.0, 1.0) if t < 12 else (1.0, 2.0), 40)
+    assert [(s, e - s + 0.5) for s, e, _ in seen[:2]] == [(10.0, 5.0), (25.0, 5.0)]
 
 
 def test_a_progressing_leader_never_escapes():

@@ -6,11 +6,18 @@ After Tran-Ngoc et al., "Intelligent insect-computer hybrid robot" (Adv. Intell.
 the cyborg is steered straight at the goal; when its distance to the goal has not shrunk by
 ``stall_progress`` over the last ``stall_window`` seconds it is stuck (a rock, a wall, a hill it
 cannot climb), so it is steered ``escape_angle`` away from the goal direction for
-``escape_duration``, alternating sides on successive escapes, and then retries. It is driven to
-the goal point (the paper's f_m = p_goal - q_0) until within ``arrival_tolerance`` of it, and then
-holds (no stimulus) for as long as it stays inside the goal region (``goal_radius``); stopping at
-the region's edge instead would leave the crowd that follows a leader mostly outside. While the
-cyborg is untracked it holds too.
+``escape_duration``, and then retries. The controller knows nothing of the obstacles, only its
+own track: an escape turns the insect along the obstacle, and the insect's own wall following
+(its antennae on the surface) carries it round. A stall within ``stall_radius`` of the last one
+is the same obstacle, wider than one escape: the next escape keeps the side and lasts twice as
+long (a bug algorithm's boundary following, in doublings), and after ``max_escalations`` on one
+side it tries the other side from the first duration. A hill it can climb is no stall (its
+progress uphill is slower, not nil), so it is not stimulated off hills it walks over.
+
+It is driven to the goal point (the paper's f_m = p_goal - q_0) until within
+``arrival_tolerance`` of it, and then holds (no stimulus) for as long as it stays inside the goal
+region (``goal_radius``); stopping at the region's edge instead would leave the crowd that
+follows a leader mostly outside. While the cyborg is untracked it holds too.
 """
 
 from __future__ import annotations
@@ -22,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cyborg_common.contract import PlanMode
-from cyborg_common.parameter import POSITIVE, check_fields, in_range, param
+from cyborg_common.parameter import POSITIVE, at_least, check_fields, in_range, param
 from cyborg_common.swarm_state import SwarmArrays
 
 from .plan import Plan, steer
@@ -104,9 +111,19 @@ class GoalParams:
         name="conventional.escape_angle",
     )
     escape_duration: float = param(
-        "s, how long an escape lasts before retrying the goal",
+        "s, how long the first escape at an obstacle lasts before retrying the goal",
         POSITIVE,
         name="conventional.escape_duration",
+    )
+    stall_radius: float = param(
+        "m: a stall this close to the last one is at the same obstacle (the escape doubles)",
+        POSITIVE,
+        name="conventional.stall_radius",
+    )
+    max_escalations: int = param(
+        "doublings of the escape on one side before trying the other side",
+        at_least(1),
+        name="conventional.max_escalations",
     )
     dt: float  # s, q_des = q + V_des dt: one control period, not a parameter of its own
 
@@ -149,7 +166,9 @@ class GoalPlanner:
         self.arrival = Arrival(params.arrival_tolerance, params.goal_radius)
         self._history: deque[tuple[float, float]] = deque()  # (t s, distance to goal m)
         self._escape_until = -math.inf
-        self._escape_side = 1.0  # +1 left, -1 right; flips on every escape
+        self._escape_side = 1.0  # +1 left, -1 right
+        self._stall_point: np.ndarray | None = None  # m, where the last stall was
+        self._escalation = 0  # escapes so far at the same obstacle on this side
         self._last_t = -math.inf  # s, stamp of the last state planned on
 
     def set_goal(self, goal: tuple[float, float]) -> None:
@@ -158,6 +177,12 @@ class GoalPlanner:
         self.arrival.arrived = False
         self._history.clear()
         self._escape_until = -math.inf
+        self._stall_point, self._escalation = None, 0
+
+    @property
+    def escape_side(self) -> float:
+        """+1 if escapes turn left of the goal direction, -1 right."""
+        return self._escape_side
 
     def plan(self, state: SwarmArrays) -> Plan:
         """The cyborg's plan on ``state``."""
@@ -183,8 +208,7 @@ class GoalPlanner:
                 return go_to(
                     self.cyborg_id, self.algorithm, q, self.goal, p.speed_gain, p.dt, self.arrival
                 )
-            self._escape_until = t + p.escape_duration
-            self._escape_side = -self._escape_side
+            self._escape_until = t + self._next_escape(q)
             self._history.clear()
         angle = math.atan2(to_goal[1], to_goal[0]) + self._escape_side * p.escape_angle
         v_des = p.speed_gain * distance * np.array([math.cos(angle), math.sin(angle)])
@@ -197,6 +221,20 @@ class GoalPlanner:
             p.dt,
             target_position=(float(self.goal[0]), float(self.goal[1])),
         )
+
+    def _next_escape(self, q: np.ndarray) -> float:
+        """s the escape from a stall at ``q`` lasts: doubled at the same obstacle, back to the
+        first duration, on the other side, after ``max_escalations``."""
+        p = self.params
+        same = (
+            self._stall_point is not None and np.hypot(*(q - self._stall_point)) <= p.stall_radius
+        )
+        self._escalation = self._escalation + 1 if same else 0
+        if self._escalation >= p.max_escalations:
+            self._escalation = 0
+            self._escape_side = -self._escape_side
+        self._stall_point = q.copy()
+        return p.escape_duration * 2.0**self._escalation
 
     def _record(self, t: float, distance: float) -> None:
         self._history.append((t, distance))
