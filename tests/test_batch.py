@@ -29,6 +29,7 @@ from graph_harness import ROOT
 from swarm_experiment.batch import (
     Trial,
     main,
+    parse_arenas,
     parse_sweep,
     run_headless,
     run_trial,
@@ -177,3 +178,36 @@ def test_a_trial_on_a_worker_that_dies_is_run_again_and_gives_the_same_metrics()
             killer.join()
     assert killed, "no worker was killed"
     assert got == alone
+
+
+def test_arena_lists_expand_generated_ranges():
+    assert parse_arenas("paper,random:3-5") == ["paper", "random:3", "random:4", "random:5"]
+    with pytest.raises(ValueError, match="random:A-B"):
+        parse_arenas("random:3-x")
+
+
+def test_a_batch_over_generated_arenas_runs_each_seed_on_each_and_lists_what_did_not_arrive(
+    tmp_path,
+):
+    out = tmp_path / "arenas"
+    main(
+        [
+            "--trials",
+            "1",
+            "--algorithms",
+            "individual",
+            "--arenas",
+            "random:1-2",
+            "--duration",
+            "20",
+        ]
+        + ["--jobs", "0", "--out", str(out)]
+    )
+    summary = json.loads((out / "summary.json").read_text())
+    runs = summary["algorithms"]["individual"]["runs"]
+    assert summary["arenas"] == ["random:1", "random:2"]
+    assert [(r["arena"], r["seed"]) for r in runs] == [("random:1", 1), ("random:2", 1)]
+    text = (out / "summary.md").read_text()
+    # 20 s is too short to arrive anywhere: both trials listed, the first two drawn
+    assert "individual: 2 of 2" in text and "random:2 seed 1" in text
+    assert (out / "failed_individual_random1_s1.png").stat().st_size > 10_000

@@ -35,9 +35,11 @@ import numpy as np
 import yaml
 from tqdm import tqdm
 
+from arena_sim.generate import is_generated
 from cyborg_common.ros2_run import command
 
 from . import figures
+from .arrival import ARRIVED_FRACTION, GOAL_AREA_RADIUS
 from .comparison import comparison_markdown
 from .graph import NodeSpec, SimExperiment, sim_graph
 from .headless import HeadlessGraph
@@ -153,6 +155,22 @@ def run_headless(
         cluster.close()
 
 
+def parse_arenas(text: str) -> list[str]:
+    """'paper,random:1-3' -> ['paper', 'random:1', 'random:2', 'random:3']."""
+    out = []
+    for item in filter(None, (s.strip() for s in text.split(","))):
+        head, _, tail = item.rpartition(":")
+        lo, dash, hi = tail.partition("-")
+        if is_generated(item) and dash:
+            try:
+                out += [f"{head}:{k}" for k in range(int(lo), int(hi) + 1)]
+            except ValueError:
+                raise ValueError(f"an arena range is random:A-B, got {item!r}") from None
+        else:
+            out.append(item)
+    return out
+
+
 def parse_sweep(text: str) -> tuple[str, list[Any]]:
     """'tgi.free_threshold=3,4,5' -> ('tgi.free_threshold', [3, 4, 5]) (values read as YAML)."""
     name, sep, values = text.partition("=")
@@ -174,6 +192,11 @@ def summarise(results: dict[str, list[dict]], trials: int) -> dict:
             std[k] = round(float(np.std(values)), 4) if values else None
         for event, share in EVENT_SHARES.items():
             mean[share] = round(sum(r.get(event) is not None for r in runs) / len(runs), 3)
+        ended_in_area = [r.get(f"within_{GOAL_AREA_RADIUS:.1f}m_fraction") for r in runs]
+        mean["swarm_arrived_fraction"] = round(
+            sum(f is not None and f >= ARRIVED_FRACTION - 1e-9 for f in ended_in_area) / len(runs),
+            3,
+        )
         out["algorithms"][algorithm] = {"mean": mean, "std": std, "runs": runs}
     return out
 
@@ -181,8 +204,14 @@ def summarise(results: dict[str, list[dict]], trials: int) -> dict:
 def summary_markdown(summary: dict) -> str:
     """The summary as a markdown table with its figures."""
     algos = list(summary["algorithms"])
+    arenas = summary.get("arenas", [])
+    where = (
+        f" on each of {len(arenas)} arenas ({arenas[0]} ... {arenas[-1]})"
+        if len(arenas) > 1
+        else ""
+    )
     lines = [
-        f"# Batch: {summary['trials']} trials per algorithm",
+        f"# Batch: {summary['trials']} trials per algorithm{where}",
         "",
         "| metric | " + " | ".join(algos) + " |",
         "|---|" + "---:|" * len(algos),
@@ -226,7 +255,14 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="batch", description=__doc__.split("\n\n")[0])
     ap.add_argument("--trials", type=int, required=True)
     ap.add_argument("--algorithms", default="tgi,boids,individual")
-    ap.add_argument("--arena", default="paper")
+    ap.add_argument(
+        "--arena", default="paper", help="a name in config/arenas/, a YAML path or random:SEED"
+    )
+    ap.add_argument(
+        "--arenas",
+        help="several arenas, each trial on each: e.g. random:1-20 or paper,open_field "
+        "(replaces --arena)",
+    )
     ap.add_argument(
         "--duration", type=float, default=300.0, help="s of simulated time per trial at most"
     )
@@ -249,6 +285,9 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv if argv is not None else sys.argv[1:])
     algorithms = [a.strip() for a in args.algorithms.split(",") if a.strip()]
     try:
+        arenas = parse_arenas(args.arenas) if args.arenas else [args.arena]
+        for arena in arenas:  # an unknown arena is an error now, not in a worker
+            SimExperiment(arena=arena)
         sweeps = [parse_sweep(text) for text in args.sweep]
         for name, values in sweeps:  # a bad name is an error now, not in a worker
             with_overrides(sim_graph(SimExperiment(arena=args.arena)), [(name, values[0])])
@@ -260,10 +299,16 @@ def main(argv: list[str] | None = None) -> None:
     variants = [((name, value),) for name, values in sweeps for value in values] or [()]
     trials = [
         Trial(
-            a, seed, args.arena, args.duration, overrides, keep_run=not sweeps and seed == seeds[0]
+            a,
+            seed,
+            arena,
+            args.duration,
+            overrides,
+            keep_run=not sweeps and seed == seeds[0] and arena == arenas[0],
         )
         for overrides in variants
         for a in algorithms
+        for arena in arenas
         for seed in seeds
     ]
     outcomes: dict[tuple, list[tuple[int, dict]]] = {}
@@ -276,14 +321,15 @@ def main(argv: list[str] | None = None) -> None:
         )
         for trial, metrics, run in done:
             outcomes.setdefault((trial.overrides, trial.algorithm), []).append(
-                (trial.seed, metrics)
+                ((arenas.index(trial.arena), trial.seed), {**metrics, "arena": trial.arena})
             )
             if run is not None:
                 runs[trial.algorithm] = run
             bar.update()
 
     def results(overrides: tuple) -> dict[str, list[dict]]:
-        # by seed, whatever order the trials finished in: the same summary however they ran
+        # by arena and seed, whatever order the trials finished in: the same summary however
+        # they ran
         return {
             a: [m for _, m in sorted(outcomes[(overrides, a)], key=lambda sm: sm[0])]
             for a in algorithms
@@ -309,12 +355,46 @@ def main(argv: list[str] | None = None) -> None:
         markdown = sweep_markdown(summary["sweeps"])
     else:
         summary = summarise(results(()), args.trials)
-        write_comparison_figures(summary, runs, args.arena, out)
+        summary["arenas"] = arenas
+        write_comparison_figures(summary, runs, arenas[0], out)
         markdown = summary_markdown(summary)
+        if len(arenas) > 1:
+            markdown += failures_markdown(summary, args.duration, out)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     (out / "summary.md").write_text(markdown)
     print(markdown)
     print(f"summary: {out / 'summary.json'}")
+
+
+def failures_markdown(summary: dict, duration: float, out: Path, drawn: int = 3) -> str:
+    """The trials whose leader never reached the goal region or whose swarm did not end in the
+    goal area, per algorithm, with the paths of the first ``drawn`` of each (rerun here: a seed
+    gives the same trial)."""
+    lines = ["## Trials that did not arrive", ""]
+    for algorithm, data in summary["algorithms"].items():
+        area = f"within_{GOAL_AREA_RADIUS:.1f}m_fraction"
+        failed = [
+            r
+            for r in data["runs"]
+            if r["leader_time_to_goal_s"] is None or r[area] < ARRIVED_FRACTION - 1e-9
+        ]
+        lines.append(f"- {algorithm}: {len(failed)} of {len(data['runs'])}")
+        for r in failed:
+            why = (
+                "the leader never reached the goal region"
+                if r["leader_time_to_goal_s"] is None
+                else f"{r[area]:.0%} of the swarm in the goal area at the end"
+            )
+            lines.append(f"  - {r['arena']} seed {r['seed']}: {why}")
+        for r in failed[:drawn]:
+            trial = Trial(algorithm, r["seed"], r["arena"], duration, keep_run=True)
+            arena = SimExperiment(arena=r["arena"]).loaded_arena
+            name = f"failed_{algorithm}_{r['arena'].replace(':', '')}_s{r['seed']}.png"
+            figures.paths(
+                headless_trial(trial)[1], out / name, arena.rocks, (arena.width, arena.height)
+            )
+            lines.append(f"  ![{name}]({name})")
+    return "\n".join(lines) + "\n"
 
 
 def write_comparison_figures(

@@ -17,7 +17,8 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from arena_sim.arena import Arena, arena_file
+from arena_sim.arena import Arena, arena_file, load_arena
+from arena_sim.generate import is_generated
 from arena_sim.world import DEFAULTS as ARENA_DEFAULTS
 from backpack_radio.driver import DEFAULTS as RADIO_DEFAULTS
 from cyborg_common.config import Defaults, params_file_values
@@ -139,7 +140,7 @@ class SimExperiment:
     algorithm: str = "tgi"
     cyborgs: int = 20
     seed: int = 1
-    arena: str = "paper"  # a name in config/arenas/ or a YAML path
+    arena: str = "paper"  # a name in config/arenas/, a YAML path or random:SEED
     real_time_factor: float = 1.0
     duration: float = 300.0  # s of simulated time at most
 
@@ -152,17 +153,18 @@ class SimExperiment:
             raise ValueError(
                 "an experiment needs at least 2 cyborgs, a duration > 0 and a real-time factor > 0"
             )
-        arena_file(self.arena)  # a ValueError naming the known arenas if there is no such arena
+        self.loaded_arena  # a ValueError naming the known arenas if there is no such arena
 
     @property
-    def arena_path(self) -> Path:
-        """The arena's YAML file."""
-        return arena_file(self.arena).resolve()
+    def arena_spec(self) -> str:
+        """The arena as arena_sim is given it: a generated field's name, or the YAML file's
+        path."""
+        return self.arena if is_generated(self.arena) else str(arena_file(self.arena).resolve())
 
     @cached_property
     def loaded_arena(self) -> Arena:
         """The arena, loaded once (its distance fields take a moment to build)."""
-        return Arena.load(self.arena_path)
+        return load_arena(self.arena)
 
     @property
     def goal(self) -> tuple[float, float, float]:
@@ -203,7 +205,7 @@ def sim_graph(
     goal = {"goal.position": [gx, gy], "goal.radius": radius}
     world = {
         "swarm.size": exp.cyborgs,
-        "arena": str(exp.arena_path),
+        "arena": exp.arena_spec,
         "seed": exp.seed,
         "real_time_factor": exp.real_time_factor,
         "base_station.port": base_station_port,

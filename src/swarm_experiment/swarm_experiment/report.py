@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from arena_sim.arena import Arena, arena_file
+from arena_sim.arena import load_arena
 from cyborg_common.stamps import seconds
 from swarm_bag.bag import Bag, BagError
 
@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None) -> None:
     rocks = size = None
     try:
         if args.arena:
-            arena = Arena.load(arena_file(args.arena))
+            arena = load_arena(args.arena)
             rocks, size = arena.rocks, (arena.width, arena.height)
         run = run_from_bag(Bag(args.bag), tuple(args.goal), args.algorithm, args.seed)
         metrics = write_report(run, out, rocks, size)

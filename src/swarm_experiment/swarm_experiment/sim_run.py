@@ -96,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
     stop_on_sigterm()
     if not args.quiet:
         print(
-            f"sim_run: {exp.algorithm}, {exp.cyborgs} cyborgs, arena {exp.arena_path.stem}, seed "
+            f"sim_run: {exp.algorithm}, {exp.cyborgs} cyborgs, arena {exp.loaded_arena.name}, seed "
             f"{exp.seed}, "
             f"{exp.duration:g} s at x{exp.real_time_factor:g} -> {out}",
             flush=True,
