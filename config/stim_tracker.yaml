@@ -3,8 +3,8 @@ stim_tracker:
   ros__parameters:
     diagnostics_rate: 1.0       # Hz
     tracker:
-      theta_threshold: 1.0      # rad (57 deg): below it no steering; above the 80-150 deg response, no overshoot loop
-      v_threshold: 0.02         # m/s: accelerate a cyborg slower than this (free walking is ~0.03)
+      theta_threshold: 1.2      # rad: steer when |theta_i| >= it; calibrated (scripts/calibrate.sh, docs/calibration/)
+      v_threshold: 0.0425       # m/s: accelerate when v_i <= it; calibrated
       steer_amplitude: 2.0      # V, within the 1-4 V of the published turning responses
       accel_gain: 2.0           # V/m: amplitude proportional to the distance to the target (2.5 V from 1.25 m on)
       max_amplitude: 2.5        # V, never above

@@ -1,6 +1,6 @@
 """calibrate: fit the tracker's thresholds, once, on the conventionally controlled cyborg.
 
-    calibrate [--seeds 10] [--theta 0.8,1.0,1.2] [--v 0.03,0.04,0.05] [--jobs 2]
+    calibrate [--seeds 10] [--theta 0.8,1.2] [--v 0.03,0.04,0.0425,0.045,0.05] [--jobs 2]
               [--out docs/calibration] [--apply]
 
 The paper reports the leader's degree of autonomy under conventional control as 0.26 (its Fig.
@@ -89,7 +89,7 @@ def markdown(rows: list[dict], chosen: dict | None, seeds: int) -> str:
 
 def apply(chosen: dict) -> Path:
     """Write the chosen thresholds into config/stim_tracker.yaml, keeping its comments."""
-    path = config_dir() / TRACKER_DEFAULTS.file
+    path = (config_dir() / TRACKER_DEFAULTS.file).resolve()  # the source file, not its link
     text = path.read_text()
     for key, value in (("theta_threshold", chosen["theta"]), ("v_threshold", chosen["v"])):
         text, n = re.subn(rf"^(\s+{key}:\s*)[-0-9.e]+", rf"\g<1>{value:g}", text, flags=re.M)
@@ -103,8 +103,8 @@ def main(argv: list[str] | None = None) -> int:
     """Run the search; the exit code."""
     ap = argparse.ArgumentParser(prog="calibrate", description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=10)
-    ap.add_argument("--theta", default="0.8,1.0,1.2", help="rad, theta_threshold values")
-    ap.add_argument("--v", default="0.03,0.04,0.05", help="m/s, v_threshold values")
+    ap.add_argument("--theta", default="0.8,1.2", help="rad, theta_threshold values")
+    ap.add_argument("--v", default="0.03,0.04,0.0425,0.045,0.05", help="m/s, v_threshold values")
     ap.add_argument("--duration", type=float, default=300.0, help="s per trial at most")
     ap.add_argument("--jobs", type=int, default=2, help="local workers (0: this process)")
     ap.add_argument("--scheduler", help="tcp://HOST:PORT of a running Dask cluster")
