@@ -50,6 +50,7 @@ EVENT_SHARES = {  # a time to an event: the share of runs where it happened
     "leader_time_to_goal_s": "leader_reached_goal_fraction",
     "time_to_gathered_s": "gathered_fraction",
 }
+SHARES = (*EVENT_SHARES.values(), "swarm_arrived_fraction")  # shares of the trials
 SWEEP_MEASURES = ("autonomy_followers", "entanglements", "arrived_fraction")  # in sweep tables
 
 
@@ -224,6 +225,9 @@ def summary_markdown(summary: dict) -> str:
                 "n/a" if m is None else (f"{m:.3g} +- {s:.2g}" if s is not None else f"{m:.3g}")
             )
         lines.append(f"| {k} | " + " | ".join(cells) + " |")
+    for k in SHARES:  # of the trials
+        cells = [f"{summary['algorithms'][a]['mean'][k]:.0%}" for a in algos]
+        lines.append(f"| {k} (of the trials) | " + " | ".join(cells) + " |")
     lines += ["", comparison_markdown(summary)]
     lines += ["![autonomy](autonomy.png)", "", "![entanglements](entanglements.png)", ""]
     lines += [
