@@ -3,15 +3,18 @@ the share of the mocap the bridge took and the recorder kept.
 
 Each size runs the graph of ``scripts/sim_run.sh`` (:func:`swarm_experiment.graph.sim_graph`:
 recorder, bridge, planners, leader, tracker, radio, arena_sim; TGI on the paper arena, seed 1,
-asked for real time) for ``--seconds`` of wall time after the world starts. Per node: CPU seconds
-over the window divided by its length (cores) and the resident set size at its end (/proc).
+asked for real time; above 100 cyborgs the arena is scaled up by sqrt(n / 90), as
+``scripts/bench_sim.sh`` scales it, because its start region holds about 100) for ``--seconds``
+of wall time after the world starts. Per node: CPU seconds over the window divided by its length
+(cores) and the resident set size at its end (/proc).
 Real-time factor: simulated seconds of /clock per wall second over the window. After the graph
 stops (arena_sim first, so the others drain what it sent):
 
 - ``recorder_kept``: the MocapFrame messages in the bag over the frames arena_sim published (their
   frame numbers count from 1, so the newest recorded number is the count published);
 - ``bridge_took``: the poses the bridge accepted (its shutdown log line) over the poses published
-  (the bodies named in the recorded frames, scaled by ``recorder_kept`` if that is below 1).
+  (the bodies named in the recorded frames, scaled by ``recorder_kept`` if that is below 1);
+  ``bridge_received``: those it accepted or rejected by its checks, over the same.
 
     python benchmarks/bench_graph_scale.py [--sizes 20,50,100,200] [--seconds 30]
 """
@@ -20,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import re
 import sys
@@ -32,9 +36,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 os.environ.setdefault("ROS_DOMAIN_ID", "159")
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
+import yaml  # noqa: E402
 from proc_stats import cpu_seconds, rss_mb  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 
+from arena_sim.arena import arena_file  # noqa: E402
 from cyborg_common.stamps import seconds  # noqa: E402
 from graph_harness import Probe, wait_until  # noqa: E402
 from swarm_bag.bag import Bag  # noqa: E402
@@ -43,13 +49,35 @@ from swarm_experiment.processes import ProcessGraph  # noqa: E402
 from swarm_experiment.sim_run import free_udp_port  # noqa: E402
 
 WARM_UP = 3.0  # s of wall time after the world starts before the window opens
-BRIDGED = re.compile(r"bridged (\d+) poses")
+BRIDGED = re.compile(r"bridged (\d+) poses; dropped (\d+) poses")
 FRAME_TOPIC = "/mocap/frame"
+
+
+def arena_for(n: int, work: Path) -> str:
+    """The paper arena, scaled by sqrt(n / 90) above 100 cyborgs (a YAML file in ``work``)."""
+    if n <= 100:
+        return "paper"
+    factor = math.sqrt(n / 90)
+    doc = yaml.safe_load(arena_file("paper").read_text())
+
+    def scale(v):
+        return [scale(x) for x in v] if isinstance(v, list) else v * factor
+
+    doc["size"], doc["goal"]["radius"] = scale(doc["size"]), doc["goal"]["radius"] * factor
+    for region in ("start", "goal"):
+        doc[region] = {k: scale(v) if k != "radius" else v for k, v in doc[region].items()}
+    doc["rocks"] = [scale(r) for r in doc["rocks"]]
+    doc["hills"] = [
+        {**h, "center": scale(h["center"]), "sigma": h["sigma"] * factor} for h in doc["hills"]
+    ]
+    path = work / f"paper_x{factor:.2f}.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return str(path)
 
 
 def measure(n: int, window: float, work: Path) -> dict:
     """The graph of ``n`` cyborgs over ``window`` s of wall time."""
-    exp = SimExperiment(cyborgs=n, seed=1, duration=1e6)
+    exp = SimExperiment(cyborgs=n, seed=1, duration=1e6, arena=arena_for(n, work))
     bag = work / f"bag_{n}"
     nodes = sim_graph(exp, bag, free_udp_port())
     probe = Probe("scale_bench")
@@ -77,7 +105,7 @@ def measure(n: int, window: float, work: Path) -> dict:
         numbers.append(frame.frame_number)
         poses += len(frame.body_names)
     kept = len(set(numbers)) / max(numbers)
-    taken = int(BRIDGED.search(procs[BRIDGE].output()).group(1))
+    taken, dropped = map(int, BRIDGED.search(procs[BRIDGE].output()).groups())
     return {
         "cyborgs": n,
         "window_s": round(wall, 1),
@@ -89,6 +117,8 @@ def measure(n: int, window: float, work: Path) -> dict:
         "mocap_frames_published": max(numbers),
         "recorder_kept": round(kept, 4),
         "bridge_took": round(taken * kept / poses, 4),
+        # what the bridge received and rejected (checks), of the poses published: 1 = none lost
+        "bridge_received": round((taken + dropped) * kept / poses, 4),
     }
 
 
