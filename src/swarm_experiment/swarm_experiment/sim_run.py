@@ -22,6 +22,7 @@ from pathlib import Path
 from cyborg_common.ros2_run import command
 from swarm_bag.bag import Bag, BagError
 
+from .arrival import GOAL_AREA_RADIUS
 from .graph import ARENA_SIM, SimExperiment, sim_graph
 from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
 from .report import run_from_bag, write_report
@@ -131,9 +132,11 @@ def main(argv: list[str] | None = None) -> int:
         reached = metrics["leader_time_to_goal_s"]
         leader = "never" if reached is None else f"after {reached:g} s"
         print(
-            f"  autonomy: leader {metrics['autonomy_leader']:.2f}, followers "
+            f"  autonomy: leader {metrics['autonomy_leader']:.2f} (approach "
+            f"{metrics['autonomy_leader_approach']:.2f}), followers "
             f"{metrics['autonomy_followers']:.2f}; entanglements {metrics['entanglements']}; "
-            f"arrived {metrics['arrived_fraction']:.0%}; leader at goal {leader}; "
+            f"leader in the goal region {leader}; at the end "
+            f"{metrics[f'within_{GOAL_AREA_RADIUS:.1f}m_fraction']:.0%} in the goal area; "
             f"pulses {metrics['pulses_total']}"
         )
     return 0
