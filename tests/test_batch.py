@@ -2,10 +2,9 @@
 
 A graph trial is a different draw of its seed every time it runs (DDS timing makes the
 randomness diverge), so one graph run of seed 1 is compared with the spread of headless trials
-over seeds 1 to 6, not with headless seed 1 alone. Measured for 60 s trials: headless seeds 1 to
-6 gave followers' autonomy 0.83 to 0.89, stimulated time 6.7 to 10.2 s, pulses 284 to 429; four
-graph runs of seed 1 gave 0.80 to 0.86, 8.7 to 12.0 s and 357 to 484 (the graph stimulates a
-little more on average: DDS delays its chain). The graph must lie within five
+over seeds 1 to 6, not with headless seed 1 alone (the spread of 60 s trials is in the README,
+measured with the tracker before the paper's; the graph stimulates a little more on average: DDS
+delays its chain). The graph must lie within five
 headless standard deviations of the headless mean, which a wiring fault (a rate, a parameter, a
 lost topic, a missing hop) leaves and chance does not, and its duration within 1 s (the world
 holds at t = 0 until the graph takes its mocap). The leader's autonomy is one insect's, so it is

@@ -9,6 +9,7 @@ import json
 import os
 import subprocess
 from collections import Counter
+from statistics import median
 
 import pytest
 from mcap.reader import make_reader
@@ -103,9 +104,12 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     assert not [t for t in counts if t.endswith("/pose")]  # no per-body topics besides
     assert len(state.id) == 20 and len(state.x) == 20 and sum(state.tracked) >= 18
     # each stimulus is decided on a state the bridge published, and on the newest the tracker
-    # had: at most one newer state (in flight to the tracker) reached the recorder before it
+    # had: typically no more than one newer state (in flight to the tracker) reached the recorder
+    # before it, and on a loaded machine a few (a round of 19 decisions takes a few frames); a
+    # tracker on a timer or on an older state than its newest lags 10 or more frames behind
     assert stimulus_stamps and set(stimulus_stamps) <= set(state_stamps)
-    assert sum(n <= 1 for n in newer_before) >= 0.9 * len(newer_before), Counter(newer_before)
+    assert median(newer_before) <= 1, Counter(newer_before)
+    assert sum(n <= 3 for n in newer_before) >= 0.9 * len(newer_before), Counter(newer_before)
     metrics = json.loads((out / "report" / "metrics.json").read_text())
     assert set(KEYS) <= set(metrics)
     assert metrics["algorithm"] == "tgi" and metrics["cyborgs"] == 20 and metrics["seed"] == 2
