@@ -110,3 +110,20 @@ def test_bench_graph_scale():
     assert 0 < r["recorder_kept"] <= 1 and 0 < r["bridge_took"] <= 1
     assert set(r["cores"]) == set(r["rss_mb"]) and len(r["cores"]) == 7
     assert all(v > 0 for v in r["rss_mb"].values())
+
+
+def test_proc_stats_reads_cpu_memory_and_children_of_real_processes():
+    sys.path.insert(0, str(BENCH))
+    from proc_stats import cpu_seconds, proc_tree, rss_mb
+
+    child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    try:
+        me = os.getpid()
+        assert child.pid in proc_tree(me) and proc_tree(me)[0] == me
+        before = cpu_seconds([me])
+        sum(i * i for i in range(3_000_000))  # some CPU time of our own
+        assert cpu_seconds([me]) > before >= 0
+        assert 10 < rss_mb([me]) < rss_mb([me, child.pid]) < 10_000
+    finally:
+        child.kill()
+        child.wait()
