@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -92,38 +93,27 @@ def check_arrival(arrival_tolerance: float, goal_radius: float) -> None:
 class GoalParams:
     """The conventional controller's goal region, gain and stall recovery."""
 
+    SECTION: ClassVar[str] = "conventional."  # the stall recovery's; the goal's are named
+
     goal_radius: float = goal_radius_param()
     arrival_tolerance: float = arrival_tolerance_param()
     speed_gain: float = speed_gain_param()
-    stall_window: float = param(
-        "s, how far back the cyborg's progress is measured",
-        POSITIVE,
-        name="conventional.stall_window",
-    )
+    stall_window: float = param("s, how far back the cyborg's progress is measured", POSITIVE)
     stall_progress: float = param(
-        "m, less progress toward the goal over the window is a stall",
-        POSITIVE,
-        name="conventional.stall_progress",
+        "m, less progress toward the goal over the window is a stall", POSITIVE
     )
     escape_angle: float = param(
-        "rad, how far from the goal direction an escape steers",
-        in_range(0, math.pi, False),
-        name="conventional.escape_angle",
+        "rad, how far from the goal direction an escape steers", in_range(0, math.pi, False)
     )
     escape_duration: float = param(
-        "s, how long the first escape at an obstacle lasts before retrying the goal",
-        POSITIVE,
-        name="conventional.escape_duration",
+        "s, how long the first escape at an obstacle lasts before retrying the goal", POSITIVE
     )
     stall_radius: float = param(
         "m: a stall this close to the last one is at the same obstacle (the escape doubles)",
         POSITIVE,
-        name="conventional.stall_radius",
     )
     max_escalations: int = param(
-        "doublings of the escape on one side before trying the other side",
-        at_least(1),
-        name="conventional.max_escalations",
+        "doublings of the escape on one side before trying the other side", at_least(1)
     )
     dt: float  # s, q_des = q + V_des dt: one control period, not a parameter of its own
 
