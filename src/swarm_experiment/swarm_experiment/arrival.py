@@ -15,7 +15,14 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ARRIVED_FRACTION", "GOAL_AREA_RADIUS", "arrived", "in_goal", "in_goal_area"]
+__all__ = [
+    "ARRIVED_FRACTION",
+    "GOAL_AREA_RADIUS",
+    "arrived",
+    "enough_in_area",
+    "in_goal",
+    "in_goal_area",
+]
 
 ARRIVED_FRACTION = 0.9
 """Share of the swarm that must be in the goal area, with the leader in the goal region, for the
@@ -38,6 +45,11 @@ def in_goal_area(x: np.ndarray, y: np.ndarray, goal: tuple[float, float, float])
     return _distance(x, y, goal) <= GOAL_AREA_RADIUS
 
 
+def enough_in_area(share, fraction: float = ARRIVED_FRACTION):
+    """Whether a share of the swarm in the goal area (a number or an array of them) is enough."""
+    return share >= fraction - 1e-9
+
+
 def arrived(
     x: np.ndarray,
     y: np.ndarray,
@@ -51,5 +63,5 @@ def arrived(
     return bool(
         len(area) > 0
         and np.any(in_goal(x, y, goal) & np.asarray(leader, bool))
-        and area.mean() >= fraction - 1e-9
+        and enough_in_area(area.mean(), fraction)
     )

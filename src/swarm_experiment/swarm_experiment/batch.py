@@ -39,11 +39,11 @@ from arena_sim.generate import is_generated
 from cyborg_common.ros2_run import command
 
 from . import figures
-from .arrival import ARRIVED_FRACTION, GOAL_AREA_RADIUS
+from .arrival import enough_in_area
 from .comparison import comparison_markdown
 from .graph import NodeSpec, SimExperiment, sim_graph
 from .headless import HeadlessGraph
-from .metrics import MEASURES, RunData, compute_metrics
+from .metrics import IN_GOAL_AREA, MEASURES, RunData, compute_metrics
 
 RETRIES = 2  # a trial whose worker fails or is lost runs again at most this often
 EVENT_SHARES = {  # a time to an event: the share of runs where it happened
@@ -193,10 +193,9 @@ def summarise(results: dict[str, list[dict]], trials: int) -> dict:
             std[k] = round(float(np.std(values)), 4) if values else None
         for event, share in EVENT_SHARES.items():
             mean[share] = round(sum(r.get(event) is not None for r in runs) / len(runs), 3)
-        ended_in_area = [r.get(f"within_{GOAL_AREA_RADIUS:.1f}m_fraction") for r in runs]
+        ended_in_area = [r.get(IN_GOAL_AREA) for r in runs]
         mean["swarm_arrived_fraction"] = round(
-            sum(f is not None and f >= ARRIVED_FRACTION - 1e-9 for f in ended_in_area) / len(runs),
-            3,
+            sum(f is not None and enough_in_area(f) for f in ended_in_area) / len(runs), 3
         )
         out["algorithms"][algorithm] = {"mean": mean, "std": std, "runs": runs}
     return out
@@ -376,18 +375,17 @@ def failures_markdown(summary: dict, duration: float, out: Path, drawn: int = 3)
     gives the same trial)."""
     lines = ["## Trials that did not arrive", ""]
     for algorithm, data in summary["algorithms"].items():
-        area = f"within_{GOAL_AREA_RADIUS:.1f}m_fraction"
         failed = [
             r
             for r in data["runs"]
-            if r["leader_time_to_goal_s"] is None or r[area] < ARRIVED_FRACTION - 1e-9
+            if r["leader_time_to_goal_s"] is None or not enough_in_area(r[IN_GOAL_AREA])
         ]
         lines.append(f"- {algorithm}: {len(failed)} of {len(data['runs'])}")
         for r in failed:
             why = (
                 "the leader never reached the goal region"
                 if r["leader_time_to_goal_s"] is None
-                else f"{r[area]:.0%} of the swarm in the goal area at the end"
+                else f"{r[IN_GOAL_AREA]:.0%} of the swarm in the goal area at the end"
             )
             lines.append(f"  - {r['arena']} seed {r['seed']}: {why}")
         for r in failed[:drawn]:

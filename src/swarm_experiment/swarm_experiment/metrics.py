@@ -18,9 +18,17 @@ from scipy.spatial.distance import pdist
 
 from cyborg_common.contract import ArenaEventKind
 
-from .arrival import ARRIVED_FRACTION, GOAL_AREA_RADIUS, in_goal
+from .arrival import GOAL_AREA_RADIUS, enough_in_area, in_goal
 
 GOAL_DISTANCES = (0.2, 0.4, 0.6, 0.8, 1.0)  # m from the goal point: the arrival curve's steps
+
+
+def within_key(distance: float) -> str:
+    """The metric key of the share of the swarm within ``distance`` m of the goal at the end."""
+    return f"within_{distance:.1f}m_fraction"
+
+
+IN_GOAL_AREA = within_key(GOAL_AREA_RADIUS)  # the share in the goal area at the end
 
 RUN_KEYS = ("algorithm", "seed", "cyborgs")
 """What a run is: the keys of :func:`compute_metrics` that name it."""
@@ -33,7 +41,7 @@ MEASURES = (
     "pulses_total",
     "entanglements",
     "arrived_fraction",
-    *(f"within_{d:.1f}m_fraction" for d in GOAL_DISTANCES),
+    *(within_key(d) for d in GOAL_DISTANCES),
     "time_to_gathered_s",
     "leader_time_to_goal_s",
     "min_pair_distance_m",
@@ -117,7 +125,7 @@ def time_to_gathered(run: RunData) -> float | None:
     """S from the start until 90 % of the swarm first was within 0.6 m of the goal point (None
     if never)."""
     share = np.mean(goal_distances(run) <= GOAL_AREA_RADIUS, axis=1)
-    hits = np.flatnonzero(share >= ARRIVED_FRACTION - 1e-9)
+    hits = np.flatnonzero(enough_in_area(share))
     return float(run.times[hits[0]] - run.times[0]) if len(hits) else None
 
 
@@ -156,7 +164,7 @@ def compute_metrics(run: RunData) -> dict:
         ),
         "arrived_fraction": round(float(np.mean(in_goal(run.x[-1], run.y[-1], run.goal))), 4),
         **{
-            f"within_{d:.1f}m_fraction": round(float(np.mean(goal_distances(run)[-1] <= d)), 4)
+            within_key(d): round(float(np.mean(goal_distances(run)[-1] <= d)), 4)
             for d in GOAL_DISTANCES
         },
         "time_to_gathered_s": None if (t90 := time_to_gathered(run)) is None else round(t90, 3),

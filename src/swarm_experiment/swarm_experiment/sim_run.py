@@ -22,8 +22,8 @@ from pathlib import Path
 from cyborg_common.ros2_run import command
 from swarm_bag.bag import Bag, BagError
 
-from .arrival import GOAL_AREA_RADIUS
 from .graph import ARENA_SIM, SimExperiment, sim_graph
+from .metrics import IN_GOAL_AREA
 from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
 from .report import run_from_bag, write_report
 
@@ -136,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{metrics['autonomy_leader_approach']:.2f}), followers "
             f"{metrics['autonomy_followers']:.2f}; entanglements {metrics['entanglements']}; "
             f"leader in the goal region {leader}; at the end "
-            f"{metrics[f'within_{GOAL_AREA_RADIUS:.1f}m_fraction']:.0%} in the goal area; "
+            f"{metrics[IN_GOAL_AREA]:.0%} in the goal area; "
             f"pulses {metrics['pulses_total']}"
         )
     return 0
