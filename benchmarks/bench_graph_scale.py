@@ -36,11 +36,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 os.environ.setdefault("ROS_DOMAIN_ID", "159")
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
-import yaml  # noqa: E402
 from proc_stats import cpu_seconds, rss_mb  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 
-from arena_sim.arena import arena_file  # noqa: E402
+from arena_sim.arena import load_arena  # noqa: E402
 from cyborg_common.stamps import seconds  # noqa: E402
 from graph_harness import Probe, wait_until  # noqa: E402
 from swarm_bag.bag import Bag  # noqa: E402
@@ -57,22 +56,8 @@ def arena_for(n: int, work: Path) -> str:
     """The paper arena, scaled by sqrt(n / 90) above 100 cyborgs (a YAML file in ``work``)."""
     if n <= 100:
         return "paper"
-    factor = math.sqrt(n / 90)
-    doc = yaml.safe_load(arena_file("paper").read_text())
-
-    def scale(v):
-        return [scale(x) for x in v] if isinstance(v, list) else v * factor
-
-    doc["size"], doc["goal"]["radius"] = scale(doc["size"]), doc["goal"]["radius"] * factor
-    for region in ("start", "goal"):
-        doc[region] = {k: scale(v) if k != "radius" else v for k, v in doc[region].items()}
-    doc["rocks"] = [scale(r) for r in doc["rocks"]]
-    doc["hills"] = [
-        {**h, "center": scale(h["center"]), "sigma": h["sigma"] * factor} for h in doc["hills"]
-    ]
-    path = work / f"paper_x{factor:.2f}.yaml"
-    path.write_text(yaml.safe_dump(doc))
-    return str(path)
+    scaled = load_arena("paper").scaled(math.sqrt(n / 90))
+    return str(scaled.to_yaml(work / f"{scaled.name}.yaml"))
 
 
 def measure(n: int, window: float, work: Path) -> dict:

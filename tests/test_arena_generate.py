@@ -76,3 +76,13 @@ def test_the_free_path_check_sees_a_wall_and_a_gap_too_narrow():
 def test_a_bad_generated_name_is_a_clear_error():
     with pytest.raises(ValueError, match="random:SEED"):
         generate("random:seven")
+
+
+@pytest.mark.parametrize("name", ["random:3", "paper"])
+def test_an_arena_written_to_yaml_loads_back_the_same(tmp_path, name):
+    arena = load_arena(name).scaled(1.5)
+    back = Arena.load(arena.to_yaml(tmp_path / "field.yaml"))
+    for field in ("name", "width", "start_center", "start_size", "goal_center", "goal_radius"):
+        assert getattr(back, field) == pytest.approx(getattr(arena, field)), field
+    assert back.rocks == arena.rocks and back.hills == arena.hills
+    assert back.ground_speed_scale == arena.ground_speed_scale

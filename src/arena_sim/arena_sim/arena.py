@@ -139,6 +139,35 @@ class Arena:
         except (KeyError, TypeError, IndexError) as exc:
             raise ValueError(f"arena {path} is missing or misformats {exc}") from None
 
+    def to_yaml(self, path: str | Path) -> Path:
+        """Write the arena as :meth:`load` reads it (for a node in another process); the path."""
+        doc = {
+            "name": self.name,
+            "size": [self.width, self.height],
+            "start": {"center": list(self.start_center), "size": list(self.start_size)},
+            "goal": {"center": list(self.goal_center), "radius": self.goal_radius},
+            "ground": {
+                "speed_scale": self.ground_speed_scale,
+                "turn_scale": self.ground_turn_scale,
+            },
+            "rocks": [[list(v) for v in r] for r in self.rocks],
+            "hills": [
+                {"center": list(h.center), "height": h.height, "sigma": h.sigma} for h in self.hills
+            ],
+            "regions": [
+                {
+                    "polygon": [list(v) for v in r.polygon],
+                    "speed_scale": r.speed_scale,
+                    "turn_scale": r.turn_scale,
+                }
+                for r in self.regions
+            ],
+            "grid_resolution": self.grid_resolution,
+        }
+        path = Path(path)
+        path.write_text(yaml.safe_dump(doc))
+        return path
+
     def scaled(self, factor: float, grid_resolution: float | None = None) -> "Arena":
         """The same layout ``factor`` times larger (hill heights kept), for larger swarms at the
         same density: n insects want ``factor = sqrt(n / 20)`` of the paper's field.
