@@ -17,5 +17,7 @@ mocap_bridge:
     velocity_window: 0.5         # s of poses in the velocity regression (lag ~0.25 s)
     min_direction_speed: 0.005   # m/s; slower, the moving direction is the heading
     quaternion_tolerance: 0.05   # accepted |norm - 1|
+    max_stamp_lead: 1.0          # s a stamp may lead the bridge's clock (.inf: unsynchronised mocap clock)
+    clock_step_confirmation: 0.2 # s of consistently older stamps: the mocap clock stepped back, re-acquire
     expected_rate: [50.0, 150.0] # Hz band per body around the 100 Hz mocap rate
     diagnostics_rate: 1.0        # Hz

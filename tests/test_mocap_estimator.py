@@ -20,6 +20,8 @@ P = BridgeParams(
     velocity_window=0.5,
     min_direction_speed=0.005,
     quaternion_tolerance=0.05,
+    max_stamp_lead=1.0,
+    clock_step_confirmation=0.2,
 )
 SWARM = SwarmDefinition(size=3)
 
@@ -44,7 +46,10 @@ def test_straight_track_gives_velocity_heading_and_direction():
     assert s.speed[k] == pytest.approx(math.hypot(0.03, 0.01), abs=1e-6)
     assert s.heading[k] == pytest.approx(0.3)
     assert s.moving_direction[k] == pytest.approx(math.atan2(0.01, 0.03), abs=1e-4)
-    assert s.stamp == pytest.approx(t[-1]) and s.last_valid_pose_time[k] == pytest.approx(t[-1])
+    # stamped on the bridge's clock: when the newest pose was received
+    received = t[-1] + 0.002
+    assert s.stamp == pytest.approx(received)
+    assert s.last_valid_pose_time[k] == pytest.approx(received)
     assert s.x[k] == pytest.approx(1.0 + 0.03 * t[-1])
 
 
@@ -120,6 +125,84 @@ def test_stamps_going_backwards_or_repeating_are_dropped():
     assert est.tracks["cyborg01"].rejected[Rejection.STAMP_NOT_NEWER] == 2
 
 
+def walk(est, body, stamps, receive_offset):
+    """Poses of a body walking at 0.05 m/s along x, stamped ``stamps``, received
+    ``receive_offset`` s later on the bridge's clock; the reasons of those dropped."""
+    reasons = []
+    for stamp in stamps:
+        t = stamp + receive_offset
+        reasons.append(est.add_pose(body, stamp, t, (1.0 + 0.05 * (t % 10), 1.0, 0.0), quat(0)))
+    return reasons
+
+
+def test_a_far_future_stamp_is_rejected_and_never_becomes_the_reference():
+    est = SwarmEstimator(SWARM, P)
+    assert set(walk(est, "cyborg01", np.arange(10.0, 11.0, 0.01), 0.0)) == {None}
+    stamp_before = est.snapshot(now=11.0).stamp
+    day = 86400.0
+    # 0.2 s of poses stamped a day ahead (received at 11.0 .. 11.2 on the bridge's clock)
+    future = walk(est, "cyborg01", np.arange(11.0, 11.2, 0.01) + day, -day)
+    assert set(future) == {Rejection.FUTURE_STAMP}
+    assert est.tracks["cyborg01"].rejected[Rejection.FUTURE_STAMP] == len(future)
+    assert est.snapshot(now=11.2).stamp == stamp_before  # a rejected pose never stamps the state
+    # the right clock again: accepted at once, the body tracked, the state on the bridge's clock
+    accepted = np.arange(11.2, 11.5, 0.01)
+    assert set(walk(est, "cyborg01", accepted, 0.0)) == {None}
+    s = est.snapshot(now=11.5)
+    assert s.tracked[1] and s.stamp == pytest.approx(accepted[-1])
+    assert s.stamp - s.last_valid_pose_time[1] < 0.01
+
+
+def test_a_backward_step_of_the_mocap_clock_reacquires_the_body_after_confirmation():
+    est = SwarmEstimator(SWARM, P)
+    walk(est, "cyborg01", np.arange(100.0, 101.0, 0.01), 0.0)
+    # the mocap PC restarts: its stamps are now 30 s behind the bridge's clock
+    after = walk(est, "cyborg01", np.arange(71.0, 72.0, 0.01), 30.0)
+    refused = after.index(None)
+    assert set(after[:refused]) == {Rejection.STAMP_NOT_NEWER}
+    # re-acquired once the run of rising old stamps has lasted clock_step_confirmation (0.2 s)
+    assert refused == pytest.approx(P.clock_step_confirmation / 0.01, abs=1)
+    assert set(after[refused:]) == {None}
+    s = est.snapshot(now=102.0)
+    # stamped on the bridge's clock, which went on rising
+    assert s.tracked[1] and s.stamp == pytest.approx(71.0 + 0.01 * (len(after) - 1) + 30.0)
+    assert s.vx[1] == pytest.approx(0.05, abs=1e-6)  # the window restarted on the new clock
+
+
+def test_a_repeated_old_frame_is_not_a_clock_step():
+    est = SwarmEstimator(SWARM, P)
+    walk(est, "cyborg01", np.arange(10.0, 11.0, 0.01), 0.0)
+    # the same stale frame (stamp 10.5) delivered again and again for a second
+    for k in range(100):
+        t = 11.0 + 0.01 * k
+        assert (
+            est.add_pose("cyborg01", 10.5, t, (1.2, 1.0, 0.0), quat(0)) is Rejection.STAMP_NOT_NEWER
+        )
+    assert est.snapshot(now=11.0).x[1] == pytest.approx(1.0 + 0.05 * (10.99 % 10))
+
+
+def test_a_pose_in_another_frame_is_rejected():
+    est = SwarmEstimator(SWARM, P, frame_id="world")
+    assert est.add_pose("cyborg01", 1.0, 1.0, (1.0, 1.0, 0.0), quat(0), "world") is None
+    assert (
+        est.add_pose("cyborg01", 1.1, 1.1, (2.0, 2.0, 0.0), quat(0), "camera")
+        is Rejection.WRONG_FRAME
+    )
+    frame = PoseFrame(1.2, 1, ("cyborg01",), np.array([[2.0, 2.0, 0.0]]), np.array([quat(0)]))
+    assert est.add_frame(frame, 1.2, "map") == [("cyborg01", Rejection.WRONG_FRAME)]
+    assert est.snapshot(now=1.2).x[1] == 1.0
+
+
+def test_a_body_never_seen_is_published_without_nan():
+    est = SwarmEstimator(SWARM, P)
+    walk(est, "cyborg01", np.arange(1.0, 1.5, 0.01), 0.0)
+    s = est.snapshot(now=1.5)
+    columns = (s.last_valid_pose_time, s.x, s.y, s.heading, s.vx, s.vy, s.speed)
+    assert all(np.isfinite(c).all() for c in columns)
+    assert not s.tracked[0] and (s.x[0], s.y[0], s.last_valid_pose_time[0]) == (0.0, 0.0, 0.0)
+    assert (s.role == [0, 1, 1]).all()
+
+
 def test_unknown_bodies_are_counted():
     est = SwarmEstimator(SWARM, P)
     assert est.add_pose("cyborg77", 1.0, 1.0, (1.0, 1.0, 0.0), quat(0)) is Rejection.UNKNOWN_BODY
@@ -164,7 +247,7 @@ def test_loss_keeps_the_last_pose_and_reacquisition_restores_tracking():
     assert not lost.tracked[0]
     assert lost.x[0] == pytest.approx(1.0 + 0.03 * last_t) and lost.last_valid_pose_time[
         0
-    ] == pytest.approx(last_t)
+    ] == pytest.approx(last_t + 0.002)  # received 2 ms after its stamp
     assert lost.vx[0] == 0.0  # no velocity is claimed for a body that is not seen
     # re-acquired 6 s later, 0.5 m away (allowed: it was unseen), and the velocity restarts
     t2 = last_t + 6 + np.arange(0, 0.2, 0.01)
@@ -183,11 +266,6 @@ def test_a_run_of_jumps_ends_one_timeout_later():
     assert all(r is Rejection.JUMP for r in results[:first_ok])
     assert t[first_ok] == pytest.approx(P.tracking_timeout, abs=0.011)
     assert est.snapshot(now=t[-1]).x[1] == 2.0
-
-
-def test_never_seen_body_is_untracked_and_nan():
-    s = SwarmEstimator(SWARM, P).snapshot(now=0.0)
-    assert not s.tracked.any() and np.isnan(s.x).all() and (s.role == [0, 1, 1]).all()
 
 
 def test_parameters_are_validated():

@@ -4,7 +4,6 @@ state out; loss, re-acquisition, bad input dropped and counted."""
 from __future__ import annotations
 
 import math
-import threading
 import time
 
 import numpy as np
@@ -17,53 +16,9 @@ from cyborg_common.qos import MOCAP, RELIABLE
 from cyborg_common.swarm_state import from_msg
 from cyborg_msgs.msg import MocapFrame, SwarmState
 from graph_harness import wait_until
+from mocap_feed import MocapFeed, N, truth
 
 pytestmark = pytest.mark.graph
-N = 20
-
-
-def truth(k: int, t: float) -> tuple[float, float, float]:
-    """Body k walks along +x at 1 cm/s per id step, facing 0.1 k rad."""
-    return 0.5 + 0.1 * k + 0.01 * (k + 1) * t, 0.5 + 0.1 * k, 0.1 * k
-
-
-class MocapFeed:
-    """Publishes PoseStamped for every body at 100 Hz (stamps on the test's clock) on its own
-    thread."""
-
-    def __init__(self, probe, pattern: str = "/mocap/{body}/pose"):
-        self.pubs = [
-            probe.publisher(pattern.format(body=f"cyborg{k:02d}"), PoseStamped, MOCAP)
-            for k in range(N)
-        ]
-        self.silent: set[int] = set()
-        self.bad: dict[int, PoseStamped] = {}
-        self.t0 = time.time()
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, daemon=True)
-        self._thread.start()
-
-    def _run(self) -> None:
-        while not self._stop.wait(0.01):
-            now = time.time()
-            for k, pub in enumerate(self.pubs):
-                if k in self.silent:
-                    continue
-                msg = self.bad.pop(k, None) or self.pose(k, now)
-                pub.publish(msg)
-
-    def pose(self, k: int, now: float) -> PoseStamped:
-        x, y, yaw = truth(k, now - self.t0)
-        msg = PoseStamped()
-        msg.header.frame_id = "world"
-        msg.header.stamp.sec, msg.header.stamp.nanosec = int(now), int((now % 1) * 1e9)
-        msg.pose.position.x, msg.pose.position.y = x, y
-        msg.pose.orientation.z, msg.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
-        return msg
-
-    def close(self) -> None:
-        self._stop.set()
-        self._thread.join()
 
 
 def test_twenty_bodies_become_one_swarm_state_with_loss_and_reacquisition(graph, probe):
@@ -82,14 +37,17 @@ def test_twenty_bodies_become_one_swarm_state_with_loss_and_reacquisition(graph,
         )
         assert len(s) == N and s.role[0] == 0 and (s.role[1:] == 1).all()
         stamp_lag = time.time() - s.stamp
-        assert 0 <= stamp_lag < 1.0  # stamped with pose time (the feed's clock), not anything else
+        assert 0 <= stamp_lag < 1.0  # stamped on the bridge's (wall) clock when it received
         for k in range(N):
             # a state taken mid-frame holds some bodies' previous frame: each body is at its own
-            # pose
-            # time, which for a tracked body is at most about the tracking timeout (0.5 s) old
-            assert 0 <= s.stamp - s.last_valid_pose_time[k] < 0.5
-            x, y, yaw = truth(k, s.last_valid_pose_time[k] - feed.t0)
-            assert s.x[k] == pytest.approx(x, abs=1e-4) and s.y[k] == pytest.approx(y, abs=1e-6)
+            # pose, received at most about the tracking timeout (0.5 s) before the state
+            received = s.last_valid_pose_time[k]
+            assert 0 <= s.stamp - received < 0.5
+            # the pose it holds was taken (feed time) shortly before it was received
+            taken = (s.x[k] - (0.5 + 0.1 * k)) / (0.01 * (k + 1))
+            assert 0 <= received - feed.t0 - taken < 0.5
+            x, y, yaw = truth(k, taken)
+            assert s.y[k] == pytest.approx(y, abs=1e-6)
             assert s.heading[k] == pytest.approx(yaw, abs=1e-6)
         wait_until(
             lambda: abs(latest().vx[19] - 0.2) < 0.01, 10, "velocity of body 19 near 0.2 m/s"
@@ -106,9 +64,8 @@ def test_twenty_bodies_become_one_swarm_state_with_loss_and_reacquisition(graph,
         )  # timeout, one publish period, transport, a loaded machine
         assert lost.tracked[1:].all()
         last_x = lost.x[0]
-        assert truth(0, lost.last_valid_pose_time[0] - feed.t0)[0] == pytest.approx(
-            last_x, abs=1e-6
-        )
+        taken = (last_x - 0.5) / 0.01
+        assert 0 <= lost.last_valid_pose_time[0] - feed.t0 - taken < 0.5
         probe.wait_for_messages("/swarm/state", len(states) + 5)  # the marker stays lost a while
         assert latest().x[0] == last_x and not latest().tracked[0]
 
@@ -118,6 +75,7 @@ def test_twenty_bodies_become_one_swarm_state_with_loss_and_reacquisition(graph,
 
         # an all-zero pose (an occluded Vicon body) is dropped and counted, the cyborg stays put
         zero = PoseStamped()
+        zero.header.frame_id = "world"
         zero.header.stamp.sec = int(time.time()) + 1
         zero.pose.orientation.w = 1.0
         feed.bad[5] = zero
@@ -207,12 +165,15 @@ def test_frame_input_gives_a_state_per_frame_and_drops_a_malformed_frame_whole(g
     assert values["malformed_frames"] == "1"
     probe.wait_for_messages("/swarm/state", 250, timeout=10)
     received = [from_msg(m) for m in list(states)]
-    stamps = [round((s.stamp - t0) * 100) for s in received]
-    # one state per well-formed frame, each stamped with its frame (best effort may lose a few)
-    assert len(set(stamps)) == len(stamps) and 150 not in stamps and len(stamps) >= 250
+    # the frame each state holds, told by body 7's position (it walks 0.08 cm per frame)
+    numbers = [round((s.x[7] - truth(7, 0.0)[0]) / (0.01 * 8 * 0.01)) for s in received]
+    # one state per well-formed frame (best effort may lose a few), stamped on the bridge's
+    # clock, rising
+    assert len(set(numbers)) == len(numbers) and 150 not in numbers and len(numbers) >= 250
+    assert all(a.stamp < b.stamp for a, b in zip(received, received[1:]))
     last = received[-1]
-    assert last.tracked.all()
-    x, y, yaw = truth(7, last.stamp - t0)
+    assert last.tracked.all() and 0 <= last.stamp - (t0 + 0.01 * numbers[-1]) < 5.0
+    x, y, yaw = truth(7, 0.01 * numbers[-1])
     assert last.x[7] == pytest.approx(x, abs=1e-9) and last.heading[7] == pytest.approx(yaw)
     assert bridge.stop() == 0
     assert "dropped a mocap frame: MocapFrame of 20 bodies needs 60 position" in bridge.output()

@@ -21,6 +21,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from arena_sim.node import pose_msg
 from cyborg_common import mocap_frame
 from cyborg_common import pulse as pulse_msg
+from cyborg_common.stamps import wire_time
 from cyborg_common.swarm_state import fill_msg, from_msg
 from cyborg_msgs.msg import MocapFrame, Stimulus, SwarmState
 from mocap_bridge.estimator import estimator_from_values
@@ -95,7 +96,7 @@ def test_the_nodes_scripted_marker_loss_reaches_the_headless_bridge():
     leader = list(run.ids).index(run.leader_id)
     lost = [t for t, seen in zip(run.times, run.tracked[:, leader]) if not seen]
     # untracked from the tracking timeout (0.5 s) after the loss until the marker is back at 26 s
-    assert lost and 20.4 < min(lost) < 20.6 and 25.9 < max(lost) < 26.0
+    assert lost and 20.5 < min(lost) < 20.6 and 25.9 < max(lost) <= 26.0
 
 
 def test_a_pose_message_carries_what_the_bridge_reads():
@@ -121,12 +122,12 @@ class PerBodyPoses(HeadlessGraph):
         for i in np.flatnonzero(frame.visible):
             stamp, position, orientation = pose_of(over_the_wire(pose_msg(frame, i, "world")))
             self.pose_estimator.add_pose(
-                self.swarm.bodies[i], stamp, self.engine.t, position, orientation
+                self.swarm.bodies[i], stamp, wire_time(self.engine.t), position, orientation
             )
         return super().deliver_frame(frame)
 
     def deliver_state(self, state):
-        other = self.pose_estimator.snapshot(self.engine.t)
+        other = self.pose_estimator.snapshot(wire_time(self.engine.t))
         assert np.array_equal(other.tracked, state.tracked)
         self.differences.append(
             max(

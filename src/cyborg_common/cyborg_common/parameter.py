@@ -20,6 +20,7 @@ __all__ = [
     "FINITE",
     "NON_NEGATIVE",
     "POSITIVE",
+    "POSITIVE_OR_INFINITE",
     "UNIT_INTERVAL",
     "Check",
     "ParamSpec",
@@ -56,6 +57,9 @@ def _number(v: Any) -> bool:
 
 
 POSITIVE = Check(lambda v: _number(v) and v > 0, "> 0")
+POSITIVE_OR_INFINITE = Check(
+    lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0, "> 0 (or .inf)"
+)
 NON_NEGATIVE = Check(lambda v: _number(v) and v >= 0, ">= 0")
 FINITE = Check(_number, "finite")
 UNIT_INTERVAL = Check(lambda v: _number(v) and 0 < v <= 1, "in (0, 1]")

@@ -14,13 +14,16 @@ uint8 CONDITION_ENTANGLED = 3
 uint8 CONDITION_WEDGED = 4
 uint8 CONDITION_OVERTURNED = 5
 
-# stamp: time of the newest pose used (pose time, not receive time); frame_id: the arena frame.
+# stamp: mocap_bridge's clock when it received the newest pose used (never a pose's own stamp, so
+# a fault of the mocap clock stays in the bridge); frame_id: the arena frame.
+# No field is ever NaN: a cyborg never seen has tracked false, x = y = 0 and
+# last_valid_pose_time 0 (unknown).
 std_msgs/Header header
 
 uint16[] id                    # cyborg id; by convention 0 is the leader
 uint8[] role                   # ROLE_LEADER or ROLE_FOLLOWER
 bool[] tracked                 # false once no valid pose arrived for longer than the tracking timeout
-float64[] last_valid_pose_time # s, in the header's clock: when the last valid pose was taken
+float64[] last_valid_pose_time # s, in the header's clock: when the last valid pose was received (0: never)
 float64[] x                    # m, arena frame (last known value while untracked)
 float64[] y                    # m, arena frame
 float64[] heading              # rad, body yaw, counter-clockwise from +x, in (-pi, pi]

@@ -12,11 +12,22 @@ Per rigid body, each pose is checked (see :class:`Rejection`) and, when valid, k
   (0.25 s), small beside the insects' walking time scale of seconds;
 - moving direction: atan2(vy, vx) when the speed is above ``min_direction_speed``, else the heading.
 
-Tracking: a body is tracked while its last valid pose was received at most ``tracking_timeout``
-ago (receive time on the bridge's clock, so an unsynchronised mocap clock cannot make every body
-look stale). An untracked body keeps its last known pose and the time it was last seen. A body
-that comes back is re-acquired without the jump check (it may have moved while unseen), so a
-run of rejected jumps also ends, at the latest, one timeout later.
+Time: pose stamps (the mocap's clock) order a body's poses and time its velocity; everything
+published is on the bridge's clock. A body is tracked while its last valid pose was received at
+most ``tracking_timeout`` ago; the state's stamp is the receive time of the newest accepted pose
+and ``last_valid_pose_time`` each body's, so a fault of the mocap clock never reaches the
+planners or the tracker. Time faults of the mocap clock:
+
+- a stamp more than ``max_stamp_lead`` ahead of the bridge's clock is rejected (``future_stamp``)
+  and never becomes the body's reference;
+- a stamp not newer than the body's last is rejected (``stamp_not_newer``), unless it belongs to a
+  run of such poses with rising stamps lasting ``clock_step_confirmation`` s: the mocap clock
+  stepped back (its PC restarted, say), and the body is re-acquired on the new clock.
+
+An untracked body keeps its last known pose and the time it was last seen. A body that comes back
+is re-acquired without the jump check (it may have moved while unseen), so a run of rejected jumps
+also ends, at the latest, one timeout later. A body never seen is published at (0, 0) with
+``tracked`` false and ``last_valid_pose_time`` 0: no NaN reaches a message.
 """
 
 from __future__ import annotations
@@ -34,6 +45,7 @@ from cyborg_common.mocap_frame import PoseFrame
 from cyborg_common.parameter import (
     NON_NEGATIVE,
     POSITIVE,
+    POSITIVE_OR_INFINITE,
     Check,
     check_fields,
     from_values,
@@ -54,6 +66,8 @@ class Rejection(str, Enum):
     BAD_QUATERNION = "bad_quaternion"  # zero, or norm off 1 by more than quaternion_tolerance
     OUTSIDE_ARENA = "outside_arena"  # beyond the arena bounds plus margin
     STAMP_NOT_NEWER = "stamp_not_newer"  # stamp going backwards or repeated
+    FUTURE_STAMP = "future_stamp"  # more than max_stamp_lead ahead of the bridge's clock
+    WRONG_FRAME = "wrong_frame"  # header frame_id other than the configured frame_id
     JUMP = "jump"  # faster than max_speed since the last valid pose
     UNKNOWN_BODY = "unknown_body"  # not in the swarm definition
 
@@ -86,6 +100,16 @@ class BridgeParams:
     quaternion_tolerance: float = param(
         "accepted |norm - 1| of an orientation", in_range(0, 1, False, False)
     )
+    max_stamp_lead: float = param(
+        "s a pose stamp may be ahead of the bridge's clock (.inf for an unsynchronised mocap "
+        "clock)",
+        POSITIVE_OR_INFINITE,
+    )
+    clock_step_confirmation: float = param(
+        "s of poses with rising stamps older than a body's last after which the mocap clock is "
+        "taken to have stepped back and the body is re-acquired",
+        POSITIVE,
+    )
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -111,6 +135,7 @@ class BodyTrack:
         self.heading = 0.0
         self.last_stamp = -math.inf  # s, pose time of the last valid pose
         self.last_receive = -math.inf  # s, bridge time it was received
+        self.step_run: tuple[float, float] | None = None  # (first receive s, last stamp s)
         self.accepted = 0
         self.rejected: Counter[Rejection] = Counter()
         self.receive_times: deque[float] = deque()  # for the frame rate
@@ -119,8 +144,8 @@ class BodyTrack:
         self._removed = 0  # samples that left the window since the sums were exact
 
     def position(self) -> tuple[float, float]:
-        """m, the last valid position (NaN before the first)."""
-        return self.samples[-1][1:] if self.samples else (math.nan, math.nan)
+        """m, the last valid position (the caller checks there is one)."""
+        return self.samples[-1][1:]
 
     def add(self, stamp: float, x: float, y: float, window: float) -> None:
         """Keep a valid sample (s, m, m) and drop those older than ``window`` s before it."""
@@ -178,7 +203,7 @@ class SwarmEstimator:
         self.frame_id = frame_id
         self.tracks = {name: BodyTrack() for name in swarm.bodies}
         self.unknown: Counter[str] = Counter()
-        self.newest_stamp = 0.0
+        self.newest_receive = 0.0  # s, bridge time of the newest accepted pose
 
     def add_pose(
         self,
@@ -187,17 +212,25 @@ class SwarmEstimator:
         receive_time: float,
         position: Sequence[float],
         orientation: Sequence[float],
+        frame_id: str | None = None,
     ) -> Rejection | None:
-        """Check one pose (position x, y, z in m; quaternion x, y, z, w) and keep it when valid;
-        returns why it was dropped, or None."""
+        """Check one pose (stamp s on the mocap's clock, received at ``receive_time`` s on the
+        bridge's; position x, y, z in m; quaternion x, y, z, w; ``frame_id`` of its header, None
+        when handed over in memory) and keep it when valid; returns why it was dropped, or None."""
         track = self.tracks.get(body)
         if track is None:
             self.unknown[body] += 1
             return Rejection.UNKNOWN_BODY
-        reason = self._check(track, stamp, receive_time, position, orientation)
+        reason = self._check(track, stamp, receive_time, position, orientation, frame_id)
+        if reason is Rejection.STAMP_NOT_NEWER and self._clock_stepped_back(
+            track, stamp, receive_time
+        ):
+            track.last_stamp, track.last_receive = -math.inf, -math.inf  # re-acquired below
+            reason = self._check(track, stamp, receive_time, position, orientation, frame_id)
         if reason is not None:
             track.rejected[reason] += 1
             return reason
+        track.step_run = None
         x, y = position[0], position[1]
         if receive_time - track.last_receive > self.params.tracking_timeout:
             track.clear()  # re-acquired: old samples would fake a velocity
@@ -208,17 +241,30 @@ class SwarmEstimator:
         track.receive_times.append(receive_time)
         while track.receive_times and track.receive_times[0] < receive_time - 1.0:
             track.receive_times.popleft()
-        self.newest_stamp = max(self.newest_stamp, stamp)
+        self.newest_receive = max(self.newest_receive, receive_time)
         return None
 
-    def add_frame(self, frame: PoseFrame, receive_time: float) -> list[tuple[str, Rejection]]:
+    def _clock_stepped_back(self, track: BodyTrack, stamp: float, receive_time: float) -> bool:
+        """Whether this not-newer stamp confirms a backward step of the mocap clock: it extends
+        a run of rising stamps (a repeated old frame does not) that has lasted
+        ``clock_step_confirmation`` s."""
+        run = track.step_run
+        if run is None or stamp <= run[1]:
+            track.step_run = (receive_time, stamp)
+            return False
+        track.step_run = (run[0], stamp)
+        return receive_time - run[0] >= self.params.clock_step_confirmation
+
+    def add_frame(
+        self, frame: PoseFrame, receive_time: float, frame_id: str | None = None
+    ) -> list[tuple[str, Rejection]]:
         """Every body of one multi-body frame, as :meth:`add_pose` takes them one by one; the
         (body, reason) of each dropped pose."""
         rejected = []
         for body, position, orientation in zip(
             frame.body_names, frame.position.tolist(), frame.orientation.tolist()
         ):
-            reason = self.add_pose(body, frame.stamp, receive_time, position, orientation)
+            reason = self.add_pose(body, frame.stamp, receive_time, position, orientation, frame_id)
             if reason is not None:
                 rejected.append((body, reason))
         return rejected
@@ -230,8 +276,11 @@ class SwarmEstimator:
         receive_time: float,
         position: Sequence[float],
         orientation: Sequence[float],
+        frame_id: str | None,
     ) -> Rejection | None:
         p = self.params
+        if frame_id is not None and frame_id != self.frame_id:
+            return Rejection.WRONG_FRAME
         if not all(map(math.isfinite, (stamp, *position, *orientation))):
             return Rejection.NON_FINITE
         if position[0] == 0.0 and position[1] == 0.0 and position[2] == 0.0:
@@ -242,6 +291,8 @@ class SwarmEstimator:
         m = p.arena_margin
         if not (x0 - m <= position[0] <= x1 + m and y0 - m <= position[1] <= y1 + m):
             return Rejection.OUTSIDE_ARENA
+        if stamp - receive_time > p.max_stamp_lead:
+            return Rejection.FUTURE_STAMP
         if stamp <= track.last_stamp:
             return Rejection.STAMP_NOT_NEWER
         tracked = receive_time - track.last_receive <= p.tracking_timeout
@@ -266,17 +317,19 @@ class SwarmEstimator:
         return any(t.samples for t in self.tracks.values())
 
     def snapshot(self, now: float) -> SwarmArrays:
-        """The swarm state at bridge time ``now``; stamped with the newest valid pose time."""
+        """The swarm state at bridge time ``now``, stamped with the bridge time of the newest
+        accepted pose."""
         n = self.swarm.size
-        s = SwarmArrays.empty(n, stamp=self.newest_stamp, frame_id=self.frame_id)
+        s = SwarmArrays.empty(n, stamp=self.newest_receive, frame_id=self.frame_id)
         for k, body in enumerate(self.swarm.bodies):
             track = self.tracks[body]
             s.id[k] = k
             s.role[k] = int(self.swarm.role(k))
             seen = bool(track.samples)
             s.tracked[k] = seen and self.is_tracked(body, now)
-            s.last_valid_pose_time[k] = track.last_stamp if seen else math.nan
-            s.x[k], s.y[k] = track.position()
+            if seen:
+                s.last_valid_pose_time[k] = track.last_receive
+                s.x[k], s.y[k] = track.position()
             s.heading[k] = track.heading
             if s.tracked[k]:
                 s.vx[k], s.vy[k] = track.velocity()

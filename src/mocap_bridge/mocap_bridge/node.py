@@ -106,12 +106,13 @@ class MocapBridge(Node):
 
     def _on_pose(self, body: str, msg: PoseStamped) -> None:
         stamp, position, orientation = pose_of(msg)
+        frame_id = msg.header.frame_id
         if self.on_frame and stamp > self._frame_stamp and not self._frame_published:
             # A newer frame begins before the last one completed: publish what the last one had,
             # before this pose enters the estimate (bodies' topics may deliver out of order).
             self._publish()
             self._frame_published = True
-        reason = self.estimator.add_pose(body, stamp, self._now(), position, orientation)
+        reason = self.estimator.add_pose(body, stamp, self._now(), position, orientation, frame_id)
         if reason is not None:
             self._warn(body, reason)
             return
@@ -128,7 +129,7 @@ class MocapBridge(Node):
                 throttle_duration_sec=WARN_EVERY,
             )
             return
-        for body, reason in self.estimator.add_frame(frame, self._now()):
+        for body, reason in self.estimator.add_frame(frame, self._now(), msg.header.frame_id):
             self._warn(body, reason)
         if self.on_frame:
             self._publish()  # a frame message is complete by definition

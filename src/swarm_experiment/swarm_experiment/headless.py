@@ -180,8 +180,9 @@ class HeadlessGraph:
         self.link.now = t
         self.link.send_telemetry(t)
         self.record.events += [(e.time, int(e.kind), e.ids) for e in result.events]
+        bridge_now = wire_time(t)  # the bridge's clock: /clock, in whole nanoseconds
         for frame in result.mocap:
-            self.estimator.add_frame(self.deliver_frame(frame), t)
+            self.estimator.add_frame(self.deliver_frame(frame), bridge_now)
             if self.publish_on_frame:
                 self._publish_state(t)
         if not self.publish_on_frame and self.state_timer.due(t):
@@ -195,7 +196,7 @@ class HeadlessGraph:
         as each plan arrives, and the radio sends what that round decided in one frame."""
         if not self.estimator.seen_any:
             return
-        self.state = self.deliver_state(self.estimator.snapshot(t))
+        self.state = self.deliver_state(self.estimator.snapshot(wire_time(t)))
         self.state_received = t
         self.record.state(self.state)
         decided = False
