@@ -49,6 +49,7 @@ from cyborg_msgs.msg import MocapFrame, MotionPlan, Stimulus, SwarmState  # noqa
 from graph_harness import Probe, wait_until  # noqa: E402
 from swarm_experiment.graph import BRIDGE, LEADER, PLANNERS, RADIO, TRACKER, node  # noqa: E402
 from swarm_experiment.processes import ProcessGraph  # noqa: E402
+from swarm_experiment.sim_run import free_udp_port  # noqa: E402
 
 FRAME_PERIOD = 0.01  # s: 100 Hz mocap
 SPACING = 0.34  # m between grid neighbours: more than the free range (0.3 m), so all are steered
@@ -83,8 +84,12 @@ class World:
             self.pubs = [
                 probe.publisher(f"/mocap/cyborg{k:02d}/pose", PoseStamped, MOCAP) for k in range(n)
             ]
+        self.radio_port = free_udp_port()
         self.station = UdpBaseStation(
-            "127.0.0.1", 0, BaseStation(n, BaseStationParams(1.0, 4.1, 0.0, 0.0))
+            "127.0.0.1",
+            0,
+            BaseStation(n, BaseStationParams(1.0, 4.1, 0.0, 0.0)),
+            self.radio_port,
         )
         self.frames = 0
         self.radio: list[tuple[float, int]] = []  # (wall s, cyborg id) of each stimulus command
@@ -164,7 +169,15 @@ def measure(n: int, seconds_: float, layout: MocapLayout, log_dir: Path) -> dict
         node(PLANNERS, size),
         node(LEADER, size),
         node(TRACKER, size),
-        node(RADIO, {**size, "transport": "udp", "udp.remote_port": world.station.port}),
+        node(
+            RADIO,
+            {
+                **size,
+                "transport": "udp",
+                "udp.remote_port": world.station.port,
+                "udp.local_port": world.radio_port,
+            },
+        ),
     ]
     try:
         with ProcessGraph(log_dir / f"latency_{n}") as graph:

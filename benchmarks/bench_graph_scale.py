@@ -45,7 +45,7 @@ from graph_harness import Probe, wait_until  # noqa: E402
 from swarm_bag.bag import Bag  # noqa: E402
 from swarm_experiment.graph import ARENA_SIM, BRIDGE, SimExperiment, sim_graph  # noqa: E402
 from swarm_experiment.processes import ProcessGraph  # noqa: E402
-from swarm_experiment.sim_run import free_udp_port  # noqa: E402
+from swarm_experiment.sim_run import free_udp_ports  # noqa: E402
 
 WARM_UP = 3.0  # s of wall time after the world starts before the window opens
 BRIDGED = re.compile(r"bridged (\d+) poses; dropped (\d+) poses")
@@ -64,7 +64,7 @@ def measure(n: int, window: float, work: Path) -> dict:
     """The graph of ``n`` cyborgs over ``window`` s of wall time."""
     exp = SimExperiment(cyborgs=n, seed=1, duration=1e6, arena=arena_for(n, work))
     bag = work / f"bag_{n}"
-    nodes = sim_graph(exp, bag, free_udp_port())
+    nodes = sim_graph(exp, bag, *free_udp_ports(2))
     probe = Probe("scale_bench")
     clock = probe.subscribe("/clock", Clock, 10)
     try:

@@ -24,6 +24,7 @@ arena_sim:
     base_station:
       host: 127.0.0.1            # UDP, loopback only
       port: 47800
+      driver_port: 47801         # backpack_radio's udp.local_port: the only sender it answers
       telemetry_period: 1.0      # s between a backpack's telemetry frames
       battery_start: 4.1         # V, a charged 1S LiPo
       battery_drain_per_pulse: 0.0002   # V per pulse train

@@ -11,7 +11,7 @@ backpack_radio:
       remote_host: 127.0.0.1    # the base station (arena_sim's listens here)
       remote_port: 47800
       local_host: 127.0.0.1     # loopback only: frames from any other source are dropped and counted
-      local_port: 0             # any free port
+      local_port: 47801         # arena_sim's base_station.driver_port (0: any free port, for a station that answers any)
     tick_rate: 20.0             # Hz: link upkeep (acks, heartbeat, watchdogs); pulses are sent as they arrive
     status_rate: 2.0            # Hz, /radio/status and /diagnostics
     safety:

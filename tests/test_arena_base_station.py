@@ -26,7 +26,16 @@ from graph_harness import wait_until
 
 
 @pytest.fixture
-def station():
+def driver():
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.bind(("127.0.0.1", 0))
+    sock.settimeout(2.0)
+    yield sock
+    sock.close()
+
+
+@pytest.fixture
+def station(driver):
     s = UdpBaseStation(
         "127.0.0.1",
         0,
@@ -39,18 +48,10 @@ def station():
                 battery_drain_per_second=0.001,
             ),
         ),
+        driver.getsockname()[1],
     )
     yield s
     s.close()
-
-
-@pytest.fixture
-def driver():
-    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    sock.bind(("127.0.0.1", 0))
-    sock.settimeout(2.0)
-    yield sock
-    sock.close()
 
 
 def receive(sock, decoder: FrameDecoder) -> list[Frame]:
@@ -98,4 +99,32 @@ def test_stop_all_broadcast_and_unicast(station, driver):
 
 def test_only_loopback_is_served():
     with pytest.raises(ValueError, match="loopback only"):
-        UdpBaseStation("0.0.0.0", 0, BaseStation(4, BaseStationParams(1.0, 4.1, 0.0, 0.0)))
+        UdpBaseStation("0.0.0.0", 0, BaseStation(4, BaseStationParams(1.0, 4.1, 0.0, 0.0)), 1)
+
+
+def test_only_the_configured_driver_is_answered_and_the_port_is_not_shared(station, driver):
+    # a second process cannot bind the station's port (no SO_REUSEADDR) and take its frames
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as thief:
+        thief.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        with pytest.raises(OSError):
+            thief.bind(("127.0.0.1", station.port))
+    with pytest.raises(OSError, match=f"cannot bind UDP 127.0.0.1:{station.port}"):
+        UdpBaseStation("127.0.0.1", station.port, BaseStation(4, station.station.params), 1)
+    # another local sender is neither served nor answered; the driver still is
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as other:
+        other.bind(("127.0.0.1", 0))
+        other.settimeout(0.3)
+        other.sendto(encode(Frame(7, StopAll())), ("127.0.0.1", station.port))
+        wait_until(
+            lambda: not station.poll(now=1.0) and station.foreign_dropped == 1,
+            5,
+            "the foreign frame dropped",
+        )
+        driver.sendto(encode(Frame(8, StopAll())), ("127.0.0.1", station.port))
+        assert wait_until(lambda: station.poll(now=2.0), 5, "the driver's stop-all")
+        with pytest.raises(socket.timeout):
+            other.recvfrom(65535)  # no ack, no telemetry to the other sender
+    decoder, acks = FrameDecoder(), []
+    while not acks:  # telemetry datagrams come first
+        acks = [f.body.acked_sequence for f in receive(driver, decoder) if isinstance(f.body, Ack)]
+    assert acks == [8]

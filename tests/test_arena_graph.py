@@ -13,7 +13,6 @@ import pytest
 from geometry_msgs.msg import PoseStamped
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
-from test_radio_graph import free_udp_port
 
 from backpack_radio.protocol import (
     Ack,
@@ -29,6 +28,7 @@ from cyborg_common.qos import RELIABLE
 from cyborg_common.swarm_state import from_msg
 from cyborg_msgs.msg import ArenaEvent, MocapFrame, SwarmState
 from graph_harness import wait_until
+from swarm_experiment.sim_run import free_udp_port, free_udp_ports
 
 pytestmark = pytest.mark.graph
 
@@ -44,7 +44,7 @@ def seconds(stamp) -> float:
 
 
 def test_mocap_rate_gaps_and_radio_path(graph, probe):
-    port = free_udp_port()
+    port, radio_port = free_udp_ports(2)
     frames = probe.subscribe("/mocap/frame", MocapFrame, MOCAP_PROBE)
     truth = probe.subscribe("/arena/truth", SwarmState, RELIABLE)
     probe.subscribe("/arena/events", ArenaEvent, RELIABLE)
@@ -54,6 +54,8 @@ def test_mocap_rate_gaps_and_radio_path(graph, probe):
         "--ros-args",
         "-p",
         f"base_station.port:={port}",
+        "-p",
+        f"base_station.driver_port:={radio_port}",
         "-p",
         "mocap.scripted_occlusions:=cyborg03@6+1.5",
         "-p",
@@ -106,7 +108,7 @@ def test_mocap_rate_gaps_and_radio_path(graph, probe):
         return None
 
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as radio:
-        radio.bind(("127.0.0.1", 0))
+        radio.bind(("127.0.0.1", radio_port))  # the driver address the station answers
         radio.settimeout(0.1)
         decoder, running, seq = FrameDecoder(), None, 0
         deadline = time.monotonic() + 30

@@ -1,9 +1,11 @@
-"""swarm_bag's recorder, player and info with real processes and real MCAP files, read back by
-independent readers (Foxglove's mcap and mcap-ros2-support, not rosbags).
+"""swarm_bag's recorder, player, info and reindex with real processes and real MCAP files, read
+back by independent readers (Foxglove's mcap and mcap-ros2-support; rosbags for a reindexed
+directory's metadata).
 """
 
 from __future__ import annotations
 
+import re
 import shutil
 import signal
 import subprocess
@@ -13,11 +15,14 @@ import pytest
 import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
 from test_bag_files import complete_messages
 
 from cyborg_common.qos import RELIABLE
 from cyborg_msgs.msg import SwarmState
 from graph_harness import ROS2_RUN, wait_until
+from swarm_bag.bag import Bag
+from swarm_bag.types import typestore
 
 pytestmark = pytest.mark.graph
 TALKER = Path(__file__).parent / "fixtures" / "talker.py"
@@ -100,8 +105,42 @@ def test_after_sigkill_the_mcap_is_readable_up_to_the_last_complete_chunk(graph,
     )  # 2 s: three flushed chunks
     rec.signal(signal.SIGKILL)
     rec.wait(timeout=10)
-    assert not (tmp_path / "bag" / "metadata.yaml").exists()
-    assert complete_messages(mcap_file(tmp_path / "bag")) >= 25
+    bag = tmp_path / "bag"
+    assert not (bag / "metadata.yaml").exists()
+    flushed = complete_messages(mcap_file(bag))
+    assert flushed >= 25
+    lone = tmp_path / "cut.mcap"
+    shutil.copy(mcap_file(bag), lone)
+
+    # swarm_bag reads the cut recording, as a directory and as a lone file, to its last record
+    for path in (bag, lone):
+        info = swarm_bag("info", str(path))
+        assert info.returncode == 0 and "Unfinished" in info.stdout, info.stderr
+        assert re.search(rf"/swarm/state\s+cyborg_msgs/msg/SwarmState\s+{flushed}\b", info.stdout)
+        states = [Bag(path).deserialize(r) for r in Bag(path).records(["/swarm/state"])]
+        assert len(states) == flushed and all(len(s.x) == 20 for s in states)
+
+    # reindex makes it a complete rosbag2 bag that an independent reader (rosbags) opens whole
+    done = swarm_bag("reindex", str(bag))
+    assert done.returncode == 0 and f"{flushed} messages" in done.stdout, done.stderr
+    assert (bag / "metadata.yaml").exists() and list(bag.glob("*.mcap.unindexed"))
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        seqs = [
+            reader.deserialize(raw, c.msgtype).header.frame_id
+            for c, _, raw in reader.messages()
+            if c.topic == "/swarm/state"
+        ]
+    assert len(seqs) == flushed and seqs == sorted(seqs, key=lambda s: int(s[3:]))
+    with mcap_file(bag).open("rb") as f:  # and Foxglove's reader finds the summary
+        assert make_reader(f).get_summary().statistics.message_count == flushed
+    assert len(read_independently(mcap_file(bag))) == flushed
+    assert "Unfinished" not in swarm_bag("info", str(bag)).stdout
+
+
+def swarm_bag(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        ["bash", str(ROS2_RUN), "swarm_bag", *args], capture_output=True, text=True, timeout=60
+    )
 
 
 def test_a_full_disk_costs_messages_not_the_recorder(graph, probe, tmp_path):

@@ -9,6 +9,7 @@ import pytest
 from backpack_radio.driver import DriverConfig, LinkError, RadioDriver, StopReason
 from backpack_radio.protocol import (
     Ack,
+    AckResult,
     Channel,
     Frame,
     FrameDecoder,
@@ -183,7 +184,7 @@ def test_requests_of_one_tick_go_out_in_one_batch_frame_with_the_newest_per_back
         (1, Channel.RIGHT_ANTENNA, 2000),
         (2, Channel.CERCI, 1200),
     }
-    assert [(r.cyborg_id, a.amplitude) for r, a in sent] == [(1, 2.0), (2, 1.2)]
+    assert [(c.pulse.cyborg_id, c.admitted.amplitude) for c in sent] == [(1, 2.0), (2, 1.2)]
 
 
 def test_a_large_swarm_is_split_into_frames_of_26():
@@ -201,8 +202,8 @@ def test_a_large_swarm_is_split_into_frames_of_26():
 def test_ten_volts_leave_as_two_and_a_half():
     d, base = running()
     d.submit(req(3, amplitude=10.0), 0.06)
-    ((_, admitted),) = d.tick(0.1)
-    assert admitted.amplitude == MAX_AMPLITUDE_V and base.commands()[0].amplitude_mv == 2500
+    (sent,) = d.tick(0.1)
+    assert sent.admitted.amplitude == MAX_AMPLITUDE_V and base.commands()[0].amplitude_mv == 2500
 
 
 def test_acks_and_drops_are_counted_per_backpack():
@@ -216,6 +217,52 @@ def test_acks_and_drops_are_counted_per_backpack():
     d.tick(0.25)
     d.tick(0.8)  # the frame's ack is overdue
     assert d.backpacks[1].frames_dropped == 1
+
+
+def test_applied_means_acknowledged_and_the_rest_is_reported_unacknowledged():
+    d, base = running()
+    d.submit(req(1), 0.06)
+    d.submit(req(2), 0.06)
+    assert len(d.send_pending(0.07)) == 2
+    assert d.take_applied() == []  # sent, not yet acknowledged
+    d.tick(0.1)  # reads the ack
+    applied = d.take_applied()
+    assert [(c.pulse.cyborg_id, c.sent, c.acked) for c in applied] == [
+        (1, 0.07, 0.1),
+        (2, 0.07, 0.1),
+    ]
+    assert d.take_applied() == [] and d.take_unacknowledged() == []  # each reported once
+    # a radio outage: frames go out, no ack comes back
+    base.acking = False
+    d.submit(req(3), 0.2)
+    d.send_pending(0.2)
+    d.tick(0.3)
+    assert d.take_applied() == [] and d.take_unacknowledged() == []  # not yet given up
+    d.tick(0.75)  # the ack is overdue (0.5 s)
+    (lost,) = d.take_unacknowledged()
+    assert lost.pulse.cyborg_id == 3 and lost.acked is None and d.take_applied() == []
+    assert d.backpacks[3].unacknowledged == 1 and d.backpacks[3].frames_dropped == 1
+
+
+def test_a_refused_frame_is_unacknowledged():
+    d, base = running()
+    base.acking = False
+    d.submit(req(1), 0.06)
+    d.send_pending(0.06)
+    (batch,) = [f for f in base.frames if isinstance(f.body, StimulusBatch)]
+    base._out += encode(Frame(0, Ack(batch.sequence, result=AckResult.UNKNOWN_BACKPACK)))
+    d.tick(0.1)
+    assert d.take_applied() == [] and [c.pulse.cyborg_id for c in d.take_unacknowledged()] == [1]
+
+
+@pytest.mark.parametrize(
+    "amplitude, duration, freq", [(2.0, 0.5, 0.4), (2.0, 0.0004, 50.0), (0.0004, 0.5, 50.0)]
+)
+def test_a_command_that_is_zero_on_the_wire_is_refused(amplitude, duration, freq):
+    d, base = running()
+    d.submit(req(1, amplitude=amplitude, duration=duration, freq=freq), 0.06)
+    assert d.tick(0.1) == [] and base.commands() == []
+    assert d.safety.counters[1].refused[Refusal.BELOW_RESOLUTION] == 1
 
 
 def test_estop_stops_at_once_refuses_everything_and_repeats_stop_all():

@@ -25,14 +25,9 @@ from backpack_radio.protocol import (
 from cyborg_common.qos import RELIABLE
 from cyborg_msgs.msg import BackpackStatus, Stimulus
 from graph_harness import wait_until
+from swarm_experiment.sim_run import free_udp_port
 
 pytestmark = pytest.mark.graph
-
-
-def free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 class UdpBaseStation:
@@ -44,6 +39,7 @@ class UdpBaseStation:
         self.sock.settimeout(0.05)
         self.port = self.sock.getsockname()[1]
         self.frames: list[tuple[float, Frame]] = []
+        self.acking = True  # False: a radio outage, frames arrive and nothing answers
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._serve, daemon=True)
         self._thread.start()
@@ -57,6 +53,8 @@ class UdpBaseStation:
                 continue
             for f in decoder.feed(data):
                 self.frames.append((time.monotonic(), f))
+                if not self.acking:
+                    continue
                 reply = encode(Frame(0, Ack(f.sequence)))
                 reply += b"".join(
                     encode(Frame(0, Telemetry(i, 3800, 255, f.sequence, StimState.IDLE)))

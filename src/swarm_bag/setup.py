@@ -17,6 +17,7 @@ setup(
             "record = swarm_bag.recorder:main",
             "play = swarm_bag.player:main",
             "info = swarm_bag.info:main",
+            "reindex = swarm_bag.reindex:main",
         ],
     },
 )

@@ -163,20 +163,30 @@ class BaseStation:
 
 
 class UdpBaseStation:
-    """A :class:`BaseStation` on a UDP loopback socket: replies go to each frame's sender,
-    telemetry to the last sender.
+    """A :class:`BaseStation` on a UDP loopback socket that serves one radio driver, at
+    ``(host, driver_port)``: datagrams from any other address are dropped and counted, and acks
+    and telemetry go to the driver only.
+
+    The bind is exclusive (no SO_REUSEADDR): a second process cannot share the port and take the
+    frames; a port in use is an OSError naming it.
     """
 
-    def __init__(self, host: str, port: int, station: BaseStation):
-        if not ipaddress.ip_address(socket.gethostbyname(host)).is_loopback:
+    def __init__(self, host: str, port: int, station: BaseStation, driver_port: int):
+        address = socket.gethostbyname(host)
+        if not ipaddress.ip_address(address).is_loopback:
             raise ValueError(f"the simulated base station listens on loopback only, not {host}")
         self.station = station
+        self.driver = (address, driver_port)
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        self.sock.bind((host, port))
+        try:
+            self.sock.bind((host, port))
+        except OSError as exc:
+            self.sock.close()
+            raise OSError(
+                f"the base station cannot bind UDP {host}:{port}: {exc.strerror}"
+            ) from exc
         self.sock.setblocking(False)
         self.port = self.sock.getsockname()[1]
-        self.peer: tuple[str, int] | None = None
         self.foreign_dropped = 0
 
     def close(self) -> None:
@@ -192,21 +202,19 @@ class UdpBaseStation:
                 data, source = self.sock.recvfrom(65535)
             except (BlockingIOError, ConnectionRefusedError):
                 break
-            if not ipaddress.ip_address(source[0]).is_loopback:
+            if source != self.driver:
                 self.foreign_dropped += 1
                 continue
-            self.peer = source
             done, replies = self.station.receive(data, now, source)
             commands += done
             for reply in replies:
-                self._send(reply, source)
-        if self.peer is not None:
-            for datagram in self.station.telemetry(now):
-                self._send(datagram, self.peer)
+                self._send(reply)
+        for datagram in self.station.telemetry(now):
+            self._send(datagram)
         return commands
 
-    def _send(self, data: bytes, destination: tuple[str, int]) -> None:
+    def _send(self, data: bytes) -> None:
         try:
-            self.sock.sendto(data, destination)
+            self.sock.sendto(data, self.driver)
         except OSError:
             pass  # the driver went away: it will see missing acks when it comes back

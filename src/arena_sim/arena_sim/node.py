@@ -94,6 +94,12 @@ SPECS = (
     ),
     ParamSpec("base_station.host", "UDP address of the simulated base station (loopback only)"),
     ParamSpec("base_station.port", "UDP port", in_range(0, 65535)),
+    ParamSpec(
+        "base_station.driver_port",
+        "UDP port of the radio driver (backpack_radio's udp.local_port) on base_station.host: "
+        "the only sender served",
+        in_range(1, 65535),
+    ),
     *specs_of(BaseStationParams),
     *specs_of(InsectModel),
 )
@@ -109,7 +115,10 @@ class ArenaSim(Node):
         try:
             world = build_world(v, self.swarm)
             self.base = UdpBaseStation(
-                v["base_station.host"], v["base_station.port"], world.station
+                v["base_station.host"],
+                v["base_station.port"],
+                world.station,
+                v["base_station.driver_port"],
             )
         except (ValueError, OSError) as exc:
             raise ParameterError(str(exc)) from None
@@ -148,7 +157,8 @@ class ArenaSim(Node):
         self.get_logger().info(
             f"arena {self.arena.name}: {self.swarm.size} insects, seed {v['seed']}, x{self.rtf:g} "
             "real time, "
-            f"base station on udp {v['base_station.host']}:{self.base.port}"
+            f"base station on udp {v['base_station.host']}:{self.base.port} for the driver at "
+            f"port {v['base_station.driver_port']}"
         )
 
     # --- the loop -------------------------------------------------------------------------------

@@ -16,12 +16,15 @@ pulses that arrived together are in) and at the latest on the next tick. Each co
    for ``link_timeout``).
 
 Frames not acked within ``ack_timeout`` count as dropped for the backpacks they addressed.
+A pulse is *applied* only when the base station acks its frame (:meth:`RadioDriver.take_applied`,
+with the ack's time); one whose frame is refused or never acked is *unacknowledged*
+(:meth:`RadioDriver.take_unacknowledged`), so what is reported applied really arrived.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum
 from typing import ClassVar, Protocol
 
@@ -44,6 +47,7 @@ from .protocol import (
     StopAll,
     Telemetry,
     encode,
+    wire_units,
 )
 from .safety import Admitted, SafetyConfig, SafetyLayer
 
@@ -109,6 +113,16 @@ class StopReason(str, Enum):
     SHUTDOWN = "shutdown"
 
 
+@dataclass(frozen=True)
+class Sent:
+    """A pulse in a frame that went out: what the safety layer admitted, and when (s)."""
+
+    pulse: Pulse
+    admitted: Admitted
+    sent: float  # s, driver clock
+    acked: float | None = None  # s, when the base station acked its frame; None: it never did
+
+
 @dataclass
 class BackpackLink:
     """What the driver knows of one backpack's link."""
@@ -116,6 +130,7 @@ class BackpackLink:
     frames_sent: int = 0
     frames_acked: int = 0
     frames_dropped: int = 0
+    unacknowledged: int = 0  # pulses sent whose frame was refused or never acked
     battery_mv: int | None = None
     link_quality: float = 0.0  # 0..1
     last_telemetry: float = -math.inf
@@ -145,7 +160,11 @@ class RadioDriver:
         self.link_losses = 0
         self._sequence = 0
         self._pending: dict[int, Pulse] = {}
-        self._awaiting: dict[int, tuple[float, list[int]]] = {}  # seq -> (sent s, backpack ids)
+        # seq -> (sent s, backpack ids, the pulses it carries)
+        self._awaiting: dict[int, tuple[float, list[int], list[Sent]]] = {}
+        self._applied: list[Sent] = []
+        self._unacknowledged: list[Sent] = []
+        self.last_error: str | None = None  # the transport's last error (cleared when it opens)
         self._last_ack = -math.inf
         self._last_sent = -math.inf
         self._last_pulse = -math.inf
@@ -172,15 +191,25 @@ class RadioDriver:
 
     # --- the tick -------------------------------------------------------------------------------
 
-    def send_pending(self, now: float) -> list[tuple[Pulse, Admitted]]:
+    def send_pending(self, now: float) -> list[Sent]:
         """Send what was submitted since the last send now, without waiting for a tick (the
         link's state brought up to date first); returns what was really sent."""
         self.poll(now)
         self._check_link(now)
         return self._flush(now)
 
-    def tick(self, now: float) -> list[tuple[Pulse, Admitted]]:
-        """One control tick; returns what was really sent (pulse, admitted amplitude)."""
+    def take_applied(self) -> list[Sent]:
+        """The pulses whose frames the base station acked since the last call, in ack order."""
+        out, self._applied = self._applied, []
+        return out
+
+    def take_unacknowledged(self) -> list[Sent]:
+        """The pulses sent since the last call whose frames were refused or not acked in time."""
+        out, self._unacknowledged = self._unacknowledged, []
+        return out
+
+    def tick(self, now: float) -> list[Sent]:
+        """One control tick; returns what was really sent."""
         self.poll(now)
         if not self.open and now >= self._next_reconnect:
             self._reconnect(now)
@@ -203,8 +232,8 @@ class RadioDriver:
             return
         try:
             data = self.transport.read()
-        except LinkError:
-            self._lose_transport(now)
+        except LinkError as exc:
+            self._lose_transport(now, exc)
             return
         for frame in self.decoder.feed(data):
             self._receive(frame, now)
@@ -240,7 +269,7 @@ class RadioDriver:
             self.link_losses += 1
             self._send_stop(StopReason.WATCHDOG_ACKS, now)
 
-    def _flush(self, now: float) -> list[tuple[Pulse, Admitted]]:
+    def _flush(self, now: float) -> list[Sent]:
         pulses, self._pending = list(self._pending.values()), {}
         admitted: list[tuple[Pulse, Admitted]] = []
         for r in pulses:
@@ -255,20 +284,18 @@ class RadioDriver:
             )
             if isinstance(decision, Admitted):
                 admitted.append((r, decision))
-        sent: list[tuple[Pulse, Admitted]] = []
+        sent: list[Sent] = []
         for k in range(0, len(admitted), StimulusBatch.MAX_COMMANDS):
-            chunk = admitted[k : k + StimulusBatch.MAX_COMMANDS]
+            chunk = [Sent(r, a, now) for r, a in admitted[k : k + StimulusBatch.MAX_COMMANDS]]
             commands = tuple(
                 StimulusCommand(
-                    r.cyborg_id,
-                    CHANNEL_OF[r.kind],
-                    round(a.amplitude * 1000),
-                    round(r.duration * 1000),
-                    round(r.pulse_frequency),
+                    c.pulse.cyborg_id,
+                    CHANNEL_OF[c.pulse.kind],
+                    *wire_units(c.admitted.amplitude, c.pulse.duration, c.pulse.pulse_frequency),
                 )
-                for r, a in chunk
+                for c in chunk
             )
-            if self._send(StimulusBatch(commands), now, [r.cyborg_id for r, _ in chunk]):
+            if self._send(StimulusBatch(commands), now, [c.pulse.cyborg_id for c in chunk], chunk):
                 sent += chunk
         return sent
 
@@ -276,18 +303,23 @@ class RadioDriver:
         if self._send(StopAll(), now, []):
             self.stops_sent[reason] += 1
 
-    def _send(self, body, now: float, backpack_ids: list[int]) -> bool:
+    def _send(
+        self, body, now: float, backpack_ids: list[int], pulses: list[Sent] | None = None
+    ) -> bool:
         if not self.open:
             return False
         seq = self._sequence
         self._sequence = (self._sequence + 1) & 0xFFFF
         try:
             self.transport.write(encode(Frame(seq, body, AddressMode.BROADCAST, BROADCAST_ADDRESS)))
-        except LinkError:
-            self._lose_transport(now)
+        except LinkError as exc:
+            self._lose_transport(now, exc)
             return False
         self._last_sent = now
-        self._awaiting[seq] = (now, backpack_ids)
+        lost = self._awaiting.pop(seq, None)  # 65536 frames ago: long expired on any real link
+        if lost is not None:
+            self._unacknowledge(lost)
+        self._awaiting[seq] = (now, backpack_ids, pulses or [])
         for b in backpack_ids:
             self.backpacks[b].frames_sent += 1
         return True
@@ -299,12 +331,14 @@ class RadioDriver:
             self.link_up = True
             self._backoff = self.config.reconnect_min
             sent = self._awaiting.pop(body.acked_sequence, None)
-            if sent is not None:
-                for b in sent[1]:
-                    if body.result is AckResult.OK:
-                        self.backpacks[b].frames_acked += 1
-                    else:
-                        self.backpacks[b].frames_dropped += 1
+            if sent is None:
+                return
+            if body.result is not AckResult.OK:
+                self._unacknowledge(sent)
+                return
+            for b in sent[1]:
+                self.backpacks[b].frames_acked += 1
+            self._applied += [replace(c, acked=now) for c in sent[2]]
         elif isinstance(body, Telemetry) and body.backpack_id in self.backpacks:
             link = self.backpacks[body.backpack_id]
             link.battery_mv, link.link_quality, link.last_telemetry = (
@@ -314,21 +348,31 @@ class RadioDriver:
             )
 
     def _expire_acks(self, now: float) -> None:
-        for seq in [s for s, (t, _) in self._awaiting.items() if now - t > self.config.ack_timeout]:
-            for b in self._awaiting.pop(seq)[1]:
-                self.backpacks[b].frames_dropped += 1
+        timeout = self.config.ack_timeout
+        for seq in [s for s, (t, *_) in self._awaiting.items() if now - t > timeout]:
+            self._unacknowledge(self._awaiting.pop(seq))
+
+    def _unacknowledge(self, sent: tuple[float, list[int], list[Sent]]) -> None:
+        for b in sent[1]:
+            self.backpacks[b].frames_dropped += 1
+        for c in sent[2]:
+            self.backpacks[c.pulse.cyborg_id].unacknowledged += 1
+        self._unacknowledged += sent[2]
 
     def _reconnect(self, now: float) -> None:
         try:
             self.transport.open()
-        except LinkError:
+        except LinkError as exc:
+            self.last_error = str(exc)
             self._next_reconnect = now + self._backoff
             self._backoff = min(self._backoff * 2, self.config.reconnect_max)
             return
+        self.last_error = None
         self.open = True
         self._send(Heartbeat(int(now * 1000) & 0xFFFFFFFF), now, [])
 
-    def _lose_transport(self, now: float) -> None:
+    def _lose_transport(self, now: float, error: LinkError) -> None:
+        self.last_error = str(error)
         if self.open:
             try:
                 self.transport.close()

@@ -1,16 +1,17 @@
-"""backpack_radio node: /swarm/stimulus in, radio frames out; /radio/applied, /radio/status,
+"""backpack_radio node: /swarm/stimulus in, radio frames out; /radio/applied (what the base
+station acknowledged), /radio/unacknowledged (sent, never acknowledged), /radio/status,
 /diagnostics and the /radio/estop service.
 
     ros2 run backpack_radio backpack_radio --ros-args -p transport:=serial \
         -p serial.port:=/dev/ttyACM0
 
 The driver runs on the steady (wall) clock whatever ``use_sim_time`` says: its watchdogs guard
-a real device and must not stop when simulated time does. Published stamps use the node clock.
+a real device and must not stop when simulated time does. Published stamps use the node clock:
+an applied stimulus is stamped when the driver read its ack (within one link tick).
 """
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import replace
 
@@ -24,12 +25,11 @@ from cyborg_common.contract import LinkState
 from cyborg_common.node_main import main_for
 from cyborg_common.parameter import POSITIVE, ParamSpec, in_range, one_of, specs_of
 from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
-from cyborg_common.pulse import Pulse
 from cyborg_common.qos import RELIABLE
 from cyborg_msgs.msg import BackpackStatus, Stimulus
 
-from .driver import DEFAULTS, DriverConfig, driver_from_values
-from .safety import Admitted, Refusal, SafetyConfig
+from .driver import DEFAULTS, DriverConfig, Sent, driver_from_values
+from .safety import Refusal, SafetyConfig
 from .transports import DryRunTransport, SerialTransport, UdpTransport
 
 TRANSPORTS = ("serial", "udp", "dry_run")
@@ -77,6 +77,7 @@ class BackpackRadio(Node):
         self.malformed = 0
 
         self.applied_pub = self.create_publisher(Stimulus, "/radio/applied", RELIABLE)
+        self.unacked_pub = self.create_publisher(Stimulus, "/radio/unacknowledged", RELIABLE)
         self.status_pub = self.create_publisher(BackpackStatus, "/radio/status", RELIABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
         self.create_subscription(Stimulus, "/swarm/stimulus", self._on_stimulus, RELIABLE)
@@ -120,26 +121,34 @@ class BackpackRadio(Node):
     def _send_pending(self) -> None:
         self.destroy_timer(self._send_timer)
         self._send_timer = None
-        self._publish_applied(self.driver.send_pending(time.monotonic()))
+        self.driver.send_pending(time.monotonic())
+        self._publish_outcomes()
 
     def _tick(self) -> None:
-        was_up = self.driver.link_up
-        sent = self.driver.tick(time.monotonic())
+        was_up, error = self.driver.link_up, self.driver.last_error
+        self.driver.tick(time.monotonic())
         # (rclpy fixes a log call's severity at its first use: one call per severity)
         if was_up != self.driver.link_up and self.driver.link_up:
             self.get_logger().info("radio link up")
         elif was_up != self.driver.link_up:
             self.get_logger().warning("radio link down")
-        self._publish_applied(sent)
+        if self.driver.last_error not in (None, error):
+            self.get_logger().error(f"radio transport: {self.driver.last_error}")
+        self._publish_outcomes()
 
-    def _publish_applied(self, sent: list[tuple[Pulse, Admitted]]) -> None:
+    def _publish_outcomes(self) -> None:
+        """Applied (acknowledged) and unacknowledged pulses, each once."""
         stamp = self.get_clock().now().to_msg()
-        for pulse, admitted in sent:
-            self.applied_pub.publish(self._applied(pulse, admitted, stamp))
+        for pub, outcomes in (
+            (self.applied_pub, self.driver.take_applied()),
+            (self.unacked_pub, self.driver.take_unacknowledged()),
+        ):
+            for sent in outcomes:
+                pub.publish(self._outcome(sent, stamp))
 
     @staticmethod
-    def _applied(pulse: Pulse, admitted: Admitted, stamp) -> Stimulus:
-        msg = pulse_msg.fill_msg(Stimulus(), replace(pulse, amplitude=admitted.amplitude))
+    def _outcome(sent: Sent, stamp) -> Stimulus:
+        msg = pulse_msg.fill_msg(Stimulus(), replace(sent.pulse, amplitude=sent.admitted.amplitude))
         msg.header.stamp = stamp
         return msg
 
@@ -166,13 +175,14 @@ class BackpackRadio(Node):
             msg = BackpackStatus(
                 cyborg_id=cid,
                 link_state=int(state),
-                battery=link.battery_mv / 1000 if link.battery_mv is not None else math.nan,
+                battery=link.battery_mv / 1000 if link.battery_mv is not None else 0.0,
                 link_quality=link.link_quality,
                 frames_sent=link.frames_sent,
                 frames_acked=link.frames_acked,
                 frames_dropped=link.frames_dropped,
                 commands_clamped=counters.clamped,
                 commands_refused=sum(counters.refused.values()),
+                commands_unacknowledged=link.unacknowledged,
                 stimulated_time=counters.stimulated_time,
                 estop=self.driver.estop,
             )
@@ -185,6 +195,7 @@ class BackpackRadio(Node):
                 "frames_sent": link.frames_sent,
                 "frames_acked": link.frames_acked,
                 "frames_dropped": link.frames_dropped,
+                "unacknowledged": link.unacknowledged,
                 "clamped": counters.clamped,
                 "stimulated_time_s": f"{counters.stimulated_time:.2f}",
                 **{f"refused_{r.value}": counters.refused[r] for r in Refusal},
@@ -205,6 +216,7 @@ class BackpackRadio(Node):
             "link_losses": self.driver.link_losses,
             "refused_unknown_backpack": self.safety.unknown_refused,
             "malformed_requests": self.malformed,
+            "transport_error": self.driver.last_error or "none",
             **{f"stop_all_{r.value}": n for r, n in self.driver.stops_sent.items()},
             **{f"rx_{k}": n for k, n in self.driver.decoder.errors.items()},
         }

@@ -107,6 +107,12 @@ class StimulusCommand:
         return cls(b, Channel(c), a, d, f)
 
 
+def wire_units(amplitude: float, duration: float, frequency: float) -> tuple[int, int, int]:
+    """A pulse train's amplitude (V), duration (s) and frequency (Hz) as a StimulusCommand
+    carries them: whole mV, ms and Hz."""
+    return round(amplitude * 1000), round(duration * 1000), round(frequency)
+
+
 @dataclass(frozen=True)
 class Stimulus:
     """One pulse train for one backpack."""

@@ -5,6 +5,8 @@ Every command goes through :meth:`SafetyLayer.admit`, whatever asked for it:
 - refused while the e-stop is set, while the link is down (a late pulse is worse than none,
   so nothing is queued), for a backpack the swarm does not define, and for a duration or
   frequency outside the configured limits;
+- refused when its amplitude, duration or frequency would be 0 in the protocol's whole mV, ms
+  and Hz (a 0 Hz train is no stimulus a backpack can give);
 - refused when it would take the backpack's stimulated time over ``duty_limit`` of the last
   ``duty_window`` seconds;
 - amplitude clamped to ``max_amplitude`` (V), which can be configured lower than 2.5 V but never
@@ -25,6 +27,8 @@ from cyborg_common.contract import MAX_AMPLITUDE_V
 from cyborg_common.duty import DutyWindow
 from cyborg_common.parameter import POSITIVE, UNIT_INTERVAL, Check, check_fields, param
 
+from .protocol import wire_units
+
 
 class Refusal(str, Enum):
     """Why a command was refused."""
@@ -36,6 +40,7 @@ class Refusal(str, Enum):
     BAD_COMMAND = (
         "bad_command"  # non-finite or non-positive values, or beyond duration/frequency limits
     )
+    BELOW_RESOLUTION = "below_resolution"  # amplitude, duration or frequency 0 on the wire
 
 
 # A backpack's amplitude may be configured lower than the contract's maximum, never higher.
@@ -136,6 +141,8 @@ class SafetyLayer:
             or frequency > c.max_frequency
         ):
             return Refusal.BAD_COMMAND
+        if 0 in wire_units(min(amplitude, c.max_amplitude), duration, frequency):
+            return Refusal.BELOW_RESOLUTION
         if self.duty[backpack_id].used(now) + duration > c.duty_limit * c.duty_window + 1e-9:
             return Refusal.DUTY_CYCLE
         return None

@@ -7,6 +7,7 @@ The tracker produces them, the radio driver sends them, and ``/radio/applied`` r
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from .contract import StimulusKind
@@ -36,11 +37,19 @@ def fill_msg(msg, pulse: Pulse):
 
 
 def from_msg(msg) -> Pulse:
-    """The pulse a cyborg_msgs/Stimulus asks for; ValueError for a kind the contract lacks."""
+    """The pulse a cyborg_msgs/Stimulus asks for; ValueError for a kind the contract lacks or a
+    non-finite field (none may reach a published message)."""
     try:
         kind = StimulusKind(msg.kind)
     except ValueError as exc:
         raise ValueError(f"unknown stimulus kind {msg.kind}") from exc
+    values = {
+        name: getattr(msg, name)
+        for name in ("amplitude", "duration", "pulse_frequency", "heading_error", "speed")
+    }
+    bad = [name for name, value in values.items() if not math.isfinite(value)]
+    if bad:
+        raise ValueError(f"non-finite {', '.join(bad)}")
     return Pulse(
         msg.cyborg_id,
         kind,

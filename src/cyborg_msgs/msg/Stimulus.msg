@@ -1,11 +1,13 @@
-# One stimulation pulse train for one cyborg. On /swarm/stimulus (what the tracker asks for) and on
-# /radio/applied (what the radio really sent, after its safety layer).
+# One stimulation pulse train for one cyborg. On /swarm/stimulus (what the tracker asks for), on
+# /radio/applied (what the radio sent, after its safety layer, and the base station acknowledged)
+# and on /radio/unacknowledged (sent, but refused or never acknowledged). No field is NaN: the
+# radio refuses a request with a non-finite field.
 
 uint8 KIND_LEFT = 0        # left antenna: the insect turns left
 uint8 KIND_RIGHT = 1       # right antenna: the insect turns right
 uint8 KIND_ACCELERATE = 2  # cerci: the insect runs forward
 
-std_msgs/Header header    # /swarm/stimulus: the stamp of the swarm state it was decided on; /radio/applied: when it was sent
+std_msgs/Header header    # /swarm/stimulus: the stamp of the swarm state it was decided on; /radio/applied: when its ack was read; /radio/unacknowledged: when it was given up
 uint16 cyborg_id
 uint8 kind
 float32 amplitude          # V, never above 2.5

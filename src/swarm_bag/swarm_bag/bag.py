@@ -1,5 +1,7 @@
 """Read a bag, whoever wrote it: a rosbag2 directory (MCAP or SQLite storage, metadata versions
-4 to 9) or a single ``.mcap`` file without ``metadata.yaml``. A bag that cannot be read raises
+4 to 9) or a single ``.mcap`` file without ``metadata.yaml``. A recording cut short (a lone
+``.mcap`` without its summary, a directory of MCAP files without ``metadata.yaml``) is read up to
+its last complete record (:mod:`swarm_bag.recover`). A bag that cannot be read raises
 :class:`BagError` with the reason; a bag with no messages on the requested topics is an error
 too, never a silent empty run.
 
@@ -15,7 +17,7 @@ from __future__ import annotations
 import heapq
 from collections import Counter
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path, PurePath
 
 import yaml
@@ -26,6 +28,7 @@ from rosbags.interfaces import Qos
 from rosbags.rosbag2 import Reader, ReaderError
 from rosbags.rosbag2.metadata import parse_qos
 
+from . import recover
 from .types import typestore
 
 
@@ -63,14 +66,42 @@ class Bag:
         if not self.path.exists():
             raise BagError(f"no bag at {self.path}")
         self.is_lone_mcap = self.path.is_file() and self.path.suffix == ".mcap"
-        if not self.is_lone_mcap and not (self.path / "metadata.yaml").exists():
-            raise BagError(
-                f"{self.path} is neither a rosbag2 directory (no metadata.yaml) nor a .mcap file"
-            )
-        self.topics, self.duration = (
-            self._summary()
-        )  # duration: s between the first and last message
-        self.mcap_files = [self.path] if self.is_lone_mcap else self._mcap_storage_files()
+        # files read by scanning, up to their last complete record: a recording cut short
+        self.unfinished: list[Path] = []
+        if self.is_lone_mcap and not recover.has_summary(self.path):
+            self.unfinished = [self.path]
+        elif not self.is_lone_mcap and not (self.path / "metadata.yaml").exists():
+            self.unfinished = recover.storage_files(self.path) if self.path.is_dir() else []
+            if not self.unfinished:
+                raise BagError(
+                    f"{self.path} is neither a rosbag2 directory (no metadata.yaml) nor a .mcap "
+                    "file"
+                )
+        # duration: s between the first and last message
+        self.topics, self.duration = self._scanned() if self.unfinished else self._summary()
+        if self.unfinished:
+            self.mcap_files = self.unfinished
+        else:
+            self.mcap_files = [self.path] if self.is_lone_mcap else self._mcap_storage_files()
+
+    def _scanned(self) -> tuple[dict[str, Topic], float]:
+        """The topics and duration of the unfinished files, read up to their last complete
+        record."""
+        counts: Counter[str] = Counter()
+        types: dict[str, Topic] = {}
+        times: list[int] = []
+        for path in self.unfinished:
+            scanned = recover.scan(path)
+            if not scanned.is_mcap:
+                raise BagError(f"{path} is not an MCAP file ({scanned.stopped_by})")
+            for cid, c in scanned.channels.items():
+                schema = scanned.schemas.get(c.schema_id)
+                qos = tuple(parse_qos(c.metadata.get("offered_qos_profiles", "")))
+                types.setdefault(c.topic, Topic(c.topic, schema.name if schema else "", 0, qos))
+                counts[c.topic] += scanned.counts[cid]
+            times += [t for t in (scanned.start_ns, scanned.end_ns) if t is not None]
+        topics = {name: replace(t, count=counts[name]) for name, t in types.items()}
+        return topics, (max(times) - min(times)) * 1e-9 if times else 0.0
 
     def _mcap_storage_files(self) -> list[Path]:
         """The directory's MCAP files in order ([] for SQLite or whole-file-compressed storage)."""
@@ -91,11 +122,6 @@ class Bag:
             if self.is_lone_mcap:
                 with self.path.open("rb") as f:
                     summary = make_reader(f).get_summary()
-                if summary is None:
-                    raise BagError(
-                        f"{self.path} has no summary (an unfinished file); record it again or "
-                        "recover it with `mcap recover`"
-                    )
                 stats = summary.statistics
                 counts = dict(stats.channel_message_counts) if stats else {}
                 topics = {
@@ -135,7 +161,12 @@ class Bag:
         wanted = set(topics) if topics else None
         read: Counter[str] = Counter()
         try:
-            if self.mcap_files:
+            if self.unfinished:
+                stream = heapq.merge(
+                    *(_scanned_records(p, wanted) for p in self.unfinished),
+                    key=lambda r: r.timestamp,
+                )
+            elif self.mcap_files:
                 stream = heapq.merge(
                     *(_records(Reader(p), wanted) for p in self.mcap_files),
                     key=lambda r: r.timestamp,
@@ -168,6 +199,14 @@ class Bag:
         missing = [t for t in topics if self.topics.get(t) is None or self.topics[t].count == 0]
         if missing:
             raise BagError(f"{self.path} has no messages on {', '.join(missing)}")
+
+
+def _scanned_records(path: Path, wanted: set[str] | None) -> Iterator[Record]:
+    """The messages of an unfinished MCAP file on the ``wanted`` topics (all if None), read up
+    to its last complete record."""
+    for channel, schema, m in recover.messages(path):
+        if wanted is None or channel.topic in wanted:
+            yield Record(channel.topic, schema.name if schema else "", m.log_time, bytes(m.data))
 
 
 def _records(reader: AnyReader | Reader, wanted: set[str] | None) -> Iterator[Record]:

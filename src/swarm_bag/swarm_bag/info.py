@@ -22,6 +22,11 @@ def main(argv: list[str] | None = None) -> None:
     total = sum(t.count for t in bag.topics.values())
     print(f"Bag:        {bag.path}")
     print(f"Storage:    {'mcap (lone file)' if bag.is_lone_mcap else 'rosbag2'}")
+    if bag.unfinished:
+        print(
+            "Unfinished: a recording cut short, read up to its last complete record"
+            + ("" if bag.is_lone_mcap else f"; `swarm_bag reindex {bag.path}` completes it")
+        )
     if bag.mcap_files and not bag.is_lone_mcap:
         print(f"Files:      {', '.join(p.name for p in bag.mcap_files)}")
     print(f"Duration:   {duration:.3f} s")

@@ -194,11 +194,15 @@ def node(
 
 
 def sim_graph(
-    exp: SimExperiment, bag: Path | None = None, base_station_port: int = 0
+    exp: SimExperiment,
+    bag: Path | None = None,
+    base_station_port: int = 0,
+    radio_port: int = 0,
 ) -> list[NodeSpec]:
     """The simulated experiment: recorder (when ``bag`` is given), bridge, planners, tracker, radio
     on the simulated base station and, last, arena_sim, which holds the world at t = 0 until the
-    bridge (and the recorder) take its mocap."""
+    bridge (and the recorder) take its mocap. The base station listens on ``base_station_port``
+    and answers the radio's ``radio_port`` only (both UDP on loopback; unused headless)."""
     arena = exp.loaded_arena
     gx, gy, radius = exp.goal
     sim = {"use_sim_time": True, "swarm.size": exp.cyborgs}
@@ -209,6 +213,7 @@ def sim_graph(
         "seed": exp.seed,
         "real_time_factor": exp.real_time_factor,
         "base_station.port": base_station_port,
+        "base_station.driver_port": radio_port,
         "start.mocap_subscribers": 2 if bag else 1,
     }
     recorder = [node(RECORDER, {"use_sim_time": True}, ("-a", "-o", str(bag)))] if bag else []
@@ -218,7 +223,15 @@ def sim_graph(
         node(PLANNERS, {**sim, "algorithm": exp.algorithm, **goal}),
         node(LEADER, {**sim, **goal}),
         node(TRACKER, sim),
-        node(RADIO, {**sim, "transport": "udp", "udp.remote_port": base_station_port}),
+        node(
+            RADIO,
+            {
+                **sim,
+                "transport": "udp",
+                "udp.remote_port": base_station_port,
+                "udp.local_port": radio_port,
+            },
+        ),
         node(ARENA_SIM, world),
     ]
 

@@ -188,7 +188,8 @@ class HeadlessGraph:
         if not self.publish_on_frame and self.state_timer.due(t):
             self._publish_state(t)
         if self.radio_timer.due(t):
-            self._record_sent(t, self.driver.tick(t))
+            self.driver.tick(t)
+            self._record_applied(t)
         return result
 
     def _publish_state(self, t: float) -> None:
@@ -209,10 +210,16 @@ class HeadlessGraph:
                     self.driver.submit(self.deliver_pulse(pulse), t)
                     decided = True
         if decided:
-            self._record_sent(t, self.driver.send_pending(t))
+            self.driver.send_pending(t)
+            self._record_applied(t)
 
-    def _record_sent(self, t: float, sent: list[tuple[Pulse, object]]) -> None:
-        self.record.applied += [(t, p.cyborg_id, p.duration, int(p.kind)) for p, _ in sent]
+    def _record_applied(self, t: float) -> None:
+        """What /radio/applied carries: the pulses the base station acknowledged, at the time the
+        driver read the ack."""
+        self.record.applied += [
+            (t, s.pulse.cyborg_id, s.pulse.duration, int(s.pulse.kind))
+            for s in self.driver.take_applied()
+        ]
 
     # --- the hops between nodes: in memory here; a subclass may put each through its message ---
 

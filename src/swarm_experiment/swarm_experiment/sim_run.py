@@ -27,7 +27,7 @@ from .metrics import IN_GOAL_AREA
 from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
 from .report import run_from_bag, write_report
 
-__all__ = ["free_udp_port", "main"]
+__all__ = ["free_udp_port", "free_udp_ports", "main"]
 
 EXIT_FAILED, EXIT_USAGE = 1, 2
 DDS_PORT_BASE, DDS_PORTS_PER_DOMAIN = (
@@ -37,8 +37,14 @@ DDS_PORT_BASE, DDS_PORTS_PER_DOMAIN = (
 
 
 def free_udp_port() -> int:
-    """A free loopback UDP port for the base station, below the ephemeral range and outside this
-    domain's DDS ports, so that no socket the nodes open before arena_sim binds it can take it.
+    """One port of :func:`free_udp_ports`."""
+    return free_udp_ports(1)[0]
+
+
+def free_udp_ports(count: int) -> list[int]:
+    """``count`` distinct free loopback UDP ports (the base station's, the radio's), below the
+    ephemeral range and outside this domain's DDS ports, so that no socket the nodes open before
+    they bind them can take them.
     """
     try:
         ephemeral = int(Path("/proc/sys/net/ipv4/ip_local_port_range").read_text().split()[0])
@@ -46,6 +52,7 @@ def free_udp_port() -> int:
         ephemeral = 32768
     base = DDS_PORT_BASE + DDS_PORTS_PER_DOMAIN * int(os.environ.get("ROS_DOMAIN_ID") or 0)
     below = range(max(1024, ephemeral - 12768), ephemeral)
+    ports: list[int] = []
     for port in random.sample(below, min(500, len(below))):
         if base <= port < base + DDS_PORTS_PER_DOMAIN:
             continue
@@ -54,8 +61,10 @@ def free_udp_port() -> int:
                 s.bind(("127.0.0.1", port))
             except OSError:
                 continue
-        return port
-    raise OSError("no free UDP port for the base station")
+        ports.append(port)
+        if len(ports) == count:
+            return ports
+    raise OSError(f"not {count} free UDP ports for the base station and the radio")
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -102,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{exp.duration:g} s at x{exp.real_time_factor:g} -> {out}",
             flush=True,
         )
-    nodes = sim_graph(exp, out / "bag", free_udp_port())
+    nodes = sim_graph(exp, out / "bag", *free_udp_ports(2))
     logs = out / "logs"
     try:
         with ProcessGraph(logs) as graph:
