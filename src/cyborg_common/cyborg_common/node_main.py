@@ -6,7 +6,8 @@ RuntimeError when the signal lands during a message take).
 Every executable of the project goes through :func:`run_nodes`, so that shutdown is handled in
 one place: nodes are destroyed (their ``destroy_node`` releases sockets, files and ports), the
 context is shut down, and a start-up configuration error (:class:`ParameterError`) becomes one
-clear line and exit code 2 instead of a traceback.
+clear line and exit code 2 instead of a traceback. Every node it runs beats a heartbeat on
+/diagnostics (:mod:`cyborg_common.heartbeat`).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, Si
 from rclpy.node import Node
 
 from .config import ConfigError
+from .heartbeat import start_heartbeat
 
 EXIT_OK = 0
 EXIT_BAD_PARAMETERS = 2
@@ -40,6 +42,7 @@ def run_nodes(
         made = make_nodes()
         nodes = [made] if isinstance(made, Node) else list(made)
         for node in nodes:
+            start_heartbeat(node)
             executor.add_node(node)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):

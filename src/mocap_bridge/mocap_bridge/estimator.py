@@ -136,6 +136,7 @@ class BodyTrack:
         self.last_stamp = -math.inf  # s, pose time of the last valid pose
         self.last_receive = -math.inf  # s, bridge time it was received
         self.step_run: tuple[float, float] | None = None  # (first receive s, last stamp s)
+        self.clock_steps = 0  # times re-acquired on a mocap clock that stepped back
         self.accepted = 0
         self.rejected: Counter[Rejection] = Counter()
         self.receive_times: deque[float] = deque()  # for the frame rate
@@ -226,6 +227,7 @@ class SwarmEstimator:
             track, stamp, receive_time
         ):
             track.last_stamp, track.last_receive = -math.inf, -math.inf  # re-acquired below
+            track.clock_steps += 1
             reason = self._check(track, stamp, receive_time, position, orientation, frame_id)
         if reason is not None:
             track.rejected[reason] += 1

@@ -112,10 +112,15 @@ class MocapBridge(Node):
             # before this pose enters the estimate (bodies' topics may deliver out of order).
             self._publish()
             self._frame_published = True
+        track = self.estimator.tracks.get(body)
+        steps = track.clock_steps if track else 0
         reason = self.estimator.add_pose(body, stamp, self._now(), position, orientation, frame_id)
         if reason is not None:
             self._warn(body, reason)
             return
+        if track.clock_steps != steps:
+            self.get_logger().warning(f"the mocap clock stepped back: {body} re-acquired")
+            self._frame_stamp = -math.inf  # frames are told apart on the new clock from now on
         if self.on_frame:
             self._frame_step(body, stamp)
 
@@ -196,6 +201,7 @@ class MocapBridge(Node):
                 ("rate_hz", f"{rate:.1f}"),
                 ("accepted", str(track.accepted)),
                 ("staleness_s", f"{now - track.last_receive:.3f}" if track.accepted else "inf"),
+                ("clock_steps", str(track.clock_steps)),
             ]
             values += [
                 (f"dropped_{r.value}", str(track.rejected[r]))

@@ -25,6 +25,7 @@ from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmState
 
 from .tracker import DEFAULTS, PlanInput, TrackerParams, tracker_from_values
 
+PLANNER_SILENT = "planner silent"
 SPECS = (
     ParamSpec("diagnostics_rate", "Hz of /diagnostics", POSITIVE),
     *specs_of(TrackerParams),
@@ -45,6 +46,8 @@ class StimTracker(Node):
         self._state: SwarmArrays | None = None
         self._state_received = -math.inf
         self.bad_states = 0
+        self.bad_plans = 0
+        self._silent: set[int] = set()  # cyborgs whose planner went silent, as last reported
         self.stim_pub = self.create_publisher(Stimulus, "/swarm/stimulus", RELIABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
         self.create_subscription(SwarmState, "/swarm/state", self._on_state, RELIABLE)
@@ -69,7 +72,14 @@ class StimTracker(Node):
 
     def _on_plan(self, msg: MotionPlan) -> None:
         now = self._now()
-        self.tracker.update_plan(plan_input(msg, now))
+        if not self.tracker.update_plan(plan_input(msg, now)):
+            self.bad_plans += 1
+            self.get_logger().warning(
+                f"dropped a plan of cyborg {msg.cyborg_id} with a non-finite orientation or "
+                f"target ({self.bad_plans} so far)",
+                throttle_duration_sec=5.0,
+            )
+            return
         pulse = self.tracker.decide(msg.cyborg_id, self._state, self._state_received, now)
         if pulse is not None:
             out = pulse_msg.fill_msg(Stimulus(), pulse)
@@ -81,6 +91,8 @@ class StimTracker(Node):
         now = self._now()
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
+        silent = {cid for cid in self.tracker.counters if self.tracker.planner_silent(cid, now)}
+        self._report_silence(silent)
         for cid, c in self.tracker.counters.items():
             values = {
                 "pulses_left": c.pulses[StimulusKind.LEFT],
@@ -94,14 +106,36 @@ class StimTracker(Node):
             }
             arr.status.append(
                 DiagnosticStatus(
-                    level=DiagnosticStatus.OK,
+                    level=DiagnosticStatus.WARN if cid in silent else DiagnosticStatus.OK,
                     name=f"stim_tracker: cyborg {cid}",
                     hardware_id=str(cid),
-                    message="",
+                    message=PLANNER_SILENT if cid in silent else "planned",
                     values=[KeyValue(key=k, value=str(x)) for k, x in values.items()],
                 )
             )
+        arr.status.append(
+            DiagnosticStatus(
+                level=DiagnosticStatus.WARN if silent else DiagnosticStatus.OK,
+                name="stim_tracker: planners",
+                message=f"{len(silent)} of {len(self.tracker.counters)} without a fresh plan",
+                values=[
+                    KeyValue(key="silent", value=" ".join(map(str, sorted(silent)))),
+                    KeyValue(key="dropped_plans", value=str(self.bad_plans)),
+                    KeyValue(key="dropped_states", value=str(self.bad_states)),
+                ],
+            )
+        )
         self.diag_pub.publish(arr)
+
+    def _report_silence(self, silent: set[int]) -> None:
+        """Log when planners fall silent (no plan for plan_timeout) and when they resume."""
+        if silent - self._silent and self.tracker.started is not None:
+            ids = " ".join(map(str, sorted(silent - self._silent)))
+            self.get_logger().warning(f"{PLANNER_SILENT}: no fresh plan for cyborgs {ids}")
+        if self._silent - silent:
+            ids = " ".join(map(str, sorted(self._silent - silent)))
+            self.get_logger().info(f"plans resumed for cyborgs {ids}")
+        self._silent = silent
 
 
 def plan_input(msg: MotionPlan, received: float) -> PlanInput:

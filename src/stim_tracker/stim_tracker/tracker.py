@@ -113,10 +113,14 @@ class Tracker:
         self.duty = {i: DutyWindow(params.duty_window) for i in cyborg_ids}
         self.started = None  # s, first step: the start of the autonomy accounting
 
-    def update_plan(self, plan: PlanInput) -> None:
-        """Keep the newest plan of a cyborg of the swarm (others are ignored)."""
+    def update_plan(self, plan: PlanInput) -> bool:
+        """Keep the newest plan of a cyborg of the swarm (others are ignored); False for a plan
+        with a non-finite orientation or target, which is dropped."""
+        if not all(map(math.isfinite, (plan.desired_orientation, *plan.target_position))):
+            return False
         if plan.cyborg_id in self.counters:
             self.plans[plan.cyborg_id] = plan
+        return True
 
     def decide(
         self, cyborg_id: int, state: SwarmArrays | None, state_received: float, now: float
@@ -201,6 +205,12 @@ class Tracker:
         refractory = self.params.refractory if self.params.hardware_protection else 0.0
         self._busy_until[pulse.cyborg_id] = now + pulse.duration + refractory
         self.duty[pulse.cyborg_id].add(now, pulse.duration)
+
+    def planner_silent(self, cid: int, now: float) -> bool:
+        """Whether ``cid`` has no plan fresher than ``plan_timeout``: its planner went silent (or
+        never spoke)."""
+        plan = self.plans.get(cid)
+        return plan is None or now - plan.received > self.params.plan_timeout
 
     def autonomy(self, cid: int, now: float) -> float:
         """Degree of autonomy so far: share of the time since the first step without stimulation."""

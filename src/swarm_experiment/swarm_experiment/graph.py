@@ -68,16 +68,19 @@ class NodeKind:
     executable: str
     defaults: Defaults | None  # its section of config/ (None: not a core's node)
     ready: str  # what its log says once it serves
+    # restarted by the supervisor when it exits: not the recorder (it refuses to overwrite its bag,
+    # whose files stay readable) nor the simulated world (a new one would start again at t = 0)
+    restartable: bool = True
 
 
 KINDS = {
-    RECORDER: NodeKind("swarm_bag", "record", None, "recording"),
+    RECORDER: NodeKind("swarm_bag", "record", None, "recording", restartable=False),
     BRIDGE: NodeKind("mocap_bridge", "mocap_bridge", BRIDGE_DEFAULTS, "bridging"),
     PLANNERS: NodeKind("tgi_planner", "swarm_planners", HOST_DEFAULTS, "planning"),
     LEADER: NodeKind("tgi_planner", "leader_planner", LEADER_DEFAULTS, "leading to"),
     TRACKER: NodeKind("stim_tracker", "stim_tracker", TRACKER_DEFAULTS, "tracking"),
     RADIO: NodeKind("backpack_radio", "backpack_radio", RADIO_DEFAULTS, "radio over"),
-    ARENA_SIM: NodeKind("arena_sim", "arena_sim", ARENA_DEFAULTS, "world started"),
+    ARENA_SIM: NodeKind("arena_sim", "arena_sim", ARENA_DEFAULTS, "world started", False),
 }
 
 
@@ -95,6 +98,7 @@ class NodeSpec:
     params_files: tuple[Path, ...] = ()  # --params-file, over the config/ defaults
     defaults: Defaults | None = None  # its section of config/ (None: not a core's node)
     ready: str = ""  # what its log says once it serves
+    restartable: bool = True  # the supervisor restarts it when it exits (NodeKind.restartable)
 
     def argv(self) -> list[str]:
         """The executable's arguments: ``arguments``, then ``--ros-args`` with files and
@@ -190,6 +194,7 @@ def node(
         params_files,
         kind.defaults,
         kind.ready,
+        kind.restartable,
     )
 
 

@@ -5,6 +5,11 @@ Stopping is SIGINT to the process group (every node exits cleanly on it), then S
 grace period, naming the node that needed it; one by one, so the recorder (started first)
 closes its bag last, on a quiet machine. A :class:`ProcessGraph` is a context manager: whatever
 ends the block (an error, Ctrl-C, SIGTERM through :func:`stop_on_sigterm`), no child outlives it.
+
+Supervision (:meth:`ProcessGraph.supervise`): a node that exits while the graph runs is restarted
+with the same arguments, at most ``max_restarts`` times, each restart said on stderr and logged to
+its own file; a node that is not restartable, or exits once more, ends the supervision and calls
+its ``on_failure``, so the run stops instead of going on without it.
 """
 
 from __future__ import annotations
@@ -13,6 +18,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -34,6 +40,8 @@ __all__ = [
 
 STOP_GRACE = 20.0  # s a node may take to exit after SIGINT before it is killed
 READY_TIMEOUT = 30.0  # s a node may take to say it is up
+MAX_RESTARTS = 3  # restarts of one node before the supervisor gives up on the run
+SUPERVISION_PERIOD = 0.2  # s between the supervisor's looks at the processes
 
 
 class GraphError(RuntimeError):
@@ -66,6 +74,7 @@ class NodeProcess:
     ):
         self.argv, self.log_path, self.label = list(argv), log_path, label
         self.killed = False
+        self.stopping = False  # stop() was called: its exit is expected
         self._log = open(log_path, "wb")
         self.popen = subprocess.Popen(
             self.argv,
@@ -130,6 +139,7 @@ class NodeProcess:
         """SIGINT, then SIGKILL after ``timeout`` s (``killed`` then says so); the exit code.
         Stopping a stopped process only returns its code.
         """
+        self.stopping = True
         if self._log.closed:
             return self.popen.returncode
         if self.running:
@@ -157,10 +167,19 @@ class ProcessGraph:
         self.env = {**os.environ, **(env or {})}
         self.grace = grace
         self.processes: list[NodeProcess] = []
+        self.specs: dict[str, NodeSpec] = {}  # label -> the node a process runs
+        self.restarts: dict[str, int] = {}  # node name -> times restarted
+        self.supervision_failed: str | None = None  # why the supervisor gave up, once it did
+        self._lock = threading.Lock()
+        self._supervising = threading.Event()
+        self._supervisor: threading.Thread | None = None
 
-    def start(self, spec: NodeSpec) -> NodeProcess:
+    def start(self, spec: NodeSpec, label: str | None = None) -> NodeProcess:
         """Start one node of the graph as ``ros2 run`` would."""
-        return self.start_command(command(spec.package, spec.executable, spec.argv()), spec.name)
+        label = label or spec.name
+        proc = self.start_command(command(spec.package, spec.executable, spec.argv()), label)
+        self.specs[label] = spec
+        return proc
 
     def start_command(
         self,
@@ -186,8 +205,59 @@ class ProcessGraph:
                 proc.wait_for_output(spec.ready, timeout)
         return started
 
+    def supervise(
+        self,
+        max_restarts: int = MAX_RESTARTS,
+        on_failure: Callable[[str], None] | None = None,
+        period: float = SUPERVISION_PERIOD,
+    ) -> None:
+        """Watch the nodes from a thread until :meth:`stop` (see the module docstring);
+        ``on_failure`` gets the reason when the supervisor gives up."""
+
+        def watch() -> None:
+            while self._supervising.wait(period) is False:
+                reason = self._look(max_restarts)
+                if reason:
+                    self.supervision_failed = reason
+                    print(f"supervisor: {reason}", file=sys.stderr, flush=True)
+                    if on_failure is not None:
+                        on_failure(reason)
+                    return
+
+        self._supervisor = threading.Thread(target=watch, name="supervisor", daemon=True)
+        self._supervisor.start()
+
+    def _look(self, max_restarts: int) -> str | None:
+        """Restart the nodes that exited; why supervision cannot go on, if it cannot."""
+        with self._lock:
+            for i, proc in enumerate(self.processes):
+                spec = self.specs.get(proc.label)
+                if spec is None or proc.running or proc.stopping:
+                    continue
+                code = proc.popen.returncode
+                done = self.restarts.get(spec.name, 0)
+                if not spec.restartable:
+                    return f"{spec.name} exited ({code}) and cannot be restarted"
+                if done >= max_restarts:
+                    return f"{spec.name} exited ({code}) after {done} restarts; giving up"
+                proc.stop()  # close its log
+                self.restarts[spec.name] = done + 1
+                fresh = self.start(spec, f"{spec.name}.restart{done + 1}")
+                self.processes.remove(fresh)
+                self.processes[i] = fresh  # in its place: the stop order stays the start order
+                print(
+                    f"supervisor: {spec.name} exited ({code}); restarted ({done + 1} of "
+                    f"{max_restarts}), log {fresh.log_path}",
+                    file=sys.stderr,
+                    flush=True,
+                )
+        return None
+
     def stop(self) -> list[str]:
         """Stop every process in reverse start order; the labels of those that had to be killed."""
+        self._supervising.set()
+        if self._supervisor is not None and self._supervisor is not threading.current_thread():
+            self._supervisor.join()
         killed = []
         for proc in reversed(self.processes):
             was_killed = proc.killed

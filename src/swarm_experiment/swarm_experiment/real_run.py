@@ -96,12 +96,12 @@ def main(argv: list[str] | None = None) -> int:
                 f"real_run: running ({args.algorithm}); Ctrl-C to stop. Logs: {out / 'logs'}",
                 flush=True,
             )
+            graph.supervise()  # a node that exits is restarted (bounded), said on stderr
             deadline = time.monotonic() + args.duration if args.duration > 0 else float("inf")
-            while time.monotonic() < deadline and all(p.running for p in graph.processes):
+            while time.monotonic() < deadline and not graph.supervision_failed:
                 time.sleep(0.1)
-            stopped = [p.label for p in graph.processes if not p.running]
-            if stopped:
-                print(f"real_run: {', '.join(stopped)} exited; stopping the graph", file=sys.stderr)
+            if graph.supervision_failed:
+                print(f"real_run: {graph.supervision_failed}; stopping the graph", file=sys.stderr)
                 code = EXIT_FAILED
     except GraphError as exc:
         print(f"real_run: {exc}", file=sys.stderr)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import os
 import random
+import signal
 import socket
 import subprocess
 import sys
@@ -117,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
         with ProcessGraph(logs) as graph:
             graph.start_all([n for n in nodes if n.name != ARENA_SIM])
             graph.start_all([n for n in nodes if n.name == ARENA_SIM])
-            if not monitor(exp, logs / "monitor.log", args.quiet):
+            if not monitor(exp, logs / "monitor.log", args.quiet, graph):
                 return EXIT_FAILED
     except GraphError as exc:
         print(f"sim_run: {exc}", file=sys.stderr)
@@ -151,9 +152,10 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def monitor(exp: SimExperiment, log: Path, quiet: bool) -> bool:
+def monitor(exp: SimExperiment, log: Path, quiet: bool, graph: ProcessGraph) -> bool:
     """Follow the run in the foreground until it is over (its progress bar on stderr, its verdict
-    on stdout and in ``log``); whether it ended as a run should.
+    on stdout and in ``log``), with ``graph`` supervised meanwhile (a node that exits is
+    restarted; one that cannot be ends the run); whether it ended as a run should.
     """
     gx, gy, radius = exp.goal
     argv = command(
@@ -175,11 +177,15 @@ def monitor(exp: SimExperiment, log: Path, quiet: bool) -> bool:
     )
     with open(log, "w") as f:
         proc = subprocess.Popen(argv, stdout=subprocess.PIPE, text=True)
+        graph.supervise(on_failure=lambda _reason: proc.send_signal(signal.SIGINT))
         for line in proc.stdout:
             f.write(line)
             if not quiet:
                 print(line, end="", flush=True)
         code = proc.wait()
+    if graph.supervision_failed:
+        print(f"sim_run: stopped: {graph.supervision_failed}", file=sys.stderr)
+        return False
     if code != 0:
         print(f"sim_run: the monitor ended the run with code {code} (see {log})", file=sys.stderr)
     return code == 0

@@ -1,0 +1,52 @@
+"""Every node's heartbeat on /diagnostics: one status a second, on the steady clock, so a node
+that is alive says so even while simulated time stands still, and one that hangs or dies falls
+silent. :func:`cyborg_common.node_main.run_nodes` starts it for every node it runs.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from .qos import RELIABLE
+
+__all__ = ["HEARTBEAT_PERIOD", "heartbeat_name", "start_heartbeat"]
+
+HEARTBEAT_PERIOD = 1.0  # s between a node's heartbeats (steady clock)
+
+
+def heartbeat_name(node_name: str) -> str:
+    """The diagnostic status name of a node's heartbeat."""
+    return f"{node_name}: heartbeat"
+
+
+def start_heartbeat(node: Node) -> None:
+    """Publish ``node``'s heartbeat on /diagnostics every :data:`HEARTBEAT_PERIOD` s: its uptime,
+    process id and beat count."""
+    publisher = node.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
+    started = time.monotonic()
+    beats = 0
+
+    def beat() -> None:
+        nonlocal beats
+        beats += 1
+        arr = DiagnosticArray()
+        arr.header.stamp = node.get_clock().now().to_msg()
+        uptime = time.monotonic() - started
+        values = {"uptime_s": f"{uptime:.1f}", "pid": os.getpid(), "beat": beats}
+        arr.status.append(
+            DiagnosticStatus(
+                level=DiagnosticStatus.OK,
+                name=heartbeat_name(node.get_name()),
+                message="alive",
+                hardware_id=node.get_fully_qualified_name(),
+                values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
+            )
+        )
+        publisher.publish(arr)
+
+    node.create_timer(HEARTBEAT_PERIOD, beat, clock=Clock(clock_type=ClockType.STEADY_TIME))
