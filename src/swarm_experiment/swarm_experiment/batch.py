@@ -26,6 +26,7 @@ import json
 import logging
 import subprocess
 import sys
+import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -46,6 +47,8 @@ from .headless import HeadlessGraph
 from .metrics import IN_GOAL_AREA, MEASURES, RunData, compute_metrics
 
 RETRIES = 2  # a trial whose worker fails or is lost runs again at most this often
+NO_WORKER_TIMEOUT = 120.0  # s the cluster may have no worker at all before the batch gives up
+WAIT_POLL = 5.0  # s between looks at the cluster while no trial finishes
 EVENT_SHARES = {  # a time to an event: the share of runs where it happened
     "leader_time_to_goal_s": "leader_reached_goal_fraction",
     "time_to_gathered_s": "gathered_fraction",
@@ -130,12 +133,13 @@ def run_headless(
     trials: Sequence[Trial], jobs: int, scheduler: str | None
 ) -> Iterator[tuple[Trial, dict, RunData | None]]:
     """Each trial with its outcome, as it finishes: on the cluster at ``scheduler``, on a local
-    cluster of ``jobs`` workers, or (``jobs`` 0) in this process."""
+    cluster of ``jobs`` workers, or (``jobs`` 0) in this process. A cluster left without any
+    worker for ``NO_WORKER_TIMEOUT`` s is a RuntimeError, not a wait without end."""
     if jobs <= 0 and not scheduler:
         for trial in trials:
             yield trial, *headless_trial(trial)
         return
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import Client, LocalCluster, wait
 
     cluster = (
         None
@@ -150,8 +154,21 @@ def run_headless(
     )
     with Client(scheduler or cluster) as client:
         futures = {client.submit(headless_trial, t, retries=RETRIES, pure=False): t for t in trials}
-        for future in as_completed(futures):
-            yield futures[future], *future.result()
+        pending, seen_worker = set(futures), time.monotonic()
+        while pending:
+            try:
+                done, pending = wait(pending, timeout=WAIT_POLL, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                if client.scheduler_info()["workers"]:
+                    seen_worker = time.monotonic()
+                elif time.monotonic() - seen_worker > NO_WORKER_TIMEOUT:
+                    raise RuntimeError(
+                        f"the Dask cluster has had no worker for {NO_WORKER_TIMEOUT:g} s; "
+                        f"{len(pending)} trials did not run"
+                    ) from None
+                continue
+            for future in done:
+                yield futures[future], *future.result()
     if cluster is not None:
         cluster.close()
 
