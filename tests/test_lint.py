@@ -30,6 +30,7 @@ ROSDEP_KEY = {
     "pymunk": "python3-pymunk-pip",
     "rosbags": "python3-rosbags-pip",
     "mcap": "python3-mcap-pip",
+    "foxglove": "python3-foxglove-sdk-pip",
 }
 
 

@@ -20,6 +20,8 @@ setup(
     entry_points={
         "console_scripts": [
             "topic_check = cyborg_common.topic_check:main",
+            "estop = cyborg_common.operator_tools:estop_main",
+            "goal = cyborg_common.operator_tools:goal_main",
         ],
     },
 )

@@ -14,6 +14,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/BackpackStatus.msg"
   "msg/ArenaEvent.msg"
   "msg/MocapFrame.msg"
+  "msg/SwarmMetrics.msg"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 

@@ -18,6 +18,7 @@ setup(
             "play = swarm_bag.player:main",
             "info = swarm_bag.info:main",
             "reindex = swarm_bag.reindex:main",
+            "live_view = swarm_bag.live_view:main",
         ],
     },
 )

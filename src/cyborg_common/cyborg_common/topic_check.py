@@ -1,6 +1,7 @@
 """topic_check: is a feed live? Waits for topics and measures their rates.
 
     topic_check [--timeout S] [--window S] [--min-rate HZ] TOPIC [TOPIC ...]
+    topic_check --all [--window S]        every live topic with its type and rate
 
 Exits 0 when every topic has a publisher and arrives at least at ``--min-rate`` over a
 measuring window, 1 otherwise, printing one line per topic. ros2cli's ``ros2 topic hz`` is not
@@ -26,7 +27,10 @@ from .interfaces import message_class
 def parse_args(argv: list[str]) -> argparse.Namespace:
     """The command line's options."""
     ap = argparse.ArgumentParser(prog="topic_check", description=__doc__.split("\n\n")[0])
-    ap.add_argument("topics", nargs="+")
+    ap.add_argument("topics", nargs="*")
+    ap.add_argument(
+        "--all", action="store_true", help="list every topic with a publisher, type and rate"
+    )
     ap.add_argument(
         "--timeout", type=float, default=10.0, help="s to wait for publishers (default 10)"
     )
@@ -39,7 +43,26 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         default=0.0,
         help="Hz each topic must reach (default: any message)",
     )
-    return ap.parse_args(argv)
+    args = ap.parse_args(argv)
+    if not args.all and not args.topics:
+        ap.error("name topics or give --all")
+    return args
+
+
+DISCOVERY_SETTLE = 1.0  # s of discovery before --all lists what it found
+
+
+def live_topics(node: Node) -> dict[str, str]:
+    """Every topic with a publisher and its type, after :data:`DISCOVERY_SETTLE` s of discovery
+    (but /rosout and /parameter_events, which every node has)."""
+    end = time.monotonic() + DISCOVERY_SETTLE
+    while time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    return {
+        topic: types[0]
+        for topic, types in sorted(node.get_topic_names_and_types())
+        if topic not in ("/rosout", "/parameter_events") and node.count_publishers(topic) > 0
+    }
 
 
 def check(node: Node, topics: list[str], timeout: float, window: float) -> dict[str, float]:
@@ -85,6 +108,13 @@ def main(argv: list[str] | None = None) -> None:
     node = Node("topic_check")
     ok = False
     try:
+        if args.all:
+            types = live_topics(node)
+            rates = check(node, list(types), args.window, args.window)
+            width = max(map(len, types), default=0)
+            for topic, rate in rates.items():
+                print(f"{topic:<{width}}  {types[topic]:<40} {rate:7.1f} Hz")
+            sys.exit(0)
         rates = check(node, args.topics, args.timeout, args.window)
         ok = True
         for topic, rate in rates.items():

@@ -24,7 +24,7 @@ from pathlib import Path
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -34,14 +34,12 @@ from rosbags.interfaces import (
     QosTime,
 )
 
-from cyborg_common.interfaces import message_class
 from cyborg_common.node_main import main_for
 from cyborg_common.params import ParameterError
 
+from .discovery import TopicDiscovery, subscription_qos
 from .types import typestore
 from .writer import BagWriter, WriterError
-
-EXCLUDED = {"/rosout", "/parameter_events"}
 
 
 def to_bag_qos(profile: QoSProfile) -> Qos:
@@ -61,18 +59,6 @@ def to_bag_qos(profile: QoSProfile) -> Qos:
         liveliness=QosLiveliness(int(profile.liveliness)),
         liveliness_lease_duration=time(profile.liveliness_lease_duration),
         avoid_ros_namespace_conventions=profile.avoid_ros_namespace_conventions,
-    )
-
-
-def subscription_qos(offered: list[QoSProfile]) -> QoSProfile:
-    """The QoS that receives from every offering publisher."""
-    best_effort = any(p.reliability == ReliabilityPolicy.BEST_EFFORT for p in offered)
-    latched = any(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST,
-        depth=1000,
-        reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
     )
 
 
@@ -110,12 +96,11 @@ class Recorder(Node):
 
     def __init__(self, args: argparse.Namespace):
         super().__init__("swarm_bag_recorder")
-        self.wanted = None if args.all else set(args.topics)
         try:
             self.writer = BagWriter(Path(args.output), typestore(), args.max_bag_duration)
         except (WriterError, OSError) as exc:
             raise ParameterError(str(exc)) from None
-        self.seen: set[str] = set()  # topics recorded, or skipped with a warning
+        self.discovery = TopicDiscovery(self, None if args.all else set(args.topics))
         # wall-time timers: with use_sim_time a held or not yet started /clock must not stop
         # discovery (arena_sim waits for the recorder's subscriptions before it starts the clock)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -123,41 +108,23 @@ class Recorder(Node):
         self.create_timer(args.flush, self._flush, clock=wall)
         self._discover()
         self.get_logger().info(
-            f"recording {'all topics' if self.wanted is None else sorted(self.wanted)} to "
-            f"{args.output}"
+            f"recording {'all topics' if args.all else sorted(args.topics)} to {args.output}"
         )
 
     def _discover(self) -> None:
-        for topic, types in self.get_topic_names_and_types():
-            if (
-                topic in self.seen
-                or topic in EXCLUDED
-                or (self.wanted is not None and topic not in self.wanted)
-            ):
-                continue
-            publishers = self.get_publishers_info_by_topic(topic)
-            if not publishers:
-                continue
-            self.seen.add(topic)
-            msgtype = types[0]
+        for found in self.discovery.new_topics():
             try:
-                msg_class = message_class(msgtype)
-            except (ImportError, AttributeError, ValueError):
-                self.get_logger().warning(
-                    f"cannot record {topic}: its type {msgtype} is not installed here"
+                self.writer.add_topic(
+                    found.topic, found.msgtype, [to_bag_qos(q) for q in found.offered]
                 )
-                continue
-            offered = [p.qos_profile for p in publishers]
-            try:
-                self.writer.add_topic(topic, msgtype, [to_bag_qos(q) for q in offered])
             except Exception as exc:  # rosbags' type registry: an unknown message definition
-                self.get_logger().warning(f"cannot record {topic} ({msgtype}): {exc}")
+                self.get_logger().warning(f"cannot record {found.topic} ({found.msgtype}): {exc}")
                 continue
             self.create_subscription(
-                msg_class,
-                topic,
-                lambda data, t=topic: self._write(t, data),
-                subscription_qos(offered),
+                found.msg_class,
+                found.topic,
+                lambda data, t=found.topic: self._write(t, data),
+                subscription_qos(found.offered),
                 raw=True,
             )
 

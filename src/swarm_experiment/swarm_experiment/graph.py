@@ -25,12 +25,14 @@ from cyborg_common.config import Defaults, params_file_values
 from cyborg_common.swarm import DEFAULTS as SWARM_DEFAULTS
 from mocap_bridge.estimator import DEFAULTS as BRIDGE_DEFAULTS
 from stim_tracker.tracker import DEFAULTS as TRACKER_DEFAULTS
+from swarm_bag.live_metrics import LIVE_VIEW_DEFAULTS
 from tgi_planner.factory import ALGORITHMS, HOST_DEFAULTS, LEADER_DEFAULTS
 
 __all__ = [
     "ARENA_SIM",
     "BRIDGE",
     "LEADER",
+    "LIVE_VIEW",
     "PLANNERS",
     "RADIO",
     "RECORDER",
@@ -40,6 +42,7 @@ __all__ = [
     "NodeSpec",
     "SimExperiment",
     "goal_of",
+    "live_view_node",
     "node",
     "real_graph",
     "replan_graph",
@@ -48,7 +51,7 @@ __all__ = [
 ]
 
 # node names: each is the node's own name, the label of its process and the stem of its log
-RECORDER, BRIDGE, PLANNERS, LEADER, TRACKER, RADIO, ARENA_SIM = (
+RECORDER, BRIDGE, PLANNERS, LEADER, TRACKER, RADIO, ARENA_SIM, LIVE_VIEW = (
     "recorder",
     "mocap_bridge",
     "swarm_planners",
@@ -56,6 +59,7 @@ RECORDER, BRIDGE, PLANNERS, LEADER, TRACKER, RADIO, ARENA_SIM = (
     "stim_tracker",
     "backpack_radio",
     "arena_sim",
+    "live_view",
 )
 REPLANNED_TOPICS = ("/swarm/state", "/swarm/plans", "/swarm/stimulus", "/radio/applied")
 
@@ -81,6 +85,7 @@ KINDS = {
     TRACKER: NodeKind("stim_tracker", "stim_tracker", TRACKER_DEFAULTS, "tracking"),
     RADIO: NodeKind("backpack_radio", "backpack_radio", RADIO_DEFAULTS, "radio over"),
     ARENA_SIM: NodeKind("arena_sim", "arena_sim", ARENA_DEFAULTS, "world started", False),
+    LIVE_VIEW: NodeKind("swarm_bag", "live_view", LIVE_VIEW_DEFAULTS, "serving the graph"),
 }
 
 
@@ -239,6 +244,13 @@ def sim_graph(
         ),
         node(ARENA_SIM, world),
     ]
+
+
+def live_view_node(port: int, sim_time: bool, cyborgs: int | None = None) -> NodeSpec:
+    """The live view on ``port`` (Foxglove WebSocket), on the simulated clock or the wall clock;
+    ``cyborgs`` overrides the swarm size of config/swarm.yaml."""
+    size = {} if cyborgs is None else {"swarm.size": cyborgs}
+    return node(LIVE_VIEW, {"port": port, "use_sim_time": sim_time, **size})
 
 
 def real_graph(

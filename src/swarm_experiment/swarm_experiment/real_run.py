@@ -1,14 +1,16 @@
 """real_run: the same graph against the lab: mocap from its driver, radio to real backpacks.
 
     real_run [--mocap-params FILE] [--radio-params FILE] [--algorithm A] [--duration S]
-             [--max-bag-duration S] [--out DIR]
+             [--max-bag-duration S] [--out DIR] [--live [PORT]]
 
 Defaults: config/mocap_vrpn.yaml (vrpn_mocap topics) and config/radio_serial.yaml (a dongle on
 /dev/ttyACM0). Refuses to start unless the leader's mocap topic is live at 50 Hz or more (its
 topic read from the mocap parameter file as rcl reads it) and the radio's safety limits load.
 Runs until --duration (wall s) passes or Ctrl-C; then stops the graph and reports the bag.
 --max-bag-duration S starts a new bag file every S s (a crash then loses at most the file in
-progress). Start the mocap driver yourself; e-stop at any time: SetBool true on /radio/estop.
+progress). Start the mocap driver yourself; e-stop at any time: ``scripts/ros2_run.sh
+cyborg_common estop on`` (or SetBool true on /radio/estop, or from Foxglove with ``--live``). A
+node that exits is restarted (at most 3 times), said on stderr.
 """
 
 from __future__ import annotations
@@ -24,9 +26,10 @@ from cyborg_common.ros2_run import command
 from cyborg_common.swarm import swarm_from_values
 from swarm_bag.bag import Bag, BagError
 
-from .graph import BRIDGE, LEADER, RADIO, NodeSpec, goal_of, real_graph
+from .graph import BRIDGE, LEADER, RADIO, NodeSpec, goal_of, live_view_node, real_graph
 from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
 from .report import run_from_bag, write_report
+from .sim_run import LIVE_PORT
 
 __all__ = ["leader_mocap_topic", "main"]
 
@@ -55,6 +58,14 @@ def main(argv: list[str] | None = None) -> int:
         "--max-bag-duration", type=float, default=0.0, help="s per bag file (default 0: one file)"
     )
     ap.add_argument("--out", type=Path)
+    ap.add_argument(
+        "--live",
+        nargs="?",
+        type=int,
+        const=LIVE_PORT,
+        metavar="PORT",
+        help=f"serve the run to Foxglove on ws://localhost:PORT (default {LIVE_PORT})",
+    )
     args = ap.parse_args(argv)
     out = args.out or default_run_dir(f"real-{args.algorithm}")
     nodes = real_graph(
@@ -64,6 +75,8 @@ def main(argv: list[str] | None = None) -> int:
         args.radio_params.resolve(),
         args.max_bag_duration,
     )
+    if args.live is not None:
+        nodes.append(live_view_node(args.live, sim_time=False))
     by_name = {n.name: n for n in nodes}
     try:
         topic = leader_mocap_topic(by_name[BRIDGE])

@@ -1,12 +1,14 @@
 """sim_run: a simulated cyborg-swarm experiment through the ROS 2 graph, recorded and reported.
 
     sim_run [--algorithm tgi|boids|individual] [--cyborgs N] [--duration S] [--seed N]
-            [--arena NAME|FILE] [--rate RTF] [--out DIR] [--quiet]
+            [--arena NAME|FILE] [--rate RTF] [--out DIR] [--quiet] [--live [PORT]]
 
 Starts the graph of :func:`swarm_experiment.graph.sim_graph` (recorder, bridge, planners,
 tracker, radio on the simulated base station, and last arena_sim), follows it with the monitor
 until the simulated duration has passed or the swarm has arrived, stops every node in reverse
 order, and writes DIR/bag/ (rosbag2, MCAP) and DIR/report/. Ctrl-C or SIGTERM stop it cleanly.
+A node that exits is restarted (at most 3 times); ``--live`` serves the run to Foxglove
+(swarm_bag's live_view, ws://localhost:8765 by default).
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from pathlib import Path
 from cyborg_common.ros2_run import command
 from swarm_bag.bag import Bag, BagError
 
-from .graph import ARENA_SIM, SimExperiment, sim_graph
+from .graph import ARENA_SIM, SimExperiment, live_view_node, sim_graph
 from .metrics import IN_GOAL_AREA
 from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
 from .report import run_from_bag, write_report
@@ -31,6 +33,7 @@ from .report import run_from_bag, write_report
 __all__ = ["free_udp_port", "free_udp_ports", "main"]
 
 EXIT_FAILED, EXIT_USAGE = 1, 2
+LIVE_PORT = 8765  # Foxglove's default WebSocket port
 DDS_PORT_BASE, DDS_PORTS_PER_DOMAIN = (
     7400,
     250,
@@ -84,6 +87,14 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--out", type=Path, help="run directory (default runs/<time>-<algorithm>-s<seed>)"
     )
     ap.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    ap.add_argument(
+        "--live",
+        nargs="?",
+        type=int,
+        const=LIVE_PORT,
+        metavar="PORT",
+        help=f"serve the run to Foxglove on ws://localhost:PORT (default {LIVE_PORT})",
+    )
     return ap.parse_args(argv)
 
 
@@ -113,6 +124,10 @@ def main(argv: list[str] | None = None) -> int:
             flush=True,
         )
     nodes = sim_graph(exp, out / "bag", *free_udp_ports(2))
+    if args.live is not None:  # up before the world starts, so the run is seen from t = 0
+        nodes.insert(-1, live_view_node(args.live, sim_time=True, cyborgs=exp.cyborgs))
+        if not args.quiet:
+            print(f"sim_run: live on ws://localhost:{args.live} (Foxglove)", flush=True)
     logs = out / "logs"
     try:
         with ProcessGraph(logs) as graph:

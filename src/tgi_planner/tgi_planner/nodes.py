@@ -177,7 +177,11 @@ class LeaderPlannerNode(PlanningNode):
 
     def __init__(self) -> None:
         super().__init__("leader_planner", self._configure)
-        self.create_subscription(PointStamped, "/swarm/goal", self._on_goal, LATCHED)
+        # transient local: the latched goal of a publisher that came first (the monitor, the
+        # operator's goal command); volatile: ros2cli's default QoS (`ros2 topic pub`), which a
+        # transient-local subscription does not match. A goal that comes both ways is set twice.
+        for qos in (LATCHED, RELIABLE):
+            self.create_subscription(PointStamped, "/swarm/goal", self._on_goal, qos)
         self.get_logger().info(
             f"leading to ({self.planner.goal[0]:.2f}, {self.planner.goal[1]:.2f}) m"
         )

@@ -1,0 +1,71 @@
+"""Topic discovery for nodes that take every topic raw (the recorder, the live view): which topics
+appeared, their types, and a subscription QoS that receives from every publisher.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from cyborg_common.interfaces import message_class
+
+__all__ = ["EXCLUDED", "Found", "TopicDiscovery", "subscription_qos"]
+
+EXCLUDED = frozenset({"/rosout", "/parameter_events"})  # as `ros2 bag record -a` leaves them out
+
+
+@dataclass(frozen=True)
+class Found:
+    """A topic seen for the first time, with a publisher."""
+
+    topic: str
+    msgtype: str  # e.g. cyborg_msgs/msg/SwarmState
+    msg_class: type  # the installed message class
+    offered: list[QoSProfile]  # its publishers' QoS
+
+
+def subscription_qos(offered: list[QoSProfile]) -> QoSProfile:
+    """The QoS that receives from every offering publisher."""
+    best_effort = any(p.reliability == ReliabilityPolicy.BEST_EFFORT for p in offered)
+    latched = any(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=1000,
+        reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
+
+
+class TopicDiscovery:
+    """The topics of the graph as they appear, each once (but :data:`EXCLUDED`, and only
+    ``wanted`` ones if given); a topic whose type is not installed is skipped with a warning."""
+
+    def __init__(self, node: Node, wanted: set[str] | None = None):
+        self.node = node
+        self.wanted = wanted
+        self.seen: set[str] = set()  # topics found, or skipped with a warning
+
+    def new_topics(self) -> Iterator[Found]:
+        """Topics that appeared since the last call and have a publisher."""
+        for topic, types in self.node.get_topic_names_and_types():
+            if (
+                topic in self.seen
+                or topic in EXCLUDED
+                or (self.wanted is not None and topic not in self.wanted)
+            ):
+                continue
+            publishers = self.node.get_publishers_info_by_topic(topic)
+            if not publishers:
+                continue
+            self.seen.add(topic)
+            try:
+                msg_class = message_class(types[0])
+            except (ImportError, AttributeError, ValueError):
+                self.node.get_logger().warning(
+                    f"cannot take {topic}: its type {types[0]} is not installed here"
+                )
+                continue
+            yield Found(topic, types[0], msg_class, [p.qos_profile for p in publishers])

@@ -1,0 +1,265 @@
+"""live_view: the running graph served to Foxglove over its WebSocket protocol (foxglove-sdk), no
+C++ bridge needed.
+
+    ros2 run swarm_bag live_view [--ros-args -p port:=8765 -p host:=127.0.0.1]
+
+Every topic of the graph (but /rosout and /parameter_events) is served as it appears: raw CDR
+(taken without deserialising), its message definition as a ``ros2msg`` schema. ``/clock`` is the
+server's time. The e-stop is a Foxglove service (``/radio/estop``, std_srvs/SetBool, forwarded to
+the radio), and ``/swarm/goal`` is a channel a client may publish (CDR or JSON
+geometry_msgs/PointStamped; forwarded latched, so the leader and any late joiner get it). The node
+also publishes ``/swarm/live_metrics`` (cyborg_msgs/SwarmMetrics: degree of autonomy and smallest
+pair distance so far, :mod:`swarm_bag.live_metrics`) for the layout's plots.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import threading
+
+import foxglove
+from foxglove.websocket import (
+    Capability,
+    ClientChannel,
+    MessageSchema,
+    ServerListener,
+    Service,
+    ServiceRequest,
+    ServiceSchema,
+)
+from geometry_msgs.msg import PointStamped
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message, serialize_message
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_srvs.srv import SetBool
+
+from cyborg_common.node_main import main_for
+from cyborg_common.parameter import POSITIVE, ParamSpec, in_range
+from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
+from cyborg_common.qos import LATCHED, RELIABLE
+from cyborg_common.stamps import seconds
+from cyborg_common.swarm_state import from_msg as state_from_msg
+from cyborg_msgs.msg import Stimulus, SwarmMetrics, SwarmState
+
+from .discovery import TopicDiscovery, subscription_qos
+from .live_metrics import LIVE_VIEW_DEFAULTS, LiveMetrics
+from .types import typestore
+
+__all__ = ["GOAL_TOPIC", "LiveView", "goal_from_client", "main", "ros2msg_schema"]
+
+SPECS = (
+    ParamSpec("host", "address the WebSocket server binds (loopback unless told otherwise)"),
+    ParamSpec("port", "TCP port of the WebSocket server", in_range(1, 65535)),
+    ParamSpec("metrics_rate", "Hz of /swarm/live_metrics", POSITIVE),
+    ParamSpec("discovery_period", "s between looks for new topics", POSITIVE),
+    ParamSpec("service_timeout", "s a forwarded e-stop call may take", POSITIVE),
+)
+GOAL_TOPIC = "/swarm/goal"
+ESTOP_SERVICE = "/radio/estop"
+
+
+def ros2msg_schema(msgtype: str) -> foxglove.Schema:
+    """A message type's definition as Foxglove's ``ros2msg`` schema (ValueError if unknown)."""
+    try:
+        definition, _ = typestore().generate_msgdef(msgtype, ros_version=2)
+    except Exception as exc:  # rosbags: a type it has no definition of
+        raise ValueError(f"no message definition for {msgtype}") from exc
+    return foxglove.Schema(name=msgtype, encoding="ros2msg", data=definition.encode())
+
+
+def goal_from_client(encoding: str, data: bytes) -> PointStamped:
+    """A client's goal message (CDR or JSON PointStamped, or JSON {x, y}); ValueError if it is
+    not one with a finite point."""
+    if encoding == "cdr":
+        try:
+            goal = deserialize_message(data, PointStamped)
+        except Exception as exc:  # rclpy: bytes that are no PointStamped
+            raise ValueError(f"not a CDR PointStamped: {exc}") from exc
+    elif encoding == "json":
+        try:
+            obj = json.loads(data)
+            point = obj.get("point", obj)
+            goal = PointStamped()
+            goal.header.frame_id = str(obj.get("header", {}).get("frame_id", "world"))
+            goal.point.x, goal.point.y = float(point["x"]), float(point["y"])
+        except (ValueError, TypeError, KeyError, AttributeError) as exc:
+            raise ValueError(f"not a JSON goal: {exc}") from exc
+    else:
+        raise ValueError(f"unsupported encoding {encoding!r}")
+    if not (math.isfinite(goal.point.x) and math.isfinite(goal.point.y)):
+        raise ValueError("a goal must be finite")
+    return goal
+
+
+class LiveView(Node):
+    """The graph as a Foxglove WebSocket server (see the module docstring)."""
+
+    def __init__(self) -> None:
+        super().__init__("live_view")
+        swarm = declare_swarm(self)
+        v = declare_parameters(self, SPECS, LIVE_VIEW_DEFAULTS.load())
+        self.service_timeout = v["service_timeout"]
+        self.metrics = LiveMetrics(list(swarm.ids), swarm.leader_id)
+        self.channels: dict[str, foxglove.Channel] = {}
+        self.client_channels: dict[tuple[int, int], ClientChannel] = {}
+        self.refused_client_messages = 0
+        self._lock = threading.Lock()
+        self.goal_pub = self.create_publisher(PointStamped, GOAL_TOPIC, LATCHED)
+        self.metrics_pub = self.create_publisher(SwarmMetrics, "/swarm/live_metrics", RELIABLE)
+        self.estop = self.create_client(SetBool, ESTOP_SERVICE)
+        try:
+            self.server = foxglove.start_server(
+                name="cyborg swarm",
+                host=v["host"],
+                port=v["port"],
+                capabilities=[Capability.ClientPublish, Capability.Services, Capability.Time],
+                supported_encodings=["cdr", "json"],
+                server_listener=_Listener(self),
+                services=[self._estop_service()],
+            )
+        except Exception as exc:  # the SDK's own error for a port in use or a bad address
+            raise ParameterError(f"cannot serve on {v['host']}:{v['port']}: {exc}") from None
+        self.discovery = TopicDiscovery(self)
+        self.create_subscription(ClockMsg, "/clock", self._on_clock, 10)
+        self.create_subscription(SwarmState, "/swarm/state", self._on_state, RELIABLE)
+        self.create_subscription(Stimulus, "/radio/applied", self._on_applied, RELIABLE)
+        wall = Clock(clock_type=ClockType.STEADY_TIME)  # discovery must not wait for /clock
+        self.create_timer(v["discovery_period"], self._discover, clock=wall)
+        self.create_timer(1.0 / v["metrics_rate"], self._publish_metrics)
+        self._discover()
+        self.get_logger().info(f"serving the graph to Foxglove on ws://{v['host']}:{v['port']}")
+
+    def _now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
+
+    # --- ROS to Foxglove ------------------------------------------------------------------------
+
+    def _discover(self) -> None:
+        for found in self.discovery.new_topics():
+            try:
+                schema = ros2msg_schema(found.msgtype)
+            except ValueError as exc:
+                self.get_logger().warning(f"not serving {found.topic}: {exc}")
+                continue
+            channel = foxglove.Channel(found.topic, schema=schema, message_encoding="cdr")
+            self.channels[found.topic] = channel
+            self.create_subscription(
+                found.msg_class,
+                found.topic,
+                lambda data, c=channel: c.log(bytes(data), log_time=self._now_ns()),
+                subscription_qos(found.offered),
+                raw=True,
+            )
+
+    def _on_clock(self, msg: ClockMsg) -> None:
+        self.server.broadcast_time(msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
+
+    def _on_state(self, msg: SwarmState) -> None:
+        try:
+            s = state_from_msg(msg)
+        except ValueError:
+            return  # the bridge's, or the tracker's, business to count
+        self.metrics.state(s.stamp, s.x, s.y, s.tracked)
+
+    def _on_applied(self, msg: Stimulus) -> None:
+        self.metrics.pulse(seconds(msg.header.stamp), msg.cyborg_id, msg.duration)
+
+    def _publish_metrics(self) -> None:
+        if self.metrics.start is None:
+            return
+        snap = self.metrics.snapshot(self._now_ns() * 1e-9)
+        msg = SwarmMetrics(
+            autonomy_leader=snap.autonomy_leader,
+            autonomy_followers=snap.autonomy_followers,
+            min_pair_distance=snap.min_pair_distance,
+            pulses=snap.pulses,
+        )
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.id = list(snap.ids)
+        msg.autonomy = list(snap.autonomy)
+        self.metrics_pub.publish(msg)
+
+    # --- Foxglove to ROS ------------------------------------------------------------------------
+
+    def _estop_service(self) -> Service:
+        def schema(name: str, fields: str) -> MessageSchema:
+            return MessageSchema(
+                encoding="cdr", schema=foxglove.Schema(name=name, encoding="ros2msg", data=fields)
+            )
+
+        return Service(
+            name=ESTOP_SERVICE,
+            schema=ServiceSchema(
+                name="std_srvs/srv/SetBool",
+                request=schema("std_srvs/srv/SetBool_Request", b"bool data"),
+                response=schema("std_srvs/srv/SetBool_Response", b"bool success\nstring message"),
+            ),
+            handler=self._on_estop_call,
+        )
+
+    def _on_estop_call(self, request: ServiceRequest) -> bytes:
+        """Forward a client's e-stop call to the radio and return its answer (CDR); an error
+        (raised) when the radio does not answer within ``service_timeout``."""
+        if request.encoding != "cdr":
+            raise ValueError(f"the e-stop takes CDR, not {request.encoding!r}")
+        call = deserialize_message(bytes(request.payload), SetBool.Request)
+        if not self.estop.wait_for_service(timeout_sec=self.service_timeout):
+            raise RuntimeError(f"{ESTOP_SERVICE} is not served (is backpack_radio running?)")
+        done = threading.Event()
+        future = self.estop.call_async(call)
+        future.add_done_callback(lambda _f: done.set())
+        if not done.wait(self.service_timeout):
+            raise RuntimeError(f"{ESTOP_SERVICE} did not answer within {self.service_timeout:g} s")
+        self.get_logger().warning(f"e-stop {'set' if call.data else 'cleared'} from Foxglove")
+        return serialize_message(future.result())
+
+    def client_message(self, client_id: int, channel_id: int, data: bytes) -> None:
+        """A message a client published: a goal is forwarded, anything else refused."""
+        with self._lock:
+            channel = self.client_channels.get((client_id, channel_id))
+        try:
+            if channel is None or channel.topic != GOAL_TOPIC:
+                topic = channel.topic if channel else f"channel {channel_id}"
+                raise ValueError(f"clients may publish {GOAL_TOPIC} only, not {topic}")
+            goal = goal_from_client(channel.encoding, data)
+        except ValueError as exc:
+            self.refused_client_messages += 1
+            self.get_logger().warning(
+                f"refused a client message: {exc} ({self.refused_client_messages} so far)",
+                throttle_duration_sec=5.0,
+            )
+            return
+        goal.header.stamp = self.get_clock().now().to_msg()
+        self.goal_pub.publish(goal)
+        self.get_logger().info(f"goal ({goal.point.x:.2f}, {goal.point.y:.2f}) m from Foxglove")
+
+    def destroy_node(self) -> None:
+        """Stop the server, then the node."""
+        if getattr(self, "server", None) is not None:
+            self.server.stop()
+        super().destroy_node()
+
+
+class _Listener(ServerListener):
+    """The server's client events, handed to the node."""
+
+    def __init__(self, view: LiveView):
+        self.view = view
+
+    def on_client_advertise(self, client, channel: ClientChannel) -> None:
+        with self.view._lock:
+            self.view.client_channels[(client.id, channel.id)] = channel
+
+    def on_client_unadvertise(self, client, client_channel_id: int) -> None:
+        with self.view._lock:
+            self.view.client_channels.pop((client.id, client_channel_id), None)
+
+    def on_message_data(self, client, client_channel_id: int, data: bytes) -> None:
+        self.view.client_message(client.id, client_channel_id, data)
+
+
+def main() -> None:
+    """Run the live view."""
+    main_for(LiveView)

@@ -1,0 +1,213 @@
+"""swarm_bag's live_view with a real websocket client (subprotocol foxglove.sdk.v1), as Foxglove
+connects: channels advertised with ros2msg schemas, a subscription decoded with the schema it was
+given, the e-stop called through it, a goal published through it."""
+
+from __future__ import annotations
+
+import json
+import socket
+import struct
+from contextlib import ExitStack
+from pathlib import Path
+
+import pytest
+from geometry_msgs.msg import PointStamped
+from mcap.records import Schema
+from mcap_ros2.decoder import DecoderFactory
+from rclpy.serialization import deserialize_message, serialize_message
+from std_srvs.srv import SetBool
+from websockets.sync.client import connect
+
+from cyborg_common.qos import LATCHED, RELIABLE
+from cyborg_msgs.msg import BackpackStatus
+from graph_harness import wait_until
+
+pytestmark = pytest.mark.graph
+TALKER = Path(__file__).parent / "fixtures" / "talker.py"
+SUBPROTOCOL = "foxglove.sdk.v1"
+MESSAGE_DATA, TIME, SERVICE_CALL_RESPONSE = 1, 2, 3  # server binary opcodes
+CLIENT_MESSAGE_DATA, SERVICE_CALL_REQUEST = 1, 2  # client binary opcodes
+
+
+def free_tcp_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def schema_of(channel: dict) -> Schema:
+    """The schema a channel was advertised with, as the ROS 2 decoder takes it."""
+    return Schema(
+        id=0,
+        name=channel["schemaName"],
+        encoding=channel["schemaEncoding"],
+        data=channel["schema"].encode(),
+    )
+
+
+class FoxgloveClient:
+    """The protocol's client side, enough for the tests: JSON ops and binary frames."""
+
+    def __init__(self, port: int):
+        self._stack = ExitStack()
+        self.ws = wait_until(lambda: self._connect(port), 60, "the live view's server")
+        self.channels: dict[str, dict] = {}
+        self.services: dict[str, dict] = {}
+
+    def _connect(self, port: int):
+        try:
+            return self._stack.enter_context(
+                connect(f"ws://127.0.0.1:{port}", subprotocols=[SUBPROTOCOL], open_timeout=5)
+            )
+        except OSError:
+            return None
+
+    def receive(self, timeout: float = 5.0):
+        """The next frame: a JSON op (dict) or binary (bytes); JSON ops update what is known."""
+        frame = self.ws.recv(timeout=timeout)
+        if isinstance(frame, bytes):
+            return frame
+        op = json.loads(frame)
+        if op["op"] == "advertise":
+            self.channels.update({c["topic"]: c for c in op["channels"]})
+        elif op["op"] == "advertiseServices":
+            self.services.update({s["name"]: s for s in op["services"]})
+        return op
+
+    def until(self, condition, timeout: float, what: str):
+        """Receive until ``condition(frame)`` holds; that frame."""
+        return wait_until(
+            lambda: (f := self._next()) is not None and condition(f) and f, timeout, what, poll=0
+        )
+
+    def _next(self):
+        try:
+            return self.receive(timeout=0.5)
+        except TimeoutError:
+            return None
+
+    def subscribe(self, subscription: int, channel_id: int) -> None:
+        op = {"op": "subscribe", "subscriptions": [{"id": subscription, "channelId": channel_id}]}
+        self.ws.send(json.dumps(op))
+
+    def close(self) -> None:
+        self._stack.close()
+
+
+def test_the_graph_is_served_and_a_subscription_decodes_with_its_schema(graph):
+    port = free_tcp_port()
+    graph.run_python(TALKER, "--ros-args", "-p", "rate:=20.0")
+    graph.run("swarm_bag", "live_view", "--ros-args", "-p", f"port:={port}")
+    client = FoxgloveClient(port)
+    try:
+        assert client.ws.subprotocol == SUBPROTOCOL
+        client.until(lambda f: "/swarm/state" in client.channels, 30, "/swarm/state advertised")
+        channel = client.channels["/swarm/state"]
+        assert (channel["encoding"], channel["schemaEncoding"], channel["schemaName"]) == (
+            "cdr",
+            "ros2msg",
+            "cyborg_msgs/msg/SwarmState",
+        )
+        client.subscribe(1, channel["id"])
+        frame = client.until(
+            lambda f: isinstance(f, bytes) and f[0] == MESSAGE_DATA, 20, "a /swarm/state message"
+        )
+        subscription, _log_time = struct.unpack_from("<IQ", frame, 1)
+        schema = schema_of(channel)
+        state = DecoderFactory().decoder_for("cdr", schema)(frame[13:])
+        assert subscription == 1 and len(state.x) == 20
+        assert state.x[7] == pytest.approx(0.7) and state.header.frame_id.startswith("seq")
+
+        # the live metrics are served too: the talker's cyborgs are 0.1 m apart
+        client.until(lambda f: "/swarm/live_metrics" in client.channels, 30, "live metrics")
+        metrics = client.channels["/swarm/live_metrics"]
+        client.subscribe(2, metrics["id"])
+        frame = client.until(
+            lambda f: isinstance(f, bytes) and struct.unpack_from("<I", f, 1)[0] == 2,
+            20,
+            "a /swarm/live_metrics message",
+        )
+        schema = schema_of(metrics)
+        decoded = DecoderFactory().decoder_for("cdr", schema)(frame[13:])
+        assert decoded.min_pair_distance == pytest.approx(0.1) and len(decoded.autonomy) == 20
+    finally:
+        client.close()
+
+
+def test_the_estop_and_the_goal_go_through_the_live_view(graph, probe):
+    port = free_tcp_port()
+    status = probe.subscribe("/radio/status", BackpackStatus, RELIABLE)
+    goals = probe.subscribe("/swarm/goal", PointStamped, LATCHED)
+    graph.run(
+        "backpack_radio", "backpack_radio", "--ros-args", "-p", "transport:=dry_run"
+    ).wait_for_output("radio over", 60)
+    graph.run("swarm_bag", "live_view", "--ros-args", "-p", f"port:={port}")
+    client = FoxgloveClient(port)
+    try:
+        client.until(lambda f: "/radio/estop" in client.services, 30, "the e-stop advertised")
+        service = client.services["/radio/estop"]
+        request = serialize_message(SetBool.Request(data=True))
+        client.ws.send(
+            struct.pack("<BIII", SERVICE_CALL_REQUEST, service["id"], 41, 3) + b"cdr" + request
+        )
+        frame = client.until(
+            lambda f: isinstance(f, bytes) and f[0] == SERVICE_CALL_RESPONSE, 20, "its answer"
+        )
+        service_id, call_id, n = struct.unpack_from("<III", frame, 1)
+        encoding = frame[13 : 13 + n].decode()
+        answer = deserialize_message(frame[13 + n :], SetBool.Response)
+        assert (service_id, call_id, encoding) == (service["id"], 41, "cdr") and answer.success
+        wait_until(lambda: status and status[-1].estop, 20, "the radio in e-stop")
+
+        # a goal published by the client reaches ROS, latched
+        client.ws.send(
+            json.dumps(
+                {
+                    "op": "advertise",
+                    "channels": [
+                        {
+                            "id": 7,
+                            "topic": "/swarm/goal",
+                            "encoding": "json",
+                            "schemaName": "geometry_msgs/msg/PointStamped",
+                        }
+                    ],
+                }
+            )
+        )
+        goal = json.dumps({"header": {"frame_id": "world"}, "point": {"x": 2.5, "y": 1.25}})
+        client.ws.send(struct.pack("<BI", CLIENT_MESSAGE_DATA, 7) + goal.encode())
+        wait_until(lambda: goals, 20, "the goal on /swarm/goal")
+        assert (goals[-1].point.x, goals[-1].point.y) == (2.5, 1.25)
+    finally:
+        client.close()
+
+
+def test_sim_run_live_serves_the_run_with_the_simulated_clock(graph, tmp_path):
+    port = free_tcp_port()
+    run = graph.run(
+        "swarm_experiment",
+        "sim_run",
+        *("--cyborgs", "5", "--duration", "40", "--rate", "2", "--quiet"),
+        *("--out", str(tmp_path / "run"), "--live", str(port)),
+    )
+    client = FoxgloveClient(port)
+    try:
+        for topic in ("/swarm/state", "/arena/markers", "/radio/applied"):
+            client.until(lambda f, t=topic: t in client.channels, 60, f"{topic} advertised")
+        times = []
+        client.until(
+            lambda f: (
+                isinstance(f, bytes)
+                and f[0] == TIME
+                and times.append(struct.unpack_from("<Q", f, 1)[0]) is None
+                and len(times) >= 5
+            ),
+            60,
+            "the simulated clock as the server's time",
+        )
+        assert times == sorted(times) and 0 < times[-1] * 1e-9 < 100  # sim s, not wall time
+    finally:
+        client.close()
+    assert run.wait(timeout=120) == 0
+    assert (tmp_path / "run" / "report" / "metrics.json").exists()

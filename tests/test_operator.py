@@ -1,0 +1,66 @@
+"""The operator's commands through scripts/ros2_run.sh (no ros2cli needed): e-stop set and cleared,
+a goal sent (and one published with rclpy's default QoS, as `ros2 topic pub` does), the live
+topics listed with their types and rates."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import pytest
+from geometry_msgs.msg import PointStamped
+
+from cyborg_common.qos import RELIABLE
+from cyborg_msgs.msg import BackpackStatus, MotionPlan
+from graph_harness import ROS2_RUN, wait_until
+
+pytestmark = pytest.mark.graph
+TALKER = Path(__file__).parent / "fixtures" / "talker.py"
+
+
+def operator(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        ["bash", str(ROS2_RUN), "cyborg_common", *args], capture_output=True, text=True, timeout=90
+    )
+
+
+def leader_target(plans) -> tuple[float, float] | None:
+    mine = [p for p in list(plans) if p.cyborg_id == 0]
+    return (mine[-1].target_position.x, mine[-1].target_position.y) if mine else None
+
+
+def test_estop_goal_and_topics_from_the_shell(graph, probe):
+    status = probe.subscribe("/radio/status", BackpackStatus, RELIABLE)
+    plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
+    graph.run(
+        "backpack_radio", "backpack_radio", "--ros-args", "-p", "transport:=dry_run"
+    ).wait_for_output("radio over", 60)
+    graph.run("tgi_planner", "leader_planner").wait_for_output("leading to", 60)
+    # the swarm state the leader plans on
+    graph.run_python(TALKER, "--ros-args", "-p", "rate:=20.0")
+
+    on = operator("estop", "on")
+    assert on.returncode == 0 and "e-stop set" in on.stdout, on.stdout + on.stderr
+    wait_until(lambda: status and status[-1].estop, 20, "the radio in e-stop")
+    off = operator("estop", "off")
+    assert off.returncode == 0 and "cleared" in off.stdout
+    wait_until(lambda: status and not status[-1].estop, 20, "the e-stop cleared")
+
+    sent = operator("goal", "2.5", "0.5")
+    assert sent.returncode == 0 and "acknowledged by" in sent.stdout, sent.stdout + sent.stderr
+    wait_until(lambda: leader_target(plans) == pytest.approx((2.5, 0.5)), 20, "the new goal")
+
+    # ros2cli's `ros2 topic pub` default: reliable, volatile, keep last 10
+    pub = probe.publisher("/swarm/goal", PointStamped, 10)
+    wait_until(lambda: pub.get_subscription_count() > 0, 20, "the leader matched a volatile pub")
+    goal = PointStamped()
+    goal.header.frame_id = "world"
+    goal.point.x, goal.point.y = 1.0, 3.0
+    pub.publish(goal)
+    wait_until(lambda: leader_target(plans) == pytest.approx((1.0, 3.0)), 20, "the volatile goal")
+
+    listed = operator("topic_check", "--all", "--window", "1.0")
+    assert listed.returncode == 0, listed.stderr
+    line = next((x for x in listed.stdout.splitlines() if x.split()[0] == "/swarm/state"), None)
+    assert line and "cyborg_msgs/msg/SwarmState" in line, listed.stdout
+    assert 10.0 <= float(line.split()[-2]) <= 30.0  # the talker's 20 Hz
