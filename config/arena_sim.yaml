@@ -9,7 +9,7 @@ arena_sim:
     start:
       mocap_subscribers: 0       # hold at t = 0 until every mocap topic has this many subscribers
     truth_rate: 20.0             # Hz, /arena/truth
-    markers_rate: 10.0           # Hz, /arena/markers (insects, fit for watching live; static parts once, latched)
+    markers_rate: 10.0           # Hz of wall time, /arena/markers (insects, for watching; static parts once, latched)
     mocap:
       layout: frame              # frame: one cyborg_msgs/MocapFrame per frame; poses: a PoseStamped per body
       frame_topic: /mocap/frame

@@ -6,7 +6,7 @@
   per frame on ``mocap.frame_topic``, as a multi-body driver publishes; with "poses", one
   ``geometry_msgs/PoseStamped`` per visible body on ``mocap.topic_pattern``, as vrpn_mocap does;
 - ``/arena/truth`` (SwarmState with responsiveness and condition), ``/arena/events``,
-  ``/arena/markers`` (static geometry latched once, insects at ``markers_rate``);
+  ``/arena/markers`` (static geometry latched once, insects at ``markers_rate`` on the wall clock);
 - the simulated radio base station on UDP loopback: the only way stimuli reach the insects.
   The node never reads /swarm/stimulus or /swarm/plans.
 
@@ -74,7 +74,7 @@ SPECS = (
         NON_NEGATIVE,
     ),
     ParamSpec("truth_rate", "Hz of /arena/truth", POSITIVE),
-    ParamSpec("markers_rate", "Hz of the insects on /arena/markers", POSITIVE),
+    ParamSpec("markers_rate", "Hz (wall clock) of the insects on /arena/markers", POSITIVE),
     ParamSpec(
         "mocap.layout",
         "'frame': one MocapFrame per frame on mocap.frame_topic; 'poses': a PoseStamped per body "
@@ -126,9 +126,7 @@ class ArenaSim(Node):
         self.rtf = v["real_time_factor"]
         self.frame_id = v["mocap.frame_id"]
         self.truth_period = 1.0 / v["truth_rate"]
-        self.markers_period = 1.0 / v["markers_rate"]
         self._next_truth = 0.0
-        self._next_markers = 0.0
 
         self.clock_pub = self.create_publisher(ClockMsg, "/clock", 10)
         self.layout = MocapLayout(v["mocap.layout"])
@@ -153,7 +151,10 @@ class ArenaSim(Node):
         )
         self._last_report = -math.inf
         self._sim_start = self.engine.t
-        self.create_timer(TICK, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(TICK, self._tick, clock=steady)
+        # markers are for watching: on the wall clock, whatever the real-time factor
+        self.create_timer(1.0 / v["markers_rate"], self._publish_markers, clock=steady)
         self.get_logger().info(
             f"arena {self.arena.name}: {self.swarm.size} insects, seed {v['seed']}, x{self.rtf:g} "
             "real time, "
@@ -216,8 +217,9 @@ class ArenaSim(Node):
         if self.engine.t >= self._next_truth:
             self._next_truth += self.truth_period
             self.truth_pub.publish(self._truth_msg())
-        if self.engine.t >= self._next_markers:
-            self._next_markers += self.markers_period
+
+    def _publish_markers(self) -> None:
+        if self._wall_start is not None:  # the world runs
             self.markers_pub.publish(self.marker_factory.insects(self._static, self.engine))
 
     def _publish_frame(self, frame: MocapFrame) -> None:

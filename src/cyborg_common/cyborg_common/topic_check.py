@@ -49,20 +49,29 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     return args
 
 
-DISCOVERY_SETTLE = 1.0  # s of discovery before --all lists what it found
+DISCOVERY_SETTLE = 1.0  # s without a new topic after which --all takes discovery as complete
 
 
-def live_topics(node: Node) -> dict[str, str]:
-    """Every topic with a publisher and its type, after :data:`DISCOVERY_SETTLE` s of discovery
-    (but /rosout and /parameter_events, which every node has)."""
-    end = time.monotonic() + DISCOVERY_SETTLE
-    while time.monotonic() < end:
+def live_topics(node: Node, timeout: float) -> dict[str, str]:
+    """Every topic with a publisher and its type (but /rosout and /parameter_events, which every
+    node has), once discovery found nothing new for :data:`DISCOVERY_SETTLE` s (at most
+    ``timeout`` s)."""
+
+    def found() -> dict[str, str]:
+        return {
+            topic: types[0]
+            for topic, types in sorted(node.get_topic_names_and_types())
+            if topic not in ("/rosout", "/parameter_events") and node.count_publishers(topic) > 0
+        }
+
+    start = last_change = time.monotonic()
+    topics = found()
+    while time.monotonic() - last_change < DISCOVERY_SETTLE and time.monotonic() - start < timeout:
         rclpy.spin_once(node, timeout_sec=0.05)
-    return {
-        topic: types[0]
-        for topic, types in sorted(node.get_topic_names_and_types())
-        if topic not in ("/rosout", "/parameter_events") and node.count_publishers(topic) > 0
-    }
+        now = found()
+        if now != topics:
+            topics, last_change = now, time.monotonic()
+    return topics
 
 
 def check(node: Node, topics: list[str], timeout: float, window: float) -> dict[str, float]:
@@ -109,7 +118,7 @@ def main(argv: list[str] | None = None) -> None:
     ok = False
     try:
         if args.all:
-            types = live_topics(node)
+            types = live_topics(node, args.timeout)
             rates = check(node, list(types), args.window, args.window)
             width = max(map(len, types), default=0)
             for topic, rate in rates.items():
