@@ -18,6 +18,7 @@ if [[ -x "$_cyborg_root/.venv/bin/python" ]]; then
     # The venv is the ROS prefix when ROS comes from PyPI wheels.
     export AMENT_PREFIX_PATH="$VIRTUAL_ENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
     export CMAKE_PREFIX_PATH="$VIRTUAL_ENV${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
+    export ROS_DISTRO="${ROS_DISTRO:-jazzy}"  # the wheels are Jazzy's (a sourced ROS sets it)
   fi
 fi
 if [[ "${CYBORG_ENV_NO_INSTALL:-0}" != 1 && -f "$_cyborg_root/install/local_setup.bash" ]]; then

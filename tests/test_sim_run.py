@@ -12,6 +12,7 @@ from collections import Counter
 from statistics import median
 
 import pytest
+import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
@@ -116,6 +117,30 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     assert 40 <= metrics["duration_s"] <= 46 and metrics["pulses_total"] == counts["/radio/applied"]
     for png in ("paths.png", "autonomy.png", "min_distance.png"):
         assert (out / "report" / png).stat().st_size > 10_000
+
+    # the bag says what run it is, and a report of it alone reads that back
+    metadata = yaml.safe_load((out / "bag" / "metadata.yaml").read_text())
+    info = metadata["rosbag2_bagfile_information"]
+    run = info["custom_data"]
+    assert info["ros_distro"] == "jazzy"
+    assert (run["algorithm"], run["seed"], run["arena"], run["cyborgs"]) == (
+        "tgi",
+        "2",
+        "dense_obstacles",
+        "20",
+    )
+    assert run["command"].startswith("sim_run --duration 45") and run["commit"] != "unknown"
+    report = subprocess.run(
+        ["bash", str(ROOT / "scripts/report.sh"), str(out / "bag"), "--out", str(tmp_path / "r2")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=os.environ.copy(),
+    )
+    assert report.returncode == 0, report.stderr[-2000:]
+    again = json.loads((tmp_path / "r2" / "metrics.json").read_text())
+    assert (again["algorithm"], again["seed"]) == ("tgi", 2)
+    assert "None" not in (tmp_path / "r2" / "report.md").read_text()
 
     # replanning the recorded mocap: fresh bridge, planners, tracker and a dry-run radio decide anew
     r = subprocess.run(

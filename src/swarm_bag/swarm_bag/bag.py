@@ -15,6 +15,7 @@ records differ.
 from __future__ import annotations
 
 import heapq
+import sqlite3
 from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass, replace
@@ -79,10 +80,27 @@ class Bag:
                 )
         # duration: s between the first and last message
         self.topics, self.duration = self._scanned() if self.unfinished else self._summary()
+        self.custom_data = self._custom_data()
+        self.sqlite_files: list[Path] = []
         if self.unfinished:
             self.mcap_files = self.unfinished
+        elif self.is_lone_mcap:
+            self.mcap_files = [self.path]
         else:
-            self.mcap_files = [self.path] if self.is_lone_mcap else self._mcap_storage_files()
+            self.mcap_files = self._storage_files("mcap")
+            self.sqlite_files = self._storage_files("sqlite3")
+
+    def _custom_data(self) -> dict[str, str]:
+        """What run this is, as its recorder wrote it in ``metadata.yaml`` (empty without)."""
+        path = self.path / "metadata.yaml"
+        if self.is_lone_mcap or not path.exists():
+            return {}
+        try:
+            info = yaml.safe_load(path.read_text())["rosbag2_bagfile_information"]
+        except (OSError, yaml.YAMLError, KeyError, TypeError) as exc:
+            raise BagError(f"cannot read {path}: {exc}") from None
+        data = info.get("custom_data") or {}
+        return {str(k): str(v) for k, v in data.items()} if isinstance(data, dict) else {}
 
     def _scanned(self) -> tuple[dict[str, Topic], float]:
         """The topics and duration of the unfinished files, read up to their last complete
@@ -103,13 +121,14 @@ class Bag:
         topics = {name: replace(t, count=counts[name]) for name, t in types.items()}
         return topics, (max(times) - min(times)) * 1e-9 if times else 0.0
 
-    def _mcap_storage_files(self) -> list[Path]:
-        """The directory's MCAP files in order ([] for SQLite or whole-file-compressed storage)."""
+    def _storage_files(self, storage: str) -> list[Path]:
+        """The directory's storage files in order if its storage is ``storage`` (mcap or
+        sqlite3) and not whole-file-compressed ([] otherwise: rosbags then reads it)."""
         info = yaml.safe_load((self.path / "metadata.yaml").read_text())[
             "rosbag2_bagfile_information"
         ]
         if (
-            info.get("storage_identifier") != "mcap"
+            info.get("storage_identifier") != storage
             or str(info.get("compression_mode", "")).lower() == "file"
         ):
             return []
@@ -139,7 +158,9 @@ class Bag:
                     else 0.0
                 )
                 return topics, duration
-            with AnyReader([self.path], default_typestore=typestore()) as reader:
+            # rosbags' plain Reader: the metadata and storage only, so a type it cannot parse (a
+            # service event's definition) does not refuse the whole bag
+            with Reader(self.path) as reader:
                 topics = {
                     c.topic: Topic(
                         c.topic,
@@ -171,8 +192,13 @@ class Bag:
                     *(_records(Reader(p), wanted) for p in self.mcap_files),
                     key=lambda r: r.timestamp,
                 )
+            elif self.sqlite_files:
+                stream = heapq.merge(
+                    *(_sqlite_records(p, wanted) for p in self.sqlite_files),
+                    key=lambda r: r.timestamp,
+                )
             else:
-                stream = _records(AnyReader([self.path], default_typestore=typestore()), wanted)
+                stream = _records(Reader(self.path), wanted)
             for record in stream:
                 read[record.topic] += 1
                 yield record
@@ -199,6 +225,27 @@ class Bag:
         missing = [t for t in topics if self.topics.get(t) is None or self.topics[t].count == 0]
         if missing:
             raise BagError(f"{self.path} has no messages on {', '.join(missing)}")
+
+
+def _sqlite_records(path: Path, wanted: set[str] | None) -> Iterator[Record]:
+    """The messages of a rosbag2 SQLite3 storage file on the ``wanted`` topics (all if None), in
+    time order, chosen by topic name (as for MCAP: rosbags' directory reader also matches QoS)."""
+    # immutable: a finished bag is only read (no -shm/-wal files written beside it)
+    con = sqlite3.connect(f"file:{path}?mode=ro&immutable=1", uri=True)
+    try:
+        topics = {
+            tid: (name, msgtype)
+            for tid, name, msgtype in con.execute("SELECT id, name, type FROM topics")
+        }
+        rows = con.execute("SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp")
+        for tid, timestamp, data in rows:
+            name, msgtype = topics[tid]
+            if wanted is None or name in wanted:
+                yield Record(name, msgtype, timestamp, bytes(data))
+    except (sqlite3.Error, KeyError) as exc:
+        raise ReaderError(f"{path}: {exc}") from exc
+    finally:
+        con.close()
 
 
 def _scanned_records(path: Path, wanted: set[str] | None) -> Iterator[Record]:

@@ -1,12 +1,16 @@
 """play: publish a bag's messages with their original timing, like ``ros2 bag play``.
 
     play BAG [--rate R] [--loop] [--topics T ...] [--start-offset S] [--clock] [--delay S]
-         [--wait-for-subscribers N]
+         [--wait-for-subscribers N] [--ack-timeout S]
 
 Messages go out raw (the recorded CDR bytes) with the QoS they were recorded with (reliable
 otherwise). ``--clock`` publishes /clock from the bag's time, so nodes with ``use_sim_time``
 run in it; a bag's own /clock topic is then not replayed. Reads rosbag2 bags and lone .mcap
 files (swarm_bag.bag); an unreadable bag, or one without the requested topics, is an error.
+Without ``--topics``, topics without messages are left out and a topic whose type is not
+installed here (a service event of a package this machine lacks) is skipped with a notice. Before
+it exits, play waits until every subscriber has acknowledged every message (``ros2 bag play
+--wait-for-all-acked``), at most ``--ack-timeout`` s, and says if one did not.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import sys
 import time
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import Qos, QosDurability, QosReliability
@@ -51,8 +56,15 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         metavar="N",
         help="before playing, wait (up to 30 s) until every topic has N matched subscribers",
     )
+    ap.add_argument(
+        "--ack-timeout",
+        type=float,
+        default=5.0,
+        metavar="S",
+        help="s to wait at the end for every subscriber to acknowledge every message (default 5)",
+    )
     args = ap.parse_args(argv)
-    if args.rate <= 0 or args.start_offset < 0:
+    if args.rate <= 0 or args.start_offset < 0 or args.ack_timeout < 0:
         ap.error("--rate must be > 0 and --start-offset >= 0")
     return args
 
@@ -74,16 +86,28 @@ class Player(Node):
     def __init__(self, bag: Bag, args: argparse.Namespace):
         super().__init__("swarm_bag_player")
         self.bag, self.args = bag, args
-        topics = [t for t in (args.topics or bag.topics) if not (args.clock and t == "/clock")]
+        asked = args.topics or [t for t, info in bag.topics.items() if info.count > 0]
+        topics = [t for t in asked if not (args.clock and t == "/clock")]
         bag.require(topics)
-        self.topics = topics
         self.pubs = {}
+        self.skipped: list[str] = []
         for t in topics:
-            self.pubs[t] = self.create_publisher(
-                message_class(bag.topics[t].msgtype), t, qos_for(bag.topics[t].offered_qos)
-            )
+            try:
+                msg_class = message_class(bag.topics[t].msgtype)
+            except (ImportError, AttributeError, ValueError):
+                self.skipped.append(t)
+                print(
+                    f"play: skipping {t} ({bag.topics[t].msgtype}): its type is not installed here",
+                    file=sys.stderr,
+                )
+                continue
+            self.pubs[t] = self.create_publisher(msg_class, t, qos_for(bag.topics[t].offered_qos))
+        if not self.pubs:
+            raise BagError(f"{bag.path}: nothing to play (no installed type among {topics})")
+        self.topics = list(self.pubs)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if args.clock else None
         self.published = 0
+        self.unacknowledged: list[str] = []  # topics a subscriber had not acknowledged in time
 
     def run(self) -> None:
         """Play the bag (once, or until interrupted with --loop)."""
@@ -101,7 +125,12 @@ class Player(Node):
         while rclpy.ok():
             self._play_once()
             if not self.args.loop:
-                return
+                break
+        self.unacknowledged = [
+            t
+            for t, pub in self.pubs.items()
+            if not pub.wait_for_all_acked(Duration(seconds=self.args.ack_timeout))
+        ]
 
     def _play_once(self) -> None:
         start_ns = None
@@ -139,7 +168,14 @@ def main() -> None:
     try:
         player = Player(bag, args)
         player.run()
-        print(f"play: {player.published} messages published")
+        skipped = f"; skipped {', '.join(player.skipped)}" if player.skipped else ""
+        print(f"play: {player.published} messages published{skipped}")
+        if player.unacknowledged:
+            print(
+                f"play: not acknowledged by every subscriber within {args.ack_timeout:g} s: "
+                f"{', '.join(player.unacknowledged)}",
+                file=sys.stderr,
+            )
     except BagError as exc:
         print(f"play: {exc}", file=sys.stderr)
         code = EXIT_BAD_BAG

@@ -83,11 +83,20 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     ap.add_argument(
         "--flush", type=float, default=1.0, help="s between closed, flushed chunks (default 1)"
     )
+    ap.add_argument(
+        "--custom-data",
+        nargs="+",
+        default=[],
+        metavar="KEY=VALUE",
+        help="what run this is, into metadata.yaml's custom_data (as ros2 bag record's)",
+    )
     args = ap.parse_args(argv)
     if not args.all and not args.topics:
         ap.error("name topics or give -a")
     if args.max_bag_duration < 0 or args.flush <= 0:
         ap.error("--max-bag-duration must be >= 0 and --flush > 0")
+    if any("=" not in item for item in args.custom_data):
+        ap.error("--custom-data takes KEY=VALUE pairs")
     return args
 
 
@@ -97,7 +106,12 @@ class Recorder(Node):
     def __init__(self, args: argparse.Namespace):
         super().__init__("swarm_bag_recorder")
         try:
-            self.writer = BagWriter(Path(args.output), typestore(), args.max_bag_duration)
+            self.writer = BagWriter(
+                Path(args.output),
+                typestore(),
+                args.max_bag_duration,
+                dict(item.split("=", 1) for item in args.custom_data),
+            )
         except (WriterError, OSError) as exc:
             raise ParameterError(str(exc)) from None
         self.discovery = TopicDiscovery(self, None if args.all else set(args.topics))

@@ -24,6 +24,8 @@ from mcap.records import Channel, Header, Message, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import Writer
 
+from .writer import ros_distro
+
 __all__ = ["McapScan", "has_summary", "messages", "reindex", "scan", "storage_files"]
 
 UNINDEXED_SUFFIX = ".unindexed"  # the original of a file reindex rewrote
@@ -188,7 +190,7 @@ def reindex(directory: str | Path, typestore=None) -> Path:
         "compression_mode": "",
         "files": entries,
         "custom_data": {"reindexed_by": "swarm_bag reindex"},
-        "ros_distro": "rosbags",
+        "ros_distro": ros_distro(),
     }
     out = directory / "metadata.yaml"
     tmp = directory / "metadata.yaml.tmp"

@@ -20,8 +20,9 @@ unflushed messages of the failed file), and memory stays bounded. :attr:`BagWrit
 
 from __future__ import annotations
 
+import os
 import shutil
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -30,7 +31,12 @@ from rosbags.interfaces import Qos
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer, WriterError
 from rosbags.typesys.store import Typestore
 
-__all__ = ["BagWriter", "WriterError"]
+__all__ = ["BagWriter", "WriterError", "ros_distro"]
+
+
+def ros_distro() -> str:
+    """The running ROS distribution (ROS_DISTRO, which a sourced ROS and scripts/env.sh set)."""
+    return os.environ.get("ROS_DISTRO") or "unknown"
 
 
 @dataclass
@@ -46,9 +52,16 @@ class _Topic:
 class BagWriter:
     """Writes a rosbag2 MCAP bag, one file per ``max_duration`` when splitting."""
 
-    def __init__(self, path: str | Path, typestore: Typestore, max_bag_duration_s: float = 0.0):
+    def __init__(
+        self,
+        path: str | Path,
+        typestore: Typestore,
+        max_bag_duration_s: float = 0.0,
+        custom_data: Mapping[str, str] | None = None,
+    ):
         """``max_bag_duration_s`` > 0 starts a new file once a message is that much (receive time)
-        after the first message of the current file; 0 writes one file.
+        after the first message of the current file; 0 writes one file. ``custom_data`` goes into
+        ``metadata.yaml`` as rosbag2's ``--custom-data`` does (what run this is).
         """
         if max_bag_duration_s < 0:
             raise WriterError(f"max bag duration must be >= 0 s, got {max_bag_duration_s}")
@@ -57,6 +70,7 @@ class BagWriter:
             raise WriterError(f"{self.path} exists already, not overwriting")
         self.path.mkdir(parents=True)
         self.store = typestore
+        self.custom_data = {str(k): str(v) for k, v in (custom_data or {}).items()}
         self.max_duration_ns = int(max_bag_duration_s * 1e9)
         self.topics: dict[str, _Topic] = {}
         self.files: list[dict] = []  # rosbag2 'files' entries of the finished files
@@ -212,8 +226,8 @@ class BagWriter:
             "compression_format": "",
             "compression_mode": "",
             "files": self.files,
-            "custom_data": None,
-            "ros_distro": "rosbags",
+            "custom_data": self.custom_data or None,
+            "ros_distro": ros_distro(),
         }
         tmp = self.path / "metadata.yaml.tmp"
         tmp.write_text(yaml.safe_dump({"rosbag2_bagfile_information": info}, sort_keys=False))

@@ -203,16 +203,24 @@ def node(
     )
 
 
+def custom_data_args(values: Mapping[str, Any]) -> tuple[str, ...]:
+    """The recorder's ``--custom-data KEY=VALUE ...`` arguments (none for no values)."""
+    return ("--custom-data", *(f"{k}={v}" for k, v in values.items())) if values else ()
+
+
 def sim_graph(
     exp: SimExperiment,
     bag: Path | None = None,
     base_station_port: int = 0,
     radio_port: int = 0,
+    custom_data: Mapping[str, str] | None = None,
 ) -> list[NodeSpec]:
     """The simulated experiment: recorder (when ``bag`` is given), bridge, planners, tracker, radio
     on the simulated base station and, last, arena_sim, which holds the world at t = 0 until the
     bridge (and the recorder) take its mocap. The base station listens on ``base_station_port``
-    and answers the radio's ``radio_port`` only (both UDP on loopback; unused headless)."""
+    and answers the radio's ``radio_port`` only (both UDP on loopback; unused headless). The bag
+    says what run it is: the experiment's algorithm, seed, arena, cyborgs, duration and real-time
+    factor, and ``custom_data`` (the commit, the command line)."""
     arena = exp.loaded_arena
     gx, gy, radius = exp.goal
     sim = {"use_sim_time": True, "swarm.size": exp.cyborgs}
@@ -226,7 +234,20 @@ def sim_graph(
         "base_station.driver_port": radio_port,
         "start.mocap_subscribers": 2 if bag else 1,
     }
-    recorder = [node(RECORDER, {"use_sim_time": True}, ("-a", "-o", str(bag)))] if bag else []
+    run = {
+        "algorithm": exp.algorithm,
+        "seed": exp.seed,
+        "arena": exp.arena,
+        "cyborgs": exp.cyborgs,
+        "duration_s": exp.duration,
+        "real_time_factor": exp.real_time_factor,
+        **(custom_data or {}),
+    }
+    recorder = (
+        [node(RECORDER, {"use_sim_time": True}, ("-a", "-o", str(bag), *custom_data_args(run)))]
+        if bag
+        else []
+    )
     return [
         *recorder,
         node(BRIDGE, {**sim, "arena_bounds": list(arena.bounds)}),
@@ -254,12 +275,19 @@ def live_view_node(port: int, sim_time: bool, cyborgs: int | None = None) -> Nod
 
 
 def real_graph(
-    algorithm: str, bag: Path, mocap_params: Path, radio_params: Path, max_bag_duration: float = 0.0
+    algorithm: str,
+    bag: Path,
+    mocap_params: Path,
+    radio_params: Path,
+    max_bag_duration: float = 0.0,
+    custom_data: Mapping[str, str] | None = None,
 ) -> list[NodeSpec]:
     """The same graph against the lab: the radio first (its safety limits must load before anything
     can ask for a pulse), the recorder, then the bridge on the mocap driver's topics and the rest.
+    The bag says what run it is: the algorithm, the mocap parameter file, and ``custom_data``.
     """
-    split = ("--max-bag-duration", f"{max_bag_duration:g}")
+    run = {"algorithm": algorithm, "mocap_params": str(mocap_params), **(custom_data or {})}
+    split = ("--max-bag-duration", f"{max_bag_duration:g}", *custom_data_args(run))
     return [
         node(RADIO, params_files=(radio_params,)),
         node(RECORDER, arguments=("-a", "-o", str(bag), *split)),

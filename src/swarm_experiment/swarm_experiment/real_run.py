@@ -28,6 +28,7 @@ from swarm_bag.bag import Bag, BagError
 
 from .graph import BRIDGE, LEADER, RADIO, NodeSpec, goal_of, live_view_node, real_graph
 from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
+from .provenance import provenance
 from .report import run_from_bag, write_report
 from .sim_run import LIVE_PORT
 
@@ -74,6 +75,10 @@ def main(argv: list[str] | None = None) -> int:
         args.mocap_params.resolve(),
         args.radio_params.resolve(),
         args.max_bag_duration,
+        provenance(
+            ["real_run", *(sys.argv[1:] if argv is None else argv)],
+            [args.mocap_params, args.radio_params],
+        ),
     )
     if args.live is not None:
         nodes.append(live_view_node(args.live, sim_time=False))

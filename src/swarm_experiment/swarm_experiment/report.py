@@ -31,7 +31,12 @@ KEYS = RUN_KEYS + MEASURES
 def run_from_bag(
     bag: Bag, goal: tuple[float, float, float], algorithm: str | None, seed: int | None
 ) -> RunData:
-    """A run read back from a bag: positions from /swarm/state, stimulation from /radio/applied."""
+    """A run read back from a bag: positions from /swarm/state, stimulation from /radio/applied;
+    the algorithm and seed, unless given, from what the bag says of its run (its custom_data),
+    else the algorithm from its plans."""
+    algorithm = algorithm or bag.custom_data.get("algorithm")
+    if seed is None and bag.custom_data.get("seed", "").lstrip("-").isdigit():
+        seed = int(bag.custom_data["seed"])
     bag.require(["/swarm/state"])
     times, xs, ys, tracked, ids, leader = [], [], [], [], None, 0
     applied, events, algorithms = [], [], Counter()
@@ -77,6 +82,13 @@ def run_from_bag(
     )
 
 
+def shown(key: str, value) -> str:
+    """A metric as the report prints it: what a missing value means rather than None."""
+    if value is not None:
+        return str(value)
+    return "did not arrive" if key.endswith("_s") else "not recorded"
+
+
 def write_report(
     run: RunData, out: Path, rocks: list | None = None, size: tuple[float, float] | None = None
 ) -> dict:
@@ -97,8 +109,9 @@ def write_report(
         out / "autonomy.png",
     )
     figures.min_distance(run, out / "min_distance.png")
-    rows = "\n".join(f"| {k} | {metrics[k]} |" for k in KEYS)
-    (out / "report.md").write_text(f"""# Run report: {run.algorithm}, seed {run.seed}
+    rows = "\n".join(f"| {k} | {shown(k, metrics[k])} |" for k in KEYS)
+    seed = "seed not recorded" if run.seed is None else f"seed {run.seed}"
+    (out / "report.md").write_text(f"""# Run report: {run.algorithm}, {seed}
 
 | metric | value |
 |---|---|

@@ -28,6 +28,7 @@ from swarm_bag.bag import Bag, BagError
 from .graph import ARENA_SIM, SimExperiment, live_view_node, sim_graph
 from .metrics import IN_GOAL_AREA
 from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
+from .provenance import provenance
 from .report import run_from_bag, write_report
 
 __all__ = ["free_udp_port", "free_udp_ports", "main"]
@@ -123,7 +124,8 @@ def main(argv: list[str] | None = None) -> int:
             f"{exp.duration:g} s at x{exp.real_time_factor:g} -> {out}",
             flush=True,
         )
-    nodes = sim_graph(exp, out / "bag", *free_udp_ports(2))
+    made_by = provenance(["sim_run", *(sys.argv[1:] if argv is None else argv)])
+    nodes = sim_graph(exp, out / "bag", *free_udp_ports(2), custom_data=made_by)
     if args.live is not None:  # up before the world starts, so the run is seen from t = 0
         nodes.insert(-1, live_view_node(args.live, sim_time=True, cyborgs=exp.cyborgs))
         if not args.quiet:
