@@ -15,6 +15,7 @@ import argparse
 import math
 import sys
 import time
+from collections.abc import Callable
 
 import rclpy
 from geometry_msgs.msg import PointStamped
@@ -40,27 +41,34 @@ def estop_main(argv: list[str] | None = None) -> None:
     ap.add_argument("state", choices=("on", "off"))
     ap.add_argument("--timeout", type=float, default=10.0, help="s to wait for the radio")
     args = ap.parse_args(_args(argv))
+    sys.exit(_run("operator_estop", argv, lambda node: _estop(node, args)))
+
+
+def _run(name: str, argv: list[str] | None, body: Callable[[Node], int]) -> int:
+    """``body`` on a node of its own, until it returns or Ctrl-C (EXIT_FAILED then); its code."""
     rclpy.init(args=argv)
-    node = Node("operator_estop")
-    code = EXIT_FAILED
+    node = Node(name)
     try:
-        client = node.create_client(SetBool, ESTOP_SERVICE)
-        if not client.wait_for_service(timeout_sec=args.timeout):
-            print(f"estop: no {ESTOP_SERVICE} within {args.timeout:g} s: is backpack_radio up?")
-        else:
-            future = client.call_async(SetBool.Request(data=args.state == "on"))
-            rclpy.spin_until_future_complete(node, future, timeout_sec=args.timeout)
-            if future.done() and future.result().success:
-                print(f"estop: {future.result().message}")
-                code = EXIT_OK
-            else:
-                print(f"estop: the radio did not confirm within {args.timeout:g} s")
+        return body(node)
     except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        return EXIT_FAILED
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
-    sys.exit(code)
+
+
+def _estop(node: Node, args: argparse.Namespace) -> int:
+    client = node.create_client(SetBool, ESTOP_SERVICE)
+    if not client.wait_for_service(timeout_sec=args.timeout):
+        print(f"estop: no {ESTOP_SERVICE} within {args.timeout:g} s: is backpack_radio up?")
+        return EXIT_FAILED
+    future = client.call_async(SetBool.Request(data=args.state == "on"))
+    rclpy.spin_until_future_complete(node, future, timeout_sec=args.timeout)
+    if not (future.done() and future.result().success):
+        print(f"estop: the radio did not confirm within {args.timeout:g} s")
+        return EXIT_FAILED
+    print(f"estop: {future.result().message}")
+    return EXIT_OK
 
 
 def goal_main(argv: list[str] | None = None) -> None:
@@ -75,34 +83,31 @@ def goal_main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(_args(argv))
     if not (math.isfinite(args.x) and math.isfinite(args.y)):
         ap.error("a goal must be finite")
-    rclpy.init(args=argv)
-    node = Node("operator_goal")
-    code = EXIT_FAILED
-    try:
-        pub = node.create_publisher(PointStamped, GOAL_TOPIC, LATCHED)
-        msg = PointStamped()
-        msg.header.frame_id = args.frame
-        msg.header.stamp = node.get_clock().now().to_msg()
-        msg.point.x, msg.point.y = args.x, args.y
-        deadline = time.monotonic() + args.timeout
-        while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
-            rclpy.spin_once(node, timeout_sec=0.05)
-        pub.publish(msg)
-        readers = pub.get_subscription_count()
-        acked = readers > 0 and pub.wait_for_all_acked(
-            rclpy.duration.Duration(seconds=max(0.0, deadline - time.monotonic()))
-        )
-        print(
-            f"goal: ({args.x:g}, {args.y:g}) m in {args.frame} "
-            + (f"acknowledged by {readers} subscriber(s)" if acked else "not acknowledged")
-        )
-        code = EXIT_OK if acked else EXIT_FAILED
-        if args.hold:
-            print("goal: held (latched) until Ctrl-C")
+    sys.exit(_run("operator_goal", argv, lambda node: _goal(node, args)))
+
+
+def _goal(node: Node, args: argparse.Namespace) -> int:
+    pub = node.create_publisher(PointStamped, GOAL_TOPIC, LATCHED)
+    msg = PointStamped()
+    msg.header.frame_id = args.frame
+    msg.header.stamp = node.get_clock().now().to_msg()
+    msg.point.x, msg.point.y = args.x, args.y
+    deadline = time.monotonic() + args.timeout
+    while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    pub.publish(msg)
+    readers = pub.get_subscription_count()
+    acked = readers > 0 and pub.wait_for_all_acked(
+        rclpy.duration.Duration(seconds=max(0.0, deadline - time.monotonic()))
+    )
+    print(
+        f"goal: ({args.x:g}, {args.y:g}) m in {args.frame} "
+        + (f"acknowledged by {readers} subscriber(s)" if acked else "not acknowledged")
+    )
+    if args.hold:
+        print("goal: held (latched) until Ctrl-C")
+        try:
             rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    sys.exit(code)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+    return EXIT_OK if acked else EXIT_FAILED

@@ -41,6 +41,7 @@ __all__ = [
     "NodeKind",
     "NodeSpec",
     "SimExperiment",
+    "add_live_option",
     "goal_of",
     "live_view_node",
     "node",
@@ -265,6 +266,20 @@ def sim_graph(
         ),
         node(ARENA_SIM, world),
     ]
+
+
+def add_live_option(parser) -> None:
+    """The runs' ``--live [PORT]`` option (an argparse parser's): serve the run to Foxglove, on
+    config/live_view.yaml's port unless given."""
+    port = LIVE_VIEW_DEFAULTS.load()["port"]
+    parser.add_argument(
+        "--live",
+        nargs="?",
+        type=int,
+        const=port,
+        metavar="PORT",
+        help=f"serve the run to Foxglove on ws://localhost:PORT (default {port})",
+    )
 
 
 def live_view_node(port: int, sim_time: bool, cyborgs: int | None = None) -> NodeSpec:

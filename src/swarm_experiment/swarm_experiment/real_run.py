@@ -26,11 +26,19 @@ from cyborg_common.ros2_run import command
 from cyborg_common.swarm import swarm_from_values
 from swarm_bag.bag import Bag, BagError
 
-from .graph import BRIDGE, LEADER, RADIO, NodeSpec, goal_of, live_view_node, real_graph
+from .graph import (
+    BRIDGE,
+    LEADER,
+    RADIO,
+    NodeSpec,
+    add_live_option,
+    goal_of,
+    live_view_node,
+    real_graph,
+)
 from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
 from .provenance import provenance
 from .report import run_from_bag, write_report
-from .sim_run import LIVE_PORT
 
 __all__ = ["leader_mocap_topic", "main"]
 
@@ -59,14 +67,7 @@ def main(argv: list[str] | None = None) -> int:
         "--max-bag-duration", type=float, default=0.0, help="s per bag file (default 0: one file)"
     )
     ap.add_argument("--out", type=Path)
-    ap.add_argument(
-        "--live",
-        nargs="?",
-        type=int,
-        const=LIVE_PORT,
-        metavar="PORT",
-        help=f"serve the run to Foxglove on ws://localhost:PORT (default {LIVE_PORT})",
-    )
+    add_live_option(ap)
     args = ap.parse_args(argv)
     out = args.out or default_run_dir(f"real-{args.algorithm}")
     nodes = real_graph(

@@ -25,7 +25,7 @@ from pathlib import Path
 from cyborg_common.ros2_run import command
 from swarm_bag.bag import Bag, BagError
 
-from .graph import ARENA_SIM, SimExperiment, live_view_node, sim_graph
+from .graph import ARENA_SIM, SimExperiment, add_live_option, live_view_node, sim_graph
 from .metrics import IN_GOAL_AREA
 from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
 from .provenance import provenance
@@ -34,7 +34,6 @@ from .report import run_from_bag, write_report
 __all__ = ["free_udp_port", "free_udp_ports", "main"]
 
 EXIT_FAILED, EXIT_USAGE = 1, 2
-LIVE_PORT = 8765  # Foxglove's default WebSocket port
 DDS_PORT_BASE, DDS_PORTS_PER_DOMAIN = (
     7400,
     250,
@@ -88,14 +87,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--out", type=Path, help="run directory (default runs/<time>-<algorithm>-s<seed>)"
     )
     ap.add_argument("--quiet", action="store_true", help="print nothing but errors")
-    ap.add_argument(
-        "--live",
-        nargs="?",
-        type=int,
-        const=LIVE_PORT,
-        metavar="PORT",
-        help=f"serve the run to Foxglove on ws://localhost:PORT (default {LIVE_PORT})",
-    )
+    add_live_option(ap)
     return ap.parse_args(argv)
 
 
