@@ -10,9 +10,9 @@ import subprocess
 
 import pytest
 import yaml
-from test_mocap_graph import MocapFeed
 
 from graph_harness import ROOT
+from mocap_feed import MocapFeed
 
 pytestmark = pytest.mark.graph
 
