@@ -160,8 +160,8 @@ class RadioDriver:
         self.link_losses = 0
         self._sequence = 0
         self._pending: dict[int, Pulse] = {}
-        # seq -> (sent s, backpack ids, the pulses it carries)
-        self._awaiting: dict[int, tuple[float, list[int], list[Sent]]] = {}
+        # seq -> (sent s, the pulses it carries: none for a stop-all or a heartbeat)
+        self._awaiting: dict[int, tuple[float, list[Sent]]] = {}
         self._applied: list[Sent] = []
         self._unacknowledged: list[Sent] = []
         self.last_error: str | None = None  # the transport's last error (cleared when it opens)
@@ -223,7 +223,7 @@ class RadioDriver:
             self._watchdog_fired = True
             self._send_stop(StopReason.WATCHDOG_COMMANDS, now)
         if self.open and now - self._last_sent >= self.config.heartbeat_period:
-            self._send(Heartbeat(int(now * 1000) & 0xFFFFFFFF), now, [])
+            self._send(Heartbeat(int(now * 1000) & 0xFFFFFFFF), now)
         return applied
 
     def poll(self, now: float) -> None:
@@ -295,17 +295,15 @@ class RadioDriver:
                 )
                 for c in chunk
             )
-            if self._send(StimulusBatch(commands), now, [c.pulse.cyborg_id for c in chunk], chunk):
+            if self._send(StimulusBatch(commands), now, chunk):
                 sent += chunk
         return sent
 
     def _send_stop(self, reason: StopReason, now: float) -> None:
-        if self._send(StopAll(), now, []):
+        if self._send(StopAll(), now):
             self.stops_sent[reason] += 1
 
-    def _send(
-        self, body, now: float, backpack_ids: list[int], pulses: list[Sent] | None = None
-    ) -> bool:
+    def _send(self, body, now: float, pulses: list[Sent] | None = None) -> bool:
         if not self.open:
             return False
         seq = self._sequence
@@ -319,9 +317,9 @@ class RadioDriver:
         lost = self._awaiting.pop(seq, None)  # 65536 frames ago: long expired on any real link
         if lost is not None:
             self._unacknowledge(lost)
-        self._awaiting[seq] = (now, backpack_ids, pulses or [])
-        for b in backpack_ids:
-            self.backpacks[b].frames_sent += 1
+        self._awaiting[seq] = (now, pulses or [])
+        for c in pulses or []:
+            self.backpacks[c.pulse.cyborg_id].frames_sent += 1
         return True
 
     def _receive(self, frame: Frame, now: float) -> None:
@@ -336,9 +334,9 @@ class RadioDriver:
             if body.result is not AckResult.OK:
                 self._unacknowledge(sent)
                 return
-            for b in sent[1]:
-                self.backpacks[b].frames_acked += 1
-            self._applied += [replace(c, acked=now) for c in sent[2]]
+            for c in sent[1]:
+                self.backpacks[c.pulse.cyborg_id].frames_acked += 1
+            self._applied += [replace(c, acked=now) for c in sent[1]]
         elif isinstance(body, Telemetry) and body.backpack_id in self.backpacks:
             link = self.backpacks[body.backpack_id]
             link.battery_mv, link.link_quality, link.last_telemetry = (
@@ -352,12 +350,12 @@ class RadioDriver:
         for seq in [s for s, (t, *_) in self._awaiting.items() if now - t > timeout]:
             self._unacknowledge(self._awaiting.pop(seq))
 
-    def _unacknowledge(self, sent: tuple[float, list[int], list[Sent]]) -> None:
-        for b in sent[1]:
-            self.backpacks[b].frames_dropped += 1
-        for c in sent[2]:
-            self.backpacks[c.pulse.cyborg_id].unacknowledged += 1
-        self._unacknowledged += sent[2]
+    def _unacknowledge(self, sent: tuple[float, list[Sent]]) -> None:
+        for c in sent[1]:
+            link = self.backpacks[c.pulse.cyborg_id]
+            link.frames_dropped += 1
+            link.unacknowledged += 1
+        self._unacknowledged += sent[1]
 
     def _reconnect(self, now: float) -> None:
         try:
@@ -369,7 +367,7 @@ class RadioDriver:
             return
         self.last_error = None
         self.open = True
-        self._send(Heartbeat(int(now * 1000) & 0xFFFFFFFF), now, [])
+        self._send(Heartbeat(int(now * 1000) & 0xFFFFFFFF), now)
 
     def _lose_transport(self, now: float, error: LinkError) -> None:
         self.last_error = str(error)

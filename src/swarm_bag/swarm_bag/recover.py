@@ -18,7 +18,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
-from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.records import Channel, Header, Message, Schema
 from mcap.stream_reader import StreamReader
@@ -72,11 +71,10 @@ def _stream(path: Path, into: McapScan) -> Iterator[Message]:
                     into.end_ns = t if into.end_ns is None else max(into.end_ns, t)
                     yield record
             into.complete = True
-        except (McapError, EOFError, ValueError, OSError) as exc:
-            # (a truncated record: the mcap library's EndOfFile, a short read, or a CRC mismatch)
+        except Exception as exc:
+            # a truncated or damaged record: the mcap library's EndOfFile or CRC error, a short
+            # read, or a decompressor's own error on a chunk cut short (zstd, lz4)
             into.stopped_by = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
-        except Exception as exc:  # a decompressor's own error on a chunk cut short (zstd, lz4)
-            into.stopped_by = f"{type(exc).__name__}: {exc}"
 
 
 def scan(path: str | Path) -> McapScan:
