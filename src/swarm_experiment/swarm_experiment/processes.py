@@ -170,7 +170,6 @@ class ProcessGraph:
         self.specs: dict[str, NodeSpec] = {}  # label -> the node a process runs
         self.restarts: dict[str, int] = {}  # node name -> times restarted
         self.supervision_failed: str | None = None  # why the supervisor gave up, once it did
-        self._lock = threading.Lock()
         self._supervising = threading.Event()
         self._supervisor: threading.Thread | None = None
 
@@ -228,29 +227,29 @@ class ProcessGraph:
         self._supervisor.start()
 
     def _look(self, max_restarts: int) -> str | None:
-        """Restart the nodes that exited; why supervision cannot go on, if it cannot."""
-        with self._lock:
-            for i, proc in enumerate(self.processes):
-                spec = self.specs.get(proc.label)
-                if spec is None or proc.running or proc.stopping:
-                    continue
-                code = proc.popen.returncode
-                done = self.restarts.get(spec.name, 0)
-                if not spec.restartable:
-                    return f"{spec.name} exited ({code}) and cannot be restarted"
-                if done >= max_restarts:
-                    return f"{spec.name} exited ({code}) after {done} restarts; giving up"
-                proc.stop()  # close its log
-                self.restarts[spec.name] = done + 1
-                fresh = self.start(spec, f"{spec.name}.restart{done + 1}")
-                self.processes.remove(fresh)
-                self.processes[i] = fresh  # in its place: the stop order stays the start order
-                print(
-                    f"supervisor: {spec.name} exited ({code}); restarted ({done + 1} of "
-                    f"{max_restarts}), log {fresh.log_path}",
-                    file=sys.stderr,
-                    flush=True,
-                )
+        """Restart the nodes that exited; why supervision cannot go on, if it cannot. (Only the
+        supervisor's thread changes ``processes`` while it runs; :meth:`stop` joins it first.)"""
+        for i, proc in enumerate(self.processes):
+            spec = self.specs.get(proc.label)
+            if spec is None or proc.running or proc.stopping:
+                continue
+            code = proc.popen.returncode
+            done = self.restarts.get(spec.name, 0)
+            if not spec.restartable:
+                return f"{spec.name} exited ({code}) and cannot be restarted"
+            if done >= max_restarts:
+                return f"{spec.name} exited ({code}) after {done} restarts; giving up"
+            proc.stop()  # close its log
+            self.restarts[spec.name] = done + 1
+            fresh = self.start(spec, f"{spec.name}.restart{done + 1}")
+            self.processes.remove(fresh)
+            self.processes[i] = fresh  # in its place: the stop order stays the start order
+            print(
+                f"supervisor: {spec.name} exited ({code}); restarted ({done + 1} of "
+                f"{max_restarts}), log {fresh.log_path}",
+                file=sys.stderr,
+                flush=True,
+            )
         return None
 
     def stop(self) -> list[str]:
