@@ -19,6 +19,7 @@ import sqlite3
 from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass, replace
+from functools import cached_property
 from pathlib import Path, PurePath
 
 import yaml
@@ -90,16 +91,20 @@ class Bag:
             self.mcap_files = self._storage_files("mcap")
             self.sqlite_files = self._storage_files("sqlite3")
 
-    def _custom_data(self) -> dict[str, str]:
-        """What run this is, as its recorder wrote it in ``metadata.yaml`` (empty without)."""
+    @cached_property
+    def _metadata(self) -> dict:
+        """The directory's ``rosbag2_bagfile_information``, read once ({} without the file)."""
         path = self.path / "metadata.yaml"
         if self.is_lone_mcap or not path.exists():
             return {}
         try:
-            info = yaml.safe_load(path.read_text())["rosbag2_bagfile_information"]
+            return yaml.safe_load(path.read_text())["rosbag2_bagfile_information"]
         except (OSError, yaml.YAMLError, KeyError, TypeError) as exc:
             raise BagError(f"cannot read {path}: {exc}") from None
-        data = info.get("custom_data") or {}
+
+    def _custom_data(self) -> dict[str, str]:
+        """What run this is, as its recorder wrote it in ``metadata.yaml`` (empty without)."""
+        data = self._metadata.get("custom_data") or {}
         return {str(k): str(v) for k, v in data.items()} if isinstance(data, dict) else {}
 
     def _scanned(self) -> tuple[dict[str, Topic], float]:
@@ -124,9 +129,7 @@ class Bag:
     def _storage_files(self, storage: str) -> list[Path]:
         """The directory's storage files in order if its storage is ``storage`` (mcap or
         sqlite3) and not whole-file-compressed ([] otherwise: rosbags then reads it)."""
-        info = yaml.safe_load((self.path / "metadata.yaml").read_text())[
-            "rosbag2_bagfile_information"
-        ]
+        info = self._metadata
         if (
             info.get("storage_identifier") != storage
             or str(info.get("compression_mode", "")).lower() == "file"
