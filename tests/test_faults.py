@@ -152,11 +152,16 @@ def test_dead_nodes_are_noticed_restarted_and_stimulation_resumes(graph, probe):
         return any(m.cyborg_id != 0 for m in list(applied)[mark:])
 
     wait_until(lambda: followers_applied_since(0), 60, "followers stimulated")
-    beating = {
-        st.name for arr in list(diags) for st in arr.status if st.name.endswith(": heartbeat")
+    # heartbeats come once a second on the steady clock, so stimulation can come first
+    expected = {
+        heartbeat_name(name)
+        for name in ("mocap_bridge", "swarm_planners", "leader_planner", "stim_tracker")
     }
-    for name in ("mocap_bridge", "swarm_planners", "leader_planner", "stim_tracker"):
-        assert heartbeat_name(name) in beating, sorted(beating)
+    wait_until(
+        lambda: expected <= {st.name for arr in list(diags) for st in arr.status},
+        20,
+        "every node's heartbeat",
+    )
 
     # the followers' planners die: the tracker says their cyborgs went silent, the supervisor
     # restarts them, and stimulation of the followers resumes
