@@ -24,7 +24,7 @@ from swarm_experiment.graph import (
     sim_graph,
 )
 from swarm_experiment.real_run import leader_mocap_topic
-from swarm_experiment.replay import mocap_pattern, mocap_source
+from swarm_experiment.replay import mocap_pattern, mocap_source, param_file_topics
 
 
 def test_ros_values_are_what_rcl_parses_back():
@@ -113,6 +113,22 @@ def test_replan_reads_the_bags_own_mocap_topics():
     bridge = next(n for n in nodes if n.name == BRIDGE).values()
     assert bridge["topic_pattern"] == "/vrpn_mocap/{body}/pose" and bridge["input"] == "poses"
     assert next(n for n in nodes if n.name == RADIO).values()["transport"] == "dry_run"
+
+
+def test_replan_with_a_mocap_parameter_file_plays_the_topics_it_reads(tmp_path):
+    pose = "geometry_msgs/msg/PoseStamped"
+    f = tmp_path / "mocap.yaml"
+    f.write_text(
+        "mocap_bridge:\n  ros__parameters:\n    input: poses\n"
+        '    topic_pattern: "/lab/{body}/pose"\n'
+    )
+    topics = {"/lab/cyborg00/pose": pose, "/lab/cyborg03/pose": pose, "/clock": "x"}
+    assert param_file_topics(topics, f) == ["/lab/cyborg00/pose", "/lab/cyborg03/pose"]
+    with pytest.raises(ValueError, match="read /lab/cyborg00/pose .* are /vrpn_mocap/cyborg00"):
+        param_file_topics({"/vrpn_mocap/cyborg00/pose": pose}, f)
+    bridge = next(n for n in replan_graph("tgi", tmp_path / "b", {}, (f,)) if n.name == BRIDGE)
+    assert bridge.values()["topic_pattern"] == "/lab/{body}/pose"
+    assert bridge.values()["use_sim_time"] is True
 
 
 def test_every_kind_of_node_is_an_installed_executable():

@@ -1,5 +1,5 @@
 """scripts/real_run.sh refuses to start unless the mocap feed is live and the radio's safety
-limits load.
+limits load; a run it records replans with scripts/replay.sh --replan.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import yaml
 
 from graph_harness import ROOT
 from mocap_feed import MocapFeed
+from swarm_bag.bag import Bag
 
 pytestmark = pytest.mark.graph
 
@@ -51,7 +52,7 @@ def test_refuses_radio_limits_above_2_5_volts_even_with_a_live_feed(tmp_path, pr
     assert not (tmp_path / "run" / "logs" / "mocap_bridge.log").exists()  # nothing else was started
 
 
-def test_runs_records_in_split_files_and_reports_with_a_live_feed(tmp_path, probe):
+def test_runs_records_in_split_files_reports_and_replans_with_its_own_mocap(tmp_path, probe):
     radio = tmp_path / "radio.yaml"
     radio.write_text("backpack_radio:\n  ros__parameters:\n    transport: dry_run\n")
     feed = MocapFeed(probe, "/vrpn_mocap/{body}/pose")
@@ -78,3 +79,19 @@ def test_runs_records_in_split_files_and_reports_with_a_live_feed(tmp_path, prob
     metrics = json.loads((tmp_path / "run" / "report" / "metrics.json").read_text())
     assert metrics["cyborgs"] == 20 and metrics["algorithm"] == "tgi"
     assert "report: " in r.stdout
+
+    # the bag carries the run's mocap parameters (its vrpn topics), so it replans without them
+    assert yaml.safe_load(Bag(bag).custom_data["mocap_parameters"])["mocap_bridge"]
+    replan = tmp_path / "replan"
+    r = subprocess.run(
+        ["bash", str(ROOT / "scripts/replay.sh"), str(bag), "--replan", "--out", str(replan)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=os.environ.copy(),
+    )
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    assert "replanning" in r.stdout and "with tgi" in r.stdout
+    replanned = Bag(replan / "bag").topics
+    assert replanned["/swarm/state"].count > 20 and replanned["/swarm/plans"].count > 0
+    assert "vrpn_mocap" in (replan / "mocap_params.yaml").read_text()

@@ -33,6 +33,7 @@ __all__ = [
     "BRIDGE",
     "LEADER",
     "LIVE_VIEW",
+    "MOCAP_PARAMETERS",
     "PLANNERS",
     "RADIO",
     "RECORDER",
@@ -62,6 +63,7 @@ RECORDER, BRIDGE, PLANNERS, LEADER, TRACKER, RADIO, ARENA_SIM, LIVE_VIEW = (
     "arena_sim",
     "live_view",
 )
+MOCAP_PARAMETERS = "mocap_parameters"  # custom_data key: a real run's mocap parameter file, as text
 REPLANNED_TOPICS = ("/swarm/state", "/swarm/plans", "/swarm/stimulus", "/radio/applied")
 
 
@@ -299,9 +301,14 @@ def real_graph(
 ) -> list[NodeSpec]:
     """The same graph against the lab: the radio first (its safety limits must load before anything
     can ask for a pulse), the recorder, then the bridge on the mocap driver's topics and the rest.
-    The bag says what run it is: the algorithm, the mocap parameter file, and ``custom_data``.
+    The bag says what run it is: the algorithm, the text of the mocap parameter file (so the run
+    replans with it on any machine), and ``custom_data``.
     """
-    run = {"algorithm": algorithm, "mocap_params": str(mocap_params), **(custom_data or {})}
+    run = {
+        "algorithm": algorithm,
+        MOCAP_PARAMETERS: mocap_params.read_text(),
+        **(custom_data or {}),
+    }
     split = ("--max-bag-duration", f"{max_bag_duration:g}", *custom_data_args(run))
     return [
         node(RADIO, params_files=(radio_params,)),
@@ -313,14 +320,20 @@ def real_graph(
     ]
 
 
-def replan_graph(algorithm: str, bag: Path, mocap: Mapping[str, str]) -> list[NodeSpec]:
+def replan_graph(
+    algorithm: str,
+    bag: Path,
+    mocap: Mapping[str, str],
+    mocap_params: tuple[Path, ...] = (),
+) -> list[NodeSpec]:
     """Fresh bridge, planners and tracker on a recorded run's mocap (``mocap``: the bridge's
-    parameters that read it), the radio in dry run, and a recorder of their new decisions.
+    parameters that read it, over its parameter files ``mocap_params``), the radio in dry run, and
+    a recorder of their new decisions.
     """
     sim = {"use_sim_time": True}
     return [
         node(RECORDER, sim, (*REPLANNED_TOPICS, "-o", str(bag))),
-        node(BRIDGE, {**sim, **mocap}),
+        node(BRIDGE, {**sim, **mocap}, params_files=mocap_params),
         node(PLANNERS, {**sim, "algorithm": algorithm}),
         node(LEADER, sim),
         node(TRACKER, sim),

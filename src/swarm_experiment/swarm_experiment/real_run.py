@@ -70,23 +70,23 @@ def main(argv: list[str] | None = None) -> int:
     add_live_option(ap)
     args = ap.parse_args(argv)
     out = args.out or default_run_dir(f"real-{args.algorithm}")
-    nodes = real_graph(
-        args.algorithm,
-        out / "bag",
-        args.mocap_params.resolve(),
-        args.radio_params.resolve(),
-        args.max_bag_duration,
-        provenance(
-            ["real_run", *(sys.argv[1:] if argv is None else argv)],
-            [args.mocap_params, args.radio_params],
-        ),
-    )
-    if args.live is not None:
-        nodes.append(live_view_node(args.live, sim_time=False))
-    by_name = {n.name: n for n in nodes}
     try:
+        nodes = real_graph(
+            args.algorithm,
+            out / "bag",
+            args.mocap_params.resolve(),
+            args.radio_params.resolve(),
+            args.max_bag_duration,
+            provenance(
+                ["real_run", *(sys.argv[1:] if argv is None else argv)],
+                [args.mocap_params, args.radio_params],
+            ),
+        )
+        if args.live is not None:
+            nodes.append(live_view_node(args.live, sim_time=False))
+        by_name = {n.name: n for n in nodes}
         topic = leader_mocap_topic(by_name[BRIDGE])
-    except (ConfigError, KeyError, ValueError) as exc:
+    except (ConfigError, KeyError, ValueError, OSError) as exc:
         print(
             f"real_run: cannot read the mocap parameters {args.mocap_params}: {exc}",
             file=sys.stderr,

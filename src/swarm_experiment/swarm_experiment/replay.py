@@ -1,13 +1,16 @@
 """replay: play a recorded run; with --replan, decide it anew from its recorded mocap.
 
-    replay BAG [--rate R] [--replan] [--algorithm tgi|boids|individual] [--out DIR]
+    replay BAG [--rate R] [--replan] [--algorithm tgi|boids|individual] [--mocap-params FILE]
+               [--out DIR]
 
 Without --replan the whole bag is played with /clock, for RViz, Foxglove or other nodes. With
 --replan only /clock, /swarm/goal and the bag's mocap poses are played into a fresh bridge,
 planners and tracker (radio in dry run); their /swarm/state, /swarm/plans, /swarm/stimulus and
 /radio/applied go to DIR (default BAG_replan) with a report, so a planner change can be tried on
-a recorded real experiment. The bridge reads the mocap the bag holds: its MocapFrame topic, or
-the per-body pose topics, whatever driver named them.
+a recorded real experiment. The bridge runs with the mocap parameters given (--mocap-params),
+else with those the run recorded in its bag (real_run's), else it reads the mocap the bag holds:
+its MocapFrame topic, or the per-body pose topics, whatever driver named them. The algorithm is
+the one given, else the run's, else tgi.
 """
 
 from __future__ import annotations
@@ -18,17 +21,18 @@ import subprocess
 import sys
 from pathlib import Path
 
+from cyborg_common.config import ConfigError
 from cyborg_common.mocap_frame import MocapLayout
 from cyborg_common.ros2_run import command
 from cyborg_common.swarm import DEFAULTS as SWARM_DEFAULTS
 from cyborg_common.swarm import swarm_from_values
 from swarm_bag.bag import Bag, BagError
 
-from .graph import LEADER, goal_of, replan_graph
+from .graph import BRIDGE, LEADER, MOCAP_PARAMETERS, goal_of, node, replan_graph
 from .processes import GraphError, ProcessGraph, stop_on_sigterm
 from .report import run_from_bag, write_report
 
-__all__ = ["main", "mocap_pattern", "mocap_source"]
+__all__ = ["main", "mocap_pattern", "mocap_source", "param_file_topics"]
 
 EXIT_FAILED, EXIT_USAGE = 1, 2
 POSE_TYPE = "geometry_msgs/msg/PoseStamped"
@@ -63,13 +67,36 @@ def mocap_source(topics: dict[str, str], bodies: list[str]) -> tuple[dict[str, s
     return {"input": MocapLayout.POSES.value, "topic_pattern": pattern}, poses
 
 
+def param_file_topics(topics: dict[str, str], params_file: Path) -> list[str]:
+    """The bag's topics (``{topic: type}``) that a bridge run with ``params_file`` reads: its
+    frame topic, or its bodies' pose topics. ValueError if the bag has none of them."""
+    values = node(BRIDGE, params_files=(params_file,)).values()
+    if values["input"] == MocapLayout.FRAME.value:
+        wanted = [values["frame_topic"]]
+    else:
+        wanted = [values["topic_pattern"].format(body=b) for b in swarm_from_values(values).bodies]
+    present = [t for t in wanted if t in topics]
+    if not present:
+        held = sorted(t for t, kind in topics.items() if kind in (POSE_TYPE, FRAME_TYPE))
+        raise ValueError(
+            f"the mocap parameters {params_file} read {wanted[0]} and the like, but the bag's "
+            f"mocap topics are {', '.join(held[:3]) or 'none'}{' ...' if len(held) > 3 else ''}"
+        )
+    return present
+
+
 def main(argv: list[str] | None = None) -> int:
     """Play or replan a bag; the exit code."""
     ap = argparse.ArgumentParser(prog="replay", description=__doc__.split("\n\n")[0])
     ap.add_argument("bag", type=Path)
     ap.add_argument("--rate", type=float, default=1.0)
     ap.add_argument("--replan", action="store_true", help="decide anew from the bag's mocap")
-    ap.add_argument("--algorithm", default="tgi")
+    ap.add_argument("--algorithm", help="default: the run's (its bag says), else tgi")
+    ap.add_argument(
+        "--mocap-params",
+        type=Path,
+        help="the bridge's parameter file for the bag's mocap (default: the one the run recorded)",
+    )
     ap.add_argument("--out", type=Path, help="default BAG_replan")
     args = ap.parse_args(argv)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -88,13 +115,24 @@ def main(argv: list[str] | None = None) -> int:
         print(f"replay: {exc}", file=sys.stderr)
         return EXIT_FAILED
     topics = {name: t.msgtype for name, t in bag.topics.items()}
+    algorithm = args.algorithm or bag.custom_data.get("algorithm", "tgi")
+    params_file = args.mocap_params
+    if params_file is None and MOCAP_PARAMETERS in bag.custom_data:
+        params_file = out / "mocap_params.yaml"  # the run's, kept beside the replanned bag
+        out.mkdir(parents=True, exist_ok=True)
+        params_file.write_text(bag.custom_data[MOCAP_PARAMETERS])
     try:
-        mocap, played = mocap_source(topics, swarm_from_values(SWARM_DEFAULTS.load()).bodies)
-    except ValueError as exc:
+        if params_file is None:
+            mocap, played = mocap_source(topics, swarm_from_values(SWARM_DEFAULTS.load()).bodies)
+        else:
+            mocap, played = {}, param_file_topics(topics, params_file)
+    except (ValueError, ConfigError, OSError) as exc:
         print(f"replay: {bag_path}: {exc}", file=sys.stderr)
         return EXIT_USAGE
     played += [t for t in ("/swarm/goal",) if t in topics]
-    nodes = replan_graph(args.algorithm, out / "bag", mocap)
+    files = () if params_file is None else (params_file.resolve(),)
+    print(f"replay: replanning {bag_path} with {algorithm} on {len(played)} topics", flush=True)
+    nodes = replan_graph(algorithm, out / "bag", mocap, files)
     stop_on_sigterm()
     try:
         with ProcessGraph(out / "logs") as graph:
@@ -114,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
     leader = next(n for n in nodes if n.name == LEADER)
     try:
         write_report(
-            run_from_bag(Bag(out / "bag"), goal_of(leader), args.algorithm, None), out / "report"
+            run_from_bag(Bag(out / "bag"), goal_of(leader), algorithm, None), out / "report"
         )
     except (BagError, ValueError) as exc:
         print(f"replay: report failed: {exc}", file=sys.stderr)
