@@ -12,8 +12,8 @@ arena_sim:
     markers_rate: 10.0           # Hz of wall time, /arena/markers (insects, for watching; static parts once, latched)
     mocap:
       layout: frame              # frame: one cyborg_msgs/MocapFrame per frame; poses: a PoseStamped per body
-      frame_topic: /mocap/frame
-      topic_pattern: "/mocap/{body}/pose"   # layout poses
+      frame_topic: mocap/frame   # relative: in the run's namespace (/mocap/frame in the root)
+      topic_pattern: "mocap/{body}/pose"    # layout poses
       frame_id: world
       rate: 100.0                # Hz, a VICON system's usual rate
       position_noise: 0.001      # m, std

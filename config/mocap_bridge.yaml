@@ -4,8 +4,8 @@
 mocap_bridge:
   ros__parameters:
     input: frame                 # frame: cyborg_msgs/MocapFrame on frame_topic; poses: a PoseStamped per body
-    frame_topic: /mocap/frame    # arena_sim's
-    topic_pattern: "/mocap/{body}/pose"   # input poses; vrpn_mocap: /vrpn_mocap/{body}/pose
+    frame_topic: mocap/frame     # arena_sim's, in the run's namespace (/mocap/frame in the root)
+    topic_pattern: "mocap/{body}/pose"    # input poses; vrpn_mocap: /vrpn_mocap/{body}/pose
     frame_id: world
     publish_rate: 20.0           # Hz
     publish_on_frame: true       # once per complete mocap frame (false: at publish_rate instead)

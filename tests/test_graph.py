@@ -17,6 +17,7 @@ from swarm_experiment.graph import (
     RECORDER,
     SimExperiment,
     goal_of,
+    in_namespace,
     node,
     real_graph,
     replan_graph,
@@ -25,6 +26,23 @@ from swarm_experiment.graph import (
 )
 from swarm_experiment.real_run import leader_mocap_topic
 from swarm_experiment.replay import mocap_pattern, mocap_source, param_file_topics
+
+
+def test_a_graph_in_a_namespace_remaps_its_nodes_and_their_clock():
+    (bridge,) = in_namespace([node(BRIDGE, {"publish_rate": 5.0})], "/exp1")
+    assert bridge.argv() == [
+        "--ros-args",
+        "-p",
+        "publish_rate:=5.0",
+        "-r",
+        "__ns:=/exp1",
+        "-r",
+        "/clock:=/exp1/clock",
+    ]
+    assert in_namespace([node(BRIDGE)], "/")[0].argv() == []  # the root: nothing added
+    for bad in ("exp1", "/exp-1", "/1exp", "/exp1/", "//"):
+        with pytest.raises(ValueError, match="a namespace is"):
+            in_namespace([bridge], bad)
 
 
 def test_ros_values_are_what_rcl_parses_back():

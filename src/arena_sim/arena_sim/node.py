@@ -46,6 +46,7 @@ from cyborg_common.params import ParameterError, declare_parameters, declare_swa
 from cyborg_common.qos import LATCHED, MOCAP, RELIABLE
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import fill_msg
+from cyborg_common.topics import ARENA_EVENTS, ARENA_MARKERS, ARENA_TRUTH, CLOCK
 from cyborg_msgs.msg import ArenaEvent, SwarmState
 from cyborg_msgs.msg import MocapFrame as MocapFrameMsg
 
@@ -128,7 +129,7 @@ class ArenaSim(Node):
         self.truth_period = 1.0 / v["truth_rate"]
         self._next_truth = 0.0
 
-        self.clock_pub = self.create_publisher(ClockMsg, "/clock", 10)
+        self.clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
         self.layout = MocapLayout(v["mocap.layout"])
         if self.layout is MocapLayout.FRAME:
             self.frame_pub = self.create_publisher(MocapFrameMsg, v["mocap.frame_topic"], MOCAP)
@@ -139,10 +140,10 @@ class ArenaSim(Node):
                 for b in self.swarm.bodies
             ]
             self.mocap_pubs = self.pose_pubs
-        self.truth_pub = self.create_publisher(SwarmState, "/arena/truth", RELIABLE)
-        self.events_pub = self.create_publisher(ArenaEvent, "/arena/events", RELIABLE)
+        self.truth_pub = self.create_publisher(SwarmState, ARENA_TRUTH, RELIABLE)
+        self.events_pub = self.create_publisher(ArenaEvent, ARENA_EVENTS, RELIABLE)
         # latched: a late RViz or Foxglove gets the last full picture (static geometry and insects)
-        self.markers_pub = self.create_publisher(MarkerArray, "/arena/markers", LATCHED)
+        self.markers_pub = self.create_publisher(MarkerArray, ARENA_MARKERS, LATCHED)
         self.marker_factory = MarkerFactory(Marker, MarkerArray, Point, self.frame_id)
         self._static = self.marker_factory.static(self.arena)
         self.start_subscribers = v["start.mocap_subscribers"]

@@ -26,6 +26,7 @@ from cyborg_common.node_main import main_for
 from cyborg_common.parameter import POSITIVE, ParamSpec, in_range, one_of, specs_of
 from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.qos import RELIABLE
+from cyborg_common.topics import APPLIED, DIAGNOSTICS, ESTOP, RADIO_STATUS, STIMULUS, UNACKNOWLEDGED
 from cyborg_msgs.msg import BackpackStatus, Stimulus
 
 from .driver import DEFAULTS, DriverConfig, Sent, driver_from_values
@@ -76,12 +77,12 @@ class BackpackRadio(Node):
         self.safety = safety = self.driver.safety
         self.malformed = 0
 
-        self.applied_pub = self.create_publisher(Stimulus, "/radio/applied", RELIABLE)
-        self.unacked_pub = self.create_publisher(Stimulus, "/radio/unacknowledged", RELIABLE)
-        self.status_pub = self.create_publisher(BackpackStatus, "/radio/status", RELIABLE)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
-        self.create_subscription(Stimulus, "/swarm/stimulus", self._on_stimulus, RELIABLE)
-        self.create_service(SetBool, "/radio/estop", self._on_estop)
+        self.applied_pub = self.create_publisher(Stimulus, APPLIED, RELIABLE)
+        self.unacked_pub = self.create_publisher(Stimulus, UNACKNOWLEDGED, RELIABLE)
+        self.status_pub = self.create_publisher(BackpackStatus, RADIO_STATUS, RELIABLE)
+        self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, RELIABLE)
+        self.create_subscription(Stimulus, STIMULUS, self._on_stimulus, RELIABLE)
+        self.create_service(SetBool, ESTOP, self._on_estop)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._send_timer = None  # armed by the first pulse of a round, fires BATCH_WINDOW later
         self.create_timer(1.0 / v["tick_rate"], self._tick, clock=self._steady)

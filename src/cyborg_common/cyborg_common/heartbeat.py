@@ -13,6 +13,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from .qos import RELIABLE
+from .topics import DIAGNOSTICS
 
 __all__ = ["HEARTBEAT_PERIOD", "heartbeat_name", "start_heartbeat"]
 
@@ -27,7 +28,7 @@ def heartbeat_name(node_name: str) -> str:
 def start_heartbeat(node: Node) -> None:
     """Publish ``node``'s heartbeat on /diagnostics every :data:`HEARTBEAT_PERIOD` s: its uptime,
     process id and beat count."""
-    publisher = node.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
+    publisher = node.create_publisher(DiagnosticArray, DIAGNOSTICS, RELIABLE)
     started = time.monotonic()
     beats = 0
 

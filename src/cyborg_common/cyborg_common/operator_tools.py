@@ -3,6 +3,8 @@
     estop on|off [--timeout S]            set or clear the radio's e-stop (/radio/estop)
     goal X Y [--frame F] [--hold]         send the leader a goal (m) on /swarm/goal
 
+Both take ``--ros-args -r __ns:=/exp1`` for an experiment run in a namespace.
+
 ``estop`` prints the radio's answer and exits 0 once it answered, 1 when no radio answered in
 time. ``goal`` publishes latched (transient local: a planner that starts later still gets it while
 the command runs), waits until every subscriber of /swarm/goal has acknowledged it, then exits;
@@ -24,11 +26,11 @@ from rclpy.node import Node
 from std_srvs.srv import SetBool
 
 from .qos import LATCHED
+from .topics import ESTOP, GOAL
 
 __all__ = ["estop_main", "goal_main"]
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
-GOAL_TOPIC, ESTOP_SERVICE = "/swarm/goal", "/radio/estop"
 
 
 def _args(argv: list[str] | None) -> list[str]:
@@ -58,9 +60,9 @@ def _run(name: str, argv: list[str] | None, body: Callable[[Node], int]) -> int:
 
 
 def _estop(node: Node, args: argparse.Namespace) -> int:
-    client = node.create_client(SetBool, ESTOP_SERVICE)
+    client = node.create_client(SetBool, ESTOP)
     if not client.wait_for_service(timeout_sec=args.timeout):
-        print(f"estop: no {ESTOP_SERVICE} within {args.timeout:g} s: is backpack_radio up?")
+        print(f"estop: no {client.srv_name} within {args.timeout:g} s: is backpack_radio up?")
         return EXIT_FAILED
     future = client.call_async(SetBool.Request(data=args.state == "on"))
     rclpy.spin_until_future_complete(node, future, timeout_sec=args.timeout)
@@ -87,7 +89,7 @@ def goal_main(argv: list[str] | None = None) -> None:
 
 
 def _goal(node: Node, args: argparse.Namespace) -> int:
-    pub = node.create_publisher(PointStamped, GOAL_TOPIC, LATCHED)
+    pub = node.create_publisher(PointStamped, GOAL, LATCHED)
     msg = PointStamped()
     msg.header.frame_id = args.frame
     msg.header.stamp = node.get_clock().now().to_msg()

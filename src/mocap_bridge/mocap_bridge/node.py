@@ -28,6 +28,7 @@ from cyborg_common.params import ParameterError, declare_parameters, declare_swa
 from cyborg_common.qos import MOCAP, RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import fill_msg
+from cyborg_common.topics import DIAGNOSTICS, STATE
 from cyborg_msgs.msg import MocapFrame, SwarmState
 
 from .estimator import DEFAULTS, BridgeParams, Rejection, estimator_from_values
@@ -79,8 +80,8 @@ class MocapBridge(Node):
         self._frame_bodies: set[str] = set()
         self._frame_published = True
 
-        self.state_pub = self.create_publisher(SwarmState, "/swarm/state", RELIABLE)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
+        self.state_pub = self.create_publisher(SwarmState, STATE, RELIABLE)
+        self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, RELIABLE)
         if self.layout is MocapLayout.FRAME:
             source = v["frame_topic"]
             self.create_subscription(MocapFrame, source, self._on_frame, MOCAP)

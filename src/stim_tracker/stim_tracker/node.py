@@ -21,6 +21,7 @@ from cyborg_common.params import ParameterError, declare_parameters, declare_swa
 from cyborg_common.qos import RELIABLE
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import SwarmArrays, from_msg
+from cyborg_common.topics import DIAGNOSTICS, PLANS, STATE, STIMULUS
 from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmState
 
 from .tracker import DEFAULTS, PlanInput, TrackerParams, tracker_from_values
@@ -48,10 +49,10 @@ class StimTracker(Node):
         self.bad_states = 0
         self.bad_plans = 0
         self._silent: set[int] = set()  # cyborgs whose planner went silent, as last reported
-        self.stim_pub = self.create_publisher(Stimulus, "/swarm/stimulus", RELIABLE)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", RELIABLE)
-        self.create_subscription(SwarmState, "/swarm/state", self._on_state, RELIABLE)
-        self.create_subscription(MotionPlan, "/swarm/plans", self._on_plan, RELIABLE)
+        self.stim_pub = self.create_publisher(Stimulus, STIMULUS, RELIABLE)
+        self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, RELIABLE)
+        self.create_subscription(SwarmState, STATE, self._on_state, RELIABLE)
+        self.create_subscription(MotionPlan, PLANS, self._on_plan, RELIABLE)
         self.create_timer(1.0 / v["diagnostics_rate"], self._publish_diagnostics)
         self.get_logger().info(f"tracking {swarm.size} cyborgs")
 

@@ -41,11 +41,15 @@ def subscription_qos(offered: list[QoSProfile]) -> QoSProfile:
 
 class TopicDiscovery:
     """The topics of the graph as they appear, each once (but :data:`EXCLUDED`, and only
-    ``wanted`` ones if given); a topic whose type is not installed is skipped with a warning."""
+    ``wanted`` ones if given, relative names resolved in the node's namespace); a topic whose type
+    is not installed is skipped with a warning. A node in a namespace other than the root takes
+    that namespace's topics only (its experiment's, not another's in the same domain)."""
 
     def __init__(self, node: Node, wanted: set[str] | None = None):
         self.node = node
-        self.wanted = wanted
+        self.wanted = None if wanted is None else {node.resolve_topic_name(t) for t in wanted}
+        ns = node.get_namespace()
+        self.scope = "/" if ns == "/" else ns + "/"  # the prefix a topic must have
         self.seen: set[str] = set()  # topics found, or skipped with a warning
 
     def new_topics(self) -> Iterator[Found]:
@@ -55,6 +59,7 @@ class TopicDiscovery:
                 topic in self.seen
                 or topic in EXCLUDED
                 or (self.wanted is not None and topic not in self.wanted)
+                or (self.wanted is None and not topic.startswith(self.scope))
             ):
                 continue
             publishers = self.node.get_publishers_info_by_topic(topic)

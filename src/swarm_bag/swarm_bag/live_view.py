@@ -41,13 +41,14 @@ from cyborg_common.params import ParameterError, declare_parameters, declare_swa
 from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import from_msg as state_from_msg
+from cyborg_common.topics import APPLIED, CLOCK, ESTOP, GOAL, LIVE_METRICS, STATE
 from cyborg_msgs.msg import Stimulus, SwarmMetrics, SwarmState
 
 from .discovery import TopicDiscovery, subscription_qos
 from .live_metrics import LIVE_VIEW_DEFAULTS, LiveMetrics
 from .types import typestore
 
-__all__ = ["GOAL_TOPIC", "LiveView", "goal_from_client", "main", "ros2msg_schema"]
+__all__ = ["LiveView", "goal_from_client", "main", "ros2msg_schema"]
 
 SPECS = (
     ParamSpec("host", "address the WebSocket server binds (loopback unless told otherwise)"),
@@ -56,8 +57,6 @@ SPECS = (
     ParamSpec("discovery_period", "s between looks for new topics", POSITIVE),
     ParamSpec("service_timeout", "s a forwarded e-stop call may take", POSITIVE),
 )
-GOAL_TOPIC = "/swarm/goal"
-ESTOP_SERVICE = "/radio/estop"
 
 
 def ros2msg_schema(msgtype: str) -> foxglove.Schema:
@@ -106,9 +105,12 @@ class LiveView(Node):
         self.client_channels: dict[tuple[int, int], ClientChannel] = {}
         self.refused_client_messages = 0
         self._lock = threading.Lock()
-        self.goal_pub = self.create_publisher(PointStamped, GOAL_TOPIC, LATCHED)
-        self.metrics_pub = self.create_publisher(SwarmMetrics, "/swarm/live_metrics", RELIABLE)
-        self.estop = self.create_client(SetBool, ESTOP_SERVICE)
+        # absolute, as clients see them (the live view's namespace is the experiment's)
+        self.goal_topic = self.resolve_topic_name(GOAL)
+        self.estop_service = self.resolve_service_name(ESTOP)
+        self.goal_pub = self.create_publisher(PointStamped, GOAL, LATCHED)
+        self.metrics_pub = self.create_publisher(SwarmMetrics, LIVE_METRICS, RELIABLE)
+        self.estop = self.create_client(SetBool, ESTOP)
         try:
             self.server = foxglove.start_server(
                 name="cyborg swarm",
@@ -122,9 +124,9 @@ class LiveView(Node):
         except Exception as exc:  # the SDK's own error for a port in use or a bad address
             raise ParameterError(f"cannot serve on {v['host']}:{v['port']}: {exc}") from None
         self.discovery = TopicDiscovery(self)
-        self.create_subscription(ClockMsg, "/clock", self._on_clock, 10)
-        self.create_subscription(SwarmState, "/swarm/state", self._on_state, RELIABLE)
-        self.create_subscription(Stimulus, "/radio/applied", self._on_applied, RELIABLE)
+        self.create_subscription(ClockMsg, CLOCK, self._on_clock, 10)
+        self.create_subscription(SwarmState, STATE, self._on_state, RELIABLE)
+        self.create_subscription(Stimulus, APPLIED, self._on_applied, RELIABLE)
         wall = Clock(clock_type=ClockType.STEADY_TIME)  # discovery must not wait for /clock
         self.create_timer(v["discovery_period"], self._discover, clock=wall)
         self.create_timer(1.0 / v["metrics_rate"], self._publish_metrics)
@@ -190,7 +192,7 @@ class LiveView(Node):
             )
 
         return Service(
-            name=ESTOP_SERVICE,
+            name=self.estop_service,
             schema=ServiceSchema(
                 name="std_srvs/srv/SetBool",
                 request=schema("std_srvs/srv/SetBool_Request", b"bool data"),
@@ -206,12 +208,14 @@ class LiveView(Node):
             raise ValueError(f"the e-stop takes CDR, not {request.encoding!r}")
         call = deserialize_message(bytes(request.payload), SetBool.Request)
         if not self.estop.wait_for_service(timeout_sec=self.service_timeout):
-            raise RuntimeError(f"{ESTOP_SERVICE} is not served (is backpack_radio running?)")
+            raise RuntimeError(f"{self.estop_service} is not served (is backpack_radio running?)")
         done = threading.Event()
         future = self.estop.call_async(call)
         future.add_done_callback(lambda _f: done.set())
         if not done.wait(self.service_timeout):
-            raise RuntimeError(f"{ESTOP_SERVICE} did not answer within {self.service_timeout:g} s")
+            raise RuntimeError(
+                f"{self.estop_service} did not answer within {self.service_timeout:g} s"
+            )
         self.get_logger().warning(f"e-stop {'set' if call.data else 'cleared'} from Foxglove")
         return serialize_message(future.result())
 
@@ -220,9 +224,9 @@ class LiveView(Node):
         with self._lock:
             channel = self.client_channels.get((client_id, channel_id))
         try:
-            if channel is None or channel.topic != GOAL_TOPIC:
+            if channel is None or channel.topic != self.goal_topic:
                 topic = channel.topic if channel else f"channel {channel_id}"
-                raise ValueError(f"clients may publish {GOAL_TOPIC} only, not {topic}")
+                raise ValueError(f"clients may publish {self.goal_topic} only, not {topic}")
             goal = goal_from_client(channel.encoding, data)
         except ValueError as exc:
             self.refused_client_messages += 1

@@ -11,8 +11,9 @@ up. The graphs below are lists of them in start order. Two transports run the sa
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 from typing import Any
@@ -23,6 +24,7 @@ from arena_sim.world import DEFAULTS as ARENA_DEFAULTS
 from backpack_radio.driver import DEFAULTS as RADIO_DEFAULTS
 from cyborg_common.config import Defaults, params_file_values
 from cyborg_common.swarm import DEFAULTS as SWARM_DEFAULTS
+from cyborg_common.topics import APPLIED, CLOCK, PLANS, STATE, STIMULUS, resolved
 from mocap_bridge.estimator import DEFAULTS as BRIDGE_DEFAULTS
 from stim_tracker.tracker import DEFAULTS as TRACKER_DEFAULTS
 from swarm_bag.live_metrics import LIVE_VIEW_DEFAULTS
@@ -44,7 +46,9 @@ __all__ = [
     "SimExperiment",
     "add_live_option",
     "goal_of",
+    "in_namespace",
     "live_view_node",
+    "namespace_args",
     "node",
     "real_graph",
     "replan_graph",
@@ -63,8 +67,9 @@ RECORDER, BRIDGE, PLANNERS, LEADER, TRACKER, RADIO, ARENA_SIM, LIVE_VIEW = (
     "arena_sim",
     "live_view",
 )
+NAMESPACE = re.compile(r"/|(/[A-Za-z][A-Za-z0-9_]*)+")  # a ROS namespace, absolute
 MOCAP_PARAMETERS = "mocap_parameters"  # custom_data key: a real run's mocap parameter file, as text
-REPLANNED_TOPICS = ("/swarm/state", "/swarm/plans", "/swarm/stimulus", "/radio/applied")
+REPLANNED_TOPICS = (STATE, PLANS, STIMULUS, APPLIED)  # what a replan records
 
 
 @dataclass(frozen=True)
@@ -107,12 +112,14 @@ class NodeSpec:
     defaults: Defaults | None = None  # its section of config/ (None: not a core's node)
     ready: str = ""  # what its log says once it serves
     restartable: bool = True  # the supervisor restarts it when it exits (NodeKind.restartable)
+    namespace: str = "/"  # the experiment's ROS namespace (see in_namespace)
 
     def argv(self) -> list[str]:
-        """The executable's arguments: ``arguments``, then ``--ros-args`` with files and
-        parameters."""
+        """The executable's arguments: ``arguments``, then ``--ros-args`` with files, parameters
+        and the namespace's remaps."""
         ros = [a for f in self.params_files for a in ("--params-file", str(f))]
         ros += [a for k, v in self.parameters.items() for a in ("-p", f"{k}:={ros_value(v)}")]
+        ros += namespace_args(self.namespace)
         return [*self.arguments, *(["--ros-args", *ros] if ros else [])]
 
     def values(self) -> dict[str, Any]:
@@ -124,6 +131,25 @@ class NodeSpec:
             values.update(params_file_values(path, self.name))
         values.update(self.parameters)
         return values
+
+
+def namespace_args(namespace: str) -> list[str]:
+    """The remaps that put a node in ``namespace`` (none for the root): its topics there, and
+    /clock (which rclpy's time source takes by that absolute name) onto the namespace's clock."""
+    if namespace == "/":
+        return []
+    return ["-r", f"__ns:={namespace}", "-r", f"/clock:={resolved(CLOCK, namespace)}"]
+
+
+def in_namespace(nodes: list[NodeSpec], namespace: str) -> list[NodeSpec]:
+    """The graph ``nodes`` run in ``namespace`` (e.g. '/exp1'), so a second experiment shares
+    the ROS domain without seeing this one's topics. ValueError for a name ROS does not take."""
+    if not NAMESPACE.fullmatch(namespace):
+        raise ValueError(
+            f"a namespace is '/' or like /exp1 or /lab/run_2 (letters, digits, _), not "
+            f"{namespace!r}"
+        )
+    return [replace(n, namespace=namespace) for n in nodes]
 
 
 def goal_of(leader: NodeSpec) -> tuple[float, float, float]:

@@ -25,6 +25,7 @@ from tqdm import tqdm
 from cyborg_common.contract import Role
 from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_common.stamps import seconds
+from cyborg_common.topics import ARENA_TRUTH, CLOCK, GOAL, STATE
 from cyborg_msgs.msg import SwarmState
 
 from .arrival import ARRIVED_FRACTION, arrived, in_goal_area
@@ -38,14 +39,14 @@ class Monitor(Node):
         self.args = args
         self.sim_time = 0.0
         self.at_goal, self.n, self.arrived = 0, 0, False
-        self.create_subscription(Clock, "/clock", self._on_clock, 10)
-        for topic in ("/arena/truth", "/swarm/state"):
+        self.create_subscription(Clock, CLOCK, self._on_clock, 10)
+        for topic in (ARENA_TRUTH, STATE):
             self.create_subscription(SwarmState, topic, self._on_state, RELIABLE)
         if args.publish_goal:
             goal = PointStamped()
             goal.header.frame_id = "world"
             goal.point.x, goal.point.y = args.goal[0], args.goal[1]
-            self.goal_pub = self.create_publisher(PointStamped, "/swarm/goal", LATCHED)
+            self.goal_pub = self.create_publisher(PointStamped, GOAL, LATCHED)
             self.goal_pub.publish(goal)
 
     def _on_clock(self, msg: Clock) -> None:

@@ -26,9 +26,19 @@ from cyborg_common.mocap_frame import MocapLayout
 from cyborg_common.ros2_run import command
 from cyborg_common.swarm import DEFAULTS as SWARM_DEFAULTS
 from cyborg_common.swarm import swarm_from_values
+from cyborg_common.topics import GOAL, namespace_of, resolved
 from swarm_bag.bag import Bag, BagError
 
-from .graph import BRIDGE, LEADER, MOCAP_PARAMETERS, goal_of, node, replan_graph
+from .graph import (
+    BRIDGE,
+    LEADER,
+    MOCAP_PARAMETERS,
+    goal_of,
+    in_namespace,
+    namespace_args,
+    node,
+    replan_graph,
+)
 from .processes import GraphError, ProcessGraph, stop_on_sigterm
 from .report import run_from_bag, write_report
 
@@ -129,17 +139,31 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, ConfigError, OSError) as exc:
         print(f"replay: {bag_path}: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    played += [t for t in ("/swarm/goal",) if t in topics]
+    try:  # a run in a namespace replans in it: its goal and clock are there
+        ns = namespace_of(topics)
+    except ValueError as exc:
+        print(f"replay: {bag_path}: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    played += [t for t in (resolved(GOAL, ns),) if t in topics]
     files = () if params_file is None else (params_file.resolve(),)
     print(f"replay: replanning {bag_path} with {algorithm} on {len(played)} topics", flush=True)
-    nodes = replan_graph(algorithm, out / "bag", mocap, files)
+    nodes = in_namespace(replan_graph(algorithm, out / "bag", mocap, files), ns)
     stop_on_sigterm()
     try:
         with ProcessGraph(out / "logs") as graph:
             graph.start_all(nodes)
             # the bridge on the mocap topics, the leader on /swarm/goal
             argv_play = command(
-                play[0], play[1], [*play[2:], "--topics", *played, "--wait-for-subscribers", "1"]
+                play[0],
+                play[1],
+                [
+                    *play[2:],
+                    "--topics",
+                    *played,
+                    "--wait-for-subscribers",
+                    "1",
+                    *(["--ros-args", *namespace_args(ns)] if ns != "/" else []),
+                ],
             )
             if subprocess.run(argv_play).returncode != 0:
                 print("replay: playing the bag failed", file=sys.stderr)

@@ -19,6 +19,7 @@ import numpy as np
 
 from arena_sim.arena import load_arena
 from cyborg_common.stamps import seconds
+from cyborg_common.topics import APPLIED, ARENA_EVENTS, PLANS, STATE, namespace_of, resolved
 from swarm_bag.bag import Bag, BagError
 
 from . import figures
@@ -31,18 +32,25 @@ KEYS = RUN_KEYS + MEASURES
 def run_from_bag(
     bag: Bag, goal: tuple[float, float, float], algorithm: str | None, seed: int | None
 ) -> RunData:
-    """A run read back from a bag: positions from /swarm/state, stimulation from /radio/applied;
-    the algorithm and seed, unless given, from what the bag says of its run (its custom_data),
-    else the algorithm from its plans."""
+    """A run read back from a bag: positions from /swarm/state, stimulation from /radio/applied
+    (under the experiment's namespace if it ran in one); the algorithm and seed, unless given,
+    from what the bag says of its run (its custom_data), else the algorithm from its plans."""
     algorithm = algorithm or bag.custom_data.get("algorithm")
     if seed is None and bag.custom_data.get("seed", "").lstrip("-").isdigit():
         seed = int(bag.custom_data["seed"])
-    bag.require(["/swarm/state"])
+    try:  # the experiment's namespace (root unless it ran in one)
+        ns = namespace_of({name: t.msgtype for name, t in bag.topics.items()})
+    except ValueError as err:
+        raise BagError(f"{bag.path}: {err}") from err
+    state, applied_topic, events_topic, plans = (
+        resolved(t, ns) for t in (STATE, APPLIED, ARENA_EVENTS, PLANS)
+    )
+    bag.require([state])
     times, xs, ys, tracked, ids, leader = [], [], [], [], None, 0
     applied, events, algorithms = [], [], Counter()
-    for rec in bag.records(["/swarm/state", "/radio/applied", "/arena/events", "/swarm/plans"]):
+    for rec in bag.records([state, applied_topic, events_topic, plans]):
         msg = bag.deserialize(rec)
-        if rec.topic == "/swarm/state":
+        if rec.topic == state:
             if ids is None:
                 ids = np.asarray(msg.id)
                 leader = (
@@ -56,15 +64,15 @@ def run_from_bag(
             xs.append(np.asarray(msg.x))
             ys.append(np.asarray(msg.y))
             tracked.append(np.asarray(msg.tracked, dtype=bool))
-        elif rec.topic == "/radio/applied":
+        elif rec.topic == applied_topic:
             applied.append(
                 (seconds(msg.header.stamp), int(msg.cyborg_id), float(msg.duration), int(msg.kind))
             )
-        elif rec.topic == "/arena/events":
+        elif rec.topic == events_topic:
             events.append(
                 (seconds(msg.header.stamp), int(msg.kind), tuple(int(i) for i in msg.cyborg_ids))
             )
-        elif rec.topic == "/swarm/plans" and msg.algorithm != "leader":
+        elif rec.topic == plans and msg.algorithm != "leader":
             algorithms[msg.algorithm] += 1
     name = algorithm or (algorithms.most_common(1)[0][0] if algorithms else "unknown")
     return RunData(

@@ -2,13 +2,15 @@
 
     sim_run [--algorithm tgi|boids|individual] [--cyborgs N] [--duration S] [--seed N]
             [--arena NAME|FILE] [--rate RTF] [--out DIR] [--quiet] [--live [PORT]]
+            [--namespace NS]
 
 Starts the graph of :func:`swarm_experiment.graph.sim_graph` (recorder, bridge, planners,
 tracker, radio on the simulated base station, and last arena_sim), follows it with the monitor
 until the simulated duration has passed or the swarm has arrived, stops every node in reverse
 order, and writes DIR/bag/ (rosbag2, MCAP) and DIR/report/. Ctrl-C or SIGTERM stop it cleanly.
 A node that exits is restarted (at most 3 times); ``--live`` serves the run to Foxglove
-(swarm_bag's live_view, ws://localhost:8765 by default).
+(swarm_bag's live_view, ws://localhost:8765 by default). ``--namespace /exp1`` runs the whole
+graph there (its topics, its /clock), so a second experiment can run beside it in the same domain.
 """
 
 from __future__ import annotations
@@ -25,7 +27,15 @@ from pathlib import Path
 from cyborg_common.ros2_run import command
 from swarm_bag.bag import Bag, BagError
 
-from .graph import ARENA_SIM, SimExperiment, add_live_option, live_view_node, sim_graph
+from .graph import (
+    ARENA_SIM,
+    SimExperiment,
+    add_live_option,
+    in_namespace,
+    live_view_node,
+    namespace_args,
+    sim_graph,
+)
 from .metrics import IN_GOAL_AREA
 from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
 from .provenance import provenance
@@ -87,6 +97,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--out", type=Path, help="run directory (default runs/<time>-<algorithm>-s<seed>)"
     )
     ap.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    ap.add_argument(
+        "--namespace", default="/", help="ROS namespace of the whole graph (default /), e.g. /exp1"
+    )
     add_live_option(ap)
     return ap.parse_args(argv)
 
@@ -122,12 +135,17 @@ def main(argv: list[str] | None = None) -> int:
         nodes.insert(-1, live_view_node(args.live, sim_time=True, cyborgs=exp.cyborgs))
         if not args.quiet:
             print(f"sim_run: live on ws://localhost:{args.live} (Foxglove)", flush=True)
+    try:
+        nodes = in_namespace(nodes, args.namespace)
+    except ValueError as exc:
+        print(f"sim_run: --namespace: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     logs = out / "logs"
     try:
         with ProcessGraph(logs) as graph:
             graph.start_all([n for n in nodes if n.name != ARENA_SIM])
             graph.start_all([n for n in nodes if n.name == ARENA_SIM])
-            if not monitor(exp, logs / "monitor.log", args.quiet, graph):
+            if not monitor(exp, logs / "monitor.log", args.quiet, graph, args.namespace):
                 return EXIT_FAILED
     except GraphError as exc:
         print(f"sim_run: {exc}", file=sys.stderr)
@@ -161,10 +179,12 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def monitor(exp: SimExperiment, log: Path, quiet: bool, graph: ProcessGraph) -> bool:
-    """Follow the run in the foreground until it is over (its progress bar on stderr, its verdict
-    on stdout and in ``log``), with ``graph`` supervised meanwhile (a node that exits is
-    restarted; one that cannot be ends the run); whether it ended as a run should.
+def monitor(
+    exp: SimExperiment, log: Path, quiet: bool, graph: ProcessGraph, namespace: str = "/"
+) -> bool:
+    """Follow the run (in ``namespace``) in the foreground until it is over (its progress bar on
+    stderr, its verdict on stdout and in ``log``), with ``graph`` supervised meanwhile (a node
+    that exits is restarted; one that cannot be ends the run); whether it ended as a run should.
     """
     gx, gy, radius = exp.goal
     argv = command(
@@ -182,6 +202,7 @@ def monitor(exp: SimExperiment, log: Path, quiet: bool, graph: ProcessGraph) -> 
             "--ros-args",
             "-p",
             "use_sim_time:=true",
+            *namespace_args(namespace),
         ],
     )
     with open(log, "w") as f:

@@ -28,6 +28,7 @@ from cyborg_common.params import ParameterError, declare_parameters, declare_swa
 from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import SwarmArrays, from_msg
+from cyborg_common.topics import GOAL, PLANS, STATE
 from cyborg_msgs.msg import MotionPlan, SwarmState
 
 from .boids import BoidsParams
@@ -106,7 +107,7 @@ class PlanningNode(Node):
     def __init__(self, name: str, configure: Configure):
         super().__init__(name)
         self.planner, control_rate = configure(self)
-        publisher = self.create_publisher(MotionPlan, "/swarm/plans", RELIABLE)
+        publisher = self.create_publisher(MotionPlan, PLANS, RELIABLE)
         self.feed = StateFeed(self, [self.planner], publisher, control_rate)
 
 
@@ -121,7 +122,7 @@ class StateFeed:
         self.publisher = publisher
         self.round = PlanningRound(planners, 1.0 / control_rate)
         self.bad_states = 0
-        node.create_subscription(SwarmState, "/swarm/state", self._on_state, RELIABLE)
+        node.create_subscription(SwarmState, STATE, self._on_state, RELIABLE)
 
     def _on_state(self, msg: SwarmState) -> None:
         try:
@@ -167,7 +168,7 @@ class SwarmPlannersNode(Node):
         defaults = HOST_DEFAULTS.load()
         v = declare_parameters(self, (FOLLOWERS_SPEC,), defaults) | declare_follower(self, defaults)
         planners = build_followers(v, swarm)
-        publisher = self.create_publisher(MotionPlan, "/swarm/plans", RELIABLE)
+        publisher = self.create_publisher(MotionPlan, PLANS, RELIABLE)
         self.feed = StateFeed(self, planners, publisher, v["control_rate"])
         self.get_logger().info(f"planning {len(planners)} followers ({v['algorithm']})")
 
@@ -181,7 +182,7 @@ class LeaderPlannerNode(PlanningNode):
         # operator's goal command); volatile: ros2cli's default QoS (`ros2 topic pub`), which a
         # transient-local subscription does not match. A goal that comes both ways is set twice.
         for qos in (LATCHED, RELIABLE):
-            self.create_subscription(PointStamped, "/swarm/goal", self._on_goal, qos)
+            self.create_subscription(PointStamped, GOAL, self._on_goal, qos)
         self.get_logger().info(
             f"leading to ({self.planner.goal[0]:.2f}, {self.planner.goal[1]:.2f}) m"
         )
