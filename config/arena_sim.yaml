@@ -21,6 +21,23 @@ arena_sim:
       occlusion_rate: 0.005      # 1/s per body: a short marker dropout every ~3 minutes
       occlusion_mean: 0.3        # s
       scripted_occlusions: ""    # e.g. "cyborg00@60+6": the leader's marker lost at 60 s for 6 s (Exp 2)
+    # onboard sensing (the paper's proposed IMU + UWB): published only when enabled
+    # (sim_run.sh --sensing onboard); sources and assumptions in src/arena_sim/README.md
+    sensors:
+      enabled: false
+    imu:
+      rate: 20.0                 # Hz
+      gyro_noise_density: 0.000122   # rad/s/sqrt(Hz): BMI270, 0.007 deg/s/sqrt(Hz)
+      gyro_bias_initial: 0.0087  # rad/s: BMI270 zero-rate offset, 0.5 deg/s (1 sigma)
+      gyro_bias_walk: 0.0001     # rad/s^2/sqrt(Hz): ASSUMPTION (consumer MEMS order of magnitude)
+      speed_scale_error: 0.2     # ASSUMPTION: step-frequency speed, 20 % per-cyborg scale error
+      speed_noise: 0.005         # m/s, ASSUMPTION
+    uwb:
+      rate: 2.0                  # Hz, full-mesh rounds: ASSUMPTION (about 270 exchanges of a few ms)
+      range_limit: 5.0           # m, ASSUMPTION for antennas 2 cm above sand (LOS reach is tens of m)
+      range_noise: 0.1           # m: DW1000 datasheet, +-10 cm ranging precision
+      nlos_bias_mean: 0.3        # m through a rock: ASSUMPTION (positive bias, Decawave APS006)
+      drop_probability: 0.05     # ASSUMPTION
     base_station:
       host: 127.0.0.1            # UDP, loopback only
       port: 47800

@@ -15,6 +15,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ArenaEvent.msg"
   "msg/MocapFrame.msg"
   "msg/SwarmMetrics.msg"
+  "msg/UwbRanges.msg"
+  "msg/StepSpeeds.msg"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 

@@ -7,6 +7,8 @@
   ``geometry_msgs/PoseStamped`` per visible body on ``mocap.topic_pattern``, as vrpn_mocap does;
 - ``/arena/truth`` (SwarmState with responsiveness and condition), ``/arena/events``,
   ``/arena/markers`` (static geometry latched once, insects at ``markers_rate`` on the wall clock);
+- with ``sensors.enabled``, each backpack's emulated IMU (``imu/<body>``, sensor_msgs/Imu, and
+  ``imu/step_speeds``) and UWB ranging rounds (``uwb/ranges``), :mod:`arena_sim.sensors`;
 - the simulated radio base station on UDP loopback: the only way stimuli reach the insects.
   The node never reads /swarm/stimulus or /swarm/plans.
 
@@ -28,6 +30,7 @@ from geometry_msgs.msg import Point, PoseStamped
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu
 from visualization_msgs.msg import Marker, MarkerArray
 
 from cyborg_common.mocap_frame import MocapLayout
@@ -44,10 +47,19 @@ from cyborg_common.parameter import (
 )
 from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.qos import LATCHED, MOCAP, RELIABLE
+from cyborg_common.sensing import ImuSample, fill_imu_msg, fill_ranges_msg, fill_speeds_msg
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import fill_msg
-from cyborg_common.topics import ARENA_EVENTS, ARENA_MARKERS, ARENA_TRUTH, CLOCK
-from cyborg_msgs.msg import ArenaEvent, SwarmState
+from cyborg_common.topics import (
+    ARENA_EVENTS,
+    ARENA_MARKERS,
+    ARENA_TRUTH,
+    CLOCK,
+    IMU,
+    STEP_SPEEDS,
+    UWB_RANGES,
+)
+from cyborg_msgs.msg import ArenaEvent, StepSpeeds, SwarmState, UwbRanges
 from cyborg_msgs.msg import MocapFrame as MocapFrameMsg
 
 from .base_station import BaseStationParams, UdpBaseStation
@@ -55,7 +67,8 @@ from .engine import Event
 from .markers import MarkerFactory
 from .mocap import MocapFrame, MocapParams
 from .model import InsectModel
-from .world import DEFAULTS, apply_commands, build_world
+from .sensors import ImuParams, UwbParams
+from .world import DEFAULTS, build_world, step_world
 
 MAX_STEPS_PER_TICK = 50
 TICK = 0.01  # s of wall time between attempts to catch up
@@ -103,6 +116,9 @@ SPECS = (
     ),
     *specs_of(BaseStationParams),
     *specs_of(InsectModel),
+    ParamSpec("sensors.enabled", "publish the backpacks' emulated IMU and UWB (onboard sensing)"),
+    *specs_of(ImuParams),
+    *specs_of(UwbParams),
 )
 
 
@@ -144,6 +160,14 @@ class ArenaSim(Node):
         self.events_pub = self.create_publisher(ArenaEvent, ARENA_EVENTS, RELIABLE)
         # latched: a late RViz or Foxglove gets the last full picture (static geometry and insects)
         self.markers_pub = self.create_publisher(MarkerArray, ARENA_MARKERS, LATCHED)
+        self.sensors = world.sensors is not None
+        if self.sensors:
+            self.imu_pubs = [
+                self.create_publisher(Imu, IMU.format(body=b), MOCAP) for b in self.swarm.bodies
+            ]
+            self.speeds_pub = self.create_publisher(StepSpeeds, STEP_SPEEDS, MOCAP)
+            self.ranges_pub = self.create_publisher(UwbRanges, UWB_RANGES, MOCAP)
+        self.world = world
         self.marker_factory = MarkerFactory(Marker, MarkerArray, Point, self.frame_id)
         self._static = self.marker_factory.static(self.arena)
         self.start_subscribers = v["start.mocap_subscribers"]
@@ -204,12 +228,16 @@ class ArenaSim(Node):
         return True
 
     def _step(self) -> None:
-        apply_commands(self.engine, self.base.poll(self.engine.t))
-        result = self.engine.step()
-        # the step's mocap before the /clock that ends it: a node acting on a frame does so at
-        # the frame's time, not one step later
+        step = step_world(self.world, self.base.poll(self.engine.t))
+        result = step.result
+        # the step's mocap and sensing before the /clock that ends it: a node acting on a frame
+        # does so at the frame's time, not one step later
         for frame in result.mocap:
             self._publish_frame(frame)
+        for sample in step.imu:
+            self._publish_imu(sample)
+        for ranges in step.ranges:
+            self.ranges_pub.publish(fill_ranges_msg(UwbRanges(), ranges, self.frame_id))
         clock = ClockMsg()
         clock.clock.sec, clock.clock.nanosec = to_parts(self.engine.t)
         self.clock_pub.publish(clock)
@@ -230,6 +258,11 @@ class ArenaSim(Node):
             return
         for i in np.flatnonzero(frame.visible):
             self.pose_pubs[i].publish(pose_msg(frame, i, self.frame_id))
+
+    def _publish_imu(self, sample: ImuSample) -> None:
+        for i, pub in enumerate(self.imu_pubs):
+            pub.publish(fill_imu_msg(Imu(), sample.reading(i), self.swarm.body_name(i)))
+        self.speeds_pub.publish(fill_speeds_msg(StepSpeeds(), sample))
 
     def _truth_msg(self) -> SwarmState:
         msg = fill_msg(SwarmState(), self.engine.truth())

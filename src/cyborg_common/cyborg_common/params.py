@@ -104,6 +104,7 @@ SWARM_PARAMS = (
         "swarm.body_name_format",
         "mocap rigid-body name of cyborg {id}, a Python format string such as 'cyborg{id:02d}'",
     ),
+    ParamSpec("swarm.uwb_anchors", "m, x y of each fixed UWB anchor in the arena frame"),
 )
 
 

@@ -7,6 +7,7 @@ One definition serves every node; it comes from the ``swarm.*`` parameters of
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
@@ -25,8 +26,13 @@ class SwarmDefinition:
     size: int
     leader_id: int = 0
     body_name_format: str = "cyborg{id:02d}"
+    uwb_anchors: tuple[float, ...] = ()  # m, x0 y0 x1 y1 ... of the fixed UWB anchors
 
     def __post_init__(self) -> None:
+        if len(self.uwb_anchors) % 2 or not all(map(math.isfinite, self.uwb_anchors)):
+            raise ValueError(
+                f"swarm.uwb_anchors must be finite x y pairs (m), got {list(self.uwb_anchors)}"
+            )
         if self.size < 1:
             raise ValueError(f"swarm.size must be at least 1, got {self.size}")
         if not 0 <= self.leader_id < self.size:
@@ -47,6 +53,12 @@ class SwarmDefinition:
             raise ValueError(
                 f"swarm.body_name_format {self.body_name_format!r} gives names unfit for topics"
             )
+
+    @property
+    def anchors(self) -> list[tuple[float, float]]:
+        """m: each fixed UWB anchor's position (x, y) in the arena frame."""
+        a = self.uwb_anchors
+        return [(float(a[k]), float(a[k + 1])) for k in range(0, len(a), 2)]
 
     @property
     def ids(self) -> range:
@@ -78,4 +90,5 @@ def swarm_from_values(values: Mapping[str, Any]) -> SwarmDefinition:
         size=values["swarm.size"],
         leader_id=values["swarm.leader_id"],
         body_name_format=values["swarm.body_name_format"],
+        uwb_anchors=tuple(values["swarm.uwb_anchors"]),
     )

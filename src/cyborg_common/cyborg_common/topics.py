@@ -17,12 +17,16 @@ __all__ = [
     "DIAGNOSTICS",
     "ESTOP",
     "GOAL",
+    "IMU",
     "LIVE_METRICS",
+    "ONBOARD_STATE",
     "PLANS",
     "RADIO_STATUS",
     "STATE",
+    "STEP_SPEEDS",
     "STIMULUS",
     "UNACKNOWLEDGED",
+    "UWB_RANGES",
     "namespace_of",
     "resolved",
 ]
@@ -39,6 +43,10 @@ ESTOP = "radio/estop"  # std_srvs/SetBool service
 ARENA_TRUTH = "arena/truth"  # cyborg_msgs/SwarmState: the simulator's ground truth
 ARENA_EVENTS = "arena/events"  # cyborg_msgs/ArenaEvent
 ARENA_MARKERS = "arena/markers"  # visualization_msgs/MarkerArray
+IMU = "imu/{body}"  # sensor_msgs/Imu per cyborg ({body}: its body name), onboard sensing
+STEP_SPEEDS = "imu/step_speeds"  # cyborg_msgs/StepSpeeds: walking speeds from the step frequency
+UWB_RANGES = "uwb/ranges"  # cyborg_msgs/UwbRanges: one ranging round of every backpack
+ONBOARD_STATE = "onboard/state"  # cyborg_msgs/SwarmState: the onboard localisers' estimates
 DIAGNOSTICS = "diagnostics"  # diagnostic_msgs/DiagnosticArray: heartbeats and node states
 # rosgraph_msgs/Clock: simulated time; rclpy's time source takes /clock, so a namespaced graph
 # remaps /clock onto its own
