@@ -1,7 +1,8 @@
 """batch: seeded trials per algorithm, their summary and the comparison figures.
 
     batch --trials N --algorithms tgi,boids,individual [--arena NAME] [--duration S]
-          [--jobs J] [--scheduler tcp://HOST:PORT] [--sweep PARAM=V1,V2,...]... --out DIR
+          [--sensing mocap|onboard] [--jobs J] [--scheduler tcp://HOST:PORT]
+          [--sweep PARAM=V1,V2,...]... --out DIR
 
 Each trial is the graph of :func:`swarm_experiment.graph.sim_graph` on the headless transport
 (:mod:`swarm_experiment.headless`): the nodes' cores, built from the values the nodes would run
@@ -12,7 +13,10 @@ trial whose worker fails or is lost is retried, and the summary is the same whic
 ran. ``--sweep tgi.free_threshold=3,4,5,6`` runs the trials again for each value of one
 parameter (any node's parameter; one sweep at a time, the others at their defaults) and gives a
 table and a figure per swept parameter. ``--graph`` runs each trial through the ``sim_run``
-executable instead, over real DDS, one after another.
+executable instead, over real DDS, one after another. ``--sensing onboard`` runs every trial
+with the backpacks' IMU + UWB localisation instead of mocap (see
+:func:`~swarm_experiment.graph.sim_graph`) and adds the localisers' position error to the
+measures and the sweep tables.
 
 Writes DIR/summary.json ({"trials", "algorithms": {name: {"mean", "std", "runs"}}, "sweeps":
 {param: {value: {name: ...}}}}), DIR/summary.md and DIR/autonomy.png, DIR/entanglements.png,
@@ -42,7 +46,7 @@ from cyborg_common.ros2_run import command
 from . import figures
 from .arrival import enough_in_area
 from .comparison import comparison_markdown
-from .graph import NodeSpec, SimExperiment, sim_graph
+from .graph import SENSING, NodeSpec, SimExperiment, sim_graph
 from .headless import HeadlessGraph
 from .metrics import IN_GOAL_AREA, MEASURES, RunData, compute_metrics
 
@@ -55,6 +59,7 @@ EVENT_SHARES = {  # a time to an event: the share of runs where it happened
 }
 SHARES = (*EVENT_SHARES.values(), "swarm_arrived_fraction")  # shares of the trials
 SWEEP_MEASURES = ("autonomy_followers", "entanglements", "arrived_fraction")  # in sweep tables
+ONBOARD_SWEEP_MEASURES = ("position_error_mean_m", "onboard_tracked")  # with onboard sensing
 
 
 @dataclass(frozen=True)
@@ -66,6 +71,7 @@ class Trial:
     arena: str
     duration: float  # s of simulated time at most
     overrides: tuple[tuple[str, Any], ...] = ()  # (parameter, value), for every node that has it
+    sensing: str = "mocap"  # what the control chain takes the swarm state from (SENSING)
     keep_run: bool = False  # return the whole record (for the paths figure), not only the metrics
 
 
@@ -92,10 +98,16 @@ def run_trial(
     cyborgs: int = 20,
     stop_when_arrived: bool = True,
     overrides: Sequence[tuple[str, Any]] = (),
+    sensing: str = "mocap",
 ) -> RunData:
     """One headless trial; the record of what happened, for metrics and figures."""
     exp = SimExperiment(
-        algorithm=algorithm, cyborgs=cyborgs, seed=seed, arena=arena, duration=duration
+        algorithm=algorithm,
+        cyborgs=cyborgs,
+        seed=seed,
+        arena=arena,
+        duration=duration,
+        sensing=sensing,
     )
     nodes = with_overrides(sim_graph(exp), overrides)
     return HeadlessGraph(nodes, algorithm, seed).run(duration, stop_when_arrived)
@@ -104,7 +116,12 @@ def run_trial(
 def headless_trial(trial: Trial) -> tuple[dict, RunData | None]:
     """A trial's metrics (and its record, when it is to be kept): the task a worker runs."""
     run = run_trial(
-        trial.algorithm, trial.seed, trial.arena, trial.duration, overrides=trial.overrides
+        trial.algorithm,
+        trial.seed,
+        trial.arena,
+        trial.duration,
+        overrides=trial.overrides,
+        sensing=trial.sensing,
     )
     return compute_metrics(run), run if trial.keep_run else None
 
@@ -121,6 +138,8 @@ def graph_trial(trial: Trial, out: Path) -> tuple[dict, None]:
         trial.arena,
         "--duration",
         str(trial.duration),
+        "--sensing",
+        trial.sensing,
         "--out",
         str(run_dir),
         "--quiet",
@@ -252,7 +271,12 @@ def summary_markdown(summary: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def sweep_markdown(sweeps: dict) -> str:
+def sweep_measures(sensing: str) -> tuple[str, ...]:
+    """What the sweep tables and figures show: with onboard sensing, the position error too."""
+    return SWEEP_MEASURES + (ONBOARD_SWEEP_MEASURES if sensing == "onboard" else ())
+
+
+def sweep_markdown(sweeps: dict, measures: tuple[str, ...] = SWEEP_MEASURES) -> str:
     """One table per swept parameter: each value's mean of the sweep measures, per algorithm."""
     lines: list[str] = []
     for name, by_value in sweeps.items():
@@ -260,11 +284,15 @@ def sweep_markdown(sweeps: dict) -> str:
         lines += [
             f"## Sweep of {name}",
             "",
-            f"| {name} | " + " | ".join(f"{a} {m}" for a in algos for m in SWEEP_MEASURES) + " |",
-            "|---:|" + "---:|" * (len(algos) * len(SWEEP_MEASURES)),
+            f"| {name} | " + " | ".join(f"{a} {m}" for a in algos for m in measures) + " |",
+            "|---:|" + "---:|" * (len(algos) * len(measures)),
         ]
         for value, summary in by_value.items():
-            cells = [f"{summary[a]['mean'][m]:.3g}" for a in algos for m in SWEEP_MEASURES]
+            cells = [
+                "n/a" if (v := summary[a]["mean"][m]) is None else f"{v:.3g}"
+                for a in algos
+                for m in measures
+            ]
             lines.append(f"| {value} | " + " | ".join(cells) + " |")
         lines += ["", f"![sweep of {name}](sweep_{name}.png)", ""]
     return "\n".join(lines) + "\n"
@@ -297,6 +325,12 @@ def main(argv: list[str] | None = None) -> None:
         metavar="PARAM=V1,V2,...",
         help="run the trials for each value of PARAM (repeatable: one sweep after another)",
     )
+    ap.add_argument(
+        "--sensing",
+        choices=SENSING,
+        default="mocap",
+        help="where the control chain's swarm state comes from (default mocap)",
+    )
     ap.add_argument("--seed0", type=int, default=1, help="seeds are seed0 .. seed0 + trials - 1")
     ap.add_argument(
         "--graph", action="store_true", help="run each trial through the ROS graph (sim_run)"
@@ -310,7 +344,8 @@ def main(argv: list[str] | None = None) -> None:
             SimExperiment(arena=arena)
         sweeps = [parse_sweep(text) for text in args.sweep]
         for name, values in sweeps:  # a bad name is an error now, not in a worker
-            with_overrides(sim_graph(SimExperiment(arena=args.arena)), [(name, values[0])])
+            exp = SimExperiment(arena=args.arena, sensing=args.sensing)
+            with_overrides(sim_graph(exp), [(name, values[0])])
     except ValueError as exc:
         ap.error(str(exc))
     if args.graph and sweeps:
@@ -324,6 +359,7 @@ def main(argv: list[str] | None = None) -> None:
             arena,
             args.duration,
             overrides,
+            args.sensing,
             keep_run=not sweeps and seed == seeds[0] and arena == arenas[0],
         )
         for overrides in variants
@@ -358,8 +394,10 @@ def main(argv: list[str] | None = None) -> None:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if sweeps:
+        measures = sweep_measures(args.sensing)
         summary = {
             "trials": args.trials,
+            "sensing": args.sensing,
             "sweeps": {
                 name: {
                     str(value): summarise(results(((name, value),)), args.trials)["algorithms"]
@@ -370,12 +408,13 @@ def main(argv: list[str] | None = None) -> None:
         }
         for name, values in sweeps:
             figures.sweep(
-                name, values, summary["sweeps"][name], SWEEP_MEASURES, out / f"sweep_{name}.png"
+                name, values, summary["sweeps"][name], measures, out / f"sweep_{name}.png"
             )
-        markdown = sweep_markdown(summary["sweeps"])
+        markdown = sweep_markdown(summary["sweeps"], measures)
     else:
         summary = summarise(results(()), args.trials)
         summary["arenas"] = arenas
+        summary["sensing"] = args.sensing
         write_comparison_figures(summary, runs, arenas[0], out)
         markdown = summary_markdown(summary)
         if len(arenas) > 1:
@@ -439,3 +478,5 @@ def write_comparison_figures(
     for a, run in runs.items():
         figures.paths(run, out / f"{a}_paths.png", arena.rocks, (arena.width, arena.height))
         figures.min_distance(run, out / f"{a}_min_distance.png")
+        if run.estimates is not None:
+            figures.position_error(run, out / f"{a}_position_error.png")

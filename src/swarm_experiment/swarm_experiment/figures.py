@@ -118,6 +118,33 @@ def min_distance(run: RunData, out: Path) -> None:
     plt.close(fig)
 
 
+def position_error(run: RunData, out: Path) -> None:
+    """The onboard localisers' position error over the run: mean and 95th percentile over the
+    cyborgs whose estimate is tracked, and the share tracked."""
+    est = run.estimates
+    err = np.where(est.tracked, est.error, np.nan)
+    seen = est.tracked.any(axis=1)
+    t = est.times - est.times[0]
+    mean = np.full(len(t), np.nan)
+    p95 = np.full(len(t), np.nan)
+    mean[seen] = np.nanmean(err[seen], axis=1)
+    p95[seen] = np.nanpercentile(err[seen], 95, axis=1)
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.plot(t, mean, color="0.2", lw=0.8, label="mean")
+    ax.plot(t, p95, color="tab:orange", lw=0.8, label="95th percentile")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("position error (m)")
+    share = ax.twinx()
+    share.plot(t, est.tracked.mean(axis=1), color="tab:blue", lw=0.6, alpha=0.6)
+    share.set_ylim(0, 1.05)
+    share.set_ylabel("share tracked", color="tab:blue")
+    ax.set_title(f"{run.algorithm}, onboard sensing: the localisers' error while tracked")
+    ax.legend(fontsize=8, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
 def sweep(name: str, values: list, by_value: dict, measures: tuple[str, ...], out: Path) -> None:
     """Each measure's mean (with its standard deviation) against the swept parameter's values,
     one line per algorithm."""
@@ -127,6 +154,8 @@ def sweep(name: str, values: list, by_value: dict, measures: tuple[str, ...], ou
         for algorithm in next(iter(by_value.values())):
             mean = [by_value[str(v)][algorithm]["mean"][measure] for v in values]
             std = [by_value[str(v)][algorithm]["std"][measure] for v in values]
+            mean = [np.nan if m is None else m for m in mean]  # not measured at that value
+            std = [np.nan if s is None else s for s in std]
             ax.errorbar(x, mean, yerr=std, marker="o", capsize=3, label=algorithm)
         ax.set_xticks(x, [str(v) for v in values])
         ax.set_xlabel(name)

@@ -24,8 +24,9 @@ from arena_sim.world import DEFAULTS as ARENA_DEFAULTS
 from backpack_radio.driver import DEFAULTS as RADIO_DEFAULTS
 from cyborg_common.config import Defaults, params_file_values
 from cyborg_common.swarm import DEFAULTS as SWARM_DEFAULTS
-from cyborg_common.topics import APPLIED, CLOCK, PLANS, STATE, STIMULUS, resolved
+from cyborg_common.topics import APPLIED, CLOCK, ONBOARD_STATE, PLANS, STATE, STIMULUS, resolved
 from mocap_bridge.estimator import DEFAULTS as BRIDGE_DEFAULTS
+from onboard_localiser.localiser import DEFAULTS as LOCALISER_DEFAULTS
 from stim_tracker.tracker import DEFAULTS as TRACKER_DEFAULTS
 from swarm_bag.live_metrics import LIVE_VIEW_DEFAULTS
 from tgi_planner.factory import ALGORITHMS, HOST_DEFAULTS, LEADER_DEFAULTS
@@ -35,10 +36,12 @@ __all__ = [
     "BRIDGE",
     "LEADER",
     "LIVE_VIEW",
+    "LOCALISER",
     "MOCAP_PARAMETERS",
     "PLANNERS",
     "RADIO",
     "RECORDER",
+    "SENSING",
     "TRACKER",
     "KINDS",
     "NodeKind",
@@ -57,7 +60,7 @@ __all__ = [
 ]
 
 # node names: each is the node's own name, the label of its process and the stem of its log
-RECORDER, BRIDGE, PLANNERS, LEADER, TRACKER, RADIO, ARENA_SIM, LIVE_VIEW = (
+RECORDER, BRIDGE, PLANNERS, LEADER, TRACKER, RADIO, ARENA_SIM, LIVE_VIEW, LOCALISER = (
     "recorder",
     "mocap_bridge",
     "swarm_planners",
@@ -66,7 +69,9 @@ RECORDER, BRIDGE, PLANNERS, LEADER, TRACKER, RADIO, ARENA_SIM, LIVE_VIEW = (
     "backpack_radio",
     "arena_sim",
     "live_view",
+    "onboard_localiser",
 )
+SENSING = ("mocap", "onboard")  # what the planners and the tracker take the swarm state from
 NAMESPACE = re.compile(r"/|(/[A-Za-z][A-Za-z0-9_]*)+")  # a ROS namespace, absolute
 MOCAP_PARAMETERS = "mocap_parameters"  # custom_data key: a real run's mocap parameter file, as text
 REPLANNED_TOPICS = (STATE, PLANS, STIMULUS, APPLIED)  # what a replan records
@@ -94,6 +99,7 @@ KINDS = {
     RADIO: NodeKind("backpack_radio", "backpack_radio", RADIO_DEFAULTS, "radio over"),
     ARENA_SIM: NodeKind("arena_sim", "arena_sim", ARENA_DEFAULTS, "world started", False),
     LIVE_VIEW: NodeKind("swarm_bag", "live_view", LIVE_VIEW_DEFAULTS, "serving the graph"),
+    LOCALISER: NodeKind("onboard_localiser", "onboard_localiser", LOCALISER_DEFAULTS, "localising"),
 }
 
 
@@ -113,12 +119,14 @@ class NodeSpec:
     ready: str = ""  # what its log says once it serves
     restartable: bool = True  # the supervisor restarts it when it exits (NodeKind.restartable)
     namespace: str = "/"  # the experiment's ROS namespace (see in_namespace)
+    remaps: tuple[tuple[str, str], ...] = ()  # (from, to) topic names, relative or absolute
 
     def argv(self) -> list[str]:
         """The executable's arguments: ``arguments``, then ``--ros-args`` with files, parameters
         and the namespace's remaps."""
         ros = [a for f in self.params_files for a in ("--params-file", str(f))]
         ros += [a for k, v in self.parameters.items() for a in ("-p", f"{k}:={ros_value(v)}")]
+        ros += [a for old, new in self.remaps for a in ("-r", f"{old}:={new}")]
         ros += namespace_args(self.namespace)
         return [*self.arguments, *(["--ros-args", *ros] if ros else [])]
 
@@ -181,12 +189,15 @@ class SimExperiment:
     arena: str = "paper"  # a name in config/arenas/, a YAML path or random:SEED
     real_time_factor: float = 1.0
     duration: float = 300.0  # s of simulated time at most
+    sensing: str = "mocap"  # one of SENSING: central mocap, or each cyborg's IMU + UWB
 
     def __post_init__(self) -> None:
         if self.algorithm not in ALGORITHMS:
             raise ValueError(
                 f"algorithm must be one of {', '.join(ALGORITHMS)}, got {self.algorithm!r}"
             )
+        if self.sensing not in SENSING:
+            raise ValueError(f"sensing must be one of {', '.join(SENSING)}, got {self.sensing!r}")
         if self.cyborgs < 2 or self.duration <= 0 or self.real_time_factor <= 0:
             raise ValueError(
                 "an experiment needs at least 2 cyborgs, a duration > 0 and a real-time factor > 0"
@@ -216,8 +227,10 @@ def node(
     parameters: Mapping[str, Any] | None = None,
     arguments: tuple[str, ...] = (),
     params_files: tuple[Path, ...] = (),
+    remaps: tuple[tuple[str, str], ...] = (),
 ) -> NodeSpec:
-    """The node ``name`` (one of :data:`KINDS`) with these parameters, arguments and files."""
+    """The node ``name`` (one of :data:`KINDS`) with these parameters, arguments, files and
+    topic remaps."""
     kind = KINDS[name]
     return NodeSpec(
         name,
@@ -229,6 +242,7 @@ def node(
         kind.defaults,
         kind.ready,
         kind.restartable,
+        remaps=remaps,
     )
 
 
@@ -248,8 +262,11 @@ def sim_graph(
     on the simulated base station and, last, arena_sim, which holds the world at t = 0 until the
     bridge (and the recorder) take its mocap. The base station listens on ``base_station_port``
     and answers the radio's ``radio_port`` only (both UDP on loopback; unused headless). The bag
-    says what run it is: the experiment's algorithm, seed, arena, cyborgs, duration and real-time
-    factor, and ``custom_data`` (the commit, the command line)."""
+    says what run it is: the experiment's algorithm, seed, arena, cyborgs, duration, real-time
+    factor and sensing, and ``custom_data`` (the commit, the command line). With onboard sensing
+    arena_sim emulates every backpack's IMU and UWB, the onboard localiser fuses them, and the
+    planners and the tracker take its state (a remap of /swarm/state onto onboard/state); the
+    bridge still publishes the mocap state, the ground truth the metrics are computed from."""
     arena = exp.loaded_arena
     gx, gy, radius = exp.goal
     sim = {"use_sim_time": True, "swarm.size": exp.cyborgs}
@@ -262,6 +279,7 @@ def sim_graph(
         "base_station.port": base_station_port,
         "base_station.driver_port": radio_port,
         "start.mocap_subscribers": 2 if bag else 1,
+        "sensors.enabled": exp.sensing == "onboard",
     }
     run = {
         "algorithm": exp.algorithm,
@@ -270,6 +288,7 @@ def sim_graph(
         "cyborgs": exp.cyborgs,
         "duration_s": exp.duration,
         "real_time_factor": exp.real_time_factor,
+        "sensing": exp.sensing,
         **(custom_data or {}),
     }
     recorder = (
@@ -277,12 +296,15 @@ def sim_graph(
         if bag
         else []
     )
+    onboard = exp.sensing == "onboard"
+    sensed = ((STATE, ONBOARD_STATE),) if onboard else ()  # where the control chain looks
     return [
         *recorder,
         node(BRIDGE, {**sim, "arena_bounds": list(arena.bounds)}),
-        node(PLANNERS, {**sim, "algorithm": exp.algorithm, **goal}),
-        node(LEADER, {**sim, **goal}),
-        node(TRACKER, sim),
+        *([node(LOCALISER, sim)] if onboard else []),
+        node(PLANNERS, {**sim, "algorithm": exp.algorithm, **goal}, remaps=sensed),
+        node(LEADER, {**sim, **goal}, remaps=sensed),
+        node(TRACKER, sim, remaps=sensed),
         node(
             RADIO,
             {

@@ -15,6 +15,11 @@ callbacks run:
    the same wire protocol to the same base station; its tick keeps the link (acks, heartbeat,
    watchdogs) at ``tick_rate``.
 
+With onboard sensing (an onboard_localiser in the list) the world's IMU samples and ranging
+rounds go to the localiser as they fall, and the control chain runs on the localiser's state at
+its ``publish_rate`` instead of the bridge's, which is still recorded (the ground truth of the
+metrics), as the nodes' remaps wire it.
+
 What it drops is only the transport between them: no DDS delay or loss, and the radio frames go
 through memory (:class:`LoopbackLink`) instead of UDP. Topics are recorded as the bag would
 hold them: /swarm/state, /radio/applied (what the driver sent), /arena/events.
@@ -30,7 +35,7 @@ import numpy as np
 from arena_sim.base_station import BaseStation, Command
 from arena_sim.engine import StepResult
 from arena_sim.mocap import MocapFrame
-from arena_sim.world import apply_commands, build_world
+from arena_sim.world import WorldStep, build_world, step_world
 from backpack_radio.driver import driver_from_values
 from cyborg_common.contract import Role
 from cyborg_common.mocap_frame import PoseFrame
@@ -39,13 +44,24 @@ from cyborg_common.stamps import wire_time
 from cyborg_common.swarm import swarm_from_values
 from cyborg_common.swarm_state import SwarmArrays
 from mocap_bridge.estimator import estimator_from_values
+from onboard_localiser.localiser import localiser_from_values
 from stim_tracker.tracker import PlanInput, tracker_from_values
 from tgi_planner.factory import PlanningRound, build_followers, build_leader
 from tgi_planner.plan import Plan
 
 from .arrival import arrived
-from .graph import ARENA_SIM, BRIDGE, LEADER, PLANNERS, RADIO, TRACKER, NodeSpec, goal_of
-from .metrics import RunData
+from .graph import (
+    ARENA_SIM,
+    BRIDGE,
+    LEADER,
+    LOCALISER,
+    PLANNERS,
+    RADIO,
+    TRACKER,
+    NodeSpec,
+    goal_of,
+)
+from .metrics import Estimates, RunData
 
 __all__ = ["HeadlessGraph", "LoopbackLink", "Timer"]
 
@@ -120,6 +136,9 @@ class Recording:
     )  # (t s, id, duration s, kind)
     events: list[tuple[float, int, tuple[int, ...]]] = field(default_factory=list)
     pulses: list[tuple[float, Pulse]] = field(default_factory=list)  # the tracker's /swarm/stimulus
+    estimates: list[tuple[float, np.ndarray, np.ndarray]] = field(
+        default_factory=list
+    )  # onboard/state: (t s, (n,) error m, (n,) tracked)
 
     def state(self, s: SwarmArrays) -> None:
         self.times.append(s.stamp)
@@ -138,7 +157,7 @@ class HeadlessGraph:
         sim = spec[ARENA_SIM].values()
         self.swarm = swarm_from_values(sim)
         self.leader_mask = np.array([self.swarm.role(i) is Role.LEADER for i in self.swarm.ids])
-        world = build_world(sim, self.swarm)
+        self.world = world = build_world(sim, self.swarm)
         self.arena, self.engine = world.arena, world.engine
         self.link = LoopbackLink(world.station)
         self.truth_timer = Timer(1.0 / sim["truth_rate"])
@@ -147,6 +166,12 @@ class HeadlessGraph:
         self.estimator = estimator_from_values(bridge, self.swarm)
         self.publish_on_frame = bridge["publish_on_frame"]
         self.state_timer = Timer(1.0 / bridge["publish_rate"])
+        # onboard sensing: the localisers' state drives the control chain, the bridge's is recorded
+        self.localiser = None
+        if LOCALISER in spec:
+            lv = spec[LOCALISER].values()
+            self.localiser = localiser_from_values(lv, self.swarm)
+            self.onboard_timer = Timer(1.0 / lv["publish_rate"])
 
         lv = spec[LEADER].values()
         fv = spec[PLANNERS].values()
@@ -174,8 +199,8 @@ class HeadlessGraph:
     def step(self) -> StepResult:
         """arena_sim's step, then what the nodes do with it, in their order."""
         engine = self.engine
-        apply_commands(engine, self.link.take_commands())
-        result = engine.step()
+        step = step_world(self.world, self.link.take_commands())
+        result = step.result
         t = engine.t
         self.link.now = t
         self.link.send_telemetry(t)
@@ -187,6 +212,8 @@ class HeadlessGraph:
                 self._publish_state(t)
         if not self.publish_on_frame and self.state_timer.due(t):
             self._publish_state(t)
+        if self.localiser is not None:
+            self._localise(step, t)
         if self.radio_timer.due(t):
             self.driver.tick(t)
             self._record_applied(t)
@@ -197,9 +224,32 @@ class HeadlessGraph:
         as each plan arrives, and the radio sends what that round decided in one frame."""
         if not self.estimator.seen_any:
             return
-        self.state = self.deliver_state(self.estimator.snapshot(wire_time(t)))
+        state = self.deliver_state(self.estimator.snapshot(wire_time(t)))
+        self.record.state(state)
+        if self.localiser is None:
+            self._control(state, t)
+
+    def _localise(self, step: WorldStep, t: float) -> None:
+        """The onboard localiser takes the step's IMU samples and ranging rounds, as its
+        subscriptions do, and publishes its state at its rate: the control chain runs on it."""
+        loc, ids = self.localiser, np.arange(self.swarm.size)
+        for sample in step.imu:
+            loc.add_speeds(ids, sample.speed, np.full(len(ids), sample.speed_variance))
+            for i in ids:
+                loc.add_imu(int(i), sample.reading(int(i)))
+        for ranges in step.ranges:
+            loc.add_ranges(ranges)
+        if self.onboard_timer.due(t):
+            state = self.deliver_state(loc.state(wire_time(t)))
+            error = np.hypot(state.x - self.engine.pos[:, 0], state.y - self.engine.pos[:, 1])
+            self.record.estimates.append((t, error, state.tracked.copy()))
+            self._control(state, t)
+
+    def _control(self, state: SwarmArrays, t: float) -> None:
+        """The planners plan on a published state as it arrives, the tracker decides as each plan
+        arrives, and the radio sends what that round decided in one frame."""
+        self.state = state
         self.state_received = t
-        self.record.state(self.state)
         decided = False
         for planning in (self.leader_round, self.follower_round):
             for plan in planning.plan(self.state):
@@ -271,4 +321,11 @@ class HeadlessGraph:
             self.goal,
             list(r.applied),
             list(r.events),
+            Estimates(
+                np.array([t for t, _, _ in r.estimates]),
+                np.array([e for _, e, _ in r.estimates]),
+                np.array([k for _, _, k in r.estimates], dtype=bool),
+            )
+            if self.localiser is not None
+            else None,
         )

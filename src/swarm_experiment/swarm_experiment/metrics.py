@@ -31,6 +31,8 @@ def within_key(distance: float) -> str:
 IN_GOAL_AREA = within_key(GOAL_AREA_RADIUS)  # the share in the goal area at the end
 
 RUN_KEYS = ("algorithm", "seed", "cyborgs")
+# with onboard sensing: the localisers' position error (m) while tracked, and the share tracked
+ONBOARD_MEASURES = ("position_error_mean_m", "position_error_p95_m", "onboard_tracked")
 """What a run is: the keys of :func:`compute_metrics` that name it."""
 MEASURES = (
     "duration_s",
@@ -47,8 +49,28 @@ MEASURES = (
     "min_pair_distance_m",
     "overturns",
     "mocap_loss_s",
+    *ONBOARD_MEASURES,
 )
 """What was measured of it: the other keys, in the order the tables show them."""
+
+
+@dataclass
+class Estimates:
+    """The onboard localisers' estimates of a run, against the truth."""
+
+    times: np.ndarray  # (k,) s, onboard state stamps
+    error: np.ndarray  # (k, n) m, distance of each estimate from the true position
+    tracked: np.ndarray  # (k, n) bool, the estimate's own tracked flag
+
+    def summary(self) -> dict[str, float | None]:
+        """Mean and 95th percentile of the error (m) of the estimates flagged tracked, and the
+        share of them that were."""
+        err = self.error[self.tracked]
+        if not err.size:
+            return {**dict.fromkeys(ONBOARD_MEASURES), "onboard_tracked": 0.0}
+        mean, p95 = float(np.mean(err)), float(np.percentile(err, 95))
+        share = float(np.mean(self.tracked))
+        return dict(zip(ONBOARD_MEASURES, (round(mean, 4), round(p95, 4), round(share, 4))))
 
 
 @dataclass
@@ -70,6 +92,7 @@ class RunData:
     events: list[tuple[float, int, tuple[int, ...]]] = field(
         default_factory=list
     )  # (t s, kind, ids)
+    estimates: Estimates | None = None  # the onboard localisers', with onboard sensing
 
     @property
     def duration(self) -> float:
@@ -174,4 +197,9 @@ def compute_metrics(run: RunData) -> dict:
         "min_pair_distance_m": round(float(np.min(closest_pairs(run)[0])), 4),
         "overturns": sum(1 for _, kind, _ in run.events if kind == ArenaEventKind.OVERTURN),
         "mocap_loss_s": round(untracked_s, 3),
+        **(
+            run.estimates.summary()
+            if run.estimates is not None
+            else dict.fromkeys(ONBOARD_MEASURES)
+        ),
     }

@@ -19,12 +19,21 @@ import numpy as np
 
 from arena_sim.arena import load_arena
 from cyborg_common.stamps import seconds
-from cyborg_common.topics import APPLIED, ARENA_EVENTS, PLANS, STATE, namespace_of, resolved
+from cyborg_common.topics import (
+    APPLIED,
+    ARENA_EVENTS,
+    ARENA_TRUTH,
+    ONBOARD_STATE,
+    PLANS,
+    STATE,
+    namespace_of,
+    resolved,
+)
 from swarm_bag.bag import Bag, BagError
 
 from . import figures
 from .graph import LEADER, goal_of, node
-from .metrics import MEASURES, RUN_KEYS, RunData, autonomy, compute_metrics
+from .metrics import MEASURES, RUN_KEYS, Estimates, RunData, autonomy, compute_metrics
 
 KEYS = RUN_KEYS + MEASURES
 
@@ -34,7 +43,9 @@ def run_from_bag(
 ) -> RunData:
     """A run read back from a bag: positions from /swarm/state, stimulation from /radio/applied
     (under the experiment's namespace if it ran in one); the algorithm and seed, unless given,
-    from what the bag says of its run (its custom_data), else the algorithm from its plans."""
+    from what the bag says of its run (its custom_data), else the algorithm from its plans; with
+    onboard sensing the localisers' error, each onboard/state against the /arena/truth before it
+    (20 Hz: at most 50 ms older)."""
     algorithm = algorithm or bag.custom_data.get("algorithm")
     if seed is None and bag.custom_data.get("seed", "").lstrip("-").isdigit():
         seed = int(bag.custom_data["seed"])
@@ -42,15 +53,24 @@ def run_from_bag(
         ns = namespace_of({name: t.msgtype for name, t in bag.topics.items()})
     except ValueError as err:
         raise BagError(f"{bag.path}: {err}") from err
-    state, applied_topic, events_topic, plans = (
-        resolved(t, ns) for t in (STATE, APPLIED, ARENA_EVENTS, PLANS)
+    state, applied_topic, events_topic, plans, onboard, truth = (
+        resolved(t, ns) for t in (STATE, APPLIED, ARENA_EVENTS, PLANS, ONBOARD_STATE, ARENA_TRUTH)
     )
     bag.require([state])
     times, xs, ys, tracked, ids, leader = [], [], [], [], None, 0
     applied, events, algorithms = [], [], Counter()
-    for rec in bag.records([state, applied_topic, events_topic, plans]):
+    estimates: list[tuple[float, np.ndarray, np.ndarray]] = []  # (t, error, tracked)
+    true_xy: np.ndarray | None = None  # the newest /arena/truth, for the onboard estimates
+    for rec in bag.records([state, applied_topic, events_topic, plans, onboard, truth]):
         msg = bag.deserialize(rec)
-        if rec.topic == state:
+        if rec.topic == truth:
+            true_xy = np.column_stack((msg.x, msg.y))
+        elif rec.topic == onboard:
+            if true_xy is not None and len(msg.x) == len(true_xy):
+                dx, dy = np.asarray(msg.x) - true_xy[:, 0], np.asarray(msg.y) - true_xy[:, 1]
+                error = np.hypot(dx, dy)
+                estimates.append((seconds(msg.header.stamp), error, np.asarray(msg.tracked, bool)))
+        elif rec.topic == state:
             if ids is None:
                 ids = np.asarray(msg.id)
                 leader = (
@@ -87,6 +107,13 @@ def run_from_bag(
         goal,
         applied,
         events,
+        Estimates(
+            np.array([t for t, _, _ in estimates]),
+            np.array([e for _, e, _ in estimates]),
+            np.array([k for _, _, k in estimates], dtype=bool),
+        )
+        if estimates
+        else None,
     )
 
 

@@ -2,7 +2,7 @@
 
     sim_run [--algorithm tgi|boids|individual] [--cyborgs N] [--duration S] [--seed N]
             [--arena NAME|FILE] [--rate RTF] [--out DIR] [--quiet] [--live [PORT]]
-            [--namespace NS]
+            [--namespace NS] [--sensing mocap|onboard]
 
 Starts the graph of :func:`swarm_experiment.graph.sim_graph` (recorder, bridge, planners,
 tracker, radio on the simulated base station, and last arena_sim), follows it with the monitor
@@ -11,6 +11,8 @@ order, and writes DIR/bag/ (rosbag2, MCAP) and DIR/report/. Ctrl-C or SIGTERM st
 A node that exits is restarted (at most 3 times); ``--live`` serves the run to Foxglove
 (swarm_bag's live_view, ws://localhost:8765 by default). ``--namespace /exp1`` runs the whole
 graph there (its topics, its /clock), so a second experiment can run beside it in the same domain.
+``--sensing onboard`` steers the swarm on each backpack's IMU + UWB localisation instead of the
+mocap (arena_sim emulates the sensors, onboard_localiser fuses them; the bag holds both).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from swarm_bag.bag import Bag, BagError
 
 from .graph import (
     ARENA_SIM,
+    SENSING,
     SimExperiment,
     add_live_option,
     in_namespace,
@@ -98,6 +101,12 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     )
     ap.add_argument("--quiet", action="store_true", help="print nothing but errors")
     ap.add_argument(
+        "--sensing",
+        choices=SENSING,
+        default="mocap",
+        help="where the planners and the tracker take the swarm state from (default mocap)",
+    )
+    ap.add_argument(
         "--namespace", default="/", help="ROS namespace of the whole graph (default /), e.g. /exp1"
     )
     add_live_option(ap)
@@ -109,7 +118,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     try:
         exp = SimExperiment(
-            args.algorithm, args.cyborgs, args.seed, args.arena, args.rate, args.duration
+            args.algorithm,
+            args.cyborgs,
+            args.seed,
+            args.arena,
+            args.rate,
+            args.duration,
+            args.sensing,
         )
     except ValueError as exc:
         print(f"sim_run: {exc}", file=sys.stderr)
@@ -125,7 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quiet:
         print(
             f"sim_run: {exp.algorithm}, {exp.cyborgs} cyborgs, arena {exp.loaded_arena.name}, seed "
-            f"{exp.seed}, "
+            f"{exp.seed}, {exp.sensing} sensing, "
             f"{exp.duration:g} s at x{exp.real_time_factor:g} -> {out}",
             flush=True,
         )
