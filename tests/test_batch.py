@@ -133,6 +133,38 @@ def test_a_sweep_runs_each_value_and_tables_and_draws_it(tmp_path):
     assert (tmp_path / "sweep" / "sweep_tgi.free_threshold.png").stat().st_size > 10_000
 
 
+def test_both_sensings_run_side_by_side_and_a_uwb_sweep_reports_the_position_error(tmp_path):
+    summary = batch(tmp_path, "both", "--jobs", "0", "--sensing", "mocap,onboard")
+    assert set(summary["algorithms"]) == {
+        "tgi_mocap",
+        "tgi_onboard",
+        "individual_mocap",
+        "individual_onboard",
+    }
+    onboard = summary["algorithms"]["tgi_onboard"]["mean"]
+    assert summary["algorithms"]["tgi_mocap"]["mean"]["position_error_mean_m"] is None
+    assert 0 < onboard["position_error_mean_m"] < 0.3 and onboard["onboard_tracked"] > 0.5
+    assert (tmp_path / "both" / "tgi_onboard_position_error.png").stat().st_size > 10_000
+    assert "| position_error_mean_m | n/a |" in (tmp_path / "both" / "summary.md").read_text()
+
+    # beyond any anchor's and neighbour's reach no cyborg is ever localised onboard
+    swept = batch(
+        tmp_path,
+        "sweep",
+        "--jobs",
+        "0",
+        "--sensing",
+        "onboard",
+        "--sweep",
+        "uwb.range_limit=0.01,5.0",
+    )["sweeps"]["uwb.range_limit"]
+    assert swept["0.01"]["tgi"]["mean"]["onboard_tracked"] == 0.0
+    assert swept["0.01"]["tgi"]["mean"]["position_error_mean_m"] is None
+    assert swept["5.0"]["tgi"]["mean"]["onboard_tracked"] > 0.5
+    text = (tmp_path / "sweep" / "summary.md").read_text()
+    assert "tgi position_error_mean_m" in text and "n/a" in text
+
+
 def test_overrides_reach_every_node_that_has_the_parameter_and_no_other():
     nodes = with_overrides(
         sim_graph(SimExperiment()), [("tgi.free_threshold", 7), ("swarm.size", 20)]

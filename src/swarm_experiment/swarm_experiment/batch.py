@@ -1,7 +1,7 @@
 """batch: seeded trials per algorithm, their summary and the comparison figures.
 
     batch --trials N --algorithms tgi,boids,individual [--arena NAME] [--duration S]
-          [--sensing mocap|onboard] [--jobs J] [--scheduler tcp://HOST:PORT]
+          [--sensing mocap|onboard|mocap,onboard] [--jobs J] [--scheduler tcp://HOST:PORT]
           [--sweep PARAM=V1,V2,...]... --out DIR
 
 Each trial is the graph of :func:`swarm_experiment.graph.sim_graph` on the headless transport
@@ -16,7 +16,8 @@ table and a figure per swept parameter. ``--graph`` runs each trial through the 
 executable instead, over real DDS, one after another. ``--sensing onboard`` runs every trial
 with the backpacks' IMU + UWB localisation instead of mocap (see
 :func:`~swarm_experiment.graph.sim_graph`) and adds the localisers' position error to the
-measures and the sweep tables.
+measures and the sweep tables; ``--sensing mocap,onboard`` runs each algorithm with both, side
+by side (columns ``tgi_mocap``, ``tgi_onboard``).
 
 Writes DIR/summary.json ({"trials", "algorithms": {name: {"mean", "std", "runs"}}, "sweeps":
 {param: {value: {name: ...}}}}), DIR/summary.md and DIR/autonomy.png, DIR/entanglements.png,
@@ -271,9 +272,9 @@ def summary_markdown(summary: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def sweep_measures(sensing: str) -> tuple[str, ...]:
+def sweep_measures(sensings: Sequence[str]) -> tuple[str, ...]:
     """What the sweep tables and figures show: with onboard sensing, the position error too."""
-    return SWEEP_MEASURES + (ONBOARD_SWEEP_MEASURES if sensing == "onboard" else ())
+    return SWEEP_MEASURES + (ONBOARD_SWEEP_MEASURES if "onboard" in sensings else ())
 
 
 def sweep_markdown(sweeps: dict, measures: tuple[str, ...] = SWEEP_MEASURES) -> str:
@@ -327,9 +328,9 @@ def main(argv: list[str] | None = None) -> None:
     )
     ap.add_argument(
         "--sensing",
-        choices=SENSING,
         default="mocap",
-        help="where the control chain's swarm state comes from (default mocap)",
+        help="where the control chain's swarm state comes from: mocap, onboard or both, "
+        "mocap,onboard (each algorithm then runs with each, as ALGORITHM_SENSING; default mocap)",
     )
     ap.add_argument("--seed0", type=int, default=1, help="seeds are seed0 .. seed0 + trials - 1")
     ap.add_argument(
@@ -338,14 +339,23 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv if argv is not None else sys.argv[1:])
     algorithms = [a.strip() for a in args.algorithms.split(",") if a.strip()]
+    sensings = [s.strip() for s in args.sensing.split(",") if s.strip()]
+    if not sensings or not set(sensings) <= set(SENSING):
+        ap.error(f"--sensing takes {', '.join(SENSING)} or both, comma-separated")
+
+    def label(algorithm: str, sensing: str) -> str:
+        """A column of the summary: the algorithm, with its sensing when several are run."""
+        return algorithm if len(sensings) == 1 else f"{algorithm}_{sensing}"
+
     try:
         arenas = parse_arenas(args.arenas) if args.arenas else [args.arena]
         for arena in arenas:  # an unknown arena is an error now, not in a worker
             SimExperiment(arena=arena)
         sweeps = [parse_sweep(text) for text in args.sweep]
         for name, values in sweeps:  # a bad name is an error now, not in a worker
-            exp = SimExperiment(arena=args.arena, sensing=args.sensing)
-            with_overrides(sim_graph(exp), [(name, values[0])])
+            for sensing in sensings:
+                exp = SimExperiment(arena=args.arena, sensing=sensing)
+                with_overrides(sim_graph(exp), [(name, values[0])])
     except ValueError as exc:
         ap.error(str(exc))
     if args.graph and sweeps:
@@ -359,14 +369,16 @@ def main(argv: list[str] | None = None) -> None:
             arena,
             args.duration,
             overrides,
-            args.sensing,
+            sensing,
             keep_run=not sweeps and seed == seeds[0] and arena == arenas[0],
         )
         for overrides in variants
         for a in algorithms
+        for sensing in sensings
         for arena in arenas
         for seed in seeds
     ]
+    labels = [label(a, s) for a in algorithms for s in sensings]
     outcomes: dict[tuple, list[tuple[int, dict]]] = {}
     runs: dict[str, RunData] = {}
     with tqdm(total=len(trials), desc="trials", unit="trial") as bar:
@@ -376,11 +388,15 @@ def main(argv: list[str] | None = None) -> None:
             else run_headless(trials, args.jobs, args.scheduler)
         )
         for trial, metrics, run in done:
-            outcomes.setdefault((trial.overrides, trial.algorithm), []).append(
-                ((arenas.index(trial.arena), trial.seed), {**metrics, "arena": trial.arena})
+            column = label(trial.algorithm, trial.sensing)
+            outcomes.setdefault((trial.overrides, column), []).append(
+                (
+                    (arenas.index(trial.arena), trial.seed),
+                    {**metrics, "arena": trial.arena, "sensing": trial.sensing},
+                )
             )
             if run is not None:
-                runs[trial.algorithm] = run
+                runs[column] = run
             bar.update()
 
     def results(overrides: tuple) -> dict[str, list[dict]]:
@@ -388,16 +404,16 @@ def main(argv: list[str] | None = None) -> None:
         # they ran
         return {
             a: [m for _, m in sorted(outcomes[(overrides, a)], key=lambda sm: sm[0])]
-            for a in algorithms
+            for a in labels
         }
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if sweeps:
-        measures = sweep_measures(args.sensing)
+        measures = sweep_measures(sensings)
         summary = {
             "trials": args.trials,
-            "sensing": args.sensing,
+            "sensing": sensings,
             "sweeps": {
                 name: {
                     str(value): summarise(results(((name, value),)), args.trials)["algorithms"]
@@ -414,7 +430,7 @@ def main(argv: list[str] | None = None) -> None:
     else:
         summary = summarise(results(()), args.trials)
         summary["arenas"] = arenas
-        summary["sensing"] = args.sensing
+        summary["sensing"] = sensings
         write_comparison_figures(summary, runs, arenas[0], out)
         markdown = summary_markdown(summary)
         if len(arenas) > 1:
@@ -445,7 +461,9 @@ def failures_markdown(summary: dict, duration: float, out: Path, drawn: int = 3)
             )
             lines.append(f"  - {r['arena']} seed {r['seed']}: {why}")
         for r in failed[:drawn]:
-            trial = Trial(algorithm, r["seed"], r["arena"], duration, keep_run=True)
+            trial = Trial(
+                r["algorithm"], r["seed"], r["arena"], duration, sensing=r["sensing"], keep_run=True
+            )
             arena = SimExperiment(arena=r["arena"]).loaded_arena
             name = f"failed_{algorithm}_{r['arena'].replace(':', '')}_s{r['seed']}.png"
             figures.paths(
