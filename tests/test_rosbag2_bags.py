@@ -109,3 +109,27 @@ def test_reindex_completes_rosbag2s_own_reindex_case(tmp_path):
     assert counts == {"/chatter": Bag(bag).topics["/chatter"].count} and counts["/chatter"] > 0
     with AnyReader([bag], default_typestore=typestore()) as reader:  # an independent reader
         assert sum(1 for _ in reader.messages()) == counts["/chatter"]
+
+
+@pytest.mark.parametrize("storage", ["SQLITE3", "MCAP"])
+@pytest.mark.parametrize("mode", ["FILE", "MESSAGE"])
+def test_compressed_bags_are_decompressed_whichever_the_mode(tmp_path, storage, mode):
+    """rosbag2 compresses per file or per message (zstd); no committed rosbag2 resource has a
+    compressed bag that fits here, so these are written by rosbags' writer, another
+    implementation of the format than ours."""
+    from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
+
+    store = typestore()
+    path = tmp_path / f"{storage}_{mode}"
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin[storage])
+    writer.set_compression(CompressionMode[mode], CompressionFormat.ZSTD)
+    with writer:
+        conn = writer.add_connection("/chatter", "std_msgs/msg/String", typestore=store)
+        for k in range(5):
+            msg = store.types["std_msgs/msg/String"](data=f"hello {k}")
+            writer.write(conn, 1_000_000 * k, store.serialize_cdr(msg, "std_msgs/msg/String"))
+    bag = Bag(path)
+    assert [bag.deserialize(r).data for r in bag.records()] == [f"hello {k}" for k in range(5)]
+    info = run("bash", str(ROS2_RUN), "swarm_bag", "info", str(path))
+    assert info.returncode == 0, info.stderr
+    assert re.search(r"/chatter\s+\S+\s+5$", info.stdout, re.M), info.stdout

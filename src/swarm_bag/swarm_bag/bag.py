@@ -128,12 +128,11 @@ class Bag:
 
     def _storage_files(self, storage: str) -> list[Path]:
         """The directory's storage files in order if its storage is ``storage`` (mcap or
-        sqlite3) and not whole-file-compressed ([] otherwise: rosbags then reads it)."""
+        sqlite3) and not compressed by rosbag2, per file or per message ([] otherwise: rosbags'
+        reader then reads and decompresses it)."""
         info = self._metadata
-        if (
-            info.get("storage_identifier") != storage
-            or str(info.get("compression_mode", "")).lower() == "file"
-        ):
+        compressed = str(info.get("compression_mode", "") or "").lower() in ("file", "message")
+        if info.get("storage_identifier") != storage or compressed:
             return []
         return [self.path / PurePath(p).name for p in info["relative_file_paths"]]
 
