@@ -267,7 +267,13 @@ def summary_markdown(summary: dict) -> str:
     lines += ["", comparison_markdown(summary)]
     lines += ["![autonomy](autonomy.png)", "", "![entanglements](entanglements.png)", ""]
     lines += [
-        f"![{a} paths]({a}_paths.png) ![{a} minimum distance]({a}_min_distance.png)" for a in algos
+        f"![{a} paths]({a}_paths.png) ![{a} minimum distance]({a}_min_distance.png)"
+        + (
+            f" ![{a} position error]({a}_position_error.png)"
+            if summary["algorithms"][a]["runs"][0].get("sensing") == "onboard"
+            else ""
+        )
+        for a in algos
     ]
     return "\n".join(lines) + "\n"
 

@@ -321,11 +321,5 @@ class HeadlessGraph:
             self.goal,
             list(r.applied),
             list(r.events),
-            Estimates(
-                np.array([t for t, _, _ in r.estimates]),
-                np.array([e for _, e, _ in r.estimates]),
-                np.array([k for _, _, k in r.estimates], dtype=bool),
-            )
-            if self.localiser is not None
-            else None,
+            Estimates.of(r.estimates),
         )

@@ -62,6 +62,14 @@ class Estimates:
     error: np.ndarray  # (k, n) m, distance of each estimate from the true position
     tracked: np.ndarray  # (k, n) bool, the estimate's own tracked flag
 
+    @classmethod
+    def of(cls, records: list[tuple[float, np.ndarray, np.ndarray]]) -> Estimates | None:
+        """From (t s, error m, tracked) per onboard state; None for none (a mocap run)."""
+        if not records:
+            return None
+        times, errors, tracked = zip(*records)
+        return cls(np.array(times), np.array(errors), np.array(tracked, dtype=bool))
+
     def summary(self) -> dict[str, float | None]:
         """Mean and 95th percentile of the error (m) of the estimates flagged tracked, and the
         share of them that were."""

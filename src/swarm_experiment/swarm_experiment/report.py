@@ -107,13 +107,7 @@ def run_from_bag(
         goal,
         applied,
         events,
-        Estimates(
-            np.array([t for t, _, _ in estimates]),
-            np.array([e for _, e, _ in estimates]),
-            np.array([k for _, _, k in estimates], dtype=bool),
-        )
-        if estimates
-        else None,
+        Estimates.of(estimates),
     )
 
 
