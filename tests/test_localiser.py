@@ -141,3 +141,15 @@ def test_ranges_between_cyborgs_localise_one_without_anchors_in_reach():
     d = np.linalg.norm(pos[to] - pos[3], axis=1) + rng.normal(0, 0.01, 3)
     loc.add_ranges(UwbRound(0.5, np.full(3, 3), to, np.zeros(3, bool), d, np.full(3, 1e-4)))
     assert loc.fixed[3] and np.allclose(loc.s[3, :2], pos[3], atol=0.05)
+
+
+def test_a_coarse_fix_is_taken_untracked_and_narrowed_by_the_rounds_after_it():
+    rng, loc = np.random.default_rng(8), localiser(1)
+    p = np.array([[1.2, 2.1]])
+    loc.add_imu(0, ImuReading(0.0, 0.0, 0.0, 1e-4, 1e-6))
+    loc.add_ranges(anchor_round(0.0, p, rng, sigma=0.5))  # one round: sigma above 0.25 m
+    assert loc.fixed[0] and not loc.tracked()[0]
+    for k in range(1, 60):
+        loc.add_imu(0, ImuReading(k * 0.5, 0.0, 0.0, 1e-4, 1e-6))
+        loc.add_ranges(anchor_round(k * 0.5, p, rng, sigma=0.5))
+    assert loc.tracked()[0] and np.allclose(loc.s[0, :2], p[0], atol=0.15)

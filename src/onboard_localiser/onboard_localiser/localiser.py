@@ -15,7 +15,8 @@ updated with its UWB ranges to fixed anchors and to neighbours (no rclpy).
 - **Initialisation** (and re-initialisation of a lost estimate): once a cyborg has ranges to at
   least three references of known position (anchors, or neighbours already localised) in one
   round, a robust nonlinear least-squares fix (scipy's ``least_squares``, soft-L1 loss) gives
-  the position and its covariance; the heading comes from the IMU's integrated yaw.
+  the position and its covariance (a fix no better than ``lost_position_sigma`` is refused);
+  the heading comes from the IMU's integrated yaw.
 
 A cyborg is ``tracked`` while initialised and its position's largest standard deviation is at
 most ``max_position_sigma``; beyond ``lost_position_sigma`` its estimate is dropped and it waits
@@ -247,7 +248,9 @@ class OnboardLocaliser:
             cov = np.linalg.inv(J.T @ J)
         except np.linalg.LinAlgError:
             return  # references in a line: no fix yet
-        if not np.all(np.isfinite(cov)) or _largest_sigma(cov) > self.p.max_position_sigma:
+        # a fix as uncertain as a lost estimate is none; one short of tracked is taken, and the
+        # rounds that follow narrow it (tracked says when it is certain enough)
+        if not np.all(np.isfinite(cov)) or _largest_sigma(cov) > self.p.lost_position_sigma:
             return
         self.s[i] = (fit.x[0], fit.x[1], self.yaw[i] if math.isfinite(self.yaw[i]) else 0.0, 0.0)
         P = np.zeros((4, 4))
