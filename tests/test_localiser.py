@@ -153,3 +153,38 @@ def test_a_coarse_fix_is_taken_untracked_and_narrowed_by_the_rounds_after_it():
         loc.add_imu(0, ImuReading(k * 0.5, 0.0, 0.0, 1e-4, 1e-6))
         loc.add_ranges(anchor_round(k * 0.5, p, rng, sigma=0.5))
     assert loc.tracked()[0] and np.allclose(loc.s[0, :2], p[0], atol=0.15)
+
+
+def test_a_fix_leaves_out_the_range_that_read_long_and_refuses_one_it_cannot_check():
+    rng, p = np.random.default_rng(9), np.array([[0.95, 1.2]])
+    four = anchor_round(0.0, p, rng, sigma=0.01)
+    four.distance[2] += 1.0  # the path to the far anchor passed through a rock
+    loc = localiser(1)
+    loc.add_imu(0, ImuReading(0.0, 0.0, 0.0, 1e-4, 1e-6))
+    loc.add_ranges(
+        UwbRound(0.0, four.from_id, four.to_id, four.to_anchor, four.distance, np.full(4, 0.01**2))
+    )
+    assert loc.fixed[0] and np.allclose(loc.s[0, :2], p[0], atol=0.03)
+    # with three anchors the same outlier leaves nothing to check it against: no fix
+    loc = localiser(1, anchors=ANCHORS[:6])
+    three = UwbRound(
+        0.0,
+        four.from_id[:3],
+        four.to_id[:3],
+        four.to_anchor[:3],
+        four.distance[:3],
+        np.full(3, 0.01**2),
+    )
+    loc.add_ranges(three)
+    assert not loc.fixed[0]
+
+
+def test_an_estimate_most_ranges_disagree_with_is_dropped_and_fixed_anew():
+    rng, loc, p = np.random.default_rng(10), localiser(1), np.array([[1.0, 1.0]])
+    loc.add_imu(0, ImuReading(0.0, 0.0, 0.0, 1e-4, 1e-6))
+    loc.add_ranges(anchor_round(0.0, p, rng))
+    loc.s[0, :2] = (2.5, 2.5)  # a wrong estimate, still confident
+    loc.add_ranges(anchor_round(0.5, p, rng))
+    assert not loc.fixed[0] and loc.counters.inconsistent == 1
+    loc.add_ranges(anchor_round(1.0, p, rng))
+    assert loc.fixed[0] and np.allclose(loc.s[0, :2], p[0], atol=0.2)

@@ -14,14 +14,17 @@ updated with its UWB ranges to fixed anchors and to neighbours (no rclpy).
   non-line-of-sight path through a rock reads long.
 - **Initialisation** (and re-initialisation of a lost estimate): once a cyborg has ranges to at
   least three references of known position (anchors, or neighbours already localised) in one
-  round, a robust nonlinear least-squares fix (scipy's ``least_squares``, soft-L1 loss) gives
-  the position and its covariance (a fix no better than ``lost_position_sigma`` is refused);
-  the heading comes from the IMU's integrated yaw.
+  round, a weighted nonlinear least-squares fix (scipy's ``least_squares``, from the linearised
+  solution) gives the position and its covariance; the range that disagrees most is left out
+  and the fit redone while one lies beyond the gate, and three or more that agree are needed (a
+  fix no better than ``lost_position_sigma`` is refused); the heading comes from the IMU's
+  integrated yaw.
 
 A cyborg is ``tracked`` while initialised and its position's largest standard deviation is at
-most ``max_position_sigma``; beyond ``lost_position_sigma`` its estimate is dropped and it waits
-to be fixed again. :meth:`OnboardLocaliser.state` gives the swarm state in the layout
-mocap_bridge publishes, so the planners and the tracker take it unchanged.
+most ``max_position_sigma``; beyond ``lost_position_sigma``, or when half or more of a round's
+ranges (two at least) disagree with it, its estimate is dropped and it waits to be fixed again.
+:meth:`OnboardLocaliser.state` gives the swarm state in the layout mocap_bridge publishes, so the
+planners and the tracker take it unchanged.
 """
 
 from __future__ import annotations
@@ -83,6 +86,7 @@ class Counters:
     ranges_unusable: int = 0  # to a neighbour not localised, or of a cyborg not localised
     fixes: int = 0  # (re-)initialisations
     lost: int = 0  # estimates dropped as too uncertain
+    inconsistent: int = 0  # estimates dropped because half a round's ranges disagreed
 
 
 class OnboardLocaliser:
@@ -145,6 +149,7 @@ class OnboardLocaliser:
         ok &= np.where(r.to_anchor, r.to_id < len(self.anchors), r.to_id < n) & (r.to_id >= 0)
         before_s, before_P, before_fixed = self.s.copy(), self.P.copy(), self.fixed.copy()
         references: dict[int, list[tuple[np.ndarray, float, float]]] = {}  # (point, d, var)
+        outcome = np.zeros((n, 2), int)  # per cyborg: ranges used, ranges rejected
         for k in np.flatnonzero(ok):
             a, b = int(r.from_id[k]), int(r.to_id[k])
             d, var = float(r.distance[k]), float(r.variance[k])
@@ -159,10 +164,16 @@ class OnboardLocaliser:
                 if point is None:
                     self.counters.ranges_unusable += 1
                 elif before_fixed[i]:
-                    self._range_update(i, point, point_cov, d, var)
+                    outcome[i, 0 if self._range_update(i, point, point_cov, d, var) else 1] += 1
                 else:
                     extra = 0.0 if point_cov is None else float(np.trace(point_cov)) / 2
                     references.setdefault(i, []).append((np.asarray(point, float), d, var + extra))
+        # half or more of a round's ranges disagreeing with an estimate (two at least): the
+        # estimate is wrong, not they (a path through a rock is one range in several)
+        inconsistent = (outcome[:, 1] >= 2) & (outcome[:, 1] >= outcome[:, 0])
+        for i in np.flatnonzero(inconsistent):
+            self.fixed[i] = False
+            self.counters.inconsistent += 1
         for i, refs in references.items():
             if len(refs) >= MIN_REFERENCES:
                 self._fix(i, refs, r.stamp)
@@ -211,51 +222,59 @@ class OnboardLocaliser:
 
     def _range_update(
         self, i: int, point: np.ndarray, point_cov: np.ndarray | None, d: float, var: float
-    ) -> None:
+    ) -> bool | None:
+        """Update cyborg ``i`` with a range ``d`` (m, variance ``var``) to ``point``: True if
+        used, False if rejected beyond the gate, None if unusable (the point is its position)."""
         s, P = self.s[i], self.P[i]
         delta = s[:2] - point
         h = float(np.hypot(delta[0], delta[1]))
         if h < 1e-6:
             self.counters.ranges_unusable += 1
-            return
+            return None
         H = np.array([delta[0] / h, delta[1] / h, 0.0, 0.0])
         R = var + (0.0 if point_cov is None else float(H[:2] @ point_cov @ H[:2]))
         S = float(H @ P @ H) + R
         innovation = d - h
         if innovation * innovation > self.p.gate**2 * S:
             self.counters.ranges_rejected += 1
-            return
+            return False
         K = P @ H / S
         s += K * innovation
         s[HEADING] = _wrap(s[HEADING])
         A = np.eye(4) - np.outer(K, H)
         self.P[i] = A @ P @ A.T + np.outer(K, K) * R  # Joseph form: stays symmetric, positive
         self.counters.ranges_used += 1
+        return True
 
     def _fix(self, i: int, refs: Sequence[tuple[np.ndarray, float, float]], stamp: float) -> None:
+        """Fix cyborg ``i`` from ranges to references of known position, if they agree: the range
+        that disagrees most with a fit (a path through a rock reads long) is left out and the fit
+        redone while one lies beyond the gate; fewer than three left that agree, no fix."""
         points = np.array([p for p, _, _ in refs])
         d = np.array([d for _, d, _ in refs])
         sigma = np.sqrt(np.array([v for _, _, v in refs]))
-        weights = 1.0 / sigma
-        guess = np.average(points, axis=0, weights=weights) + 1e-3
-
-        def residuals(p: np.ndarray) -> np.ndarray:
-            return (np.hypot(*(p - points).T) - d) / sigma
-
-        fit = least_squares(residuals, guess, loss="soft_l1", f_scale=self.p.gate)
-        J = fit.jac
-        try:
-            cov = np.linalg.inv(J.T @ J)
-        except np.linalg.LinAlgError:
-            return  # references in a line: no fix yet
+        keep = np.ones(len(refs), bool)
+        while keep.sum() >= MIN_REFERENCES:
+            fit = _trilaterate(points[keep], d[keep], sigma[keep])
+            if fit is None:
+                return  # references in a line: no fix yet
+            position, cov, residuals = fit
+            worst = int(np.argmax(np.abs(residuals)))
+            if abs(residuals[worst]) <= self.p.gate:
+                break
+            keep[np.flatnonzero(keep)[worst]] = False
+            self.counters.ranges_rejected += 1
+        else:
+            return
         # a fix as uncertain as a lost estimate is none; one short of tracked is taken, and the
         # rounds that follow narrow it (tracked says when it is certain enough)
-        if not np.all(np.isfinite(cov)) or _largest_sigma(cov) > self.p.lost_position_sigma:
+        if _largest_sigma(cov) > self.p.lost_position_sigma:
             return
-        self.s[i] = (fit.x[0], fit.x[1], self.yaw[i] if math.isfinite(self.yaw[i]) else 0.0, 0.0)
+        known_yaw = math.isfinite(self.yaw[i])
+        self.s[i] = (position[0], position[1], self.yaw[i] if known_yaw else 0.0, 0.0)
         P = np.zeros((4, 4))
         P[:2, :2] = cov
-        P[HEADING, HEADING] = self.yaw_variance[i] if math.isfinite(self.yaw[i]) else math.pi**2
+        P[HEADING, HEADING] = self.yaw_variance[i] if known_yaw else math.pi**2
         P[BIAS, BIAS] = self.p.gyro_bias_prior**2
         self.P[i], self.fixed[i], self.t[i] = P, True, max(self.t[i], stamp)
         self.counters.fixes += 1
@@ -264,6 +283,30 @@ class OnboardLocaliser:
         if _largest_sigma(self.P[i, :2, :2]) > self.p.lost_position_sigma:
             self.fixed[i] = False
             self.counters.lost += 1
+
+
+def _trilaterate(
+    points: np.ndarray, d: np.ndarray, sigma: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """The position (m) whose distances to ``points`` ((k, 2) m) best match ``d`` (m, std
+    ``sigma``), by weighted nonlinear least squares from the linearised solution, with its
+    covariance and the normalised residuals; None when the points cannot fix a position."""
+    # subtracting the first range's equation from the others makes them linear in the position
+    A = 2 * (points[1:] - points[0])
+    b = d[0] ** 2 - d[1:] ** 2 + np.sum(points[1:] ** 2, axis=1) - np.sum(points[0] ** 2)
+    guess, *_ = np.linalg.lstsq(A, b, rcond=None)
+
+    def residuals(p: np.ndarray) -> np.ndarray:
+        return (np.hypot(*(p - points).T) - d) / sigma
+
+    fit = least_squares(residuals, guess)
+    try:
+        cov = np.linalg.inv(fit.jac.T @ fit.jac)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(cov)):
+        return None
+    return fit.x, cov, fit.fun
 
 
 def _largest_sigma(cov: np.ndarray) -> float:
