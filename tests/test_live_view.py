@@ -5,6 +5,7 @@ given, the e-stop called through it, a goal published through it."""
 from __future__ import annotations
 
 import json
+import signal
 import socket
 import struct
 from contextlib import ExitStack
@@ -210,4 +211,31 @@ def test_sim_run_live_serves_the_run_with_the_simulated_clock(graph, tmp_path):
     finally:
         client.close()
     assert run.wait(timeout=120) == 0
+    assert (tmp_path / "run" / "report" / "metrics.json").exists()
+
+
+def test_real_run_live_serves_the_lab_run_until_ctrl_c(graph, probe, tmp_path):
+    from mocap_feed import MocapFeed
+
+    port = free_tcp_port()
+    radio = tmp_path / "radio.yaml"
+    radio.write_text("backpack_radio:\n  ros__parameters:\n    transport: dry_run\n")
+    feed = MocapFeed(probe, "/vrpn_mocap/{body}/pose")
+    try:
+        run = graph.run(
+            "swarm_experiment",
+            "real_run",
+            *("--radio-params", str(radio), "--out", str(tmp_path / "run"), "--live", str(port)),
+        )
+        client = FoxgloveClient(port)
+        try:
+            for topic in ("/swarm/state", "/vrpn_mocap/cyborg00/pose", "/swarm/plans"):
+                client.until(lambda f, t=topic: t in client.channels, 60, f"{topic} advertised")
+            client.until(lambda f: "/radio/estop" in client.services, 30, "the e-stop offered")
+        finally:
+            client.close()
+        run.signal(signal.SIGINT)  # Ctrl-C: the graph stops, the run is reported
+        assert run.wait(timeout=60) == 0, run.output()[-2000:]
+    finally:
+        feed.close()
     assert (tmp_path / "run" / "report" / "metrics.json").exists()
