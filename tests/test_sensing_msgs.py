@@ -41,6 +41,10 @@ def test_an_imu_reading_round_trips_through_cdr():
     msg.angular_velocity.z = math.nan
     with pytest.raises(ValueError, match="non-finite"):
         imu_from_msg(msg)
+    msg.angular_velocity.z = 0.2
+    msg.angular_velocity_covariance[8] = -1.0  # "not measured" is no variance to fuse
+    with pytest.raises(ValueError, match="bad variance"):
+        imu_from_msg(msg)
 
 
 def test_speeds_and_ranges_round_trip_and_malformed_ones_are_refused():
@@ -50,8 +54,11 @@ def test_speeds_and_ranges_round_trip_and_malformed_ones_are_refused():
     speeds = cdr(fill_speeds_msg(StepSpeeds(), sample))
     stamp, ids, speed, var = speeds_from_msg(speeds)
     assert stamp == 3.0 and list(ids) == [0, 1, 2] and speed == pytest.approx([0.01, 0.0, 0.05])
+    speeds.variance = [4e-6, math.nan, 4e-6]
+    with pytest.raises(ValueError, match="variance"):
+        speeds_from_msg(speeds)
     speeds.speed = [0.1]
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="lengths"):
         speeds_from_msg(speeds)
 
     r = UwbRound(

@@ -160,8 +160,7 @@ class ArenaSim(Node):
         self.events_pub = self.create_publisher(ArenaEvent, ARENA_EVENTS, RELIABLE)
         # latched: a late RViz or Foxglove gets the last full picture (static geometry and insects)
         self.markers_pub = self.create_publisher(MarkerArray, ARENA_MARKERS, LATCHED)
-        self.sensors = world.sensors is not None
-        if self.sensors:
+        if world.sensors is not None:
             self.imu_pubs = [
                 self.create_publisher(Imu, IMU.format(body=b), MOCAP) for b in self.swarm.bodies
             ]

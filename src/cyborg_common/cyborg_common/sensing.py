@@ -98,8 +98,9 @@ def imu_from_msg(msg) -> ImuReading:
         float(msg.orientation_covariance[8]),
         float(msg.angular_velocity_covariance[8]),
     )
-    if not all(map(math.isfinite, (reading.yaw_rate, reading.yaw_variance, yaw))):
-        raise ValueError("an IMU message with a non-finite yaw, yaw rate or variance")
+    values = (reading.yaw_rate, yaw, reading.yaw_variance, reading.yaw_rate_variance)
+    if not all(map(math.isfinite, values)) or min(values[2:]) < 0:
+        raise ValueError("an IMU message with a non-finite yaw or yaw rate, or a bad variance")
     return reading
 
 
@@ -119,6 +120,8 @@ def speeds_from_msg(msg) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
     speed, var = np.asarray(msg.speed, float), np.asarray(msg.variance, float)
     if not len(ids) == len(speed) == len(var) or not np.all(np.isfinite(speed)):
         raise ValueError("a StepSpeeds message with arrays of different lengths or NaN")
+    if not np.all(np.isfinite(var) & (var >= 0)):
+        raise ValueError("a StepSpeeds message with a NaN or negative variance")
     return seconds(msg.header.stamp), ids, speed, var
 
 
