@@ -11,6 +11,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>cyborg_msgs</exec_depend>
   <exec_depend>cyborg_common</exec_depend>
   <exec_depend>backpack_radio</exec_depend>

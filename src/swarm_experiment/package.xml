@@ -18,6 +18,7 @@
   <exec_depend>backpack_radio</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>mocap_bridge</exec_depend>
+  <exec_depend>onboard_localiser</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-dask</exec_depend>
