@@ -90,7 +90,15 @@ class OnboardSensors:
         self.yaw: np.ndarray | None = None  # the integrated yaw, from the true one at the start
         self.started = 0.0  # s, when integration began
         self.next_imu, self.next_uwb = 1, 1  # sample k is at k / rate
-        self.pairs = np.triu_indices(n, 1)
+        # the exchanges a round tries, the same every round: each pair of cyborgs, then each
+        # cyborg with each anchor
+        pair_from, self.pair_to = np.triu_indices(n, 1)
+        k = len(self.anchors)
+        anchor_from, anchor_index = np.divmod(np.arange(n * k), k) if k else (pair_from[:0],) * 2
+        self.from_id = np.concatenate((pair_from, anchor_from))
+        self.to_id = np.concatenate((self.pair_to, anchor_index))
+        self.to_anchor = np.arange(len(self.from_id)) >= len(pair_from)
+        self.anchor_ends = self.anchors[anchor_index]  # m, where each anchor exchange ends
 
     def sample(
         self,
@@ -147,13 +155,8 @@ class OnboardSensors:
 
     def _round(self, stamp: float, pos: np.ndarray) -> UwbRound:
         u = self.uwb
-        i, j = self.pairs
-        a_i, a_k = np.divmod(np.arange(self.n * len(self.anchors)), max(len(self.anchors), 1))
-        starts = np.concatenate((pos[i], pos[a_i]))
-        ends = np.concatenate((pos[j], self.anchors[a_k] if len(self.anchors) else pos[:0]))
-        from_id = np.concatenate((i, a_i))
-        to_id = np.concatenate((j, a_k))
-        to_anchor = np.concatenate((np.zeros(len(i), bool), np.ones(len(a_i), bool)))
+        starts = pos[self.from_id]
+        ends = np.concatenate((pos[self.pair_to], self.anchor_ends))
         true = np.linalg.norm(ends - starts, axis=1)
         keep = (true <= u.range_limit) & (self.rng.random(len(true)) >= u.drop_probability)
         starts, ends, true = starts[keep], ends[keep], true[keep]
@@ -163,9 +166,9 @@ class OnboardSensors:
             distance[blocked] += self.rng.exponential(u.nlos_bias_mean, int(blocked.sum()))
         return UwbRound(
             stamp,
-            from_id[keep],
-            to_id[keep],
-            to_anchor[keep],
+            self.from_id[keep],
+            self.to_id[keep],
+            self.to_anchor[keep],
             np.maximum(distance, 0.0),
             np.full(len(distance), max(u.range_noise**2, 1e-6)),
         )
