@@ -169,9 +169,9 @@ class HeadlessGraph:
         # onboard sensing: the localisers' state drives the control chain, the bridge's is recorded
         self.localiser = None
         if LOCALISER in spec:
-            lv = spec[LOCALISER].values()
-            self.localiser = localiser_from_values(lv, self.swarm)
-            self.onboard_timer = Timer(1.0 / lv["publish_rate"])
+            ov = spec[LOCALISER].values()
+            self.localiser = localiser_from_values(ov, self.swarm)
+            self.onboard_timer = Timer(1.0 / ov["publish_rate"])
 
         lv = spec[LEADER].values()
         fv = spec[PLANNERS].values()

@@ -162,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
                     *played,
                     "--wait-for-subscribers",
                     "1",
-                    *(["--ros-args", *namespace_args(ns)] if ns != "/" else []),
+                    *(["--ros-args", *remaps] if (remaps := namespace_args(ns)) else []),
                 ],
             )
             if subprocess.run(argv_play).returncode != 0:
