@@ -22,6 +22,7 @@ from websockets.sync.client import connect
 from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_msgs.msg import BackpackStatus
 from graph_harness import wait_until
+from mocap_feed import MocapFeed
 
 pytestmark = pytest.mark.graph
 TALKER = Path(__file__).parent / "fixtures" / "talker.py"
@@ -86,6 +87,11 @@ class FoxgloveClient:
             return self.receive(timeout=0.5)
         except TimeoutError:
             return None
+
+    def advertised(self, topics: tuple[str, ...], timeout: float) -> None:
+        """Receive until every one of ``topics`` has been advertised."""
+        for topic in topics:
+            self.until(lambda f, t=topic: t in self.channels, timeout, f"{topic} advertised")
 
     def subscribe(self, subscription: int, channel_id: int) -> None:
         op = {"op": "subscribe", "subscriptions": [{"id": subscription, "channelId": channel_id}]}
@@ -194,8 +200,7 @@ def test_sim_run_live_serves_the_run_with_the_simulated_clock(graph, tmp_path):
     )
     client = FoxgloveClient(port)
     try:
-        for topic in ("/swarm/state", "/arena/markers", "/radio/applied"):
-            client.until(lambda f, t=topic: t in client.channels, 60, f"{topic} advertised")
+        client.advertised(("/swarm/state", "/arena/markers", "/radio/applied"), 60)
         times = []
         client.until(
             lambda f: (
@@ -215,8 +220,6 @@ def test_sim_run_live_serves_the_run_with_the_simulated_clock(graph, tmp_path):
 
 
 def test_real_run_live_serves_the_lab_run_until_ctrl_c(graph, probe, tmp_path):
-    from mocap_feed import MocapFeed
-
     port = free_tcp_port()
     radio = tmp_path / "radio.yaml"
     radio.write_text("backpack_radio:\n  ros__parameters:\n    transport: dry_run\n")
@@ -229,8 +232,7 @@ def test_real_run_live_serves_the_lab_run_until_ctrl_c(graph, probe, tmp_path):
         )
         client = FoxgloveClient(port)
         try:
-            for topic in ("/swarm/state", "/vrpn_mocap/cyborg00/pose", "/swarm/plans"):
-                client.until(lambda f, t=topic: t in client.channels, 60, f"{topic} advertised")
+            client.advertised(("/swarm/state", "/vrpn_mocap/cyborg00/pose", "/swarm/plans"), 60)
             client.until(lambda f: "/radio/estop" in client.services, 30, "the e-stop offered")
         finally:
             client.close()
