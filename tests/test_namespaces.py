@@ -33,10 +33,13 @@ def test_two_experiments_in_one_domain_do_not_see_each_other(graph, probe):
 
     wait_until(
         lambda: (
-            any(m.cyborg_id >= 3 for m in list(applied["/exp2"])) and len(applied["/exp1"]) >= 5
+            any(m.cyborg_id >= 3 for m in list(applied["/exp2"]))
+            and len(applied["/exp1"]) >= 5
+            and all(len(states[ns]) >= 20 for ns in SIZES)  # the probe can match a bridge late
         ),
         90,
-        "stimuli applied in both experiments (in /exp2 to a cyborg /exp1 does not have)",
+        "stimuli applied and states seen in both experiments (in /exp2 to a cyborg /exp1 does "
+        "not have)",
     )
     assert all(m.cyborg_id < SIZES["/exp1"] for m in applied["/exp1"])
     assert not root_applied  # nothing leaked out of the namespaces
