@@ -88,10 +88,24 @@ class FoxgloveClient:
         except TimeoutError:
             return None
 
-    def advertised(self, topics: tuple[str, ...], timeout: float) -> None:
-        """Receive until every one of ``topics`` has been advertised."""
-        for topic in topics:
-            self.until(lambda f, t=topic: t in self.channels, timeout, f"{topic} advertised")
+    def advertised(
+        self, topics: tuple[str, ...] = (), timeout: float = 60, services: tuple[str, ...] = ()
+    ) -> None:
+        """Receive until every one of ``topics`` and ``services`` has been advertised. What is
+        known is looked at before each receive: an advertisement already received while waiting
+        for another must not wait for a further frame (a run without /clock sends none)."""
+
+        def missing() -> list[str]:
+            return [t for t in topics if t not in self.channels] + [
+                s for s in services if s not in self.services
+            ]
+
+        def all_known() -> bool:
+            if missing():
+                self._next()
+            return not missing()
+
+        wait_until(all_known, timeout, "advertised: " + ", ".join(topics + services), poll=0)
 
     def subscribe(self, subscription: int, channel_id: int) -> None:
         op = {"op": "subscribe", "subscriptions": [{"id": subscription, "channelId": channel_id}]}
@@ -108,7 +122,7 @@ def test_the_graph_is_served_and_a_subscription_decodes_with_its_schema(graph):
     client = FoxgloveClient(port)
     try:
         assert client.ws.subprotocol == SUBPROTOCOL
-        client.until(lambda f: "/swarm/state" in client.channels, 30, "/swarm/state advertised")
+        client.advertised(("/swarm/state",), 30)
         channel = client.channels["/swarm/state"]
         assert (channel["encoding"], channel["schemaEncoding"], channel["schemaName"]) == (
             "cdr",
@@ -126,7 +140,7 @@ def test_the_graph_is_served_and_a_subscription_decodes_with_its_schema(graph):
         assert state.x[7] == pytest.approx(0.7) and state.header.frame_id.startswith("seq")
 
         # the live metrics are served too: the talker's cyborgs are 0.1 m apart
-        client.until(lambda f: "/swarm/live_metrics" in client.channels, 30, "live metrics")
+        client.advertised(("/swarm/live_metrics",), 30)
         metrics = client.channels["/swarm/live_metrics"]
         client.subscribe(2, metrics["id"])
         frame = client.until(
@@ -151,7 +165,7 @@ def test_the_estop_and_the_goal_go_through_the_live_view(graph, probe):
     graph.run("swarm_bag", "live_view", "--ros-args", "-p", f"port:={port}")
     client = FoxgloveClient(port)
     try:
-        client.until(lambda f: "/radio/estop" in client.services, 30, "the e-stop advertised")
+        client.advertised(services=("/radio/estop",), timeout=30)
         service = client.services["/radio/estop"]
         request = serialize_message(SetBool.Request(data=True))
         client.ws.send(
@@ -232,8 +246,11 @@ def test_real_run_live_serves_the_lab_run_until_ctrl_c(graph, probe, tmp_path):
         )
         client = FoxgloveClient(port)
         try:
-            client.advertised(("/swarm/state", "/vrpn_mocap/cyborg00/pose", "/swarm/plans"), 60)
-            client.until(lambda f: "/radio/estop" in client.services, 30, "the e-stop offered")
+            client.advertised(
+                ("/swarm/state", "/vrpn_mocap/cyborg00/pose", "/swarm/plans"),
+                60,
+                services=("/radio/estop",),
+            )
         finally:
             client.close()
         run.signal(signal.SIGINT)  # Ctrl-C: the graph stops, the run is reported
