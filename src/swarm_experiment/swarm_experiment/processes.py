@@ -20,7 +20,8 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from types import FrameType
 from typing import Any
@@ -253,21 +254,63 @@ class ProcessGraph:
         return None
 
     def stop(self) -> list[str]:
-        """Stop every process in reverse start order; the labels of those that had to be killed."""
+        """Stop every process in reverse start order; the labels of those that had to be killed.
+
+        Ctrl-C (or SIGTERM) while stopping does not cut the stop short, which would leave the nodes
+        not yet stopped running on their own: the first says what is left, the next kills it.
+        """
         self._supervising.set()
         if self._supervisor is not None and self._supervisor is not threading.current_thread():
             self._supervisor.join()
-        killed = []
-        for proc in reversed(self.processes):
-            was_killed = proc.killed
-            proc.stop(self.grace)
-            if proc.killed and not was_killed:
-                killed.append(proc.label)
+        killed_before = {proc.label for proc in self.processes if proc.killed}
+        with self._interrupts_held() as forced:
+            for proc in reversed(self.processes):
+                proc.stop(self.grace)
+        killed = [
+            proc.label
+            for proc in reversed(self.processes)
+            if proc.killed and proc.label not in killed_before
+        ]
         for label in killed:
             print(
                 f"{label} did not stop within {self.grace:g} s of SIGINT; killed", file=sys.stderr
             )
-        return killed
+        return killed + forced
+
+    @contextmanager
+    def _interrupts_held(self) -> Iterator[list[str]]:
+        """SIGINT and SIGTERM answered as :meth:`stop` says while it runs (in the main thread:
+        signals reach no other); the labels of the processes an interrupt killed."""
+        forced: list[str] = []
+        if threading.current_thread() is not threading.main_thread():
+            yield forced
+            return
+        interrupts = 0
+
+        def on_interrupt(_signum: int, _frame: FrameType | None) -> None:
+            nonlocal interrupts
+            interrupts += 1
+            left = [p for p in self.processes if p.running]
+            if interrupts == 1:
+                print(
+                    f"stopping {len(left)} more process(es), each given {self.grace:g} s to exit; "
+                    "interrupt again to kill them now (a killed recorder's bag then needs "
+                    "`swarm_bag reindex`)",
+                    file=sys.stderr,
+                    flush=True,
+                )
+                return
+            for proc in left:
+                proc.signal(signal.SIGKILL)
+            forced.extend(p.label for p in left)
+            print(f"killed: {', '.join(p.label for p in left)}", file=sys.stderr, flush=True)
+
+        held = {sig: signal.signal(sig, on_interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield forced
+        finally:
+            for sig, handler in held.items():
+                signal.signal(sig, handler)
 
     def __enter__(self) -> ProcessGraph:
         return self
