@@ -251,6 +251,19 @@ def test_real_run_live_serves_the_lab_run_until_ctrl_c(graph, probe, tmp_path):
                 60,
                 services=("/radio/estop",),
             )
+            # the lab run's states are served, for a while: by then the recorder has them too
+            client.subscribe(1, client.channels["/swarm/state"]["id"])
+            states = []
+            client.until(
+                lambda f: (
+                    isinstance(f, bytes)
+                    and f[0] == MESSAGE_DATA
+                    and states.append(f) is None
+                    and len(states) >= 30
+                ),
+                60,
+                "30 /swarm/state messages",
+            )
         finally:
             client.close()
         run.signal(signal.SIGINT)  # Ctrl-C: the graph stops, the run is reported
