@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+import yaml
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -24,11 +25,22 @@ from rclpy.qos import QoSProfile
 
 from swarm_experiment.processes import NodeProcess, ProcessGraph, wait_until
 
-__all__ = ["ROOT", "ROS2_RUN", "Graph", "NodeProcess", "Probe", "wait_until"]
+__all__ = ["ROOT", "ROS2_RUN", "Graph", "NodeProcess", "Probe", "dry_run_radio", "wait_until"]
 
 ROOT = Path(__file__).resolve().parents[1]
 ROS2_RUN = ROOT / "scripts" / "ros2_run.sh"
 STOP_TIMEOUT = 10.0  # s a test's node may take to exit on SIGINT
+
+
+def dry_run_radio(directory: Path, **safety: float) -> Path:
+    """A radio parameter file, as real_run takes one, for no backpacks (``transport: dry_run``)
+    and the ``safety`` limits given."""
+    params: dict[str, Any] = {"transport": "dry_run"}
+    if safety:
+        params["safety"] = safety
+    path = directory / "radio.yaml"
+    path.write_text(yaml.safe_dump({"backpack_radio": {"ros__parameters": params}}))
+    return path
 
 
 class Graph(ProcessGraph):

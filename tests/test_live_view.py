@@ -21,7 +21,7 @@ from websockets.sync.client import connect
 
 from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_msgs.msg import BackpackStatus
-from graph_harness import wait_until
+from graph_harness import dry_run_radio, wait_until
 from mocap_feed import MocapFeed
 
 pytestmark = pytest.mark.graph
@@ -235,8 +235,7 @@ def test_sim_run_live_serves_the_run_with_the_simulated_clock(graph, tmp_path):
 
 def test_real_run_live_serves_the_lab_run_until_ctrl_c(graph, probe, tmp_path):
     port = free_tcp_port()
-    radio = tmp_path / "radio.yaml"
-    radio.write_text("backpack_radio:\n  ros__parameters:\n    transport: dry_run\n")
+    radio = dry_run_radio(tmp_path)
     feed = MocapFeed(probe, "/vrpn_mocap/{body}/pose")
     try:
         run = graph.run(

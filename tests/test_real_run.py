@@ -11,7 +11,7 @@ import subprocess
 import pytest
 import yaml
 
-from graph_harness import ROOT
+from graph_harness import ROOT, dry_run_radio
 from mocap_feed import MocapFeed
 from swarm_bag.bag import Bag
 
@@ -36,11 +36,7 @@ def test_refuses_without_a_live_mocap_feed(tmp_path):
 
 
 def test_refuses_radio_limits_above_2_5_volts_even_with_a_live_feed(tmp_path, probe):
-    radio = tmp_path / "radio.yaml"
-    radio.write_text(
-        "backpack_radio:\n  ros__parameters:\n    transport: dry_run\n"
-        "    safety:\n      max_amplitude: 3.0\n"
-    )
+    radio = dry_run_radio(tmp_path, max_amplitude=3.0)
     feed = MocapFeed(probe, "/vrpn_mocap/{body}/pose")
     try:
         r = real_run(tmp_path, "--radio-params", str(radio), "--duration", "1")
@@ -53,8 +49,7 @@ def test_refuses_radio_limits_above_2_5_volts_even_with_a_live_feed(tmp_path, pr
 
 
 def test_runs_records_in_split_files_reports_and_replans_with_its_own_mocap(tmp_path, probe):
-    radio = tmp_path / "radio.yaml"
-    radio.write_text("backpack_radio:\n  ros__parameters:\n    transport: dry_run\n")
+    radio = dry_run_radio(tmp_path)
     feed = MocapFeed(probe, "/vrpn_mocap/{body}/pose")
     try:
         r = real_run(
