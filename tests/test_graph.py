@@ -20,6 +20,7 @@ from swarm_experiment.graph import (
     in_namespace,
     node,
     real_graph,
+    recorded_values,
     replan_graph,
     ros_value,
     sim_graph,
@@ -131,6 +132,31 @@ def test_replan_reads_the_bags_own_mocap_topics():
     bridge = next(n for n in nodes if n.name == BRIDGE).values()
     assert bridge["topic_pattern"] == "/vrpn_mocap/{body}/pose" and bridge["input"] == "poses"
     assert next(n for n in nodes if n.name == RADIO).values()["transport"] == "dry_run"
+
+
+def custom_data(nodes) -> dict[str, str]:
+    """The recorder's --custom-data KEY=VALUE values, as its bag keeps them."""
+    argv = next(n for n in nodes if n.name == RECORDER).arguments
+    pairs = argv[argv.index("--custom-data") + 1 :]
+    return dict(a.split("=", 1) for a in pairs if "=" in a and not a.startswith("-"))
+
+
+def test_a_run_records_its_swarm_and_goal_and_its_replan_takes_them(tmp_path):
+    exp = SimExperiment(arena="random:4", cyborgs=5)
+    assert exp.goal[:2] != goal_of(node(LEADER))[:2]  # not the paper arena's
+    recorded = recorded_values(custom_data(sim_graph(exp, tmp_path / "bag")))
+    assert recorded == {"swarm.size": 5, "goal.position": list(exp.goal[:2]), "goal.radius": 0.4}
+    nodes = replan_graph("tgi", tmp_path / "replan", {}, (), recorded)
+    assert all(n.values()["swarm.size"] == 5 for n in nodes if n.name != RECORDER)
+    assert goal_of(next(n for n in nodes if n.name == LEADER)) == exp.goal
+    assert next(n for n in nodes if n.name == PLANNERS).values()["goal.radius"] == exp.goal[2]
+    mocap, radio = tmp_path / "mocap.yaml", tmp_path / "radio.yaml"
+    mocap.write_text("/**:\n  ros__parameters:\n    swarm:\n      size: 7\n")
+    lab = recorded_values(custom_data(real_graph("tgi", tmp_path / "b2", mocap, radio)))
+    assert lab["swarm.size"] == 7 and lab["goal.position"] == list(goal_of(node(LEADER))[:2])
+    assert recorded_values({"algorithm": "tgi"}) == {}  # a bag that does not say
+    with pytest.raises(ValueError, match="cannot be read"):
+        recorded_values({"goal": "3 1.75"})
 
 
 def test_replan_with_a_mocap_parameter_file_plays_the_topics_it_reads(tmp_path):

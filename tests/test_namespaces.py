@@ -62,6 +62,8 @@ def test_sim_run_in_a_namespace_records_reports_and_replans_there(tmp_path):
         "/exp3",
         "--cyborgs",
         "4",
+        "--arena",
+        "random:4",  # its goal is not the paper arena's, the default of the planners' config
         "--duration",
         "20",
         "--rate",
@@ -78,6 +80,18 @@ def test_sim_run_in_a_namespace_records_reports_and_replans_there(tmp_path):
     assert all(t.startswith("/exp3/") for t in topics), sorted(topics)  # its own topics only
     metrics = json.loads((out / "report" / "metrics.json").read_text())
     assert metrics["cyborgs"] == 4 and metrics["pulses_total"] > 0
+    goal = SimExperiment(arena="random:4").goal
+    assert metrics["goal_region_m"] == list(goal)
+    # reported from the bag alone: the run's own goal region, as its bag says it
+    alone = tmp_path / "alone"
+    r = subprocess.run(
+        ["bash", str(ROOT / "scripts/report.sh"), str(out / "bag"), "--out", str(alone)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert json.loads((alone / "metrics.json").read_text()) == metrics
 
     replan = tmp_path / "replan"
     r = subprocess.run(
@@ -90,3 +104,6 @@ def test_sim_run_in_a_namespace_records_reports_and_replans_there(tmp_path):
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     replanned = Bag(replan / "bag").topics
     assert replanned["/exp3/swarm/state"].count > 20 and replanned["/exp3/swarm/plans"].count > 0
+    # the run's swarm and goal, not config/'s 20 cyborgs and the paper arena's goal
+    replan_metrics = json.loads((replan / "report" / "metrics.json").read_text())
+    assert replan_metrics["cyborgs"] == 4 and replan_metrics["goal_region_m"] == list(goal)

@@ -54,6 +54,7 @@ __all__ = [
     "namespace_args",
     "node",
     "real_graph",
+    "recorded_values",
     "replan_graph",
     "ros_value",
     "sim_graph",
@@ -74,6 +75,7 @@ RECORDER, BRIDGE, PLANNERS, LEADER, TRACKER, RADIO, ARENA_SIM, LIVE_VIEW, LOCALI
 SENSING = ("mocap", "onboard")  # what the planners and the tracker take the swarm state from
 NAMESPACE = re.compile(r"/|(/[A-Za-z][A-Za-z0-9_]*)+")  # a ROS namespace, absolute
 MOCAP_PARAMETERS = "mocap_parameters"  # custom_data key: a real run's mocap parameter file, as text
+CYBORGS, GOAL_REGION = "cyborgs", "goal"  # custom_data keys: the swarm's size; "X Y R" in m
 REPLANNED_TOPICS = (STATE, PLANS, STIMULUS, APPLIED)  # what a replan records
 
 
@@ -160,12 +162,6 @@ def in_namespace(nodes: list[NodeSpec], namespace: str) -> list[NodeSpec]:
     return [replace(n, namespace=namespace) for n in nodes]
 
 
-def goal_of(leader: NodeSpec) -> tuple[float, float, float]:
-    """m: the goal region (x, y, radius) the leader planner runs with."""
-    v = leader.values()
-    return (float(v["goal.position"][0]), float(v["goal.position"][1]), float(v["goal.radius"]))
-
-
 def ros_value(value: Any) -> str:
     """A value as ``-p name:=VALUE`` wants it (YAML: strings quoted, so '1' stays a string)."""
     if isinstance(value, bool):
@@ -246,6 +242,33 @@ def node(
     )
 
 
+def goal_of(leader: NodeSpec) -> tuple[float, float, float]:
+    """m: the goal region (x, y, radius) the leader planner runs with."""
+    v = leader.values()
+    return (float(v["goal.position"][0]), float(v["goal.position"][1]), float(v["goal.radius"]))
+
+
+def swarm_run_data(cyborgs: int, goal: tuple[float, float, float]) -> dict[str, str]:
+    """What a bag says of its run's swarm and goal region (custom_data), for report and replan."""
+    return {CYBORGS: str(cyborgs), GOAL_REGION: " ".join(repr(float(v)) for v in goal)}
+
+
+def recorded_values(custom_data: Mapping[str, str]) -> dict[str, Any]:
+    """The parameters a bag's run had for its swarm size and goal region (its
+    :func:`swarm_run_data`), for the nodes that replan it; none that it does not say. ValueError
+    when what it says is not a size and a region."""
+    values: dict[str, Any] = {}
+    try:
+        if CYBORGS in custom_data:
+            values["swarm.size"] = int(custom_data[CYBORGS])
+        if GOAL_REGION in custom_data:
+            x, y, radius = (float(v) for v in custom_data[GOAL_REGION].split())
+            values |= {"goal.position": [x, y], "goal.radius": radius}
+    except ValueError as err:
+        raise ValueError(f"its run's cyborgs or goal cannot be read: {dict(custom_data)}") from err
+    return values
+
+
 def custom_data_args(values: Mapping[str, Any]) -> tuple[str, ...]:
     """The recorder's ``--custom-data KEY=VALUE ...`` arguments (none for no values)."""
     return ("--custom-data", *(f"{k}={v}" for k, v in values.items())) if values else ()
@@ -285,7 +308,7 @@ def sim_graph(
         "algorithm": exp.algorithm,
         "seed": exp.seed,
         "arena": exp.arena,
-        "cyborgs": exp.cyborgs,
+        **swarm_run_data(exp.cyborgs, exp.goal),
         "duration_s": exp.duration,
         "real_time_factor": exp.real_time_factor,
         "sensing": exp.sensing,
@@ -352,8 +375,10 @@ def real_graph(
     The bag says what run it is: the algorithm, the text of the mocap parameter file (so the run
     replans with it on any machine), and ``custom_data``.
     """
+    bridge, leader = node(BRIDGE, params_files=(mocap_params,)), node(LEADER)
     run = {
         "algorithm": algorithm,
+        **swarm_run_data(bridge.values()["swarm.size"], goal_of(leader)),
         MOCAP_PARAMETERS: mocap_params.read_text(),
         **(custom_data or {}),
     }
@@ -361,9 +386,9 @@ def real_graph(
     return [
         node(RADIO, params_files=(radio_params,)),
         node(RECORDER, arguments=("-a", "-o", str(bag), *split)),
-        node(BRIDGE, params_files=(mocap_params,)),
+        bridge,
         node(TRACKER),
-        node(LEADER),
+        leader,
         node(PLANNERS, {"algorithm": algorithm}),
     ]
 
@@ -373,17 +398,21 @@ def replan_graph(
     bag: Path,
     mocap: Mapping[str, str],
     mocap_params: tuple[Path, ...] = (),
+    recorded: Mapping[str, Any] | None = None,
 ) -> list[NodeSpec]:
     """Fresh bridge, planners and tracker on a recorded run's mocap (``mocap``: the bridge's
-    parameters that read it, over its parameter files ``mocap_params``), the radio in dry run, and
-    a recorder of their new decisions.
+    parameters that read it, over its parameter files ``mocap_params``), with the run's swarm size
+    and goal region (``recorded``: :func:`recorded_values`), the radio in dry run, and a recorder
+    of their new decisions.
     """
-    sim = {"use_sim_time": True}
+    recorded = recorded or {}
+    sim = {"use_sim_time": True, **{k: v for k, v in recorded.items() if k == "swarm.size"}}
+    goal = {k: v for k, v in recorded.items() if k.startswith("goal.")}
     return [
         node(RECORDER, sim, (*REPLANNED_TOPICS, "-o", str(bag))),
         node(BRIDGE, {**sim, **mocap}, params_files=mocap_params),
-        node(PLANNERS, {**sim, "algorithm": algorithm}),
-        node(LEADER, sim),
+        node(PLANNERS, {**sim, "algorithm": algorithm, **goal}),
+        node(LEADER, {**sim, **goal}),
         node(TRACKER, sim),
         node(RADIO, {**sim, "transport": "dry_run"}),
     ]

@@ -30,7 +30,7 @@ def within_key(distance: float) -> str:
 
 IN_GOAL_AREA = within_key(GOAL_AREA_RADIUS)  # the share in the goal area at the end
 
-RUN_KEYS = ("algorithm", "seed", "cyborgs")
+RUN_KEYS = ("algorithm", "seed", "cyborgs", "goal_region_m")  # the last: [x, y, radius]
 # with onboard sensing: the localisers' position error (m) while tracked, and the share tracked
 ONBOARD_MEASURES = ("position_error_mean_m", "position_error_p95_m", "onboard_tracked")
 """What a run is: the keys of :func:`compute_metrics` that name it."""
@@ -178,6 +178,7 @@ def compute_metrics(run: RunData) -> dict:
         "algorithm": run.algorithm,
         "seed": run.seed,
         "cyborgs": len(ids),
+        "goal_region_m": [float(v) for v in run.goal],
         "duration_s": round(run.duration, 3),
         "autonomy_leader": round(autonomy(run, run.leader_id), 4),
         "autonomy_leader_approach": round(

@@ -5,7 +5,8 @@
 
 Without --replan the whole bag is played with /clock, for RViz, Foxglove or other nodes. With
 --replan only /clock, /swarm/goal and the bag's mocap poses are played into a fresh bridge,
-planners and tracker (radio in dry run); their /swarm/state, /swarm/plans, /swarm/stimulus and
+planners and tracker (radio in dry run), with the run's swarm size and goal region when its bag
+says them; their /swarm/state, /swarm/plans, /swarm/stimulus and
 /radio/applied go to DIR (default BAG_replan) with a report, so a planner change can be tried on
 a recorded real experiment. The bridge runs with the mocap parameters given (--mocap-params),
 else with those the run recorded in its bag (real_run's), else it reads the mocap the bag holds:
@@ -37,6 +38,7 @@ from .graph import (
     in_namespace,
     namespace_args,
     node,
+    recorded_values,
     replan_graph,
 )
 from .processes import GraphError, ProcessGraph, stop_on_sigterm
@@ -132,8 +134,10 @@ def main(argv: list[str] | None = None) -> int:
         out.mkdir(parents=True, exist_ok=True)
         params_file.write_text(bag.custom_data[MOCAP_PARAMETERS])
     try:
+        recorded = recorded_values(bag.custom_data)  # the run's swarm size and goal region
         if params_file is None:
-            mocap, played = mocap_source(topics, swarm_from_values(SWARM_DEFAULTS.load()).bodies)
+            swarm = swarm_from_values({**SWARM_DEFAULTS.load(), **recorded})
+            mocap, played = mocap_source(topics, swarm.bodies)
         else:
             mocap, played = {}, param_file_topics(topics, params_file)
     except (ValueError, ConfigError, OSError) as exc:
@@ -147,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
     played += [t for t in (resolved(GOAL, ns),) if t in topics]
     files = () if params_file is None else (params_file.resolve(),)
     print(f"replay: replanning {bag_path} with {algorithm} on {len(played)} topics", flush=True)
-    nodes = in_namespace(replan_graph(algorithm, out / "bag", mocap, files), ns)
+    nodes = in_namespace(replan_graph(algorithm, out / "bag", mocap, files, recorded), ns)
     stop_on_sigterm()
     try:
         with ProcessGraph(out / "logs") as graph:

@@ -32,21 +32,30 @@ from cyborg_common.topics import (
 from swarm_bag.bag import Bag, BagError
 
 from . import figures
-from .graph import LEADER, goal_of, node
+from .graph import LEADER, goal_of, node, recorded_values
 from .metrics import MEASURES, RUN_KEYS, Estimates, RunData, autonomy, compute_metrics
 
 KEYS = RUN_KEYS + MEASURES
 
 
 def run_from_bag(
-    bag: Bag, goal: tuple[float, float, float], algorithm: str | None, seed: int | None
+    bag: Bag,
+    goal: tuple[float, float, float] | None,
+    algorithm: str | None,
+    seed: int | None,
 ) -> RunData:
     """A run read back from a bag: positions from /swarm/state, stimulation from /radio/applied
-    (under the experiment's namespace if it ran in one); the algorithm and seed, unless given,
-    from what the bag says of its run (its custom_data), else the algorithm from its plans; with
+    (under the experiment's namespace if it ran in one); the goal region (m), algorithm and seed,
+    unless given, from what the bag says of its run (its custom_data), else the leader planner's
+    goal and the algorithm from its plans; with
     onboard sensing the localisers' error, each onboard/state against the /arena/truth before it
     (20 Hz: at most 50 ms older)."""
     algorithm = algorithm or bag.custom_data.get("algorithm")
+    if goal is None:
+        try:
+            goal = goal_of(node(LEADER, recorded_values(bag.custom_data)))
+        except ValueError as err:
+            raise BagError(f"{bag.path}: {err}") from err
     if seed is None and bag.custom_data.get("seed", "").lstrip("-").isdigit():
         seed = int(bag.custom_data["seed"])
     try:  # the experiment's namespace (root unless it ran in one)
@@ -162,14 +171,12 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(prog="report", description=__doc__.split("\n\n")[0])
     ap.add_argument("bag")
     ap.add_argument("--out", type=Path, help="report directory (default: report/ beside the bag)")
-    goal = goal_of(node(LEADER))
     ap.add_argument(
         "--goal",
         nargs=3,
         type=float,
         metavar=("X", "Y", "R"),
-        default=list(goal),
-        help="goal region (m; default: the leader planner's)",
+        help="goal region (m; default: the run's, as its bag says, else the leader planner's)",
     )
     ap.add_argument("--algorithm")
     ap.add_argument("--seed", type=int)
@@ -183,7 +190,8 @@ def main(argv: list[str] | None = None) -> None:
         if args.arena:
             arena = load_arena(args.arena)
             rocks, size = arena.rocks, (arena.width, arena.height)
-        run = run_from_bag(Bag(args.bag), tuple(args.goal), args.algorithm, args.seed)
+        goal = tuple(args.goal) if args.goal else None
+        run = run_from_bag(Bag(args.bag), goal, args.algorithm, args.seed)
         metrics = write_report(run, out, rocks, size)
     except (BagError, ValueError) as exc:
         print(f"report: {exc}", file=sys.stderr)
