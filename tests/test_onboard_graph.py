@@ -32,9 +32,14 @@ def test_the_control_chain_takes_the_onboard_state(graph, probe):
         60,
         "every cyborg localised onboard",
     )
-    # planners, leader and tracker read onboard/state (and this probe); nothing of the control
-    # chain reads the mocap's /swarm/state any more
-    assert probe.node.count_subscribers(resolved(ONBOARD_STATE)) == 4
+    # planners, leader and tracker read onboard/state (and this probe; each subscription is
+    # discovered on its own, so on a loaded machine the last may be seen after the first estimates);
+    # nothing of the control chain reads the mocap's /swarm/state any more
+    wait_until(
+        lambda: probe.node.count_subscribers(resolved(ONBOARD_STATE)) == 4,
+        30,
+        "planners, leader, tracker and the probe on onboard/state",
+    )
     assert probe.node.count_subscribers(resolved(STATE)) == 0
     wait_until(lambda: len(applied) >= 3, 60, "stimuli applied on the onboard estimates")
 
