@@ -1,6 +1,6 @@
 """report: the metrics and figures of one bag, sim or real.
 
-    report BAG --out DIR [--goal X Y R] [--algorithm NAME] [--seed N] [--arena FILE]
+    report BAG --out DIR [--goal X Y R] [--algorithm NAME] [--seed N] [--arena NAME|FILE]
 
 Computed from the bag alone: positions from /swarm/state, stimulation from /radio/applied,
 events from /arena/events when present (a real run has none: entanglements and overturns are
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from arena_sim.arena import load_arena
+from arena_sim.arena import Arena, load_arena
 from cyborg_common.stamps import seconds
 from cyborg_common.topics import (
     APPLIED,
@@ -166,6 +166,19 @@ Degree of autonomy: share of the run without stimulation (union of the pulses on
     return metrics
 
 
+def recorded_arena(bag: Bag) -> Arena | None:
+    """The arena a simulated run's bag names, if this machine has it (a notice if not: the report
+    is then drawn without its rocks)."""
+    name = bag.custom_data.get("arena")
+    if name is None:
+        return None
+    try:
+        return load_arena(name)
+    except (ValueError, OSError) as exc:
+        print(f"report: the run's arena is not drawn: {exc}", file=sys.stderr)
+        return None
+
+
 def main(argv: list[str] | None = None) -> None:
     """Report one bag."""
     ap = argparse.ArgumentParser(prog="report", description=__doc__.split("\n\n")[0])
@@ -181,17 +194,20 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--algorithm")
     ap.add_argument("--seed", type=int)
     ap.add_argument(
-        "--arena", help="arena (a name in config/arenas/ or a YAML path), to draw its rocks"
+        "--arena",
+        help="arena (random:SEED, a name in config/arenas/ or a YAML path), to draw its rocks "
+        "(default: the run's, as its bag says)",
     )
     args = ap.parse_args(argv if argv is not None else sys.argv[1:])
     out = args.out or Path(args.bag).resolve().parent / "report"
     rocks = size = None
     try:
-        if args.arena:
-            arena = load_arena(args.arena)
+        bag = Bag(args.bag)
+        arena = load_arena(args.arena) if args.arena else recorded_arena(bag)
+        if arena is not None:
             rocks, size = arena.rocks, (arena.width, arena.height)
         goal = tuple(args.goal) if args.goal else None
-        run = run_from_bag(Bag(args.bag), goal, args.algorithm, args.seed)
+        run = run_from_bag(bag, goal, args.algorithm, args.seed)
         metrics = write_report(run, out, rocks, size)
     except (BagError, ValueError) as exc:
         print(f"report: {exc}", file=sys.stderr)
