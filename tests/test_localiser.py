@@ -188,3 +188,15 @@ def test_an_estimate_most_ranges_disagree_with_is_dropped_and_fixed_anew():
     assert not loc.fixed[0] and loc.counters.inconsistent == 1
     loc.add_ranges(anchor_round(1.0, p, rng))
     assert loc.fixed[0] and np.allclose(loc.s[0, :2], p[0], atol=0.2)
+
+
+def test_ranges_it_cannot_use_do_not_count_against_an_estimate():
+    rng, loc, p = np.random.default_rng(11), localiser(1), np.array([[1.0, 1.0]])
+    loc.add_imu(0, ImuReading(0.0, 0.0, 0.0, 1e-4, 1e-6))
+    loc.add_ranges(anchor_round(0.0, p, rng))
+    loc.s[0, :2] = (0.0, 0.0)  # on anchor 0: a range to it gives no direction to update in
+    to_itself = UwbRound(
+        0.5, np.zeros(2, int), np.zeros(2, int), np.ones(2, bool), np.zeros(2), np.full(2, 0.01)
+    )
+    loc.add_ranges(to_itself)
+    assert loc.fixed[0] and loc.counters.inconsistent == 0 and loc.counters.ranges_unusable == 2

@@ -164,7 +164,9 @@ class OnboardLocaliser:
                 if point is None:
                     self.counters.ranges_unusable += 1
                 elif before_fixed[i]:
-                    outcome[i, 0 if self._range_update(i, point, point_cov, d, var) else 1] += 1
+                    used = self._range_update(i, point, point_cov, d, var)
+                    if used is not None:  # an unusable range neither agrees nor disagrees
+                        outcome[i, 0 if used else 1] += 1
                 else:
                     extra = 0.0 if point_cov is None else float(np.trace(point_cov)) / 2
                     references.setdefault(i, []).append((np.asarray(point, float), d, var + extra))
