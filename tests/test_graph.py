@@ -144,17 +144,21 @@ def custom_data(nodes) -> dict[str, str]:
 def test_a_run_records_its_swarm_and_goal_and_its_replan_takes_them(tmp_path):
     exp = SimExperiment(arena="random:4", cyborgs=5)
     assert exp.goal[:2] != goal_of(node(LEADER))[:2]  # not the paper arena's
-    recorded = recorded_values(custom_data(sim_graph(exp, tmp_path / "bag")))
-    assert recorded == {"swarm.size": 5, "goal.position": list(exp.goal[:2]), "goal.radius": 0.4}
-    nodes = replan_graph("tgi", tmp_path / "replan", {}, (), recorded)
+    swarm, goal = recorded_values(custom_data(sim_graph(exp, tmp_path / "bag")))
+    assert swarm == {"swarm.size": 5}
+    assert goal == {"goal.position": list(exp.goal[:2]), "goal.radius": 0.4}
+    nodes = replan_graph("tgi", tmp_path / "replan", {}, (), swarm, goal)
     assert all(n.values()["swarm.size"] == 5 for n in nodes if n.name != RECORDER)
     assert goal_of(next(n for n in nodes if n.name == LEADER)) == exp.goal
     assert next(n for n in nodes if n.name == PLANNERS).values()["goal.radius"] == exp.goal[2]
     mocap, radio = tmp_path / "mocap.yaml", tmp_path / "radio.yaml"
     mocap.write_text("/**:\n  ros__parameters:\n    swarm:\n      size: 7\n")
-    lab = recorded_values(custom_data(real_graph("tgi", tmp_path / "b2", mocap, radio)))
-    assert lab["swarm.size"] == 7 and lab["goal.position"] == list(goal_of(node(LEADER))[:2])
-    assert recorded_values({"algorithm": "tgi"}) == {}  # a bag that does not say
+    lab_swarm, lab_goal = recorded_values(
+        custom_data(real_graph("tgi", tmp_path / "b2", mocap, radio))
+    )
+    assert lab_swarm == {"swarm.size": 7}
+    assert lab_goal["goal.position"] == list(goal_of(node(LEADER))[:2])
+    assert recorded_values({"algorithm": "tgi"}) == ({}, {})  # a bag that does not say
     with pytest.raises(ValueError, match="cannot be read"):
         recorded_values({"goal": "3 1.75"})
 
@@ -168,6 +172,8 @@ def test_replan_with_a_mocap_parameter_file_plays_the_topics_it_reads(tmp_path):
     )
     topics = {"/lab/cyborg00/pose": pose, "/lab/cyborg03/pose": pose, "/clock": "x"}
     assert param_file_topics(topics, f) == ["/lab/cyborg00/pose", "/lab/cyborg03/pose"]
+    # the run's swarm over the file's: the bodies the replanning bridge then reads
+    assert param_file_topics(topics, f, {"swarm.size": 2}) == ["/lab/cyborg00/pose"]
     with pytest.raises(ValueError, match="read /lab/cyborg00/pose .* are /vrpn_mocap/cyborg00"):
         param_file_topics({"/vrpn_mocap/cyborg00/pose": pose}, f)
     bridge = next(n for n in replan_graph("tgi", tmp_path / "b", {}, (f,)) if n.name == BRIDGE)

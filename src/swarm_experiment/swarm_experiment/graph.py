@@ -253,20 +253,22 @@ def swarm_run_data(cyborgs: int, goal: tuple[float, float, float]) -> dict[str, 
     return {CYBORGS: str(cyborgs), GOAL_REGION: " ".join(repr(float(v)) for v in goal)}
 
 
-def recorded_values(custom_data: Mapping[str, str]) -> dict[str, Any]:
-    """The parameters a bag's run had for its swarm size and goal region (its
-    :func:`swarm_run_data`), for the nodes that replan it; none that it does not say. ValueError
-    when what it says is not a size and a region."""
-    values: dict[str, Any] = {}
+def recorded_values(custom_data: Mapping[str, str]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The parameters a bag's run had (its :func:`swarm_run_data`), for the nodes that replan or
+    report it: those of its swarm (its size, for every node) and of its goal region (for the
+    planners); none that it does not say. ValueError when what it says is not a size and a
+    region."""
+    swarm: dict[str, Any] = {}
+    goal: dict[str, Any] = {}
     try:
         if CYBORGS in custom_data:
-            values["swarm.size"] = int(custom_data[CYBORGS])
+            swarm["swarm.size"] = int(custom_data[CYBORGS])
         if GOAL_REGION in custom_data:
             x, y, radius = (float(v) for v in custom_data[GOAL_REGION].split())
-            values |= {"goal.position": [x, y], "goal.radius": radius}
+            goal = {"goal.position": [x, y], "goal.radius": radius}
     except ValueError as err:
         raise ValueError(f"its run's cyborgs or goal cannot be read: {dict(custom_data)}") from err
-    return values
+    return swarm, goal
 
 
 def custom_data_args(values: Mapping[str, Any]) -> tuple[str, ...]:
@@ -398,16 +400,16 @@ def replan_graph(
     bag: Path,
     mocap: Mapping[str, str],
     mocap_params: tuple[Path, ...] = (),
-    recorded: Mapping[str, Any] | None = None,
+    swarm: Mapping[str, Any] | None = None,
+    goal: Mapping[str, Any] | None = None,
 ) -> list[NodeSpec]:
     """Fresh bridge, planners and tracker on a recorded run's mocap (``mocap``: the bridge's
-    parameters that read it, over its parameter files ``mocap_params``), with the run's swarm size
-    and goal region (``recorded``: :func:`recorded_values`), the radio in dry run, and a recorder
-    of their new decisions.
+    parameters that read it, over its parameter files ``mocap_params``), with the run's ``swarm``
+    and ``goal`` parameters (:func:`recorded_values`), the radio in dry run, and a recorder of
+    their new decisions.
     """
-    recorded = recorded or {}
-    sim = {"use_sim_time": True, **{k: v for k, v in recorded.items() if k == "swarm.size"}}
-    goal = {k: v for k, v in recorded.items() if k.startswith("goal.")}
+    sim = {"use_sim_time": True, **(swarm or {})}
+    goal = goal or {}
     return [
         node(RECORDER, sim, (*REPLANNED_TOPICS, "-o", str(bag))),
         node(BRIDGE, {**sim, **mocap}, params_files=mocap_params),

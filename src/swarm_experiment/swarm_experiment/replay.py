@@ -6,9 +6,9 @@
 Without --replan the whole bag is played with /clock, for RViz, Foxglove or other nodes. With
 --replan only /clock, /swarm/goal and the bag's mocap poses are played into a fresh bridge,
 planners and tracker (radio in dry run), with the run's swarm size and goal region when its bag
-says them; their /swarm/state, /swarm/plans, /swarm/stimulus and
-/radio/applied go to DIR (default BAG_replan) with a report, so a planner change can be tried on
-a recorded real experiment. The bridge runs with the mocap parameters given (--mocap-params),
+says them; their /swarm/state, /swarm/plans, /swarm/stimulus and /radio/applied go to DIR
+(default BAG_replan) with a report, so a planner change can be tried on a recorded real
+experiment. The bridge runs with the mocap parameters given (--mocap-params),
 else with those the run recorded in its bag (real_run's), else it reads the mocap the bag holds:
 its MocapFrame topic, or the per-body pose topics, whatever driver named them. The algorithm is
 the one given, else the run's, else tgi.
@@ -20,7 +20,9 @@ import argparse
 import os
 import subprocess
 import sys
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from cyborg_common.config import ConfigError
 from cyborg_common.mocap_frame import MocapLayout
@@ -79,10 +81,13 @@ def mocap_source(topics: dict[str, str], bodies: list[str]) -> tuple[dict[str, s
     return {"input": MocapLayout.POSES.value, "topic_pattern": pattern}, poses
 
 
-def param_file_topics(topics: dict[str, str], params_file: Path) -> list[str]:
-    """The bag's topics (``{topic: type}``) that a bridge run with ``params_file`` reads: its
-    frame topic, or its bodies' pose topics. ValueError if the bag has none of them."""
-    values = node(BRIDGE, params_files=(params_file,)).values()
+def param_file_topics(
+    topics: dict[str, str], params_file: Path, swarm: Mapping[str, Any] | None = None
+) -> list[str]:
+    """The bag's topics (``{topic: type}``) that a bridge run with ``params_file`` (and the
+    ``swarm`` parameters over it) reads: its frame topic, or its bodies' pose topics. ValueError
+    if the bag has none of them."""
+    values = node(BRIDGE, swarm, params_files=(params_file,)).values()
     if values["input"] == MocapLayout.FRAME.value:
         wanted = [values["frame_topic"]]
     else:
@@ -134,12 +139,12 @@ def main(argv: list[str] | None = None) -> int:
         out.mkdir(parents=True, exist_ok=True)
         params_file.write_text(bag.custom_data[MOCAP_PARAMETERS])
     try:
-        recorded = recorded_values(bag.custom_data)  # the run's swarm size and goal region
+        swarm, goal = recorded_values(bag.custom_data)  # the run's swarm size and goal region
         if params_file is None:
-            swarm = swarm_from_values({**SWARM_DEFAULTS.load(), **recorded})
-            mocap, played = mocap_source(topics, swarm.bodies)
+            bodies = swarm_from_values({**SWARM_DEFAULTS.load(), **swarm}).bodies
+            mocap, played = mocap_source(topics, bodies)
         else:
-            mocap, played = {}, param_file_topics(topics, params_file)
+            mocap, played = {}, param_file_topics(topics, params_file, swarm)
     except (ValueError, ConfigError, OSError) as exc:
         print(f"replay: {bag_path}: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -151,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
     played += [t for t in (resolved(GOAL, ns),) if t in topics]
     files = () if params_file is None else (params_file.resolve(),)
     print(f"replay: replanning {bag_path} with {algorithm} on {len(played)} topics", flush=True)
-    nodes = in_namespace(replan_graph(algorithm, out / "bag", mocap, files, recorded), ns)
+    nodes = in_namespace(replan_graph(algorithm, out / "bag", mocap, files, swarm, goal), ns)
     stop_on_sigterm()
     try:
         with ProcessGraph(out / "logs") as graph:

@@ -47,13 +47,12 @@ def run_from_bag(
     """A run read back from a bag: positions from /swarm/state, stimulation from /radio/applied
     (under the experiment's namespace if it ran in one); the goal region (m), algorithm and seed,
     unless given, from what the bag says of its run (its custom_data), else the leader planner's
-    goal and the algorithm from its plans; with
-    onboard sensing the localisers' error, each onboard/state against the /arena/truth before it
-    (20 Hz: at most 50 ms older)."""
+    goal and the algorithm from its plans; with onboard sensing the localisers' error, each
+    onboard/state against the /arena/truth before it (20 Hz: at most 50 ms older)."""
     algorithm = algorithm or bag.custom_data.get("algorithm")
     if goal is None:
         try:
-            goal = goal_of(node(LEADER, recorded_values(bag.custom_data)))
+            goal = goal_of(node(LEADER, recorded_values(bag.custom_data)[1]))
         except ValueError as err:
             raise BagError(f"{bag.path}: {err}") from err
     if seed is None and bag.custom_data.get("seed", "").lstrip("-").isdigit():
