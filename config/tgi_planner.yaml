@@ -6,8 +6,9 @@
     goal:                       # known to the leader (and to individual control) only
       position: [3.0, 1.75]     # m, arena frame; the paper arena's goal (config/arenas/paper.yaml)
       radius: 0.4               # m, the goal region
-      arrival_tolerance: 0.1    # m, the leader (and individual control) is steered to the goal point
-                                #   until this close, then holds while inside the goal region
+      arrival_tolerance: 0.0    # m; 0: the leader (and individual control) is steered to the goal
+                                #   point throughout, as in the paper. > 0 (our addition): it holds,
+                                #   unstimulated, once this close, while inside the goal region
       speed_gain: 1.0           # 1/s, V_des = speed_gain * (p_goal - q)
     tgi:                        # the authors' TGI.m: 18 sectors, r_free : r_s = 1 : 5, M = 5;
       sensing_range: 1.5        # m, r_s   (TGI.m's 5 units scaled by 0.3 m/unit, the spread of

@@ -57,6 +57,32 @@ def test_leader_steers_to_the_goal_point_then_holds_while_inside_the_goal_region
     assert g.plan(swarm([(0, 3.2, 1.0)], stamp=8.0)).mode is PlanMode.GO_TO_GOAL
 
 
+PAPER = GoalParams(**{**G.__dict__, "arrival_tolerance": 0.0})
+
+
+@pytest.mark.parametrize("x", [3.29, 3.05, 3.001, 2.7, 2.0])
+def test_in_the_paper_profile_the_cyborg_is_steered_to_the_goal_point_throughout(x):
+    g = GoalPlanner(0, PAPER, GOAL)
+    g.plan(swarm([(0, 3.0, 1.0 + 1e-3)]))  # on the goal point: no hold to keep afterwards
+    p = g.plan(swarm([(0, x, 1.0)], stamp=1.0))
+    assert p.mode is PlanMode.GO_TO_GOAL
+    assert direction(p) == pytest.approx(180.0 if x > 3.0 else 0.0)
+    np.testing.assert_allclose(p.target_position, GOAL)
+
+
+def test_no_stall_escape_leads_a_cyborg_away_from_inside_the_goal_region():
+    # stuck 0.2 m from the goal point, inside the 0.3 m region, for five stall windows
+    assert escapes(GoalPlanner(0, PAPER, GOAL), lambda t: (2.8, 1.0), 50.0) == []
+    # the same stall 0.1 m outside the region escapes
+    assert len(escapes(GoalPlanner(0, PAPER, GOAL), lambda t: (2.6, 1.0), 50.0)) >= 2
+
+
+def test_an_escape_ends_on_entering_the_goal_region():
+    g = GoalPlanner(0, PAPER, GOAL)
+    seen = escapes(g, lambda t: (2.6, 1.0) if t < 12 else (2.75, 1.0), 20.0)
+    assert seen == [(10.0, 11.5, pytest.approx(90.0))]  # stopped at 12 s, not after 5 s
+
+
 def test_a_new_goal_means_arriving_again():
     g = GoalPlanner(0, G, GOAL)
     assert g.plan(swarm([(0, 3.0, 1.0)])).mode is PlanMode.HOLD
@@ -66,7 +92,7 @@ def test_a_new_goal_means_arriving_again():
     )  # 0.2 m from the new point
 
 
-@pytest.mark.parametrize("tolerance", [0.0, 0.31, math.nan])
+@pytest.mark.parametrize("tolerance", [-0.1, 0.31, math.nan])
 def test_the_arrival_tolerance_must_lie_within_the_goal_region(tolerance):
     with pytest.raises(ValueError, match="arrival_tolerance"):
         GoalParams(
@@ -229,6 +255,15 @@ def test_individual_control_is_the_leaders_conventional_controller_with_its_para
     leader = build_leader(0, LEADER_DEFAULTS.load())
     assert isinstance(follower, GoalPlanner) and follower.params == leader.params
     assert follower.plan(swarm([(5, 1.0, 1.0)])).algorithm == "individual"
+
+
+def test_the_defaults_are_the_paper_profile_never_holding_at_the_goal():
+    leader = build_leader(0, LEADER_DEFAULTS.load())
+    assert leader.params.arrival_tolerance == 0.0
+    goal = leader.goal
+    for k in range(50):  # resting on the goal point: still steered at it
+        p = leader.plan(swarm([(0, goal[0] + 0.01, goal[1], math.pi / 2)], stamp=0.1 * k))
+        assert p.mode is PlanMode.GO_TO_GOAL
 
 
 def test_individual_control_escapes_a_stall_as_the_leader_does():

@@ -3,12 +3,11 @@ graph run and for the headless batch.
 
 The paper's trials ran until the swarm reached the goal area (its Fig. 3b-d show the final
 positions: the swarm gathered round the leader at the goal). Here that is: the leader inside the
-goal region (``goal.radius``, where a conventionally controlled cyborg holds once arrived) and
-90 % of the swarm within ``GOAL_AREA_RADIUS`` of the goal point. 0.6 m because followers that
-gather round a held leader in TGI's free motion keep about the free range (0.3 m) between
-neighbours, and 20 of them spread that way cover a disc of about 0.6 m radius; asking the whole
-crowd into the 0.4 m region would keep trials running, the leader holding, long after the swarm
-has gathered.
+goal region (``goal.radius``) and 90 % of the swarm within ``GOAL_AREA_RADIUS`` of the goal
+point. 0.6 m because followers that gather round a leader at the goal in TGI's free motion keep
+about the free range (0.3 m) between neighbours, and 20 of them spread that way cover a disc of
+about 0.6 m radius; asking the whole crowd into the 0.4 m region would keep trials running long
+after the swarm has gathered.
 """
 
 from __future__ import annotations

@@ -14,10 +14,12 @@ long (a bug algorithm's boundary following, in doublings), and after ``max_escal
 side it tries the other side from the first duration. A hill it can climb is no stall (its
 progress uphill is slower, not nil), so it is not stimulated off hills it walks over.
 
-It is driven to the goal point (the paper's f_m = p_goal - q_0) until within
-``arrival_tolerance`` of it, and then holds (no stimulus) for as long as it stays inside the goal
-region (``goal_radius``); stopping at the region's edge instead would leave the crowd that
-follows a leader mostly outside. While the cyborg is untracked it holds too.
+It is driven to the goal point (the paper's f_m = p_goal - q_0) for as long as the trial runs:
+the paper gives no stopping rule, and "the leader i = 0 is driven to the goal position". Inside
+the goal region (``goal_radius``) there is no obstacle left to negotiate, so no stall counts
+there and no escape leads it away. ``arrival_tolerance`` > 0 is our addition (off in the paper
+profile): the cyborg then holds, unstimulated, once within that distance of the goal point, for
+as long as it stays inside the goal region. While the cyborg is untracked it holds.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from typing import ClassVar
 import numpy as np
 
 from cyborg_common.contract import PlanMode
-from cyborg_common.parameter import POSITIVE, at_least, check_fields, in_range, param
+from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, at_least, check_fields, in_range, param
 from cyborg_common.swarm_state import SwarmArrays
 
 from .plan import Plan, steer
@@ -41,7 +43,8 @@ LEADER = "leader"  # the plans' algorithm name for the TGI leader
 class Arrival:
     """Arrive at the goal point, then stay: steered until within ``tolerance`` (m) of the goal, held
     from then on until the cyborg leaves the goal region of ``radius`` (m). The gap between the two
-    keeps an insect resting inside the region from being stimulated on and off.
+    keeps an insect resting inside the region from being stimulated on and off. A ``tolerance``
+    of 0 never holds: the cyborg is steered to the goal point throughout (the paper's profile).
     """
 
     def __init__(self, tolerance: float, radius: float):
@@ -50,7 +53,7 @@ class Arrival:
 
     def holds(self, distance: float) -> bool:
         """Whether a cyborg ``distance`` m from the goal holds now."""
-        if distance <= self.tolerance:
+        if self.tolerance > 0 and distance <= self.tolerance:
             self.arrived = True
         elif distance > self.radius:
             self.arrived = False
@@ -60,17 +63,19 @@ class Arrival:
 def goal_radius_param() -> float:
     """The goal.radius field of a goal-driven planner's parameters."""
     return param(
-        "m, radius of the goal region; an arrived goal-driven cyborg holds inside it",
+        "m, radius of the goal region: no stall escapes inside it (an arrived cyborg holds inside "
+        "it if goal.arrival_tolerance > 0)",
         POSITIVE,
         name="goal.radius",
     )
 
 
 def arrival_tolerance_param() -> float:
-    """The goal.arrival_tolerance field (in (0, goal.radius], checked by :func:`check_arrival`)."""
+    """The goal.arrival_tolerance field (in [0, goal.radius], checked by :func:`check_arrival`)."""
     return param(
-        "m, a goal-driven cyborg is steered to the goal point until this close",
-        POSITIVE,
+        "m, a goal-driven cyborg holds once this close to the goal point, while inside the goal "
+        "region; 0: never holds, it is steered to the goal point throughout (the paper's profile)",
+        NON_NEGATIVE,
         name="goal.arrival_tolerance",
     )
 
@@ -186,8 +191,10 @@ class GoalPlanner:
         self._last_t = t
         to_goal = self.goal - q
         distance = float(np.hypot(*to_goal))
-        if self.arrival.holds(distance):
+        if self.arrival.holds(distance) or distance <= p.goal_radius:
+            # At the goal there is no obstacle to negotiate: no stall, no escape away from it.
             self._history.clear()
+            self._escape_until = -math.inf
             return go_to(
                 self.cyborg_id, self.algorithm, q, self.goal, p.speed_gain, p.dt, self.arrival
             )
