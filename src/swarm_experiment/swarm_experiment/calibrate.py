@@ -1,17 +1,19 @@
 """calibrate: fit the tracker's thresholds, once, on the conventionally controlled cyborg.
 
-    calibrate [--seeds 10] [--theta 0.8,1.2] [--v 0.03,0.04,0.0425,0.045,0.05] [--jobs 2]
+    calibrate [--seeds 10] [--theta 0.8,1.2] [--v 0.03,0.035,0.0375,0.04,0.0425] [--jobs 2]
               [--out docs/calibration] [--apply]
 
 The paper reports the leader's degree of autonomy under conventional control as 0.26 (its Fig.
 3e). For every pair (``tracker.theta_threshold``, ``tracker.v_threshold``) of the grid this runs
 the paper's TGI trials on the paper arena for ``--seeds`` seeds (headless, on the batch's Dask
-cluster) and measures the leader's autonomy over its approach, the period it is under
-conventional control toward the goal (``autonomy_leader_approach``, see
-:mod:`swarm_experiment.metrics`). The chosen pair is the one nearest 0.26 among those whose
-leader reached the goal region in at least 90 % of the trials (a tracker that makes the leader
-chase its own turn overshoot never arrives, however low its autonomy). Nothing else is fitted:
-the insect model's values are its cited measurements, and no value is chosen per algorithm.
+cluster) and measures the leader's degree of autonomy as the paper defines it, over the whole
+trial (``autonomy_leader``, see :mod:`swarm_experiment.metrics`; a trial ends when the swarm has
+reached the goal area), the leader under conventional control throughout. Its autonomy over the
+approach alone, until it first is in the goal region, is reported beside it. The chosen pair is
+the one nearest 0.26 among those whose leader reached the goal region in at least 90 % of the
+trials (a tracker that makes the leader chase its own turn overshoot never arrives, however low
+its autonomy). Nothing else is fitted: the insect model's values are its cited measurements, and
+no value is chosen per algorithm.
 
 It prints each pair as it is measured and writes ``OUT/calibration.json`` (every trial),
 ``OUT/calibration.md`` (the table and the choice) and ``OUT/calibration.png``. With ``--apply``
@@ -41,7 +43,7 @@ __all__ = ["TARGET_AUTONOMY", "choose", "main"]
 TARGET_AUTONOMY, TOLERANCE = 0.26, 0.05
 MIN_REACHED = 0.9  # share of trials whose leader must reach the goal region
 THETA, V = "tracker.theta_threshold", "tracker.v_threshold"
-MEASURE = "autonomy_leader_approach"
+MEASURE = "autonomy_leader"
 
 
 def numbers(text: str) -> list[float]:
@@ -60,19 +62,19 @@ def markdown(rows: list[dict], chosen: dict | None, seeds: int) -> str:
     lines = [
         "# Tracker calibration",
         "",
-        f"Leader's degree of autonomy over its approach under conventional control, TGI trials "
+        f"Leader's degree of autonomy under conventional control over the whole trial, TGI trials "
         f"on the paper arena, seeds 1 to {seeds} (target {TARGET_AUTONOMY} +- {TOLERANCE}, the "
         "paper's Fig. 3e). Written by `scripts/calibrate.sh`.",
         "",
         "| theta_threshold (rad) | v_threshold (m/s) | autonomy (mean +- sd) "
-        "| leader reached goal | whole-trial leader autonomy |",
+        "| leader reached goal | leader autonomy over its approach |",
         "|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         mark = " **chosen**" if r is chosen else ""
         lines.append(
             f"| {r['theta']:g} | {r['v']:g} | {r['mean']:.3f} +- {r['sd']:.3f}{mark} | "
-            f"{r['leader_reached_fraction']:.0%} | {r['whole_trial']:.3f} |"
+            f"{r['leader_reached_fraction']:.0%} | {r['approach']:.3f} |"
         )
     lines.append("")
     if chosen is None:
@@ -104,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="calibrate", description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--theta", default="0.8,1.2", help="rad, theta_threshold values")
-    ap.add_argument("--v", default="0.03,0.04,0.0425,0.045,0.05", help="m/s, v_threshold values")
+    ap.add_argument("--v", default="0.03,0.035,0.0375,0.04,0.0425", help="m/s, v_threshold values")
     ap.add_argument("--duration", type=float, default=300.0, help="s per trial at most")
     ap.add_argument("--jobs", type=int, default=2, help="local workers (0: this process)")
     ap.add_argument("--scheduler", help="tcp://HOST:PORT of a running Dask cluster")
@@ -133,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
                 "leader_reached_fraction": round(
                     sum(m["leader_time_to_goal_s"] is not None for m in runs) / len(runs), 3
                 ),
-                "whole_trial": round(float(np.mean([m["autonomy_leader"] for m in runs])), 4),
+                "approach": round(float(np.mean([m["autonomy_leader_approach"] for m in runs])), 4),
                 "runs": runs,
             }
             rows.append(row)

@@ -167,7 +167,7 @@ def sweep(name: str, values: list, by_value: dict, measures: tuple[str, ...], ou
 
 
 def calibration(rows: list[dict], target: float, tolerance: float, out: Path) -> None:
-    """The calibration search: the leader's approach autonomy (mean, sd) against v_threshold,
+    """The calibration search: the leader's autonomy (mean, sd) against v_threshold,
     one line per theta_threshold, with the target band; hollow markers where the leader reached
     the goal in fewer than 90 % of the trials."""
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -189,7 +189,7 @@ def calibration(rows: list[dict], target: float, tolerance: float, out: Path) ->
             )
         bar.set_label(f"theta_threshold {theta:g} rad")
     ax.set_xlabel("v_threshold (m/s)")
-    ax.set_ylabel("leader autonomy, approach")
+    ax.set_ylabel("leader's degree of autonomy, whole trial")
     ax.set_ylim(0, 1)
     ax.legend(fontsize=8)
     fig.tight_layout()
