@@ -487,7 +487,7 @@ def write_comparison_figures(
     figures.autonomy_bars(
         {
             a: (
-                [r["autonomy_leader_approach"] for r in v["runs"]],
+                [r["autonomy_leader"] for r in v["runs"]],
                 [r["autonomy_followers"] for r in v["runs"]],
             )
             for a, v in algos.items()

@@ -32,21 +32,21 @@ class Row:
 
 ROWS = (
     Row(
-        "degree of autonomy: TGI followers vs the conventionally controlled leader (approach)",
-        "0.50 vs 0.26",
-        "tgi",
-        "autonomy_followers",
-        "tgi",
-        "autonomy_leader_approach",
-        False,
-    ),
-    Row(
-        "degree of autonomy: TGI followers vs the leader over the whole trial",
+        "degree of autonomy: TGI followers vs the conventionally controlled leader (whole trial)",
         "0.50 vs 0.26",
         "tgi",
         "autonomy_followers",
         "tgi",
         "autonomy_leader",
+        False,
+    ),
+    Row(
+        "degree of autonomy: TGI followers vs the leader over its approach alone",
+        "",
+        "tgi",
+        "autonomy_followers",
+        "tgi",
+        "autonomy_leader_approach",
         False,
     ),
     Row(

@@ -65,13 +65,13 @@ def paths(
 
 
 def autonomy_bars(groups: dict[str, tuple[list[float], list[float]]], out: Path) -> None:
-    """Fig. 3e: degree of autonomy of the leader (under conventional control: over its approach)
-    and of the followers, mean and std, per group."""
+    """Fig. 3e: degree of autonomy of the leader (under conventional control) and of the
+    followers, mean and std, per group."""
     fig, ax = plt.subplots(figsize=(1.8 + 1.6 * len(groups), 4))
     labels = list(groups)
     x = np.arange(len(labels))
     for offset, idx, color, name in (
-        (-0.2, 0, "gold", "leader (conventional control, approach)"),
+        (-0.2, 0, "gold", "leader (conventional control)"),
         (0.2, 1, "tab:blue", "followers"),
     ):
         means = [np.mean(groups[g][idx]) for g in labels]

@@ -3,9 +3,9 @@ a headless batch trial, so sim, real and batch runs are measured alike.
 
 Degree of autonomy (the paper's definition): for each cyborg, the share of the run without
 stimulation, stimulation being the union of the applied pulses' intervals [t, t + duration].
+The tracker is calibrated on the leader's, over the whole run as the paper defines it.
 ``autonomy_leader_approach`` is the leader's over its approach only (from the start until it
-first is in the goal region, or the whole run if it never is): the period it is under
-conventional control toward the goal, on which the tracker is calibrated.
+first is in the goal region, or the whole run if it never is), reported beside it.
 """
 
 from __future__ import annotations
