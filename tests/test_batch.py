@@ -2,9 +2,8 @@
 
 A graph trial is a different draw of its seed every time it runs (DDS timing makes the
 randomness diverge), so one graph run of seed 1 is compared with the spread of headless trials
-over seeds 1 to 6, not with headless seed 1 alone (the spread of 60 s trials is in the README,
-measured with the tracker before the paper's; the graph stimulates a little more on average: DDS
-delays its chain). The graph must lie within five
+over seeds 1 to 6, not with headless seed 1 alone (the graph stimulates a little more on
+average: DDS delays its chain). The graph must lie within five
 headless standard deviations of the headless mean, which a wiring fault (a rate, a parameter, a
 lost topic, a missing hop) leaves and chance does not, and its duration within 1 s (the world
 holds at t = 0 until the graph takes its mocap). The leader's autonomy is one insect's, so it is
@@ -221,6 +220,9 @@ def test_a_batch_over_generated_arenas_runs_each_seed_on_each_and_lists_what_did
     tmp_path,
 ):
     out = tmp_path / "arenas"
+    out.mkdir()
+    stale = out / "failed_tgi_random5_s2.png"  # an earlier batch's failure
+    stale.write_bytes(b"png")
     main(
         [
             "--trials",
@@ -242,3 +244,4 @@ def test_a_batch_over_generated_arenas_runs_each_seed_on_each_and_lists_what_did
     # 20 s is too short to arrive anywhere: both trials listed, the first two drawn
     assert "individual: 2 of 2" in text and "random:2 seed 1" in text
     assert (out / "failed_individual_random1_s1.png").stat().st_size > 10_000
+    assert not stale.exists()

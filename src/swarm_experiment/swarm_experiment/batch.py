@@ -452,6 +452,8 @@ def failures_markdown(summary: dict, duration: float, out: Path, drawn: int = 3)
     goal area, per algorithm, with the paths of the first ``drawn`` of each (rerun here: a seed
     gives the same trial)."""
     lines = ["## Trials that did not arrive", ""]
+    for stale in out.glob("failed_*.png"):  # an earlier batch's into the same directory
+        stale.unlink()
     for algorithm, data in summary["algorithms"].items():
         failed = [
             r
