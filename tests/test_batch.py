@@ -114,6 +114,7 @@ def test_a_local_cluster_gives_the_summary_of_one_process(tmp_path):
     assert cluster == alone
     assert [r["seed"] for r in alone["algorithms"]["tgi"]["runs"]] == [1, 2]
     assert (tmp_path / "cluster" / "tgi_paths.png").stat().st_size > 10_000
+    assert (tmp_path / "cluster" / "arrival.png").stat().st_size > 10_000
 
 
 def test_a_sweep_runs_each_value_and_tables_and_draws_it(tmp_path):

@@ -21,6 +21,7 @@ by side (columns ``tgi_mocap``, ``tgi_onboard``).
 
 Writes DIR/summary.json ({"trials", "algorithms": {name: {"mean", "std", "runs"}}, "sweeps":
 {param: {value: {name: ...}}}}), DIR/summary.md and DIR/autonomy.png, DIR/entanglements.png,
+DIR/arrival.png (the share of the swarm within 0.2 to 1.0 m of the goal at the end),
 DIR/<algorithm>_paths.png, DIR/sweep_<param>.png.
 """
 
@@ -266,6 +267,7 @@ def summary_markdown(summary: dict) -> str:
         lines.append(f"| {k} (of the trials) | " + " | ".join(cells) + " |")
     lines += ["", comparison_markdown(summary)]
     lines += ["![autonomy](autonomy.png)", "", "![entanglements](entanglements.png)", ""]
+    lines += ["![share of the swarm near the goal](arrival.png)", ""]
     lines += [
         f"![{a} paths]({a}_paths.png) ![{a} minimum distance]({a}_min_distance.png)"
         + (
@@ -500,6 +502,7 @@ def write_comparison_figures(
         {a: [r["entanglements"] for r in v["runs"]] for a, v in algos.items()},
         out / "entanglements.png",
     )
+    figures.arrival_curve({a: v["runs"] for a, v in algos.items()}, out / "arrival.png")
     arena = SimExperiment(arena=arena_name).loaded_arena
     for a, run in runs.items():
         figures.paths(run, out / f"{a}_paths.png", arena.rocks, (arena.width, arena.height))

@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .metrics import RunData, closest_pairs  # noqa: E402
+from .metrics import GOAL_DISTANCES, RunData, closest_pairs, within_key  # noqa: E402
 
 ENTANGLEMENT_LINE = 0.06  # m: closer than this, cyborgs entangle (paper, Fig. 4d, 4e)
 
@@ -94,6 +94,25 @@ def entanglement_box(counts: dict[str, list[int]], out: Path) -> None:
     ax.set_ylabel("entanglements per trial")
     fig.tight_layout()
     fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def arrival_curve(runs: dict[str, list[dict]], out: Path) -> None:
+    """The share of the swarm within each of ``GOAL_DISTANCES`` (m) of the goal point at the end
+    of the trials, mean and std over ``runs`` (their metrics), one line per algorithm."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for name, metrics in runs.items():
+        shares = np.array([[m[within_key(d)] for d in GOAL_DISTANCES] for m in metrics])
+        ax.errorbar(
+            GOAL_DISTANCES, shares.mean(axis=0), yerr=shares.std(axis=0), capsize=3, label=name
+        )
+    ax.axhline(0.9, color="grey", lw=0.8, ls="--")  # the goal area's 90 %
+    ax.set_xlabel("distance from the goal point (m)")
+    ax.set_ylabel("share of the swarm within it at the end")
+    ax.set_ylim(0, 1.02)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
     plt.close(fig)
 
 
