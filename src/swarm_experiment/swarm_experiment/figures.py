@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .arrival import ARRIVED_FRACTION  # noqa: E402
 from .metrics import GOAL_DISTANCES, RunData, closest_pairs, within_key  # noqa: E402
 
 ENTANGLEMENT_LINE = 0.06  # m: closer than this, cyborgs entangle (paper, Fig. 4d, 4e)
@@ -97,6 +98,17 @@ def entanglement_box(counts: dict[str, list[int]], out: Path) -> None:
     plt.close(fig)
 
 
+def save_graph(fig, ax, out: Path, xlabel: str, ylabel: str) -> None:
+    """Label a graph of shares (0 to 1), add its legend and write it to ``out``."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_ylim(0, 1.02)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
 def arrival_curve(runs: dict[str, list[dict]], out: Path) -> None:
     """The share of the swarm within each of ``GOAL_DISTANCES`` (m) of the goal point at the end
     of the trials, mean and std over ``runs`` (their metrics), one line per algorithm."""
@@ -106,14 +118,10 @@ def arrival_curve(runs: dict[str, list[dict]], out: Path) -> None:
         ax.errorbar(
             GOAL_DISTANCES, shares.mean(axis=0), yerr=shares.std(axis=0), capsize=3, label=name
         )
-    ax.axhline(0.9, color="grey", lw=0.8, ls="--")  # the goal area's 90 %
-    ax.set_xlabel("distance from the goal point (m)")
-    ax.set_ylabel("share of the swarm within it at the end")
-    ax.set_ylim(0, 1.02)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    ax.axhline(ARRIVED_FRACTION, color="grey", lw=0.8, ls="--")  # the share the goal area needs
+    save_graph(
+        fig, ax, out, "distance from the goal point (m)", "share of the swarm within it at the end"
+    )
 
 
 def min_distance(run: RunData, out: Path) -> None:
@@ -207,10 +215,4 @@ def calibration(rows: list[dict], target: float, tolerance: float, out: Path) ->
                 markerfacecolor=bar[0].get_color() if full else "none",
             )
         bar.set_label(f"theta_threshold {theta:g} rad")
-    ax.set_xlabel("v_threshold (m/s)")
-    ax.set_ylabel("leader's degree of autonomy, whole trial")
-    ax.set_ylim(0, 1)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    save_graph(fig, ax, out, "v_threshold (m/s)", "leader's degree of autonomy, whole trial")
