@@ -191,8 +191,9 @@ class GoalPlanner:
         self._last_t = t
         to_goal = self.goal - q
         distance = float(np.hypot(*to_goal))
-        if self.arrival.holds(distance) or distance <= p.goal_radius:
-            # At the goal there is no obstacle to negotiate: no stall, no escape away from it.
+        if distance <= p.goal_radius:
+            # At the goal there is no obstacle to negotiate: no stall, no escape away from it
+            # (and only here can an arrived cyborg hold: go_to asks the arrival).
             self._history.clear()
             self._escape_until = -math.inf
             return go_to(
