@@ -439,6 +439,8 @@ def main(argv: list[str] | None = None) -> None:
         summary = summarise(results(()), args.trials)
         summary["arenas"] = arenas
         summary["sensing"] = sensings
+        for stale in out.glob("failed_*.png"):  # an earlier batch's, into the same directory
+            stale.unlink()
         write_comparison_figures(summary, runs, arenas[0], out)
         markdown = summary_markdown(summary)
         if len(arenas) > 1:
@@ -454,8 +456,6 @@ def failures_markdown(summary: dict, duration: float, out: Path, drawn: int = 3)
     goal area, per algorithm, with the paths of the first ``drawn`` of each (rerun here: a seed
     gives the same trial)."""
     lines = ["## Trials that did not arrive", ""]
-    for stale in out.glob("failed_*.png"):  # an earlier batch's into the same directory
-        stale.unlink()
     for algorithm, data in summary["algorithms"].items():
         failed = [
             r
