@@ -17,6 +17,7 @@ launch:
     exec: backpack_radio
     name: backpack_radio
     param:
+    - from: $(var mocap_params)
     - from: $(var radio_params)
 - node:
     pkg: swarm_bag
@@ -33,14 +34,19 @@ launch:
     pkg: stim_tracker
     exec: stim_tracker
     name: stim_tracker
+    param:
+    - from: $(var mocap_params)
 - node:
     pkg: tgi_planner
     exec: leader_planner
     name: leader_planner
+    param:
+    - from: $(var mocap_params)
 - node:
     pkg: tgi_planner
     exec: swarm_planners
     name: swarm_planners
     param:
+    - from: $(var mocap_params)
     - name: algorithm
       value: $(var algorithm)

@@ -26,6 +26,15 @@ launch:
       - 3.5
       - 0.0
       - 3.5
+    - name: arena_frame.origin
+      value:
+      - 0.0
+      - 0.0
+      - 0.0
+    - name: arena_frame.yaw
+      value: 0.0
+    - name: arena_frame.up
+      value: z
 - node:
     pkg: tgi_planner
     exec: swarm_planners
@@ -35,6 +44,21 @@ launch:
       value: true
     - name: swarm.size
       value: 20
+    - name: arena_frame.bounds
+      value:
+      - 0.0
+      - 3.5
+      - 0.0
+      - 3.5
+    - name: arena_frame.origin
+      value:
+      - 0.0
+      - 0.0
+      - 0.0
+    - name: arena_frame.yaw
+      value: 0.0
+    - name: arena_frame.up
+      value: z
     - name: algorithm
       value: tgi
     - name: goal.position
@@ -52,18 +76,27 @@ launch:
       value: true
     - name: swarm.size
       value: 20
-    - name: goal.position
-      value:
-      - 3.0
-      - 1.75
-    - name: goal.radius
-      value: 0.4
     - name: arena_frame.bounds
       value:
       - 0.0
       - 3.5
       - 0.0
       - 3.5
+    - name: arena_frame.origin
+      value:
+      - 0.0
+      - 0.0
+      - 0.0
+    - name: arena_frame.yaw
+      value: 0.0
+    - name: arena_frame.up
+      value: z
+    - name: goal.position
+      value:
+      - 3.0
+      - 1.75
+    - name: goal.radius
+      value: 0.4
 - node:
     pkg: stim_tracker
     exec: stim_tracker
@@ -73,6 +106,21 @@ launch:
       value: true
     - name: swarm.size
       value: 20
+    - name: arena_frame.bounds
+      value:
+      - 0.0
+      - 3.5
+      - 0.0
+      - 3.5
+    - name: arena_frame.origin
+      value:
+      - 0.0
+      - 0.0
+      - 0.0
+    - name: arena_frame.yaw
+      value: 0.0
+    - name: arena_frame.up
+      value: z
 - node:
     pkg: backpack_radio
     exec: backpack_radio
@@ -82,6 +130,21 @@ launch:
       value: true
     - name: swarm.size
       value: 20
+    - name: arena_frame.bounds
+      value:
+      - 0.0
+      - 3.5
+      - 0.0
+      - 3.5
+    - name: arena_frame.origin
+      value:
+      - 0.0
+      - 0.0
+      - 0.0
+    - name: arena_frame.yaw
+      value: 0.0
+    - name: arena_frame.up
+      value: z
     - name: transport
       value: udp
     - name: udp.remote_port
@@ -95,6 +158,21 @@ launch:
     param:
     - name: swarm.size
       value: 20
+    - name: arena_frame.bounds
+      value:
+      - 0.0
+      - 3.5
+      - 0.0
+      - 3.5
+    - name: arena_frame.origin
+      value:
+      - 0.0
+      - 0.0
+      - 0.0
+    - name: arena_frame.yaw
+      value: 0.0
+    - name: arena_frame.up
+      value: z
     - name: arena
       value: $(find-pkg-share cyborg_common)/config/arenas/paper.yaml
     - name: seed

@@ -20,12 +20,14 @@ from swarm_experiment.graph import (
     SimExperiment,
     goal_of,
     in_namespace,
+    live_view_node,
     node,
     real_graph,
     recorded_values,
     replan_graph,
     ros_value,
     sim_graph,
+    sim_swarm,
 )
 from swarm_experiment.real_run import leader_mocap_topic
 from swarm_experiment.replay import mocap_pattern, mocap_source, param_file_topics
@@ -183,6 +185,36 @@ def test_a_run_records_its_swarm_and_goal_and_its_replan_takes_them(tmp_path):
         recorded_values({"goal": "3 1.75"})
     with pytest.raises(ValueError, match="cannot be read"):
         recorded_values({"arena_frame": "0 3.5 0 3.5 0 0 0 0 x"})  # no such up axis
+
+
+def _swarm_and_frame(spec) -> tuple[int, object]:
+    values = spec.values()
+    return values["swarm.size"], arena_frame_from_values(values)
+
+
+def test_every_node_of_a_real_run_takes_the_labs_swarm_and_arena_frame(tmp_path):
+    mocap = tmp_path / "mocap.yaml"
+    mocap.write_text(
+        "/**:\n  ros__parameters:\n    swarm:\n      size: 12\n    arena_frame:\n"
+        "      bounds: [-2.0, 2.0, -1.0, 3.0]\n      origin: [1.0, 2.0, 0.0]\n      up: y\n"
+        "mocap_bridge:\n  ros__parameters:\n    input: poses\n"
+    )
+    radio = tmp_path / "radio.yaml"
+    radio.write_text("backpack_radio:\n  ros__parameters:\n    transport: serial\n")
+    nodes = real_graph("tgi", tmp_path / "bag", mocap, radio)
+    nodes.append(live_view_node(8765, sim_time=False, params_files=(mocap,)))
+    seen = {n.name: _swarm_and_frame(n) for n in nodes if n.name != RECORDER}
+    (size, frame), *_ = set(seen.values())
+    assert len(set(seen.values())) == 1, seen  # the leader refuses goals off the lab's field
+    assert size == 12 and frame.bounds == (-2.0, 2.0, -1.0, 3.0) and frame.up == "y"
+
+
+def test_every_node_of_a_simulated_run_takes_its_arenas_field_unplaced():
+    exp = SimExperiment(arena="random:3", cyborgs=6)
+    nodes = [*sim_graph(exp), live_view_node(8765, sim_time=True, swarm=sim_swarm(exp))]
+    frames = {_swarm_and_frame(n) for n in nodes}
+    ((size, frame),) = frames
+    assert size == 6 and frame.bounds == exp.loaded_arena.bounds and frame.identity
 
 
 def test_replan_with_a_mocap_parameter_file_plays_the_topics_it_reads(tmp_path):

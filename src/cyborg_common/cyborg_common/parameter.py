@@ -32,6 +32,7 @@ __all__ = [
     "one_of",
     "param",
     "specs_of",
+    "to_values",
 ]
 
 T = TypeVar("T")
@@ -144,6 +145,17 @@ def from_values(cls: type[T], values: Mapping[str, Any], **derived: Any) -> T:
     if missing:
         raise ValueError(f"parameters missing: {', '.join(missing)}")
     return cls(**kwargs)
+
+
+def to_values(obj: Any) -> dict[str, Any]:
+    """The parameter values (by parameter name) that :func:`from_values` builds ``obj`` from;
+    tuples as lists, as a parameter file or ``-p`` gives them."""
+    cls = type(obj)
+    values = {}
+    for f in _parameters(cls):
+        value = getattr(obj, f.name)
+        values[config_name(cls, f)] = list(value) if isinstance(value, tuple) else value
+    return values
 
 
 def check_fields(obj: Any) -> None:

@@ -24,6 +24,7 @@ from arena_sim.world import DEFAULTS as ARENA_DEFAULTS
 from backpack_radio.driver import DEFAULTS as RADIO_DEFAULTS
 from cyborg_common.arena_frame import ArenaFrame, arena_frame_from_values
 from cyborg_common.config import Defaults, params_file_values
+from cyborg_common.parameter import to_values
 from cyborg_common.swarm import DEFAULTS as SWARM_DEFAULTS
 from cyborg_common.topics import APPLIED, CLOCK, ONBOARD_STATE, PLANS, STATE, STIMULUS, resolved
 from mocap_bridge.estimator import DEFAULTS as BRIDGE_DEFAULTS
@@ -55,6 +56,7 @@ __all__ = [
     "namespace_args",
     "node",
     "real_graph",
+    "sim_swarm",
     "recorded_values",
     "replan_graph",
     "ros_value",
@@ -279,15 +281,16 @@ def recorded_values(custom_data: Mapping[str, str]) -> tuple[dict[str, Any], dic
         if ARENA_FRAME in custom_data:
             *numbers, up = custom_data[ARENA_FRAME].split()
             values = [float(v) for v in numbers]
-            frame = {
-                "arena_frame.bounds": values[:4],
-                "arena_frame.origin": values[4:7],
-                "arena_frame.yaw": values[7],
-                "arena_frame.up": up,
-            }
-            arena_frame_from_values(frame)  # a ValueError for one that is not a frame
-            swarm.update(frame)
-    except (ValueError, IndexError) as err:
+            if len(values) != 8:
+                raise ValueError(f"8 numbers and an axis, got {custom_data[ARENA_FRAME]!r}")
+            frame = ArenaFrame(
+                bounds=(values[0], values[1], values[2], values[3]),
+                origin=(values[4], values[5], values[6]),
+                yaw=values[7],
+                up=up,
+            )
+            swarm.update(to_values(frame))
+    except ValueError as err:
         raise ValueError(
             f"its run's cyborgs, goal or arena frame cannot be read: {dict(custom_data)}"
         ) from err
@@ -297,6 +300,13 @@ def recorded_values(custom_data: Mapping[str, str]) -> tuple[dict[str, Any], dic
 def custom_data_args(values: Mapping[str, Any]) -> tuple[str, ...]:
     """The recorder's ``--custom-data KEY=VALUE ...`` arguments (none for no values)."""
     return ("--custom-data", *(f"{k}={v}" for k, v in values.items())) if values else ()
+
+
+def sim_swarm(exp: SimExperiment) -> dict[str, Any]:
+    """The swarm parameters of a simulated experiment, for every node: its size, and its arena's
+    field as the arena frame (arena_sim publishes in the arena frame: nothing to place)."""
+    field = ArenaFrame(bounds=exp.loaded_arena.bounds, origin=(0.0, 0.0, 0.0), yaw=0.0, up="z")
+    return {"swarm.size": exp.cyborgs, **to_values(field)}
 
 
 def sim_graph(
@@ -315,14 +325,12 @@ def sim_graph(
     arena_sim emulates every backpack's IMU and UWB, the onboard localiser fuses them, and the
     planners and the tracker take its state (a remap of /swarm/state onto onboard/state); the
     bridge still publishes the mocap state, the ground truth the metrics are computed from."""
-    arena = exp.loaded_arena
     gx, gy, radius = exp.goal
-    sim = {"use_sim_time": True, "swarm.size": exp.cyborgs}
+    swarm = sim_swarm(exp)
+    sim = {"use_sim_time": True, **swarm}
     goal = {"goal.position": [gx, gy], "goal.radius": radius}
-    field = {"arena_frame.bounds": list(arena.bounds)}  # the simulated arena is the arena frame
-    placed = arena_frame_from_values({**SWARM_DEFAULTS.load(), **field})
     world = {
-        "swarm.size": exp.cyborgs,
+        **swarm,
         "arena": exp.arena_spec,
         "seed": exp.seed,
         "real_time_factor": exp.real_time_factor,
@@ -335,7 +343,7 @@ def sim_graph(
         "algorithm": exp.algorithm,
         "seed": exp.seed,
         "arena": exp.arena,
-        **swarm_run_data(exp.cyborgs, exp.goal, placed),
+        **swarm_run_data(exp.cyborgs, exp.goal, arena_frame_from_values(swarm)),
         "duration_s": exp.duration,
         "real_time_factor": exp.real_time_factor,
         "sensing": exp.sensing,
@@ -350,10 +358,10 @@ def sim_graph(
     sensed = ((STATE, ONBOARD_STATE),) if onboard else ()  # where the control chain looks
     return [
         *recorder,
-        node(BRIDGE, {**sim, **field}),
+        node(BRIDGE, sim),
         *([node(LOCALISER, sim)] if onboard else []),
         node(PLANNERS, {**sim, "algorithm": exp.algorithm, **goal}, remaps=sensed),
-        node(LEADER, {**sim, **goal, **field}, remaps=sensed),
+        node(LEADER, {**sim, **goal}, remaps=sensed),
         node(TRACKER, sim, remaps=sensed),
         node(
             RADIO,
@@ -382,15 +390,16 @@ def add_live_option(parser) -> None:
     )
 
 
-def live_view_node(port: int, sim_time: bool, exp: SimExperiment | None = None) -> NodeSpec:
-    """The live view on ``port`` (Foxglove WebSocket), on the simulated clock or the wall clock;
-    a simulated experiment ``exp`` gives its swarm size and its arena's field."""
-    sim = (
-        {"swarm.size": exp.cyborgs, "arena_frame.bounds": list(exp.loaded_arena.bounds)}
-        if exp
-        else {}
-    )
-    return node(LIVE_VIEW, {"port": port, "use_sim_time": sim_time, **sim})
+def live_view_node(
+    port: int,
+    sim_time: bool,
+    swarm: Mapping[str, Any] | None = None,
+    params_files: tuple[Path, ...] = (),
+) -> NodeSpec:
+    """The live view on ``port`` (Foxglove WebSocket), on the simulated clock or the wall clock,
+    with the run's ``swarm`` parameters (:func:`sim_swarm`) or its lab's ``params_files``."""
+    parameters = {"port": port, "use_sim_time": sim_time, **(swarm or {})}
+    return node(LIVE_VIEW, parameters, params_files=params_files)
 
 
 def real_graph(
@@ -403,10 +412,13 @@ def real_graph(
 ) -> list[NodeSpec]:
     """The same graph against the lab: the radio first (its safety limits must load before anything
     can ask for a pulse), the recorder, then the bridge on the mocap driver's topics and the rest.
-    The bag says what run it is: the algorithm, the text of the mocap parameter file (so the run
-    replans with it on any machine), and ``custom_data``.
+    The mocap parameter file reaches every node (its ``/**`` section, the swarm and its arena
+    frame, is read alike by all; its ``mocap_bridge`` section by the bridge). The bag says what
+    run it is: the algorithm, the text of the mocap parameter file (so the run replans with it on
+    any machine), and ``custom_data``.
     """
-    bridge, leader = node(BRIDGE, params_files=(mocap_params,)), node(LEADER)
+    lab = (mocap_params,)
+    bridge, leader = node(BRIDGE, params_files=lab), node(LEADER, params_files=lab)
     run = {
         "algorithm": algorithm,
         **swarm_run_data(
@@ -417,12 +429,12 @@ def real_graph(
     }
     split = ("--max-bag-duration", f"{max_bag_duration:g}", *custom_data_args(run))
     return [
-        node(RADIO, params_files=(radio_params,)),
+        node(RADIO, params_files=(*lab, radio_params)),
         node(RECORDER, arguments=("-a", "-o", str(bag), *split)),
         bridge,
-        node(TRACKER),
+        node(TRACKER, params_files=lab),
         leader,
-        node(PLANNERS, {"algorithm": algorithm}),
+        node(PLANNERS, {"algorithm": algorithm}, params_files=lab),
     ]
 
 

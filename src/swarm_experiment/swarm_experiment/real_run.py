@@ -72,10 +72,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     out = args.out or default_run_dir(f"real-{args.algorithm}")
     try:
+        mocap_params = args.mocap_params.resolve()
         nodes = real_graph(
             args.algorithm,
             out / "bag",
-            args.mocap_params.resolve(),
+            mocap_params,
             args.radio_params.resolve(),
             args.max_bag_duration,
             provenance(
@@ -84,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
             ),
         )
         if args.live is not None:
-            nodes.append(live_view_node(args.live, sim_time=False))
+            nodes.append(live_view_node(args.live, sim_time=False, params_files=(mocap_params,)))
         by_name = {n.name: n for n in nodes}
         topic = leader_mocap_topic(by_name[BRIDGE])
     except (ConfigError, KeyError, ValueError, OSError) as exc:

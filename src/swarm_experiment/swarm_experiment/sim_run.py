@@ -38,6 +38,7 @@ from .graph import (
     live_view_node,
     namespace_args,
     sim_graph,
+    sim_swarm,
 )
 from .metrics import IN_GOAL_AREA
 from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
@@ -150,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
     station_port, radio_port = free_udp_ports(2)
     nodes = sim_graph(exp, out / "bag", station_port, radio_port, custom_data=made_by)
     if args.live is not None:  # up before the world starts, so the run is seen from t = 0
-        nodes.insert(-1, live_view_node(args.live, sim_time=True, exp=exp))
+        nodes.insert(-1, live_view_node(args.live, sim_time=True, swarm=sim_swarm(exp)))
         if not args.quiet:
             print(f"sim_run: live on ws://localhost:{args.live} (Foxglove)", flush=True)
     try:
