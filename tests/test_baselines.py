@@ -8,12 +8,13 @@ import math
 import numpy as np
 import pytest
 
+from cyborg_common.config import LEADER_DEFAULTS
 from cyborg_common.contract import PlanMode
 from cyborg_common.swarm import SwarmDefinition
 from swarm_factory import swarm
 from tgi_planner.boids import BoidsFollower, BoidsParams
 from tgi_planner.conventional import GoalParams, GoalPlanner
-from tgi_planner.factory import FOLLOWER_DEFAULTS, LEADER_DEFAULTS, build_follower, build_leader
+from tgi_planner.factory import FOLLOWER_DEFAULTS, build_follower, build_leader
 
 G = GoalParams(
     goal_radius=0.3,

@@ -15,7 +15,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from test_radio_graph import UdpBaseStation, stimulus
 
-from cyborg_common.heartbeat import heartbeat_name
+from cyborg_common.heartbeat import HEARTBEAT, status_name
 from cyborg_common.qos import RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import from_msg
@@ -154,7 +154,7 @@ def test_dead_nodes_are_noticed_restarted_and_stimulation_resumes(graph, probe):
     wait_until(lambda: followers_applied_since(0), 60, "followers stimulated")
     # heartbeats come once a second on the steady clock, so stimulation can come first
     expected = {
-        heartbeat_name(name)
+        status_name(name, HEARTBEAT)
         for name in ("mocap_bridge", "swarm_planners", "leader_planner", "stim_tracker")
     }
     wait_until(

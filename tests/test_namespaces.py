@@ -10,6 +10,7 @@ import subprocess
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 
+from cyborg_common.heartbeat import HEARTBEAT, status_name
 from cyborg_common.qos import RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.topics import APPLIED, DIAGNOSTICS, STATE, STIMULUS, resolved
@@ -33,7 +34,8 @@ def test_two_experiments_in_one_domain_do_not_see_each_other(graph, probe):
     def diagnosed(ns: str) -> bool:  # the shared /diagnostics names each experiment's statuses
         names = {status.name for arr in list(diagnostics) for status in arr.status}
         node = ns.lstrip("/")
-        return {f"{node}/mocap_bridge: cyborg00", f"{node}/stim_tracker: heartbeat"} <= names
+        expected = (f"{node}/mocap_bridge", "cyborg00"), (f"{node}/stim_tracker", HEARTBEAT)
+        return {status_name(*name) for name in expected} <= names
 
     for k, (ns, size) in enumerate(SIZES.items()):
         exp = SimExperiment(algorithm="individual", cyborgs=size, duration=600.0)

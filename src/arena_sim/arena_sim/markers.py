@@ -1,46 +1,29 @@
-"""The arena and its insects as visualization_msgs markers (for RViz and Foxglove).
-
-Duck-typed on the message classes the caller passes (``Marker``, ``MarkerArray``, ``Point``),
-so this module needs no rclpy; the node passes visualization_msgs' and geometry_msgs'.
-"""
+"""The arena and its insects as visualization_msgs markers (for RViz and Foxglove; no rclpy:
+:class:`cyborg_common.markers.Markers`)."""
 
 from __future__ import annotations
 
 import math
+
+from cyborg_common.markers import FIELD_RGBA, FOLLOWER_RGBA, GOAL_RGBA, LEADER_RGBA, Markers
 
 from .arena import Arena
 from .engine import ArenaEngine
 
 __all__ = ["MarkerFactory"]
 
-WALL_RGBA = (0.4, 0.4, 0.4, 1.0)
 ROCK_RGBA = (0.5, 0.35, 0.2, 1.0)
 HILL_RGBA = (0.8, 0.7, 0.4, 0.4)
-GOAL_RGBA = (0.1, 0.8, 0.1, 0.3)
-LEADER_RGBA = (0.9, 0.7, 0.1, 1.0)
-FOLLOWER_RGBA = (0.2, 0.4, 0.9, 1.0)
 
 
-class MarkerFactory:
+class MarkerFactory(Markers):
     """Builds the static geometry once and the insects on demand, in ``frame_id``."""
-
-    def __init__(self, marker_cls, array_cls, point_cls, frame_id: str):
-        self.Marker, self.MarkerArray, self.Point = marker_cls, array_cls, point_cls
-        self.frame_id = frame_id
-
-    def marker(self, ns: str, mid: int, kind: int, rgba: tuple[float, float, float, float]):
-        """One ADD marker with identity orientation, colour ``rgba``."""
-        m = self.Marker(ns=ns, id=mid, type=kind, action=self.Marker.ADD)
-        m.header.frame_id = self.frame_id
-        m.pose.orientation.w = 1.0
-        m.color.r, m.color.g, m.color.b, m.color.a = rgba
-        return m
 
     def static(self, a: Arena):
         """Walls, rocks, hills and the goal region."""
         M, P = self.Marker, self.Point
         out = self.MarkerArray()
-        walls = self.marker("walls", 0, M.LINE_STRIP, WALL_RGBA)
+        walls = self.marker("walls", 0, M.LINE_STRIP, FIELD_RGBA)
         walls.scale.x = 0.02
         corners = ((0, 0), (a.width, 0), (a.width, a.height), (0, a.height), (0, 0))
         walls.points = [P(x=float(x), y=float(y)) for x, y in corners]

@@ -13,7 +13,14 @@ from typing import Any, NamedTuple
 
 import yaml
 
-__all__ = ["ConfigError", "Defaults", "config_dir", "load_defaults", "params_file_values"]
+__all__ = [
+    "LEADER_DEFAULTS",
+    "ConfigError",
+    "Defaults",
+    "config_dir",
+    "load_defaults",
+    "params_file_values",
+]
 
 
 class ConfigError(ValueError):
@@ -82,3 +89,7 @@ class Defaults(NamedTuple):
     def load(self) -> dict[str, Any]:
         """The flat default values (see :func:`load_defaults`)."""
         return load_defaults(self.file, self.section)
+
+
+LEADER_DEFAULTS = Defaults("tgi_planner.yaml", "leader_planner")
+"""The leader planner's section of config/: its goal region, which the live view draws too."""

@@ -15,21 +15,22 @@ from rclpy.node import Node
 from .qos import RELIABLE
 from .topics import DIAGNOSTICS
 
-__all__ = ["HEARTBEAT_PERIOD", "diagnostic_name", "heartbeat_name", "start_heartbeat"]
+__all__ = ["HEARTBEAT", "HEARTBEAT_PERIOD", "diagnostic_name", "start_heartbeat", "status_name"]
 
 HEARTBEAT_PERIOD = 1.0  # s between a node's heartbeats (steady clock)
+HEARTBEAT = "heartbeat"  # what a heartbeat status is about
+
+
+def status_name(node_name: str, what: str) -> str:
+    """The name of a status on /diagnostics of the node ``node_name`` (fully qualified: after
+    its namespace, if it has one, since every experiment in a domain shares /diagnostics, as
+    diagnostic tools expect), then what the status is about."""
+    return f"{node_name.lstrip('/')}: {what}"
 
 
 def diagnostic_name(node: Node, what: str) -> str:
-    """The name of one of ``node``'s statuses on /diagnostics: the node's name (after its
-    namespace, if it has one: every experiment in a domain shares /diagnostics, as diagnostic
-    tools expect), then what the status is about."""
-    return f"{node.get_fully_qualified_name().lstrip('/')}: {what}"
-
-
-def heartbeat_name(node_name: str) -> str:
-    """The name of the heartbeat of the node ``node_name`` (in the root namespace)."""
-    return f"{node_name}: heartbeat"
+    """The name of one of ``node``'s statuses on /diagnostics (:func:`status_name`)."""
+    return status_name(node.get_fully_qualified_name(), what)
 
 
 def start_heartbeat(node: Node) -> None:
@@ -49,7 +50,7 @@ def start_heartbeat(node: Node) -> None:
         arr.status.append(
             DiagnosticStatus(
                 level=DiagnosticStatus.OK,
-                name=diagnostic_name(node, "heartbeat"),
+                name=diagnostic_name(node, HEARTBEAT),
                 message="alive",
                 hardware_id=node.get_fully_qualified_name(),
                 values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],

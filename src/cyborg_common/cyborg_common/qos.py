@@ -28,3 +28,9 @@ LATCHED = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
+
+# The goal's subscribers (the leader, the live view) take it both ways: transient local, the
+# latched goal of a publisher that came first (the live view, the operator's goal command);
+# volatile, ros2cli's default QoS (`ros2 topic pub`), which a transient-local subscription does
+# not match. A goal that comes both ways is taken twice.
+GOAL_SUBSCRIPTIONS = (LATCHED, RELIABLE)

@@ -39,7 +39,7 @@ from std_srvs.srv import SetBool
 from visualization_msgs.msg import Marker, MarkerArray
 
 from cyborg_common.arena_frame import goal_refusal
-from cyborg_common.config import Defaults
+from cyborg_common.config import LEADER_DEFAULTS
 from cyborg_common.contract import STEERED_MODES, PlanMode
 from cyborg_common.node_main import main_for
 from cyborg_common.parameter import POSITIVE, ParamSpec, in_range
@@ -49,7 +49,7 @@ from cyborg_common.params import (
     declare_parameters,
     declare_swarm,
 )
-from cyborg_common.qos import LATCHED, RELIABLE
+from cyborg_common.qos import GOAL_SUBSCRIPTIONS, LATCHED, RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import SwarmArrays
 from cyborg_common.swarm_state import from_msg as state_from_msg
@@ -63,7 +63,6 @@ from .types import typestore
 
 __all__ = ["LiveView", "goal_from_client", "main", "ros2msg_schema"]
 
-LEADER_DEFAULTS = Defaults("tgi_planner.yaml", "leader_planner")  # the goal region's radius
 
 SPECS = (
     ParamSpec("host", "address the WebSocket server binds (loopback unless told otherwise)"),
@@ -168,7 +167,7 @@ class LiveView(Node):
         self.create_subscription(SwarmState, STATE, self._on_state, RELIABLE)
         self.create_subscription(Stimulus, APPLIED, self._on_applied, RELIABLE)
         self.create_subscription(MotionPlan, PLANS, self._on_plan, RELIABLE)
-        for qos in (LATCHED, RELIABLE):  # the goal as the leader takes it
+        for qos in GOAL_SUBSCRIPTIONS:  # the goal as the leader takes it
             self.create_subscription(PointStamped, GOAL, self._on_goal, qos)
         wall = Clock(clock_type=ClockType.STEADY_TIME)  # discovery must not wait for /clock
         self.create_timer(v["discovery_period"], self._discover, clock=wall)

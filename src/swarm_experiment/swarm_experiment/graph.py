@@ -23,7 +23,7 @@ from arena_sim.generate import is_generated
 from arena_sim.world import DEFAULTS as ARENA_DEFAULTS
 from backpack_radio.driver import DEFAULTS as RADIO_DEFAULTS
 from cyborg_common.arena_frame import ArenaFrame, arena_frame_from_values
-from cyborg_common.config import Defaults, params_file_values
+from cyborg_common.config import LEADER_DEFAULTS, Defaults, params_file_values
 from cyborg_common.parameter import to_values
 from cyborg_common.swarm import DEFAULTS as SWARM_DEFAULTS
 from cyborg_common.topics import APPLIED, CLOCK, ONBOARD_STATE, PLANS, STATE, STIMULUS, resolved
@@ -31,7 +31,7 @@ from mocap_bridge.estimator import DEFAULTS as BRIDGE_DEFAULTS
 from onboard_localiser.localiser import DEFAULTS as LOCALISER_DEFAULTS
 from stim_tracker.tracker import DEFAULTS as TRACKER_DEFAULTS
 from swarm_bag.live_metrics import LIVE_VIEW_DEFAULTS
-from tgi_planner.factory import ALGORITHMS, HOST_DEFAULTS, LEADER_DEFAULTS
+from tgi_planner.factory import ALGORITHMS, HOST_DEFAULTS
 
 __all__ = [
     "ARENA_SIM",

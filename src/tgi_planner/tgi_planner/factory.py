@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 from typing import Any, Protocol
 
-from cyborg_common.config import ConfigError, Defaults
+from cyborg_common.config import LEADER_DEFAULTS, ConfigError, Defaults
 from cyborg_common.parameter import from_values
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays
@@ -24,8 +24,7 @@ TGI_RULES = {name: rule for rule, name in COHESION.items()}
 configured rule (the paper's by default), ``tgi_relay`` with ``relay`` (our extension)."""
 ALGORITHMS = (*TGI_RULES, "boids", "individual")
 """Follower algorithms."""
-CONFIG = "tgi_planner.yaml"
-LEADER_DEFAULTS = Defaults(CONFIG, "leader_planner")
+CONFIG = LEADER_DEFAULTS.file  # the planners' config/ file
 FOLLOWER_DEFAULTS = Defaults(CONFIG, "follower_planner")
 HOST_DEFAULTS = Defaults(CONFIG, "swarm_planners")  # many followers in one process
 STAMP_TOLERANCE = 1e-6  # s: a state one period newer by its stamp counts as one period newer

@@ -31,7 +31,7 @@ from cyborg_common.params import (
     declare_parameters,
     declare_swarm,
 )
-from cyborg_common.qos import LATCHED, RELIABLE
+from cyborg_common.qos import GOAL_SUBSCRIPTIONS, RELIABLE
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_common.topics import GOAL, PLANS, STATE
@@ -185,10 +185,7 @@ class LeaderPlannerNode(PlanningNode):
 
     def __init__(self) -> None:
         super().__init__("leader_planner", self._configure)
-        # transient local: the latched goal of a publisher that came first (the monitor, the
-        # operator's goal command); volatile: ros2cli's default QoS (`ros2 topic pub`), which a
-        # transient-local subscription does not match. A goal that comes both ways is set twice.
-        for qos in (LATCHED, RELIABLE):
+        for qos in GOAL_SUBSCRIPTIONS:
             self.create_subscription(PointStamped, GOAL, self._on_goal, qos)
         goal = self.leader.goal
         self.get_logger().info(f"leading to ({goal[0]:.2f}, {goal[1]:.2f}) m")
