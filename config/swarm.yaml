@@ -15,4 +15,4 @@
       bounds: [0.0, 3.5, 0.0, 3.5]     # m, x_min x_max y_min y_max: the paper's 3.5 m x 3.5 m field
       origin: [0.0, 0.0, 0.0]          # m, the field's corner (arena origin) in the mocap's coordinates
       yaw: 0.0                         # rad, from the mocap's x axis to the arena's, counter-clockwise from above
-      up: z                            # the mocap's up axis: z (Vicon, Qualisys, VRPN) or y (OptiTrack Motive)
+      up: z                            # the mocap's up axis: z (Vicon, Qualisys, VRPN) or "y" (OptiTrack Motive; quoted, or rcl reads it as true)

@@ -8,7 +8,8 @@ from typing import ClassVar
 
 import pytest
 
-from cyborg_common.config import load_defaults
+from cyborg_common.arena_frame import ArenaFrame
+from cyborg_common.config import load_defaults, params_file_values
 from cyborg_common.contract import Role
 from cyborg_common.parameter import (
     POSITIVE,
@@ -60,6 +61,30 @@ def test_defaults_section_overrides_wildcard(tmp_path, monkeypatch):
     monkeypatch.setenv("CYBORG_CONFIG_DIR", str(tmp_path))
     assert load_defaults("x.yaml", "my_node") == {"a": 5, "g.b": 2, "g.c": 3.5}
     assert load_defaults("x.yaml", "other") == {"a": 1, "g.b": 2}
+
+
+def test_a_parameter_file_reads_booleans_as_rcl_does(tmp_path):
+    f = tmp_path / "p.yaml"
+    f.write_text(
+        "/**:\n  ros__parameters:\n    a: y\n    b: N\n    c: \"y\"\n    d: 'no'\n"
+        "    e: yes\n    f: yesterday\n    g: [y, n]\n"
+    )
+    assert params_file_values(f, "any") == {
+        "a": True,
+        "b": False,
+        "c": "y",
+        "d": "no",
+        "e": True,
+        "f": "yesterday",
+        "g": [True, False],
+    }
+
+
+def test_a_boolean_where_a_string_belongs_is_refused_with_the_quoting_hint():
+    with pytest.raises(ParameterError, match=r"must be a string .*unquoted y, n.*quote it"):
+        conform("arena_frame.up", True, "z")
+    with pytest.raises(ValueError, match="must be one of .*quote it"):
+        ArenaFrame(bounds=(0, 1, 0, 1), origin=(0, 0, 0), yaw=0.0, up=True)  # type: ignore[arg-type]
 
 
 def test_parameter_facts_declare_build_and_check_a_core_from_one_declaration():

@@ -7,8 +7,10 @@ import math
 from pathlib import Path
 
 import pytest
+from rcl_interfaces.srv import GetParameters
 
 from cyborg_common.arena_frame import arena_frame_from_values
+from graph_harness import wait_until
 from swarm_experiment.graph import (
     ARENA_SIM,
     BRIDGE,
@@ -102,14 +104,34 @@ def test_a_params_file_applies_as_rcl_applies_it(tmp_path, section):
     ] == RADIO  # its limits load before anything can ask for a pulse
 
 
-def test_a_node_section_beats_the_wildcard_and_parameters_beat_both(tmp_path):
+def test_a_node_section_beats_parameters_which_beat_the_wildcard_as_in_rclpy(tmp_path):
     f = tmp_path / "p.yaml"
     f.write_text(
-        "/**:\n  ros__parameters:\n    publish_rate: 5.0\n"
+        "/**:\n  ros__parameters:\n    publish_rate: 5.0\n    tracking_timeout: 0.3\n"
         "mocap_bridge:\n  ros__parameters:\n    publish_rate: 7.0\n"
     )
     assert node(BRIDGE, params_files=(f,)).values()["publish_rate"] == 7.0
-    assert node(BRIDGE, {"publish_rate": 9.0}, params_files=(f,)).values()["publish_rate"] == 9.0
+    given = node(BRIDGE, {"publish_rate": 9.0, "tracking_timeout": 0.4}, params_files=(f,))
+    assert given.values()["publish_rate"] == 7.0  # rclpy: a node's own section wins
+    assert given.values()["tracking_timeout"] == 0.4
+
+
+@pytest.mark.graph
+def test_a_node_runs_with_the_values_the_graph_says(graph, probe, tmp_path):
+    f = tmp_path / "p.yaml"
+    f.write_text(
+        "/**:\n  ros__parameters:\n    publish_rate: 5.0\n    tracking_timeout: 0.3\n"
+        "    max_speed: 0.6\nmocap_bridge:\n  ros__parameters:\n    publish_rate: 7.0\n"
+    )
+    spec = node(BRIDGE, {"publish_rate": 9.0, "tracking_timeout": 0.4}, params_files=(f,))
+    graph.run(spec.package, spec.executable, *spec.argv()).wait_for_output("bridging", 60)
+    client = probe.node.create_client(GetParameters, "/mocap_bridge/get_parameters")
+    assert client.wait_for_service(timeout_sec=30), "the bridge's parameter service"
+    names = ["publish_rate", "tracking_timeout", "max_speed"]
+    future = client.call_async(GetParameters.Request(names=names))
+    wait_until(future.done, 30, "the bridge's parameters")
+    running = [value.double_value for value in future.result().values]
+    assert running == [spec.values()[name] for name in names] == [7.0, 0.4, 0.6]
 
 
 def test_replan_reads_the_bags_own_mocap_topics():
@@ -166,7 +188,7 @@ def test_a_run_records_its_swarm_and_goal_and_its_replan_takes_them(tmp_path):
     # a lab's placement (OptiTrack, Y up, the field turned and offset) goes into its bag
     mocap.write_text(
         "/**:\n  ros__parameters:\n    swarm:\n      size: 7\n    arena_frame:\n"
-        "      origin: [2.0, 0.0, -1.5]\n      yaw: 1.5707963267948966\n      up: y\n"
+        '      origin: [2.0, 0.0, -1.5]\n      yaw: 1.5707963267948966\n      up: "y"\n'
     )
     lab_swarm, lab_goal = recorded_values(
         custom_data(real_graph("tgi", tmp_path / "b2", mocap, radio))
@@ -196,7 +218,7 @@ def test_every_node_of_a_real_run_takes_the_labs_swarm_and_arena_frame(tmp_path)
     mocap = tmp_path / "mocap.yaml"
     mocap.write_text(
         "/**:\n  ros__parameters:\n    swarm:\n      size: 12\n    arena_frame:\n"
-        "      bounds: [-2.0, 2.0, -1.0, 3.0]\n      origin: [1.0, 2.0, 0.0]\n      up: y\n"
+        '      bounds: [-2.0, 2.0, -1.0, 3.0]\n      origin: [1.0, 2.0, 0.0]\n      up: "y"\n'
         "mocap_bridge:\n  ros__parameters:\n    input: poses\n"
     )
     radio = tmp_path / "radio.yaml"

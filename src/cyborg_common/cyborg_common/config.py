@@ -7,6 +7,7 @@ directly, so both use the same values.
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -25,6 +26,29 @@ __all__ = [
 
 class ConfigError(ValueError):
     """A configuration file is missing or unreadable, or a value in it is invalid."""
+
+
+RCL_TRUE = ("Y", "y", "yes", "Yes", "YES", "true", "True", "TRUE", "on", "On", "ON")
+RCL_FALSE = ("N", "n", "no", "No", "NO", "false", "False", "FALSE", "off", "Off", "OFF")
+
+
+class _RclLoader(yaml.SafeLoader):
+    """YAML as rcl's parameter-file parser reads it: its plain (unquoted) booleans include y and
+    n, which PyYAML reads as strings (so ``up: y`` is true for a node: write ``up: "y"``)."""
+
+
+_RclLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:bool",
+    re.compile("^(?:" + "|".join(RCL_TRUE + RCL_FALSE) + ")$"),
+    list("yYnN"),
+)
+
+
+def _rcl_bool(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> bool:
+    return loader.construct_scalar(node) in RCL_TRUE
+
+
+_RclLoader.add_constructor("tag:yaml.org,2002:bool", _rcl_bool)
 
 
 def config_dir() -> Path:
@@ -60,19 +84,22 @@ def load_defaults(file_name: str, section: str) -> dict[str, Any]:
     return params_file_values(config_dir() / file_name, section)
 
 
-def params_file_values(path: str | Path, node: str) -> dict[str, Any]:
+def params_file_values(
+    path: str | Path, node: str, wildcard: bool = True, named: bool = True
+) -> dict[str, Any]:
     """Flat ``{name: value}`` that rcl's ``--params-file`` gives the node named ``node``: the
-    sections ``/**``, ``node`` and ``/node``, later ones winning.
+    sections ``/**`` (unless not ``wildcard``), ``node`` and ``/node`` (unless not ``named``),
+    later ones winning.
     """
     path = Path(path)
     try:
-        doc = yaml.safe_load(path.read_text()) or {}
+        doc = yaml.load(path.read_text(), Loader=_RclLoader) or {}
     except (OSError, yaml.YAMLError) as exc:
         raise ConfigError(f"cannot read parameters from {path}: {exc}") from exc
     if not isinstance(doc, Mapping):
         raise ConfigError(f"{path} is not a ROS 2 parameter file (no node sections)")
     values: dict[str, Any] = {}
-    for key in ("/**", node, f"/{node}"):
+    for key in ("/**",) * wildcard + (node, f"/{node}") * named:
         block = doc.get(key) or {}
         values.update(
             _flatten(block.get("ros__parameters") or {}) if isinstance(block, Mapping) else {}

@@ -29,6 +29,7 @@ __all__ = [
     "config_name",
     "from_values",
     "in_range",
+    "invalid",
     "one_of",
     "param",
     "specs_of",
@@ -158,6 +159,15 @@ def to_values(obj: Any) -> dict[str, Any]:
     return values
 
 
+def invalid(name: str, value: Any, requirement: str, why: str = "is invalid") -> str:
+    """What is wrong with parameter ``name`` = ``value``, which must be ``requirement``; a
+    boolean where none belongs is most often an unquoted y or n (booleans to rcl)."""
+    hint = " (unquoted y, n, yes, no, on, off are booleans in a parameter file: quote it)"
+    return f"parameter '{name}' = {value!r} {why}: must be {requirement}" + (
+        hint if isinstance(value, bool) else ""
+    )
+
+
 def check_fields(obj: Any) -> None:
     """ValueError naming the first parameter field of ``obj`` whose value fails its check."""
     cls = type(obj)
@@ -165,7 +175,4 @@ def check_fields(obj: Any) -> None:
         check: Check | None = f.metadata["check"]
         value = getattr(obj, f.name)
         if check is not None and not check.passes(value):
-            raise ValueError(
-                f"parameter '{config_name(cls, f)}' = {value!r} is invalid: must be "
-                f"{check.requirement}"
-            )
+            raise ValueError(invalid(config_name(cls, f), value, check.requirement))

@@ -16,8 +16,10 @@ from rclpy.node import Node
 
 from .arena_frame import ArenaFrame, arena_frame_from_values
 from .config import ConfigError, load_defaults
-from .parameter import ParamSpec, at_least, specs_of
+from .parameter import ParamSpec, at_least, invalid, specs_of
 from .swarm import DEFAULTS, SwarmDefinition, swarm_from_values
+
+WRONG_TYPE = "has the wrong type"
 
 
 class ParameterError(ConfigError):
@@ -42,9 +44,7 @@ def declare_parameters(
             spec.name, node.declare_parameter(spec.name, default, descriptor).value, default
         )
         if spec.check is not None and not spec.check.passes(value):
-            raise ParameterError(
-                f"parameter '{spec.name}' = {value!r} is invalid: must be {spec.check.requirement}"
-            )
+            raise ParameterError(invalid(spec.name, value, spec.check.requirement))
         values[spec.name] = value
     return values
 
@@ -55,24 +55,17 @@ def conform(name: str, value: Any, default: Any) -> Any:
     """
     if isinstance(default, (list, tuple)):
         if not isinstance(value, (list, tuple)):
-            raise ParameterError(
-                f"parameter '{name}' = {value!r} has the wrong type: must be a list like "
-                f"{default!r}"
-            )
+            raise ParameterError(invalid(name, value, f"a list like {default!r}", WRONG_TYPE))
         items = [_widen(v, default[0]) for v in value] if default else list(value)
         if default and any(_kind(v) != _kind(default[0]) for v in items):
-            raise ParameterError(
-                f"parameter '{name}' = {value!r} has the wrong type: must be a list of "
-                f"{_kind(default[0])}s like {default!r}"
-            )
+            must = f"a list of {_kind(default[0])}s like {default!r}"
+            raise ParameterError(invalid(name, value, must, WRONG_TYPE))
         return items
     value = _widen(value, default)
     if _kind(value) != _kind(default):
         article = "an" if _kind(default)[0] in "aeiou" else "a"
-        raise ParameterError(
-            f"parameter '{name}' = {value!r} has the wrong type: must be {article} "
-            f"{_kind(default)} like its default {default!r}"
-        )
+        must = f"{article} {_kind(default)} like its default {default!r}"
+        raise ParameterError(invalid(name, value, must, WRONG_TYPE))
     return value
 
 

@@ -118,7 +118,7 @@ class NodeSpec:
     executable: str
     parameters: Mapping[str, Any] = field(
         default_factory=dict
-    )  # -p name:=value, over everything else
+    )  # -p name:=value, over the files' /** sections (not over their node sections: values())
     arguments: tuple[str, ...] = ()  # before --ros-args (e.g. the recorder's topics)
     params_files: tuple[Path, ...] = ()  # --params-file, over the config/ defaults
     defaults: Defaults | None = None  # its section of config/ (None: not a core's node)
@@ -137,13 +137,17 @@ class NodeSpec:
         return [*self.arguments, *(["--ros-args", *ros] if ros else [])]
 
     def values(self) -> dict[str, Any]:
-        """The parameter values the node runs with: the swarm's and its own defaults, then its
-        parameter files' sections for it, then ``parameters``.
+        """The parameter values the node runs with, as rclpy gives them: the swarm's and its own
+        defaults, then its parameter files' ``/**`` sections, then ``parameters`` (rcl's
+        ``-p``, a wildcard too, after the files in :meth:`argv`), then the files' sections
+        named for the node, which beat every wildcard.
         """
         values = {**SWARM_DEFAULTS.load(), **(self.defaults.load() if self.defaults else {})}
         for path in self.params_files:
-            values.update(params_file_values(path, self.name))
+            values.update(params_file_values(path, self.name, named=False))
         values.update(self.parameters)
+        for path in self.params_files:
+            values.update(params_file_values(path, self.name, wildcard=False))
         return values
 
 
