@@ -7,7 +7,8 @@
 mocap_driver:
   ros__parameters:
     system: mock
-    hostname: ""                 # the mocap PC (VICON, Qualisys, NOKOV) or NatNet server (OptiTrack)
+    hostname: ""                 # the mocap PC (VICON, Qualisys, NOKOV) or NatNet server (OptiTrack: an IP address)
+    options: ""                  # more connection options, key=value;... (config/mocap_optitrack.yaml)
     # the mock's rigid bodies, name(x,y,z,qw,qx,qy,qz) in m: here three cyborgs on the field
     rigid_bodies: "cyborg00(0.5,1.0,0.02,1,0,0,0);cyborg01(0.8,1.0,0.02,1,0,0,0);cyborg02(1.1,1.0,0.02,1,0,0,0)"
     frame_topic: mocap/frame

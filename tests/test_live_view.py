@@ -17,7 +17,6 @@ import yaml
 from geometry_msgs.msg import PointStamped
 from mcap.records import Schema
 from mcap_ros2.decoder import DecoderFactory
-from pty_peer import PtyPeer
 from rclpy.serialization import deserialize_message, serialize_message
 from std_srvs.srv import SetBool
 from websockets.sync.client import connect
@@ -27,6 +26,7 @@ from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_msgs.msg import BackpackStatus
 from graph_harness import wait_until
 from mocap_feed import MocapFeed
+from pty_peer import PtyPeer
 from swarm_bag.bag import Bag
 
 pytestmark = pytest.mark.graph

@@ -7,11 +7,11 @@ from collections import Counter
 
 import numpy as np
 import pytest
-from estimator_reference import PerBodyEstimator
 
 from cyborg_common.arena_frame import ArenaFrame
 from cyborg_common.mocap_frame import PoseFrame
 from cyborg_common.swarm import SwarmDefinition
+from estimator_reference import PerBodyEstimator
 from mocap_bridge.estimator import BridgeParams, Rejection, SwarmEstimator, yaw_of
 
 P = BridgeParams(

@@ -7,7 +7,6 @@ from __future__ import annotations
 import time
 
 import pytest
-from pty_peer import PtyPeer
 
 from backpack_radio.driver import DriverConfig, LinkError, RadioDriver
 from backpack_radio.protocol import (
@@ -18,6 +17,7 @@ from backpack_radio.transports import SerialTransport
 from cyborg_common.contract import StimulusKind
 from cyborg_common.pulse import Pulse
 from graph_harness import wait_until
+from pty_peer import PtyPeer
 
 LINK = DriverConfig(
     ack_timeout=0.5,

@@ -22,12 +22,17 @@ from cyborg_common.params import declare_parameters
 from cyborg_common.qos import MOCAP
 from cyborg_msgs.msg import MocapFrame
 
-from .source import SYSTEMS, SystemSource
+from .source import SYSTEMS, SystemSource, parse_options
 
 DEFAULTS = Defaults("mocap_driver.yaml", "mocap_driver")
 SPECS = (
     ParamSpec("system", "the mocap system libmotioncapture connects to", one_of(*SYSTEMS)),
     ParamSpec("hostname", "address of the mocap system's PC or server ('' for the mock)"),
+    ParamSpec(
+        "options",
+        "more of libmotioncapture's connection options, 'key=value;...' "
+        "(e.g. OptiTrack: 'port_command=1510;interface_ip=0.0.0.0')",
+    ),
     ParamSpec(
         "rigid_bodies",
         "the mock's fixed bodies: 'name(x,y,z,qw,qx,qy,qz);...' (m; other systems: unused)",
@@ -43,7 +48,12 @@ class MocapDriver(Node):
     def __init__(self) -> None:
         super().__init__("mocap_driver")
         v = declare_parameters(self, SPECS, DEFAULTS.load())
-        options = {"hostname": v["hostname"]} if v["hostname"] else {}
+        try:
+            options = parse_options(v["options"])
+        except ValueError as exc:
+            raise ConfigError(f"options: {exc}") from None
+        if v["hostname"]:
+            options["hostname"] = v["hostname"]
         if v["system"] == "mock":
             options["rigid_bodies"] = v["rigid_bodies"]
         self.get_logger().info(f"connecting to {v['system']} {options.get('hostname', '')}")
