@@ -24,20 +24,13 @@ import pytest
 from dask.distributed import Client, LocalCluster
 
 from graph_harness import ROOT
-from swarm_experiment.batch import (
-    FAILURES,
-    Trial,
-    main,
-    parse_arenas,
-    parse_sweep,
-    run_headless,
-    run_trial,
-    summarise,
-    summary_markdown,
-    with_overrides,
-)
+from swarm_experiment.batch import main
+from swarm_experiment.execution import run_headless, run_trial
 from swarm_experiment.graph import SimExperiment, sim_graph
 from swarm_experiment.metrics import compute_metrics
+from swarm_experiment.rendering import FAILURES, summary_markdown
+from swarm_experiment.summary import summarise
+from swarm_experiment.trials import Trial, parse_arenas, parse_sweep, with_overrides
 
 
 @pytest.mark.graph

@@ -8,8 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from swarm_experiment.batch import summary_markdown, sweep_markdown, sweep_measures
+from swarm_experiment.rendering import summary_markdown, sweep_markdown
 from swarm_experiment.results import RESULTS, render
+from swarm_experiment.summary import sweep_measures
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 BATCHES = [r for r in RESULTS if (DOCS / r.name / "summary.json").exists()]

@@ -35,8 +35,9 @@ from cyborg_common.config import config_dir
 from stim_tracker.tracker import DEFAULTS as TRACKER_DEFAULTS
 
 from . import figures
-from .batch import Trial, run_headless
+from .execution import run_headless
 from .provenance import commit
+from .trials import Trial
 
 __all__ = ["TARGET_AUTONOMY", "choose", "main"]
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -192,7 +194,9 @@ def position_error(run: RunData, out: Path) -> None:
     plt.close(fig)
 
 
-def sweep(name: str, values: list, by_value: dict, measures: tuple[str, ...], out: Path) -> None:
+def sweep(
+    name: str, values: Sequence[Any], by_value: dict, measures: tuple[str, ...], out: Path
+) -> None:
     """Each measure's mean (with its standard deviation) against the swept parameter's values,
     one line per algorithm."""
     fig, axes = plt.subplots(1, len(measures), figsize=(4 * len(measures), 3.5))

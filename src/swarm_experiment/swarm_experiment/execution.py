@@ -1,0 +1,130 @@
+"""Running a batch's trials: in this process, on a Dask cluster (local or an existing one), or
+through the ``sim_run`` executable over real DDS. Each headless trial is the graph of
+:func:`swarm_experiment.graph.sim_graph` on the headless transport
+(:mod:`swarm_experiment.headless`): the nodes' cores, built from the values the nodes would run
+with, stepped in their order on simulated time."""
+
+from __future__ import annotations
+
+import json
+import logging
+import subprocess
+import time
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+from cyborg_common.ros2_run import command
+
+from .graph import SimExperiment, sim_graph
+from .headless import HeadlessGraph
+from .metrics import RunData, compute_metrics
+from .trials import Trial, with_overrides
+
+__all__ = ["graph_trial", "headless_trial", "run_headless", "run_trial"]
+
+RETRIES = 2  # a trial whose worker fails or is lost runs again at most this often
+NO_WORKER_TIMEOUT = 120.0  # s the cluster may have no worker at all before the batch gives up
+WAIT_POLL = 5.0  # s between looks at the cluster while no trial finishes
+
+
+def run_trial(
+    algorithm: str,
+    seed: int,
+    arena: str = "paper",
+    duration: float = 300.0,
+    cyborgs: int = 20,
+    stop_when_arrived: bool = True,
+    overrides: Sequence[tuple[str, Any]] = (),
+    sensing: str = "mocap",
+) -> RunData:
+    """One headless trial; the record of what happened, for metrics and figures."""
+    exp = SimExperiment(
+        algorithm=algorithm,
+        cyborgs=cyborgs,
+        seed=seed,
+        arena=arena,
+        duration=duration,
+        sensing=sensing,
+    )
+    nodes = with_overrides(sim_graph(exp), overrides)
+    return HeadlessGraph(nodes, algorithm, seed).run(duration, stop_when_arrived)
+
+
+def headless_trial(trial: Trial) -> tuple[dict, RunData | None]:
+    """A trial's metrics (and its record, when it is to be kept): the task a worker runs."""
+    run = run_trial(
+        trial.algorithm,
+        trial.seed,
+        trial.arena,
+        trial.duration,
+        overrides=trial.overrides,
+        sensing=trial.sensing,
+    )
+    return compute_metrics(run), run if trial.keep_run else None
+
+
+def graph_trial(trial: Trial, out: Path) -> tuple[dict, None]:
+    """A trial through the ``sim_run`` executable (real node processes over DDS)."""
+    run_dir = out / "graph" / f"{trial.algorithm}_{trial.seed:03d}"
+    argv = [
+        "--algorithm",
+        trial.algorithm,
+        "--seed",
+        str(trial.seed),
+        "--arena",
+        trial.arena,
+        "--duration",
+        str(trial.duration),
+        "--sensing",
+        trial.sensing,
+        "--out",
+        str(run_dir),
+        "--quiet",
+    ]
+    subprocess.run(command("swarm_experiment", "sim_run", argv), check=True)
+    return json.loads((run_dir / "report" / "metrics.json").read_text()), None
+
+
+def run_headless(
+    trials: Sequence[Trial], jobs: int, scheduler: str | None
+) -> Iterator[tuple[Trial, dict, RunData | None]]:
+    """Each trial with its outcome, as it finishes: on the cluster at ``scheduler``, on a local
+    cluster of ``jobs`` workers, or (``jobs`` 0) in this process. A cluster left without any
+    worker for ``NO_WORKER_TIMEOUT`` s is a RuntimeError, not a wait without end."""
+    if jobs <= 0 and not scheduler:
+        for trial in trials:
+            yield trial, *headless_trial(trial)
+        return
+    from dask.distributed import Client, LocalCluster, wait
+
+    cluster = (
+        None
+        if scheduler
+        else LocalCluster(
+            n_workers=jobs,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+    )
+    with Client(scheduler or cluster) as client:
+        futures = {client.submit(headless_trial, t, retries=RETRIES, pure=False): t for t in trials}
+        pending, seen_worker = set(futures), time.monotonic()
+        while pending:
+            try:
+                done, pending = wait(pending, timeout=WAIT_POLL, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                if client.scheduler_info()["workers"]:
+                    seen_worker = time.monotonic()
+                elif time.monotonic() - seen_worker > NO_WORKER_TIMEOUT:
+                    raise RuntimeError(
+                        f"the Dask cluster has had no worker for {NO_WORKER_TIMEOUT:g} s; "
+                        f"{len(pending)} trials did not run"
+                    ) from None
+                continue
+            for future in done:
+                yield futures[future], *future.result()
+    if cluster is not None:
+        cluster.close()

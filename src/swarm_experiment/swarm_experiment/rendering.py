@@ -1,0 +1,204 @@
+"""A batch's pages and figures: the summary table with the paper comparison, the sweep tables,
+the trials that did not arrive (drawn), and the comparison figures; written again from a
+summary.json when the renderer changes after the trials ran."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from . import figures
+from .arrival import enough_in_area
+from .comparison import comparison_markdown
+from .execution import headless_trial
+from .graph import SimExperiment
+from .metrics import IN_GOAL_AREA, MEASURES, RunData
+from .summary import SHARES, SWEEP_MEASURES, sweep_measures
+from .trials import Trial
+
+__all__ = [
+    "FAILURES",
+    "failures_markdown",
+    "render_again",
+    "summary_markdown",
+    "sweep_markdown",
+    "write_batch_page",
+    "write_comparison_figures",
+    "write_sweep_page",
+]
+
+
+def made_by_lines(summary: dict) -> list[str]:
+    """Which command at which commit made a summary (none for one made before it was kept)."""
+    made_by = summary.get("made_by")
+    if not made_by:
+        return []
+    return [f"Made by `{made_by['command']}` at commit {made_by['commit']}.", ""]
+
+
+def summary_markdown(summary: dict) -> str:
+    """The summary as a markdown table with its figures."""
+    algos = list(summary["algorithms"])
+    arenas = summary.get("arenas", [])
+    where = (
+        f" on each of {len(arenas)} arenas ({arenas[0]} ... {arenas[-1]})"
+        if len(arenas) > 1
+        else ""
+    )
+    lines = [
+        f"# Batch: {summary['trials']} trials per algorithm{where}",
+        "",
+        *made_by_lines(summary),
+        "| metric | " + " | ".join(algos) + " |",
+        "|---|" + "---:|" * len(algos),
+    ]
+    for k in MEASURES:
+        cells = []
+        for a in algos:
+            m, s = summary["algorithms"][a]["mean"].get(k), summary["algorithms"][a]["std"].get(k)
+            cells.append(
+                "n/a" if m is None else (f"{m:.3g} +- {s:.2g}" if s is not None else f"{m:.3g}")
+            )
+        lines.append(f"| {k} | " + " | ".join(cells) + " |")
+    for k in SHARES:  # of the trials
+        cells = [f"{summary['algorithms'][a]['mean'][k]:.0%}" for a in algos]
+        lines.append(f"| {k} (of the trials) | " + " | ".join(cells) + " |")
+    lines += ["", comparison_markdown(summary)]
+    lines += ["![autonomy](autonomy.png)", "", "![entanglements](entanglements.png)", ""]
+    lines += ["![share of the swarm near the goal](arrival.png)", ""]
+    lines += [
+        f"![{a} paths]({a}_paths.png) ![{a} minimum distance]({a}_min_distance.png)"
+        + (
+            f" ![{a} position error]({a}_position_error.png)"
+            if summary["algorithms"][a]["runs"][0].get("sensing") == "onboard"
+            else ""
+        )
+        for a in algos
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def sweep_markdown(summary: dict, measures: tuple[str, ...] = SWEEP_MEASURES) -> str:
+    """One table per swept parameter: each value's mean of the sweep measures, per algorithm."""
+    lines: list[str] = made_by_lines(summary)
+    sweeps = summary["sweeps"]
+    for name, by_value in sweeps.items():
+        algos = list(next(iter(by_value.values())))
+        lines += [
+            f"## Sweep of {name}",
+            "",
+            f"| {name} | " + " | ".join(f"{a} {m}" for a in algos for m in measures) + " |",
+            "|---:|" + "---:|" * (len(algos) * len(measures)),
+        ]
+        for value, summary in by_value.items():
+            cells = [
+                "n/a" if (v := summary[a]["mean"][m]) is None else f"{v:.3g}"
+                for a in algos
+                for m in measures
+            ]
+            lines.append(f"| {value} | " + " | ".join(cells) + " |")
+        lines += ["", f"![sweep of {name}](sweep_{name}.png)", ""]
+    return "\n".join(lines) + "\n"
+
+
+FAILURES = "## Trials that did not arrive"
+
+
+def render_again(out: Path) -> None:
+    """``out``/summary.md written again from its summary.json by today's renderer, when that
+    changed after the batch ran; the section of the trials that did not arrive (drawn from
+    rerun trials) is kept as the batch wrote it."""
+    summary = json.loads((out / "summary.json").read_text())
+    if "sweeps" in summary:
+        markdown = sweep_markdown(summary, sweep_measures(summary["sensing"]))
+    else:
+        page = (out / "summary.md").read_text()
+        kept = page[page.index(FAILURES) :] if FAILURES in page else ""
+        markdown = summary_markdown(summary) + kept
+    (out / "summary.md").write_text(markdown)
+    print(f"summary: {out / 'summary.md'}")
+
+
+def failures_markdown(summary: dict, duration: float, out: Path, drawn: int = 3) -> str:
+    """The trials whose leader never reached the goal region or whose swarm did not end in the
+    goal area, per algorithm, with the paths of the first ``drawn`` of each (rerun here: a seed
+    gives the same trial)."""
+    lines = [FAILURES, ""]
+    for algorithm, data in summary["algorithms"].items():
+        failed = [
+            r
+            for r in data["runs"]
+            if r["leader_time_to_goal_s"] is None or not enough_in_area(r[IN_GOAL_AREA])
+        ]
+        lines.append(f"- {algorithm}: {len(failed)} of {len(data['runs'])}")
+        for r in failed:
+            why = (
+                "the leader never reached the goal region"
+                if r["leader_time_to_goal_s"] is None
+                else f"{r[IN_GOAL_AREA]:.0%} of the swarm in the goal area at the end"
+            )
+            lines.append(f"  - {r['arena']} seed {r['seed']}: {why}")
+        for r in failed[:drawn]:
+            trial = Trial(
+                r["algorithm"], r["seed"], r["arena"], duration, sensing=r["sensing"], keep_run=True
+            )
+            arena = SimExperiment(arena=r["arena"]).loaded_arena
+            name = f"failed_{algorithm}_{r['arena'].replace(':', '')}_s{r['seed']}.png"
+            run = headless_trial(trial)[1]
+            assert run is not None  # keep_run asks for it
+            figures.paths(run, out / name, arena.rocks, (arena.width, arena.height))
+            lines.append(f"  ![{name}]({name})")
+    return "\n".join(lines) + "\n"
+
+
+def write_batch_page(summary: dict, runs: dict[str, RunData], duration: float, out: Path) -> str:
+    """A batch's figures into ``out`` and its page (returned): the summary table, and over
+    several arenas the trials that did not arrive (drawn; ``duration`` s, as they ran)."""
+    for stale in out.glob("failed_*.png"):  # an earlier batch's, into the same directory
+        stale.unlink()
+    arenas = summary["arenas"]
+    write_comparison_figures(summary, runs, arenas[0], out)
+    markdown = summary_markdown(summary)
+    if len(arenas) > 1:
+        markdown += failures_markdown(summary, duration, out)
+    return markdown
+
+
+def write_sweep_page(
+    summary: dict, sweeps: Sequence[tuple[str, Sequence[Any]]], measures: tuple[str, ...], out: Path
+) -> str:
+    """A sweep's figures into ``out`` and its page (returned): one table and figure per swept
+    parameter."""
+    for name, values in sweeps:
+        figures.sweep(name, values, summary["sweeps"][name], measures, out / f"sweep_{name}.png")
+    return sweep_markdown(summary, measures)
+
+
+def write_comparison_figures(
+    summary: dict, runs: dict[str, RunData], arena_name: str, out: Path
+) -> None:
+    """The autonomy bars, the entanglement boxes and each algorithm's first paths."""
+    algos = summary["algorithms"]
+    figures.autonomy_bars(
+        {
+            a: (
+                [r["autonomy_leader"] for r in v["runs"]],
+                [r["autonomy_followers"] for r in v["runs"]],
+            )
+            for a, v in algos.items()
+        },
+        out / "autonomy.png",
+    )
+    figures.entanglement_box(
+        {a: [r["entanglements"] for r in v["runs"]] for a, v in algos.items()},
+        out / "entanglements.png",
+    )
+    figures.arrival_curve({a: v["runs"] for a, v in algos.items()}, out / "arrival.png")
+    arena = SimExperiment(arena=arena_name).loaded_arena
+    for a, run in runs.items():
+        figures.paths(run, out / f"{a}_paths.png", arena.rocks, (arena.width, arena.height))
+        figures.min_distance(run, out / f"{a}_min_distance.png")
+        if run.estimates is not None:
+            figures.position_error(run, out / f"{a}_position_error.png")
