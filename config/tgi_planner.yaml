@@ -18,7 +18,7 @@
       leader_weight: 0.0        # the leader counts as this many followers; 0 means N (19), as in the paper
       k_m: 1.0                  # 1/s, V_des = k_m f_m + k_r f_r
       k_r: 0.01                 # m^2/s; a neighbour at 0.1 m adds 0.1 m/s of repulsion (0 disables)
-      cohesion: paper           # paper | relay (our extension, src/tgi_planner/README.md; the algorithm tgi_relay)
+      cohesion: paper           # paper | relay | gather (our extensions, src/tgi_planner/README.md; the algorithms tgi_relay, tgi_gather)
     boids:                      # Reynolds' rules with the common steering weights
       sensing_range: 1.5        # m, as TGI's r_s, so both see the same neighbours
       separation_range: 0.15    # m, about two body lengths: separation acts on close pairs

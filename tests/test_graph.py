@@ -88,7 +88,7 @@ def test_sim_graph_starts_arena_sim_last_and_gives_every_node_the_swarm_size():
 def test_an_unknown_arena_or_algorithm_is_refused_with_the_choices():
     with pytest.raises(ValueError, match="paper"):
         SimExperiment(arena="no_such_field")
-    with pytest.raises(ValueError, match="tgi, tgi_relay, boids, individual"):
+    with pytest.raises(ValueError, match="tgi, tgi_relay, tgi_gather, boids, individual"):
         SimExperiment(algorithm="magic")
 
 

@@ -10,7 +10,7 @@ import pytest
 from cyborg_common.contract import PlanMode
 from swarm_factory import swarm
 from tgi_planner.neighbourhood import SensingGraph
-from tgi_planner.tgi import TGIFollower, TGIParams
+from tgi_planner.tgi import LeaderAnnouncement, TGIFollower, TGIParams
 
 # 4 sectors of 90 degrees: sector 0 is [0, 90) degrees left of the heading, 1 [90, 180), ...
 P = TGIParams(
@@ -289,6 +289,50 @@ def test_with_the_leaders_marker_lost_relay_uses_its_last_known_position():
     p = f.plan(swarm([(ME, 0.1, 0), (0, 0.6, 0.4, 0.0, False), at(1, 200, 0.5)]))
     assert p.mode is PlanMode.MOVE_TOWARD_CROWD and p.target_cyborg_id == -1
     np.testing.assert_allclose(p.target_position, (0.6, 0.4))
+
+
+# --- cohesion: gather (our extension: the relay and the guide's call at the destination) ---------
+
+GATHER = TGIParams(**{**P.__dict__, "cohesion": "gather"})
+
+
+def announced(target: tuple[float, float]) -> LeaderAnnouncement:
+    """The leader (id 0) has said it steers toward ``target``."""
+    announcement = LeaderAnnouncement(0)
+    announcement.hear(0, PlanMode.GO_TO_GOAL, target)
+    return announcement
+
+
+def test_once_the_leader_is_at_its_point_a_connected_crowd_is_moved_to_it():
+    state = swarm([(0, 2.0, 0.05), *cluster(1.4)])  # 0.6 m off: connected, and m_i > M
+    assert TGIFollower(1, 0, RELAY).plan(state).mode is PlanMode.FREE_MOTION
+    p = TGIFollower(1, 0, GATHER, announcement=announced((2.0, 0.0))).plan(state)
+    assert p.mode is PlanMode.MOVE_TOWARD_CROWD and p.algorithm == "tgi_gather"
+    assert p.target_cyborg_id == 0
+    np.testing.assert_allclose(p.target_position, (2.0, 0.05))
+
+
+def test_before_the_leader_is_at_its_point_gather_is_the_relay():
+    state = swarm([(0, 1.7, 0.0), *cluster(1.4)])  # the leader 0.3 m short of it (r_free 0.2)
+    f = TGIFollower(1, 0, GATHER, announcement=announced((2.0, 0.0)))
+    assert f.plan(state).mode is PlanMode.FREE_MOTION
+    unheard = TGIFollower(1, 0, GATHER)  # nothing announced yet
+    assert unheard.plan(swarm([(0, 2.0, 0.0), *cluster(1.4)])).mode is PlanMode.FREE_MOTION
+
+
+def test_a_follower_with_the_leader_in_its_free_range_stays_free_at_the_point():
+    f = TGIFollower(ME, 0, GATHER, announcement=announced((2.0, 0.0)))
+    assert plan([(ME, 1.9, 0.0), (0, 2.0, 0.0)], follower=f).mode is PlanMode.FREE_MOTION
+
+
+def test_only_the_leaders_steering_plans_announce_a_point():
+    announcement = LeaderAnnouncement(0)
+    announcement.hear(3, PlanMode.GO_TO_GOAL, (1.0, 1.0))  # a follower's (individual control)
+    announcement.hear(0, PlanMode.HOLD, (0.0, 0.0))  # a HOLD without a target
+    announcement.hear(0, PlanMode.GO_TO_GOAL, (math.nan, 1.0))
+    assert announcement.target is None
+    announcement.hear(0, PlanMode.GO_TO_GOAL, (2.0, 1.0))
+    assert announcement.target == (2.0, 1.0)
 
 
 def test_nothing_in_range_holds():

@@ -30,7 +30,7 @@ from mocap_bridge.node import pose_of
 from stim_tracker.node import plan_input
 from swarm_experiment.graph import ARENA_SIM, BRIDGE, SimExperiment, sim_graph
 from swarm_experiment.headless import HeadlessGraph
-from tgi_planner.nodes import plan_to_msg
+from tgi_planner.nodes import announced, plan_to_msg
 
 MINUTE = 60.0  # s
 LEADER_LOSS = "cyborg00@20+6"  # the leader's marker lost at 20 s for 6 s, as in the paper's Exp 2
@@ -66,6 +66,9 @@ class MessageWiring(HeadlessGraph):
     def deliver_pulse(self, pulse):
         return pulse_msg.from_msg(over_the_wire(pulse_msg.fill_msg(Stimulus(), pulse)))
 
+    def deliver_announcement(self, plan, state):
+        return announced(over_the_wire(plan_to_msg(plan, state)))
+
 
 def graph(algorithm: str) -> list:
     nodes = sim_graph(SimExperiment(algorithm=algorithm, seed=3, duration=MINUTE))
@@ -78,7 +81,7 @@ def graph(algorithm: str) -> list:
 
 
 def test_headless_and_message_wiring_decide_identical_pulses_for_a_minute():
-    for algorithm in ("tgi", "boids"):
+    for algorithm in ("tgi", "boids", "tgi_gather"):
         headless = HeadlessGraph(graph(algorithm), algorithm, 3)
         wired = MessageWiring(graph(algorithm), algorithm, 3)
         headless.run(MINUTE, stop_when_arrived=False)

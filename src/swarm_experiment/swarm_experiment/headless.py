@@ -47,8 +47,9 @@ from cyborg_common.swarm_state import SwarmArrays
 from mocap_bridge.estimator import estimator_from_values
 from onboard_localiser.localiser import localiser_from_values
 from stim_tracker.tracker import PlanInput, tracker_from_values
-from tgi_planner.factory import PlanningRound, build_followers, build_leader
+from tgi_planner.factory import ANNOUNCING, PlanningRound, build_followers, build_leader
 from tgi_planner.plan import Plan
+from tgi_planner.tgi import LeaderAnnouncement
 
 from .arrival import arrived
 from .graph import (
@@ -176,8 +177,13 @@ class HeadlessGraph:
         self.leader_round = PlanningRound(
             [build_leader(self.swarm.leader_id, lv)], 1.0 / lv["control_rate"]
         )
+        # gather: the followers hear the leader's plans, a round late as over DDS (the leader's
+        # plan on a state comes after the followers have planned on it)
+        self.announcement = (
+            LeaderAnnouncement(self.swarm.leader_id) if fv["algorithm"] in ANNOUNCING else None
+        )
         self.follower_round = PlanningRound(
-            build_followers(fv, self.swarm), 1.0 / fv["control_rate"]
+            build_followers(fv, self.swarm, self.announcement), 1.0 / fv["control_rate"]
         )
         self.goal = goal_of(spec[LEADER])
 
@@ -250,8 +256,10 @@ class HeadlessGraph:
         self.state = state
         self.state_received = t
         decided = False
+        heard: list[Plan] = []
         for planning in (self.leader_round, self.follower_round):
             for plan in planning.plan(self.state):
+                heard.append(plan)
                 self.tracker.update_plan(self.deliver_plan(plan, self.state, t))
                 pulse = self.tracker.decide(plan.cyborg_id, self.state, self.state_received, t)
                 if pulse is not None:
@@ -261,6 +269,9 @@ class HeadlessGraph:
         if decided:
             self.driver.send_pending(t)
             self._record_applied(t)
+        if self.announcement is not None:
+            for plan in heard:
+                self.announcement.hear(*self.deliver_announcement(plan, self.state))
 
     def _record_applied(self, t: float) -> None:
         """What /radio/applied carries: the pulses the base station acknowledged, at the time the
@@ -286,6 +297,13 @@ class HeadlessGraph:
         return PlanInput(
             plan.cyborg_id, int(plan.mode), plan.message_orientation, plan.message_target, received
         )
+
+    def deliver_announcement(
+        self, plan: Plan, state: SwarmArrays
+    ) -> tuple[int, int, tuple[float, float]]:
+        """A plan on ``state`` as the followers hear it (gather): its cyborg, mode and target
+        (m)."""
+        return plan.cyborg_id, int(plan.mode), plan.message_target
 
     def deliver_pulse(self, pulse: Pulse) -> Pulse:
         """A tracker's pulse as the radio receives it."""

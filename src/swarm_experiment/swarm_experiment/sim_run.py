@@ -88,7 +88,9 @@ def free_udp_ports(count: int) -> list[int]:
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(prog="sim_run", description=__doc__.split("\n\n")[0])
     ap.add_argument(
-        "--algorithm", default="tgi", help="tgi, tgi_relay, boids or individual (default tgi)"
+        "--algorithm",
+        default="tgi",
+        help="tgi, tgi_relay, tgi_gather, boids or individual (default tgi)",
     )
     ap.add_argument("--cyborgs", type=int, default=20)
     ap.add_argument(

@@ -17,11 +17,14 @@ from .conventional import GoalParams, GoalPlanner
 from .neighbourhood import SensingGraph
 from .plan import Plan
 from .tgi import ALGORITHM as TGI
-from .tgi import COHESION, TGIFollower, TGIParams
+from .tgi import COHESION, LeaderAnnouncement, TGIFollower, TGIParams
 
 TGI_RULES = {name: rule for rule, name in COHESION.items()}
 """TGI's algorithm names and the ``tgi.cohesion`` rule each names: ``tgi`` plans with the
-configured rule (the paper's by default), ``tgi_relay`` with ``relay`` (our extension)."""
+configured rule (the paper's by default), ``tgi_relay`` with ``relay`` and ``tgi_gather`` with
+``gather`` (our extensions)."""
+ANNOUNCING = frozenset({"tgi_gather"})
+"""Algorithms whose followers hear the leader's announcement (its plans on /swarm/plans)."""
 ALGORITHMS = (*TGI_RULES, "boids", "individual")
 """Follower algorithms."""
 CONFIG = LEADER_DEFAULTS.file  # the planners' config/ file
@@ -47,9 +50,10 @@ def build_follower(
     swarm: SwarmDefinition,
     v: dict[str, Any],
     sensing_graph: SensingGraph | None = None,
+    announcement: LeaderAnnouncement | None = None,
 ) -> Planner:
     """The pure planner for one follower from declared parameter values (TGI followers planned
-    together may share a ``sensing_graph``)."""
+    together may share a ``sensing_graph`` and the leader's ``announcement``)."""
     try:
         if algorithm in TGI_RULES:
             # the paper counts the leader as N followers: tgi.leader_weight 0 says so
@@ -62,6 +66,7 @@ def build_follower(
                 swarm.leader_id,
                 from_values(TGIParams, values, dt=_dt(v)),
                 sensing_graph,
+                announcement,
             )
         if algorithm == "boids":
             return BoidsFollower(cyborg_id, swarm.leader_id, from_values(BoidsParams, v, dt=_dt(v)))
@@ -90,11 +95,14 @@ def parse_followers(text: str, swarm: SwarmDefinition) -> list[int]:
     return ids
 
 
-def build_followers(v: dict[str, Any], swarm: SwarmDefinition) -> list[Planner]:
-    """The planners of the followers ``v["followers"]`` names, all with the values ``v``."""
+def build_followers(
+    v: dict[str, Any], swarm: SwarmDefinition, announcement: LeaderAnnouncement | None = None
+) -> list[Planner]:
+    """The planners of the followers ``v["followers"]`` names, all with the values ``v`` and
+    one sensing graph and leader's ``announcement`` between them."""
     shared = SensingGraph(v["tgi.sensing_range"]) if v["algorithm"] in TGI_RULES else None
     return [
-        build_follower(v["algorithm"], i, swarm, v, shared)
+        build_follower(v["algorithm"], i, swarm, v, shared, announcement)
         for i in parse_followers(v["followers"], swarm)
     ]
 

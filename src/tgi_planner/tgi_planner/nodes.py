@@ -41,6 +41,7 @@ from .boids import BoidsParams
 from .conventional import GoalParams, GoalPlanner
 from .factory import (
     ALGORITHMS,
+    ANNOUNCING,
     FOLLOWER_DEFAULTS,
     HOST_DEFAULTS,
     LEADER_DEFAULTS,
@@ -52,7 +53,7 @@ from .factory import (
     build_leader,
 )
 from .plan import Plan
-from .tgi import TGIParams
+from .tgi import LeaderAnnouncement, TGIParams
 
 ALGORITHM_SPEC = ParamSpec(
     "algorithm", f"follower algorithm: {', '.join(ALGORITHMS)}", one_of(*ALGORITHMS)
@@ -145,6 +146,26 @@ class StateFeed:
             self.publisher.publish(plan_to_msg(plan, state))
 
 
+def announced(msg: MotionPlan) -> tuple[int, int, tuple[float, float]]:
+    """What a follower hears of a plan on /swarm/plans (gather): its cyborg, mode and target
+    (m)."""
+    return msg.cyborg_id, msg.mode, (msg.target_position.x, msg.target_position.y)
+
+
+def hear_leader(node: Node, leader_id: int) -> LeaderAnnouncement:
+    """The leader's announcement (``cohesion: gather``), kept from its plans on /swarm/plans."""
+    announcement = LeaderAnnouncement(leader_id)
+    node.create_subscription(
+        MotionPlan, PLANS, lambda msg: announcement.hear(*announced(msg)), RELIABLE
+    )
+    return announcement
+
+
+def announcement_for(node: Node, algorithm: str, leader_id: int) -> LeaderAnnouncement | None:
+    """The leader's announcement when ``algorithm``'s followers hear it (ANNOUNCING), else None."""
+    return hear_leader(node, leader_id) if algorithm in ANNOUNCING else None
+
+
 def declare_follower(node: Node, defaults: dict) -> dict:
     """Declare the follower parameters (algorithm, control rate, the algorithm's own) on ``node``;
     their values."""
@@ -163,7 +184,9 @@ def configure_follower(node: Node) -> tuple[Planner, float]:
             f"{swarm.follower_ids[-1]}, not the leader {swarm.leader_id}), got {cyborg_id}"
         )
     v = declare_follower(node, FOLLOWER_DEFAULTS.load())
-    return build_follower(v["algorithm"], cyborg_id, swarm, v), v["control_rate"]
+    announcement = announcement_for(node, v["algorithm"], swarm.leader_id)
+    planner = build_follower(v["algorithm"], cyborg_id, swarm, v, announcement=announcement)
+    return planner, v["control_rate"]
 
 
 class SwarmPlannersNode(Node):
@@ -174,7 +197,9 @@ class SwarmPlannersNode(Node):
         swarm = declare_swarm(self)
         defaults = HOST_DEFAULTS.load()
         v = declare_parameters(self, (FOLLOWERS_SPEC,), defaults) | declare_follower(self, defaults)
-        planners = build_followers(v, swarm)
+        planners = build_followers(
+            v, swarm, announcement_for(self, v["algorithm"], swarm.leader_id)
+        )
         publisher = self.create_publisher(MotionPlan, PLANS, RELIABLE)
         self.feed = StateFeed(self, planners, publisher, v["control_rate"])
         self.get_logger().info(f"planning {len(planners)} followers ({v['algorithm']})")

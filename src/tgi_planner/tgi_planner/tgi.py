@@ -40,6 +40,12 @@ connected to the leader through the sensing graph (the leader within its sensing
 neighbour within it that is connected). One that is not, while the leader is tracked, is moved
 toward where the leader was when its group was last connected, as the lost-leader rule moves
 it; once within r_free of that point the paper's rule applies again.
+
+A second extension, ``tgi.cohesion: gather`` (the algorithm ``tgi_gather``), is the relay plus
+the guide's call at the destination: once the leader is within r_free of the point it announces
+(its plan's target, the goal: :class:`LeaderAnnouncement`), a connected follower keeps free
+motion only with the leader in its free range, and one farther than r_free from the leader is
+moved toward it (target cyborg: the leader).
 """
 
 from __future__ import annotations
@@ -66,7 +72,7 @@ from .neighbourhood import MIN_TERM_DISTANCE, TWO_PI, Neighbourhood, SensingGrap
 from .plan import Plan, steer
 
 ALGORITHM = "tgi"
-COHESION = {"paper": ALGORITHM, "relay": "tgi_relay"}
+COHESION = {"paper": ALGORITHM, "relay": "tgi_relay", "gather": "tgi_gather"}
 """Each ``tgi.cohesion`` rule and the algorithm name its plans carry."""
 
 
@@ -89,7 +95,8 @@ class TGIParams:
     k_r: float = param("m^2/s, weight k_r of the repulsion f_r (0 disables it)", FINITE)
     cohesion: str = param(
         "paper: the paper's rule; relay (our extension): free motion only while connected to "
-        "the leader through the sensing graph",
+        "the leader through the sensing graph; gather: relay, and once the leader is at the "
+        "point it announces, free motion only within r_free of the leader",
         one_of(*COHESION),
     )
     dt: float = field(kw_only=True)  # s, q_des = q_i + V_des dt: one control period
@@ -149,9 +156,28 @@ def repulsion(neighbours: Neighbourhood) -> np.ndarray:
     return -np.sum(neighbours.offsets / (d**2)[:, None], axis=0)
 
 
+class LeaderAnnouncement:
+    """What the leader tells its swarm each round under ``cohesion: gather`` (its one message
+    beyond the relay's): the point its plan steers it toward (m, the goal), as heard from its
+    latest plan; None until it has said. Followers planned in one process share one."""
+
+    def __init__(self, leader_id: int):
+        self.leader_id = leader_id
+        self.target: tuple[float, float] | None = None
+
+    def hear(self, cyborg_id: int, mode: int, target: tuple[float, float]) -> None:
+        """A plan of ``cyborg_id`` in ``mode`` toward ``target`` (m): kept if it is the leader
+        steering to its goal (GO_TO_GOAL) toward a finite point; any other plan says nothing
+        (a HOLD's target may be none, which a message carries as the origin)."""
+        leader_steering = cyborg_id == self.leader_id and mode == PlanMode.GO_TO_GOAL
+        if leader_steering and all(map(math.isfinite, target)):
+            self.target = (float(target[0]), float(target[1]))
+
+
 class TGIFollower:
     """The TGI planner of one follower; keeps only where it last saw the leader. Followers
-    planned in one process may share their ``sensing_graph`` (relay: one flood per state)."""
+    planned in one process may share their ``sensing_graph`` (relay: one flood per state) and
+    the leader's ``announcement`` (gather)."""
 
     def __init__(
         self,
@@ -159,6 +185,7 @@ class TGIFollower:
         leader_id: int,
         params: TGIParams,
         sensing_graph: SensingGraph | None = None,
+        announcement: LeaderAnnouncement | None = None,
     ):
         self.cyborg_id = cyborg_id
         self.leader_id = leader_id
@@ -170,6 +197,7 @@ class TGIFollower:
         self.last_connected_leader: tuple[float, float] | None = None
         self.algorithm = COHESION[params.cohesion]
         self.sensing_graph = sensing_graph or SensingGraph(params.sensing_range)
+        self.announcement = announcement or LeaderAnnouncement(leader_id)
 
     def plan(self, state: SwarmArrays) -> Plan:
         """This follower's plan on ``state``: free motion, move toward the crowd, or hold."""
@@ -182,10 +210,14 @@ class TGIFollower:
         self._remember_leader(state, q_i)
 
         m_i = weighted_count(n_i.within(p.free_range), p.leader_weight)
-        if p.cohesion == "relay":
+        if p.cohesion != "paper":  # relay, and gather, which builds on it
             rejoin = self._rejoin(state, i, q_i)
             if rejoin is not None:
                 return self._toward(q_i, rejoin, n_i, m_i, sector=-1, target_id=-1)
+        if p.cohesion == "gather":
+            guide = self._gather(state, i, q_i)
+            if guide is not None:
+                return self._toward(q_i, guide, n_i, m_i, sector=-1, target_id=self.leader_id)
         if m_i > p.free_threshold:
             return Plan(
                 self.cyborg_id, PlanMode.FREE_MOTION, self.algorithm, weighted_neighbour_count=m_i
@@ -252,6 +284,22 @@ class TGIFollower:
             return None
         target = np.asarray(self.last_connected_leader)
         return target if np.hypot(*(target - q_i)) > self.params.free_range else None
+
+    def _gather(self, state: SwarmArrays, i: int, q_i: np.ndarray) -> np.ndarray | None:
+        """gather: the leader's position (m) to be moved toward, once the leader is within
+        r_free of the point it announced and this follower, connected to it, is farther than
+        r_free from it; else None (the rules before apply)."""
+        li = state.index_of(self.leader_id)
+        target = self.announcement.target
+        if li is None or not state.tracked[li] or target is None:
+            return None
+        q_l = state.positions[li]
+        r_free = self.params.free_range
+        at_target = np.hypot(*(q_l - np.asarray(target))) <= r_free
+        groups = self.sensing_graph.groups(state)
+        if at_target and groups[i] == groups[li] and np.hypot(*(q_l - q_i)) > r_free:
+            return q_l
+        return None
 
     def _leader_untracked(self, state: SwarmArrays) -> bool:
         li = state.index_of(self.leader_id)
