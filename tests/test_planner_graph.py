@@ -172,3 +172,51 @@ def test_leader_takes_a_new_goal_from_the_topic(graph, probe):
         )
 
     wait_until(heading_north, 30, "a leader plan toward the new goal", poll=0.05)
+
+
+def test_gather_followers_are_called_to_the_leader_once_its_plans_say_it_is_there(graph, probe):
+    plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
+    pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
+    # the leader at its goal (2, 1), seven followers resting 0.7 m off it (m_i > M), connected
+    crowd = [(k, 1.35 + 0.02 * (k % 3), 1.0 + 0.02 * (k // 3), 0.0) for k in range(1, 8)]
+    state = [(0, 2.05, 1.0, 0.0), *crowd]  # 5 cm off its goal point: steered, not holding
+    graph.run(
+        "tgi_planner",
+        "swarm_planners",
+        "--ros-args",
+        "-p",
+        "algorithm:=tgi_gather",
+        "-p",
+        "swarm.size:=8",
+    )
+    probe.wait_for_subscribers("/swarm/state", timeout=60)
+    stamp = [100.0]
+
+    def publish_until(done) -> bool:
+        stamp[0] += 0.05
+        pub.publish(fill_msg(SwarmState(), swarm(state, stamp=stamp[0])))
+        return done()
+
+    def follower_plans() -> list[MotionPlan]:
+        return [p for p in list(plans) if p.cyborg_id == 1]
+
+    # nothing announced yet: the relay's rule, free motion in the connected crowd
+    wait_until(lambda: publish_until(lambda: len(follower_plans()) >= 3), 60, "plans", poll=0.05)
+    assert {p.mode for p in follower_plans()} == {MotionPlan.MODE_FREE_MOTION}
+    graph.run(
+        "tgi_planner",
+        "leader_planner",
+        "--ros-args",
+        "-p",
+        "goal.position:=[2.0, 1.0]",
+        "-p",
+        "swarm.size:=8",
+    ).wait_for_output("leading to", 60)
+
+    def called() -> bool:
+        return any(
+            p.mode == MotionPlan.MODE_MOVE_TOWARD_CROWD and p.target_cyborg_id == 0
+            for p in follower_plans()
+        )
+
+    wait_until(lambda: publish_until(called), 60, "the crowd called to the leader", poll=0.05)
