@@ -70,6 +70,17 @@ RESULTS = (
         "--out docs/cohesion_arenas",
     ),
     Result(
+        "gather",
+        "Beyond the paper: TGI with the gather rule, on the paper arena",
+        "scripts/batch.sh --trials 10 --algorithms tgi,tgi_relay,tgi_gather --out docs/gather",
+    ),
+    Result(
+        "gather_arenas",
+        "Beyond the paper: the gather rule across generated arenas",
+        "scripts/batch.sh --trials 3 --algorithms tgi_gather --arenas random:1-20 "
+        "--out docs/gather_arenas",
+    ),
+    Result(
         "onboard",
         "Onboard sensing: the paper's proposed IMU + UWB",
         "scripts/batch.sh --trials 10 --algorithms tgi --sensing mocap,onboard --out docs/onboard",
