@@ -11,17 +11,13 @@ import errno
 import json
 import resource
 import shutil
-import struct
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 import yaml
-from mcap.exceptions import EndOfFile
 from mcap.reader import make_reader
-from mcap.records import Message
-from mcap.stream_reader import StreamReader
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -31,6 +27,7 @@ from rosbags.interfaces import (
     QosTime,
 )
 
+from mcap_reading import complete_messages
 from swarm_bag.bag import Bag, BagError
 from swarm_bag.info import main as info_main
 from swarm_bag.types import typestore
@@ -81,18 +78,6 @@ def read_with_mcap(path: Path) -> list[tuple[str, int, bytes]]:
             (c.topic, m.log_time, m.data)
             for _, c, m in make_reader(f).iter_messages(log_time_order=True)
         ]
-
-
-def complete_messages(path: Path) -> int:
-    """Messages in the complete records of a possibly unfinished MCAP (Foxglove's stream reader)."""
-    count = 0
-    with path.open("rb") as f:
-        try:
-            for record in StreamReader(f, emit_chunks=False).records:
-                count += isinstance(record, Message)
-        except (EndOfFile, struct.error):
-            pass  # the unfinished tail (cut inside a record's length field: struct.error)
-    return count
 
 
 def test_a_split_bag_lists_every_file_and_each_file_stands_alone(tmp_path):

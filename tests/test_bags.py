@@ -16,11 +16,11 @@ import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
-from test_bag_files import complete_messages
 
 from cyborg_common.qos import RELIABLE
 from cyborg_msgs.msg import SwarmState
 from graph_harness import ROS2_RUN, wait_until
+from mcap_reading import complete_messages
 from swarm_bag.bag import Bag
 from swarm_bag.types import typestore
 

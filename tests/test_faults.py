@@ -13,7 +13,6 @@ import time
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
-from test_radio_graph import UdpBaseStation, stimulus
 
 from cyborg_common.heartbeat import HEARTBEAT, status_name
 from cyborg_common.qos import RELIABLE
@@ -24,6 +23,7 @@ from graph_harness import wait_until
 from mocap_feed import MocapFeed, N
 from swarm_experiment.graph import LEADER, PLANNERS, TRACKER, SimExperiment, node, sim_graph
 from swarm_experiment.sim_run import free_udp_ports
+from udp_peer import UdpBaseStation, stimulus
 
 pytestmark = pytest.mark.graph
 DAY = 86400.0  # s

@@ -5,87 +5,20 @@ right, 10 V leaves as 2.5 V, e-stop within a tick, watchdog, foreign datagrams d
 from __future__ import annotations
 
 import socket
-import threading
 import time
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import SetBool
 
-from backpack_radio.protocol import (
-    Ack,
-    Frame,
-    FrameDecoder,
-    StimState,
-    StimulusBatch,
-    StopAll,
-    Telemetry,
-    encode,
-)
+from backpack_radio.protocol import Ack, Frame, StimulusBatch, encode
 from cyborg_common.qos import RELIABLE
 from cyborg_msgs.msg import BackpackStatus, Stimulus
 from graph_harness import wait_until
 from swarm_experiment.sim_run import free_udp_port
+from udp_peer import UdpBaseStation, stimulus
 
 pytestmark = pytest.mark.graph
-
-
-class UdpBaseStation:
-    """Acks every frame and reports telemetry for every backpack, like arena_sim's base station."""
-
-    def __init__(self) -> None:
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind(("127.0.0.1", 0))
-        self.sock.settimeout(0.05)
-        self.port = self.sock.getsockname()[1]
-        self.frames: list[tuple[float, Frame]] = []
-        self.acking = True  # False: a radio outage, frames arrive and nothing answers
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._serve, daemon=True)
-        self._thread.start()
-
-    def _serve(self) -> None:
-        decoder = FrameDecoder()
-        while not self._stop.is_set():
-            try:
-                data, peer = self.sock.recvfrom(65535)
-            except socket.timeout:
-                continue
-            for f in decoder.feed(data):
-                self.frames.append((time.monotonic(), f))
-                if not self.acking:
-                    continue
-                reply = encode(Frame(0, Ack(f.sequence)))
-                reply += b"".join(
-                    encode(Frame(0, Telemetry(i, 3800, 255, f.sequence, StimState.IDLE)))
-                    for i in range(20)
-                )
-                self.sock.sendto(reply, peer)
-
-    def commands(self):
-        return [
-            c for _, f in self.frames if isinstance(f.body, StimulusBatch) for c in f.body.commands
-        ]
-
-    def stops_after(self, t: float) -> list[float]:
-        return [ts for ts, f in self.frames if isinstance(f.body, StopAll) and ts >= t]
-
-    def close(self) -> None:
-        self._stop.set()
-        self._thread.join()
-        self.sock.close()
-
-
-def stimulus(cid: int, amplitude: float, kind: int = Stimulus.KIND_LEFT) -> Stimulus:
-    return Stimulus(
-        cyborg_id=cid,
-        kind=kind,
-        amplitude=amplitude,
-        duration=0.5,
-        pulse_frequency=50.0,
-        heading_error=0.7,
-        speed=0.01,
-    )
 
 
 def test_radio_node_over_udp(graph, probe):
