@@ -1,6 +1,6 @@
 """Wall time of headless trials (the batch's transport), 20 cyborgs on the paper arena.
 
-Each trial is ``swarm_experiment.batch.run_trial`` for the full duration (no early stop on
+Each trial is ``swarm_experiment.execution.run_trial`` for the full duration (no early stop on
 arrival), so every trial does the same amount of work; one process, no pool.
 
     python benchmarks/bench_headless.py [--algorithms tgi,boids,individual] [--duration 300]
@@ -13,7 +13,7 @@ import argparse
 import json
 import time
 
-from swarm_experiment.batch import run_trial
+from swarm_experiment.execution import run_trial
 
 
 def main() -> None:
