@@ -9,6 +9,7 @@ import pytest
 
 from cyborg_common.contract import PlanMode
 from swarm_factory import swarm
+from tgi_planner.factory import hears_leader
 from tgi_planner.neighbourhood import SensingGraph
 from tgi_planner.tgi import LeaderAnnouncement, TGIFollower, TGIParams
 
@@ -368,3 +369,10 @@ def test_untracked_or_absent_follower_holds():
 def test_invalid_parameters_are_refused(change, message):
     with pytest.raises(ValueError, match=message):
         TGIParams(**{**P.__dict__, **change})
+
+
+def test_the_gather_rule_hears_the_leader_however_it_was_chosen():
+    assert hears_leader({"algorithm": "tgi_gather", "tgi.cohesion": "paper"})
+    assert hears_leader({"algorithm": "tgi", "tgi.cohesion": "gather"})  # configured, not named
+    assert not hears_leader({"algorithm": "tgi_relay", "tgi.cohesion": "gather"})
+    assert not hears_leader({"algorithm": "boids"})

@@ -47,7 +47,7 @@ from cyborg_common.swarm_state import SwarmArrays
 from mocap_bridge.estimator import estimator_from_values
 from onboard_localiser.localiser import localiser_from_values
 from stim_tracker.tracker import PlanInput, tracker_from_values
-from tgi_planner.factory import ANNOUNCING, PlanningRound, build_followers, build_leader
+from tgi_planner.factory import PlanningRound, build_followers, build_leader, hears_leader
 from tgi_planner.plan import Plan
 from tgi_planner.tgi import LeaderAnnouncement
 
@@ -179,9 +179,7 @@ class HeadlessGraph:
         )
         # gather: the followers hear the leader's plans, a round late as over DDS (the leader's
         # plan on a state comes after the followers have planned on it)
-        self.announcement = (
-            LeaderAnnouncement(self.swarm.leader_id) if fv["algorithm"] in ANNOUNCING else None
-        )
+        self.announcement = LeaderAnnouncement(self.swarm.leader_id) if hears_leader(fv) else None
         self.follower_round = PlanningRound(
             build_followers(fv, self.swarm, self.announcement), 1.0 / fv["control_rate"]
         )

@@ -23,8 +23,24 @@ TGI_RULES = {name: rule for rule, name in COHESION.items()}
 """TGI's algorithm names and the ``tgi.cohesion`` rule each names: ``tgi`` plans with the
 configured rule (the paper's by default), ``tgi_relay`` with ``relay`` and ``tgi_gather`` with
 ``gather`` (our extensions)."""
-ANNOUNCING = frozenset({"tgi_gather"})
-"""Algorithms whose followers hear the leader's announcement (its plans on /swarm/plans)."""
+
+
+def cohesion_of(v: dict[str, Any]) -> str | None:
+    """The ``tgi.cohesion`` rule followers with the values ``v`` plan by: an extension's
+    algorithm name turns its rule on, ``tgi`` plans by the configured one; None for a follower
+    that is no TGI follower."""
+    algorithm = v["algorithm"]
+    if algorithm not in TGI_RULES:
+        return None
+    return TGI_RULES[algorithm] if algorithm != TGI else v["tgi.cohesion"]
+
+
+def hears_leader(v: dict[str, Any]) -> bool:
+    """Whether followers with the values ``v`` hear the leader's announcement (its plans on
+    /swarm/plans): under the gather rule, however it was chosen."""
+    return cohesion_of(v) == "gather"
+
+
 ALGORITHMS = (*TGI_RULES, "boids", "individual")
 """Follower algorithms."""
 CONFIG = LEADER_DEFAULTS.file  # the planners' config/ file
@@ -58,9 +74,8 @@ def build_follower(
         if algorithm in TGI_RULES:
             # the paper counts the leader as N followers: tgi.leader_weight 0 says so
             weight = v["tgi.leader_weight"] or float(len(swarm.follower_ids))
-            values = {**v, "tgi.leader_weight": weight}
-            if algorithm != TGI:  # an extension's name turns its rule on
-                values["tgi.cohesion"] = TGI_RULES[algorithm]
+            values = {**v, "algorithm": algorithm, "tgi.leader_weight": weight}
+            values["tgi.cohesion"] = cohesion_of(values)
             return TGIFollower(
                 cyborg_id,
                 swarm.leader_id,

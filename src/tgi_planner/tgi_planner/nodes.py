@@ -41,7 +41,6 @@ from .boids import BoidsParams
 from .conventional import GoalParams, GoalPlanner
 from .factory import (
     ALGORITHMS,
-    ANNOUNCING,
     FOLLOWER_DEFAULTS,
     HOST_DEFAULTS,
     LEADER_DEFAULTS,
@@ -51,6 +50,7 @@ from .factory import (
     build_follower,
     build_followers,
     build_leader,
+    hears_leader,
 )
 from .plan import Plan
 from .tgi import LeaderAnnouncement, TGIParams
@@ -161,9 +161,9 @@ def hear_leader(node: Node, leader_id: int) -> LeaderAnnouncement:
     return announcement
 
 
-def announcement_for(node: Node, algorithm: str, leader_id: int) -> LeaderAnnouncement | None:
-    """The leader's announcement when ``algorithm``'s followers hear it (ANNOUNCING), else None."""
-    return hear_leader(node, leader_id) if algorithm in ANNOUNCING else None
+def announcement_for(node: Node, v: dict, leader_id: int) -> LeaderAnnouncement | None:
+    """The leader's announcement when followers with the values ``v`` hear it, else None."""
+    return hear_leader(node, leader_id) if hears_leader(v) else None
 
 
 def declare_follower(node: Node, defaults: dict) -> dict:
@@ -184,7 +184,7 @@ def configure_follower(node: Node) -> tuple[Planner, float]:
             f"{swarm.follower_ids[-1]}, not the leader {swarm.leader_id}), got {cyborg_id}"
         )
     v = declare_follower(node, FOLLOWER_DEFAULTS.load())
-    announcement = announcement_for(node, v["algorithm"], swarm.leader_id)
+    announcement = announcement_for(node, v, swarm.leader_id)
     planner = build_follower(v["algorithm"], cyborg_id, swarm, v, announcement=announcement)
     return planner, v["control_rate"]
 
@@ -197,9 +197,7 @@ class SwarmPlannersNode(Node):
         swarm = declare_swarm(self)
         defaults = HOST_DEFAULTS.load()
         v = declare_parameters(self, (FOLLOWERS_SPEC,), defaults) | declare_follower(self, defaults)
-        planners = build_followers(
-            v, swarm, announcement_for(self, v["algorithm"], swarm.leader_id)
-        )
+        planners = build_followers(v, swarm, announcement_for(self, v, swarm.leader_id))
         publisher = self.create_publisher(MotionPlan, PLANS, RELIABLE)
         self.feed = StateFeed(self, planners, publisher, v["control_rate"])
         self.get_logger().info(f"planning {len(planners)} followers ({v['algorithm']})")
