@@ -14,7 +14,7 @@ from cyborg_common.swarm import SwarmDefinition
 from swarm_factory import swarm
 from tgi_planner.boids import BoidsFollower, BoidsParams
 from tgi_planner.conventional import GoalParams, GoalPlanner
-from tgi_planner.factory import FOLLOWER_DEFAULTS, build_follower, build_leader
+from tgi_planner.factory import FOLLOWER_DEFAULTS, OneByOne, build_followers, build_leader
 
 G = GoalParams(
     goal_radius=0.3,
@@ -252,10 +252,12 @@ def test_individual_control_always_steers_at_the_goal():
 
 def test_individual_control_is_the_leaders_conventional_controller_with_its_parameters():
     v = {**FOLLOWER_DEFAULTS.load(), "algorithm": "individual"}
-    follower = build_follower("individual", 5, SwarmDefinition(size=20), v)
+    followers = build_followers("individual", [5], SwarmDefinition(size=20), v)
     leader = build_leader(0, LEADER_DEFAULTS.load())
+    assert isinstance(followers, OneByOne)
+    (follower,) = followers.planners
     assert isinstance(follower, GoalPlanner) and follower.params == leader.params
-    assert follower.plan(swarm([(5, 1.0, 1.0)])).algorithm == "individual"
+    assert followers.plan(swarm([(5, 1.0, 1.0)]))[0].algorithm == "individual"
 
 
 def test_the_defaults_are_the_paper_profile_never_holding_at_the_goal():

@@ -15,7 +15,7 @@ from cyborg_common.swarm_state import fill_msg
 from cyborg_msgs.msg import MotionPlan, SwarmState
 from graph_harness import wait_until
 from swarm_factory import swarm
-from tgi_planner.factory import build_follower, build_leader
+from tgi_planner.factory import build_followers, build_leader
 
 pytestmark = pytest.mark.graph
 
@@ -71,13 +71,12 @@ def test_planner_processes_publish_the_core_plans(graph, probe):
         state = scene(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
         if msg.cyborg_id == 0:
             v = defaults("leader_planner")
-            core = build_leader(0, v)
+            expected = build_leader(0, v).plan(state)
         else:
             v = defaults("follower_planner" if msg.cyborg_id == 3 else "swarm_planners")
             if msg.cyborg_id != 3:
                 v["tgi.free_threshold"] = 4  # the override given to swarm_planners
-            core = build_follower("tgi", msg.cyborg_id, swarm_def, v)
-        expected = core.plan(state)
+            (expected,) = build_followers("tgi", [msg.cyborg_id], swarm_def, v).plan(state)
         assert msg.mode == expected.mode, msg.cyborg_id
         assert msg.algorithm == expected.algorithm
         assert (

@@ -12,7 +12,7 @@ from cyborg_common.contract import STEERED_MODES
 from cyborg_common.swarm_state import SwarmArrays
 from tgi_planner.boids import BoidsFollower, BoidsParams
 from tgi_planner.neighbourhood import TWO_PI
-from tgi_planner.tgi import TGIFollower, TGIParams
+from tgi_planner.tgi import TGIFollowers, TGIParams
 
 P = TGIParams(
     sensing_range=1.0,
@@ -61,10 +61,11 @@ def build(data) -> SwarmArrays:
 @given(swarms)
 def test_desired_orientation_is_unit_or_absent_and_targets_are_sensed(data):
     s = build(data)
-    for algorithm in ("tgi", "boids"):
-        for cid in range(1, len(s)):
-            f = TGIFollower(cid, 0, P) if algorithm == "tgi" else BoidsFollower(cid, 0, B)
-            plan = f.plan(s)
+    followers = range(1, len(s))
+    tgi = TGIFollowers(list(followers), 0, P).plan(s)
+    boids = [BoidsFollower(cid, 0, B).plan(s) for cid in followers]
+    for plans in (tgi, boids):
+        for cid, plan in zip(followers, plans):
             if plan.mode in STEERED_MODES:
                 assert math.isclose(math.hypot(*plan.desired_orientation), 1.0, rel_tol=1e-9)
                 assert np.all(np.isfinite(plan.desired_position))
@@ -109,9 +110,11 @@ def test_rotating_and_translating_the_swarm_rotates_the_plan(data, angle, dx, dy
     s = build(data)
     moved = rotate(s, angle, np.array([dx, dy]))
     c, si = math.cos(angle), math.sin(angle)
-    for cid in range(1, len(s)):
+    followers = list(range(1, len(s)))
+    for cid in followers:
         assume(generic(s, cid))
-        a, b = TGIFollower(cid, 0, P).plan(s), TGIFollower(cid, 0, P).plan(moved)
+    before, after = (TGIFollowers(followers, 0, P).plan(state) for state in (s, moved))
+    for a, b in zip(before, after):
         assert (a.mode, a.target_sector, a.target_cyborg_id) == (
             b.mode,
             b.target_sector,

@@ -10,8 +10,8 @@ import pytest
 from cyborg_common.contract import PlanMode
 from swarm_factory import swarm
 from tgi_planner.factory import hears_leader
-from tgi_planner.neighbourhood import SensingGraph
-from tgi_planner.tgi import LeaderAnnouncement, TGIFollower, TGIParams
+from tgi_planner.plan import Plan
+from tgi_planner.tgi import LeaderAnnouncement, TGIFollowers, TGIParams
 
 # 4 sectors of 90 degrees: sector 0 is [0, 90) degrees left of the heading, 1 [90, 180), ...
 P = TGIParams(
@@ -28,8 +28,18 @@ P = TGIParams(
 ME = 5  # the follower under test, at the origin facing +x unless a test says otherwise
 
 
+class TGIFollower:
+    """One follower's TGI planner: a round of one (the leader is id 0)."""
+
+    def __init__(self, me: int, params: TGIParams, announcement: LeaderAnnouncement | None = None):
+        self.round = TGIFollowers([me], 0, params, announcement)
+
+    def plan(self, state) -> Plan:
+        return self.round.plan(state)[0]
+
+
 def plan(cyborgs, params=P, me=ME, follower=None):
-    f = follower or TGIFollower(me, leader_id=0, params=params)
+    f = follower or TGIFollower(me, params)
     return f.plan(swarm(cyborgs))
 
 
@@ -198,7 +208,7 @@ def test_cancelling_attraction_and_repulsion_holds():
 
 
 def test_follower_heads_for_the_lost_leaders_last_known_position():
-    f = TGIFollower(ME, 0, P)
+    f = TGIFollower(ME, P)
     seen = [(ME, 0, 0), (0, 0.6, 0.4), at(1, 200, 0.5)]
     assert f.plan(swarm(seen)).target_cyborg_id == 0
     lost = [(ME, 0.1, 0), (0, 0.6, 0.4, 0.0, False), at(1, 200, 0.5)]
@@ -212,14 +222,14 @@ def test_follower_heads_for_the_lost_leaders_last_known_position():
 
 
 def test_follower_that_did_not_see_the_leader_follows_the_crowd():
-    f = TGIFollower(ME, 0, P)
+    f = TGIFollower(ME, P)
     f.plan(swarm([(ME, 0, 0), (0, 3.0, 0.0), at(1, 200, 0.5)]))  # leader beyond r_s
     p = f.plan(swarm([(ME, 0, 0), (0, 3.0, 0.0, 0.0, False), at(1, 200, 0.5)]))
     assert p.target_cyborg_id == 1
 
 
 def test_free_motion_still_wins_while_the_leader_is_lost():
-    f = TGIFollower(ME, 0, P)
+    f = TGIFollower(ME, P)
     f.plan(swarm([(ME, 0, 0), (0, 0.6, 0.4)]))
     p = f.plan(
         swarm(
@@ -251,7 +261,7 @@ def test_a_cluster_left_behind_stays_free_under_paper_tgi_and_rejoins_under_rela
         (big, PlanMode.FREE_MOTION),
         (TGIParams(**{**big.__dict__, "cohesion": "relay"}), PlanMode.MOVE_TOWARD_CROWD),
     ):
-        f = TGIFollower(1, 0, params)
+        f = TGIFollower(1, params)
         f.plan(swarm([(0, 1.5, 0.0), *cluster(2.0)]))  # the leader 0.5 m ahead: connected
         p = f.plan(swarm([(0, 0.0, 0.0), *cluster(2.0)]))  # 2 m away: the group is cut off
         assert p.mode is expected
@@ -261,31 +271,29 @@ def test_a_cluster_left_behind_stays_free_under_paper_tgi_and_rejoins_under_rela
 
 def test_a_follower_connected_through_a_chain_of_neighbours_stays_free():
     chain = [(0, 0.0, 0.0), (8, 0.9, 0.0), (9, 1.8, 0.0)]  # each within r_s of the next
-    f = TGIFollower(1, 0, RELAY)
+    f = TGIFollower(1, RELAY)
     assert f.plan(swarm([*chain, *cluster(2.7)])).mode is PlanMode.FREE_MOTION
 
 
 def test_a_rejoining_follower_returns_to_the_paper_rule_near_the_point():
-    f = TGIFollower(1, 0, RELAY)
+    f = TGIFollower(1, RELAY)
     f.plan(swarm([(0, 2.0, 0.0), *cluster(2.0)]))
     near = f.plan(swarm([(0, -1.0, 0.0), *cluster(2.1)]))  # within r_free of (2, 0)
     assert near.mode is PlanMode.FREE_MOTION
 
 
-def test_followers_sharing_a_sensing_graph_plan_as_alone_and_flood_once_per_state():
-    graph = SensingGraph(RELAY.sensing_range)
+def test_followers_planned_in_one_round_plan_as_each_alone():
     first = swarm([(0, 1.5, 0.0), *cluster(2.0)])
     later = swarm([(0, 0.0, 0.0), *cluster(2.0)])  # the cluster cut off
-    shared = [TGIFollower(i, 0, RELAY, graph) for i in range(1, 8)]
-    alone = [TGIFollower(i, 0, RELAY) for i in range(1, 8)]
+    together = TGIFollowers(list(range(1, 8)), 0, RELAY)
+    alone = [TGIFollower(i, RELAY) for i in range(1, 8)]
     for state in (first, later):
-        assert [f.plan(state) for f in shared] == [f.plan(state) for f in alone]
-        assert graph.groups(state) is graph.groups(state)  # worked out once for the state
-    assert graph.groups(later).tolist() == [0, 1, 1, 1, 1, 1, 1, 1]
+        assert together.plan(state) == [f.plan(state) for f in alone]
+    assert {p.mode for p in together.plan(later)} == {PlanMode.MOVE_TOWARD_CROWD}
 
 
 def test_with_the_leaders_marker_lost_relay_uses_its_last_known_position():
-    f = TGIFollower(ME, 0, RELAY)
+    f = TGIFollower(ME, RELAY)
     f.plan(swarm([(ME, 0, 0), (0, 0.6, 0.4), at(1, 200, 0.5)]))
     p = f.plan(swarm([(ME, 0.1, 0), (0, 0.6, 0.4, 0.0, False), at(1, 200, 0.5)]))
     assert p.mode is PlanMode.MOVE_TOWARD_CROWD and p.target_cyborg_id == -1
@@ -306,8 +314,8 @@ def announced(target: tuple[float, float]) -> LeaderAnnouncement:
 
 def test_once_the_leader_is_at_its_point_a_connected_crowd_is_moved_to_it():
     state = swarm([(0, 2.0, 0.05), *cluster(1.4)])  # 0.6 m off: connected, and m_i > M
-    assert TGIFollower(1, 0, RELAY).plan(state).mode is PlanMode.FREE_MOTION
-    p = TGIFollower(1, 0, GATHER, announcement=announced((2.0, 0.0))).plan(state)
+    assert TGIFollower(1, RELAY).plan(state).mode is PlanMode.FREE_MOTION
+    p = TGIFollower(1, GATHER, announcement=announced((2.0, 0.0))).plan(state)
     assert p.mode is PlanMode.MOVE_TOWARD_CROWD and p.algorithm == "tgi_gather"
     assert p.target_cyborg_id == 0
     np.testing.assert_allclose(p.target_position, (2.0, 0.05))
@@ -315,14 +323,14 @@ def test_once_the_leader_is_at_its_point_a_connected_crowd_is_moved_to_it():
 
 def test_before_the_leader_is_at_its_point_gather_is_the_relay():
     state = swarm([(0, 1.7, 0.0), *cluster(1.4)])  # the leader 0.3 m short of it (r_free 0.2)
-    f = TGIFollower(1, 0, GATHER, announcement=announced((2.0, 0.0)))
+    f = TGIFollower(1, GATHER, announcement=announced((2.0, 0.0)))
     assert f.plan(state).mode is PlanMode.FREE_MOTION
-    unheard = TGIFollower(1, 0, GATHER)  # nothing announced yet
+    unheard = TGIFollower(1, GATHER)  # nothing announced yet
     assert unheard.plan(swarm([(0, 2.0, 0.0), *cluster(1.4)])).mode is PlanMode.FREE_MOTION
 
 
 def test_a_follower_with_the_leader_in_its_free_range_stays_free_at_the_point():
-    f = TGIFollower(ME, 0, GATHER, announcement=announced((2.0, 0.0)))
+    f = TGIFollower(ME, GATHER, announcement=announced((2.0, 0.0)))
     assert plan([(ME, 1.9, 0.0), (0, 2.0, 0.0)], follower=f).mode is PlanMode.FREE_MOTION
 
 

@@ -47,7 +47,13 @@ from cyborg_common.swarm_state import SwarmArrays
 from mocap_bridge.estimator import estimator_from_values
 from onboard_localiser.localiser import localiser_from_values
 from stim_tracker.tracker import PlanInput, tracker_from_values
-from tgi_planner.factory import PlanningRound, build_followers, build_leader, hears_leader
+from tgi_planner.factory import (
+    OneByOne,
+    PlanningRound,
+    build_leader,
+    hears_leader,
+    hosted_followers,
+)
 from tgi_planner.plan import Plan
 from tgi_planner.tgi import LeaderAnnouncement
 
@@ -175,13 +181,13 @@ class HeadlessGraph:
         lv = spec[LEADER].values()
         fv = spec[PLANNERS].values()
         self.leader_round = PlanningRound(
-            [build_leader(self.swarm.leader_id, lv)], 1.0 / lv["control_rate"]
+            OneByOne([build_leader(self.swarm.leader_id, lv)]), 1.0 / lv["control_rate"]
         )
         # gather: the followers hear the leader's plans, a round late as over DDS (the leader's
         # plan on a state comes after the followers have planned on it)
         self.announcement = LeaderAnnouncement(self.swarm.leader_id) if hears_leader(fv) else None
         self.follower_round = PlanningRound(
-            build_followers(fv, self.swarm, self.announcement), 1.0 / fv["control_rate"]
+            hosted_followers(fv, self.swarm, self.announcement), 1.0 / fv["control_rate"]
         )
         self.goal = goal_of(spec[LEADER])
 

@@ -14,10 +14,9 @@ from cyborg_common.swarm_state import SwarmArrays
 
 from .boids import BoidsFollower, BoidsParams
 from .conventional import GoalParams, GoalPlanner
-from .neighbourhood import SensingGraph
 from .plan import Plan
 from .tgi import ALGORITHM as TGI
-from .tgi import COHESION, LeaderAnnouncement, TGIFollower, TGIParams
+from .tgi import COHESION, LeaderAnnouncement, TGIFollowers, TGIParams
 
 TGI_RULES = {name: rule for rule, name in COHESION.items()}
 """TGI's algorithm names and the ``tgi.cohesion`` rule each names: ``tgi`` plans with the
@@ -56,38 +55,52 @@ class Planner(Protocol):
         """The cyborg's plan on ``state``."""
 
 
+class RoundPlanner(Protocol):
+    """Anything that plans a set of cyborgs together on a swarm state: one round."""
+
+    def plan(self, state: SwarmArrays) -> list[Plan]:
+        """The cyborgs' plans on ``state``."""
+
+
+class OneByOne:
+    """Planners of one cyborg each, as a round planner: each plans in turn."""
+
+    def __init__(self, planners: list[Planner]):
+        self.planners = planners
+
+    def plan(self, state: SwarmArrays) -> list[Plan]:
+        """Each planner's plan on ``state``."""
+        return [planner.plan(state) for planner in self.planners]
+
+
 def _dt(values: dict[str, Any]) -> float:
     return 1.0 / values["control_rate"]
 
 
-def build_follower(
+def build_followers(
     algorithm: str,
-    cyborg_id: int,
+    follower_ids: list[int],
     swarm: SwarmDefinition,
     v: dict[str, Any],
-    sensing_graph: SensingGraph | None = None,
     announcement: LeaderAnnouncement | None = None,
-) -> Planner:
-    """The pure planner for one follower from declared parameter values (TGI followers planned
-    together may share a ``sensing_graph`` and the leader's ``announcement``)."""
+) -> RoundPlanner:
+    """The pure planners of ``follower_ids`` from declared parameter values, planned as one round
+    (TGI: all the followers' decisions together; they share the leader's ``announcement``)."""
     try:
         if algorithm in TGI_RULES:
             # the paper counts the leader as N followers: tgi.leader_weight 0 says so
             weight = v["tgi.leader_weight"] or float(len(swarm.follower_ids))
             values = {**v, "algorithm": algorithm, "tgi.leader_weight": weight}
             values["tgi.cohesion"] = cohesion_of(values)
-            return TGIFollower(
-                cyborg_id,
-                swarm.leader_id,
-                from_values(TGIParams, values, dt=_dt(v)),
-                sensing_graph,
-                announcement,
-            )
+            params = from_values(TGIParams, values, dt=_dt(v))
+            return TGIFollowers(follower_ids, swarm.leader_id, params, announcement)
         if algorithm == "boids":
-            return BoidsFollower(cyborg_id, swarm.leader_id, from_values(BoidsParams, v, dt=_dt(v)))
+            boids = from_values(BoidsParams, v, dt=_dt(v))
+            return OneByOne([BoidsFollower(i, swarm.leader_id, boids) for i in follower_ids])
         if algorithm == "individual":
             goal = from_values(GoalParams, v, dt=_dt(v))
-            return GoalPlanner(cyborg_id, goal, tuple(v["goal.position"]), "individual")
+            position = tuple(v["goal.position"])
+            return OneByOne([GoalPlanner(i, goal, position, "individual") for i in follower_ids])
     except ValueError as exc:
         raise ConfigError(str(exc)) from exc
     raise ConfigError(f"algorithm must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
@@ -110,16 +123,13 @@ def parse_followers(text: str, swarm: SwarmDefinition) -> list[int]:
     return ids
 
 
-def build_followers(
+def hosted_followers(
     v: dict[str, Any], swarm: SwarmDefinition, announcement: LeaderAnnouncement | None = None
-) -> list[Planner]:
-    """The planners of the followers ``v["followers"]`` names, all with the values ``v`` and
-    one sensing graph and leader's ``announcement`` between them."""
-    shared = SensingGraph(v["tgi.sensing_range"]) if v["algorithm"] in TGI_RULES else None
-    return [
-        build_follower(v["algorithm"], i, swarm, v, shared, announcement)
-        for i in parse_followers(v["followers"], swarm)
-    ]
+) -> RoundPlanner:
+    """The planners of the followers ``v["followers"]`` names (a ``swarm_planners`` node's, or
+    a headless run's), all with the values ``v``."""
+    ids = parse_followers(v["followers"], swarm)
+    return build_followers(v["algorithm"], ids, swarm, v, announcement)
 
 
 def build_leader(leader_id: int, v: dict[str, Any]) -> GoalPlanner:
@@ -133,12 +143,12 @@ def build_leader(leader_id: int, v: dict[str, Any]) -> GoalPlanner:
 
 
 class PlanningRound:
-    """A set of planners that plan on each new swarm state as it arrives, at most once per
+    """Planners that plan on each new swarm state as it arrives, at most once per
     ``period`` s of state time: a plan is made on the newest state, never on an older one, and
     without waiting for a timer."""
 
-    def __init__(self, planners: list[Planner], period: float):
-        self.planners = planners
+    def __init__(self, planners: RoundPlanner, period: float):
+        self.planners = planners  # one round of them per state
         self.period = period
         self._planned_stamp = -math.inf
 
@@ -148,4 +158,4 @@ class PlanningRound:
         if state is None or state.stamp < self._planned_stamp + self.period - STAMP_TOLERANCE:
             return []
         self._planned_stamp = state.stamp
-        return [planner.plan(state) for planner in self.planners]
+        return self.planners.plan(state)

@@ -92,21 +92,3 @@ def sensing_groups(positions: np.ndarray, tracked: np.ndarray, sensing_range: fl
             frontier = list(reached)
         group += 1
     return labels
-
-
-class SensingGraph:
-    """The sensing graph's groups (:func:`sensing_groups`) of the state being planned on, worked
-    out once for all the followers that ask about it: the followers one process plans share one
-    (a state is taken as new when it is another object)."""
-
-    def __init__(self, sensing_range: float):
-        self.sensing_range = sensing_range  # m
-        self._state: SwarmArrays | None = None
-        self._groups = np.empty(0, dtype=int)
-
-    def groups(self, state: SwarmArrays) -> np.ndarray:
-        """(n,) each cyborg's group in ``state``, -1 for an untracked one."""
-        if state is not self._state:
-            self._state = state
-            self._groups = sensing_groups(state.positions, state.tracked, self.sensing_range)
-        return self._groups

@@ -45,12 +45,13 @@ from .factory import (
     HOST_DEFAULTS,
     LEADER_DEFAULTS,
     TGI_RULES,
-    Planner,
+    OneByOne,
     PlanningRound,
-    build_follower,
+    RoundPlanner,
     build_followers,
     build_leader,
     hears_leader,
+    hosted_followers,
 )
 from .plan import Plan
 from .tgi import LeaderAnnouncement, TGIParams
@@ -103,7 +104,7 @@ def plan_to_msg(plan: Plan, state: SwarmArrays) -> MotionPlan:
     return msg
 
 
-Configure = Callable[[Node], tuple[Planner, float]]
+Configure = Callable[[Node], tuple[RoundPlanner, float]]
 
 
 class PlanningNode(Node):
@@ -114,9 +115,9 @@ class PlanningNode(Node):
 
     def __init__(self, name: str, configure: Configure):
         super().__init__(name)
-        self.planner, control_rate = configure(self)
+        planner, control_rate = configure(self)
         publisher = self.create_publisher(MotionPlan, PLANS, RELIABLE)
-        self.feed = StateFeed(self, [self.planner], publisher, control_rate)
+        self.feed = StateFeed(self, planner, publisher, control_rate)
 
 
 class StateFeed:
@@ -124,7 +125,7 @@ class StateFeed:
     arrives, at most at ``control_rate`` (:class:`PlanningRound`), publishing the plans."""
 
     def __init__(
-        self, node: Node, planners: list[Planner], publisher: Publisher, control_rate: float
+        self, node: Node, planners: RoundPlanner, publisher: Publisher, control_rate: float
     ):
         self.node = node
         self.publisher = publisher
@@ -173,7 +174,7 @@ def declare_follower(node: Node, defaults: dict) -> dict:
     return v | declare_parameters(node, specs_for(v["algorithm"]), defaults)
 
 
-def configure_follower(node: Node) -> tuple[Planner, float]:
+def configure_follower(node: Node) -> tuple[RoundPlanner, float]:
     """A ``follower_planner`` node's parameters: its ``follower_id`` and the follower ones."""
     swarm = declare_swarm(node)
     # no default in config/: each follower node is told its id (-1 = not given)
@@ -185,7 +186,7 @@ def configure_follower(node: Node) -> tuple[Planner, float]:
         )
     v = declare_follower(node, FOLLOWER_DEFAULTS.load())
     announcement = announcement_for(node, v, swarm.leader_id)
-    planner = build_follower(v["algorithm"], cyborg_id, swarm, v, announcement=announcement)
+    planner = build_followers(v["algorithm"], [cyborg_id], swarm, v, announcement)
     return planner, v["control_rate"]
 
 
@@ -197,10 +198,10 @@ class SwarmPlannersNode(Node):
         swarm = declare_swarm(self)
         defaults = HOST_DEFAULTS.load()
         v = declare_parameters(self, (FOLLOWERS_SPEC,), defaults) | declare_follower(self, defaults)
-        planners = build_followers(v, swarm, announcement_for(self, v, swarm.leader_id))
+        planners = hosted_followers(v, swarm, announcement_for(self, v, swarm.leader_id))
         publisher = self.create_publisher(MotionPlan, PLANS, RELIABLE)
         self.feed = StateFeed(self, planners, publisher, v["control_rate"])
-        self.get_logger().info(f"planning {len(planners)} followers ({v['algorithm']})")
+        self.get_logger().info(f"planning followers {v['followers']} ({v['algorithm']})")
 
 
 class LeaderPlannerNode(PlanningNode):
@@ -213,20 +214,15 @@ class LeaderPlannerNode(PlanningNode):
         goal = self.leader.goal
         self.get_logger().info(f"leading to ({goal[0]:.2f}, {goal[1]:.2f}) m")
 
-    @property
-    def leader(self) -> GoalPlanner:
-        """The planner, which _configure made a leader's."""
-        assert isinstance(self.planner, GoalPlanner)
-        return self.planner
-
-    def _configure(self, node: Node) -> tuple[Planner, float]:
+    def _configure(self, node: Node) -> tuple[RoundPlanner, float]:
         swarm = declare_swarm(node)
         self.arena = declare_arena_frame(node)
         self.refused_goals = 0
         v = declare_parameters(
             node, (*COMMON, GOAL_POSITION, *specs_of(GoalParams)), LEADER_DEFAULTS.load()
         )
-        return build_leader(swarm.leader_id, v), v["control_rate"]
+        self.leader: GoalPlanner = build_leader(swarm.leader_id, v)
+        return OneByOne([self.leader]), v["control_rate"]
 
     def _on_goal(self, msg: PointStamped) -> None:
         refusal = goal_refusal(self.arena, msg.point.x, msg.point.y)

@@ -68,7 +68,7 @@ from cyborg_common.parameter import (
 )
 from cyborg_common.swarm_state import SwarmArrays
 
-from .neighbourhood import MIN_TERM_DISTANCE, TWO_PI, Neighbourhood, SensingGraph, sense
+from .neighbourhood import MIN_TERM_DISTANCE, TWO_PI, sensing_groups
 from .plan import Plan, steer
 
 ALGORITHM = "tgi"
@@ -113,47 +113,20 @@ class TGIParams:
             raise ValueError(f"the control period dt must be > 0 s, got {self.dt}")
 
 
-def weighted_count(neighbours: Neighbourhood, leader_weight: float) -> float:
-    """Followers count 1, the leader ``leader_weight``."""
-    return float(np.sum(np.where(neighbours.is_leader, leader_weight, 1.0)))
-
-
-def sector_of(relative_bearings: np.ndarray, sectors: int) -> np.ndarray:
-    """Sector index of each relative bearing in [0, 2 pi)."""
-    return np.minimum((relative_bearings * (sectors / TWO_PI)).astype(int), sectors - 1)
-
-
-def target_sector(sector_index: np.ndarray, weights: np.ndarray, sectors: int) -> int:
-    """The sector with the largest weighted count; ties to the least turn, then to the left."""
-    scores = np.bincount(sector_index, weights=weights, minlength=sectors)
-    best = np.flatnonzero(scores >= scores.max() - 1e-9)
-    centres = (best + 0.5) * (TWO_PI / sectors)
+def sector_preference(sectors: int) -> np.ndarray:
+    """(s,) each sector's rank among tied target sectors: the least turn from the heading to its
+    centre first, then the left one of an equal left and right turn."""
+    centres = (np.arange(sectors) + 0.5) * (TWO_PI / sectors)
     turn = np.minimum(centres, TWO_PI - centres)  # |turn| needed to face the centre
-    is_right = centres > math.pi  # an equal right turn ranks after the left one
-    return int(best[np.lexsort((is_right, np.round(turn, 12)))[0]])
+    is_right = centres > math.pi
+    rank = np.empty(sectors, dtype=int)
+    rank[np.lexsort((is_right, np.round(turn, 12)))] = np.arange(sectors)
+    return rank
 
 
-def target_cyborg(members: Neighbourhood) -> int:
-    """Index into ``members``: the leader if present, else the one nearest the members' centroid.
-
-    Ties (two members are always equidistant from their midpoint) go to the one nearer to i,
-    then to the lower id, so that rounding cannot flip the choice from tick to tick.
-    """
-    leaders = np.flatnonzero(members.is_leader)
-    if len(leaders):
-        return int(leaders[0])
-    centroid = members.offsets.mean(axis=0)
-    to_centroid = np.round(np.hypot(*(members.offsets - centroid).T), 9)
-    return int(np.lexsort((members.ids, np.round(members.distances, 9), to_centroid))[0])
-
-
-def repulsion(neighbours: Neighbourhood) -> np.ndarray:
-    """f_r = -sum_j (q_j - q_i) / |q_j - q_i|^2 over N_i (1/m); distances below 1 mm count as 1
-    mm."""
-    if len(neighbours) == 0:
-        return np.zeros(2)
-    d = np.maximum(neighbours.distances, MIN_TERM_DISTANCE)
-    return -np.sum(neighbours.offsets / (d**2)[:, None], axis=0)
+def first_true(mask: np.ndarray) -> np.ndarray:
+    """(k,) the column of each row's first true entry (0 for a row with none)."""
+    return np.argmax(mask, axis=1)
 
 
 class LeaderAnnouncement:
@@ -174,142 +147,235 @@ class LeaderAnnouncement:
             self.target = (float(target[0]), float(target[1]))
 
 
-class TGIFollower:
-    """The TGI planner of one follower; keeps only where it last saw the leader. Followers
-    planned in one process may share their ``sensing_graph`` (relay: one flood per state) and
-    the leader's ``announcement`` (gather)."""
+@dataclass
+class RoundDecisions:
+    """What one planning round decides, one row per planned follower (k of them): filled rule by
+    rule, each rule deciding only the rows still ``open``."""
+
+    m: np.ndarray  # (k,) m_i, the weighted count of the free range
+    mode: np.ndarray  # (k,) PlanMode; HOLD until a rule decides
+    open: np.ndarray  # (k,) bool, not yet decided
+    toward: np.ndarray  # (k,) bool, decided to move toward ``target``
+    target: np.ndarray  # (k, 2) m, p_target of a row moving toward it
+    target_sector: np.ndarray  # (k,) the target sector, -1 for none
+    target_cyborg_id: np.ndarray  # (k,) -1 for a point (the leader's last known position)
+
+    def decide(self, rows: np.ndarray, mode: PlanMode) -> None:
+        """The still open ``rows`` (bool mask) take ``mode``."""
+        rows = rows & self.open
+        self.mode[rows] = mode
+        self.open &= ~rows
+
+    def move_toward(
+        self,
+        rows: np.ndarray,
+        target: np.ndarray,
+        sector: np.ndarray | int,
+        cyborg: np.ndarray | int,
+    ) -> None:
+        """The still open ``rows`` move toward ``target`` ((k, 2) or (2,) m)."""
+        rows = rows & self.open
+        self.toward |= rows
+        self.target[rows] = np.broadcast_to(target, self.target.shape)[rows]
+        self.target_sector[rows] = np.broadcast_to(sector, rows.shape)[rows]
+        self.target_cyborg_id[rows] = np.broadcast_to(cyborg, rows.shape)[rows]
+        self.decide(rows, PlanMode.MOVE_TOWARD_CROWD)
+
+
+class TGIFollowers:
+    """The TGI planners of a set of followers, planned together: each state is one round of numpy
+    over the swarm (neighbourhoods, free-range counts, sector counts, target choice), the rules
+    applied in the order of this module's docstring. Each follower keeps only where it last saw
+    the leader (and, under the extensions, where it was last connected to it); followers planned
+    in one process share the leader's ``announcement`` (gather)."""
 
     def __init__(
         self,
-        cyborg_id: int,
+        follower_ids: list[int],
         leader_id: int,
         params: TGIParams,
-        sensing_graph: SensingGraph | None = None,
         announcement: LeaderAnnouncement | None = None,
     ):
-        self.cyborg_id = cyborg_id
+        self.follower_ids = np.asarray(follower_ids, dtype=np.int64)
         self.leader_id = leader_id
         self.params = params
-        self.last_seen_leader: tuple[float, float] | None = (
-            None  # m, leader's position when last sensed
-        )
-        # m, the leader's position when this follower's group was last connected to it (relay)
-        self.last_connected_leader: tuple[float, float] | None = None
         self.algorithm = COHESION[params.cohesion]
-        self.sensing_graph = sensing_graph or SensingGraph(params.sensing_range)
         self.announcement = announcement or LeaderAnnouncement(leader_id)
+        k = len(self.follower_ids)
+        # m, the leader's position when each follower last sensed it at its last tracked
+        # instant (NaN: it did not), and when its group was last connected to it (relay)
+        self.last_seen_leader = np.full((k, 2), math.nan)
+        self.last_connected_leader = np.full((k, 2), math.nan)
+        self._sector_rank = sector_preference(params.sectors)
 
-    def plan(self, state: SwarmArrays) -> Plan:
-        """This follower's plan on ``state``: free motion, move toward the crowd, or hold."""
+    def plan(self, state: SwarmArrays) -> list[Plan]:
+        """Each follower's plan on ``state`` (in ``follower_ids`` order): free motion, move toward
+        the crowd, or hold."""
         p = self.params
-        i = state.index_of(self.cyborg_id)
-        if i is None or not state.tracked[i]:
-            return Plan(self.cyborg_id, PlanMode.HOLD, self.algorithm)
-        q_i = state.positions[i]
-        n_i = sense(state, i, p.sensing_range, self.leader_id)
-        self._remember_leader(state, q_i)
-
-        m_i = weighted_count(n_i.within(p.free_range), p.leader_weight)
-        if p.cohesion != "paper":  # relay, and gather, which builds on it
-            rejoin = self._rejoin(state, i, q_i)
-            if rejoin is not None:
-                return self._toward(q_i, rejoin, n_i, m_i, sector=-1, target_id=-1)
-        if p.cohesion == "gather":
-            guide = self._gather(state, i, q_i)
-            if guide is not None:
-                return self._toward(q_i, guide, n_i, m_i, sector=-1, target_id=self.leader_id)
-        if m_i > p.free_threshold:
-            return Plan(
-                self.cyborg_id, PlanMode.FREE_MOTION, self.algorithm, weighted_neighbour_count=m_i
-            )
-
-        leader_lost = self._leader_untracked(state)
-        if leader_lost and self.last_seen_leader is not None:
-            target = np.asarray(self.last_seen_leader)
-            if np.hypot(*(target - q_i)) <= p.free_range:
-                return Plan(
-                    self.cyborg_id, PlanMode.HOLD, self.algorithm, weighted_neighbour_count=m_i
-                )
-            return self._toward(q_i, target, n_i, m_i, sector=-1, target_id=-1)
-
-        if len(n_i) == 0:
-            return Plan(self.cyborg_id, PlanMode.HOLD, self.algorithm, weighted_neighbour_count=m_i)
-        sectors = sector_of(n_i.relative_bearings(state.heading[i]), p.sectors)
-        weights = np.where(n_i.is_leader, p.leader_weight, 1.0)
-        k = target_sector(sectors, weights, p.sectors)
-        members = n_i.subset(sectors == k)
-        t = target_cyborg(members)
-        return self._toward(
-            q_i, q_i + members.offsets[t], n_i, m_i, sector=k, target_id=int(members.ids[t])
+        k = len(self.follower_ids)
+        if len(state) == 0:
+            return [Plan(int(i), PlanMode.HOLD, self.algorithm) for i in self.follower_ids]
+        is_follower = state.id[None, :] == self.follower_ids[:, None]  # (k, n)
+        row = first_true(is_follower)  # each follower's row in the state
+        planned = is_follower.any(axis=1) & state.tracked[row]
+        positions = state.positions
+        q = positions[row]
+        offsets = positions[None, :, :] - q[:, None, :]  # (k, n, 2) m, q_j - q_i
+        distances = np.hypot(offsets[..., 0], offsets[..., 1])
+        sensed = state.tracked[None, :] & (distances > 0.0) & (distances <= p.sensing_range)
+        sensed[np.arange(k), row] = False
+        sensed &= planned[:, None]  # N_i of each planned follower
+        is_leader = state.id == self.leader_id
+        weight = np.where(is_leader, p.leader_weight, 1.0)
+        decided = RoundDecisions(
+            m=np.where(sensed & (distances <= p.free_range), weight, 0.0).sum(axis=1),
+            mode=np.full(k, PlanMode.HOLD, dtype=int),
+            open=planned.copy(),
+            toward=np.zeros(k, dtype=bool),
+            target=np.zeros((k, 2)),
+            target_sector=np.full(k, -1),
+            target_cyborg_id=np.full(k, -1),
         )
+        leaders = np.flatnonzero(is_leader)
+        leader = int(leaders[0]) if len(leaders) and state.tracked[leaders[0]] else None
+        if leader is not None:
+            self._remember_leader(planned, positions[leader], distances[:, leader])
+        if p.cohesion != "paper" and leader is not None:  # relay, and gather, which builds on it
+            connected = self._rejoin(decided, state, planned, row, q, leader)
+            if p.cohesion == "gather":
+                self._gather(decided, connected, positions[leader], distances[:, leader])
+        decided.decide(decided.m > p.free_threshold, PlanMode.FREE_MOTION)
+        if leader is None:
+            self._lost_leader(decided, q)
+        decided.decide(~sensed.any(axis=1), PlanMode.HOLD)  # nothing in range
+        self._toward_crowd(decided, state, row, q, offsets, distances, sensed, weight)
+        return self._plans(decided, q, offsets, distances, sensed)
 
-    def _toward(
-        self,
-        q_i: np.ndarray,
-        target: np.ndarray,
-        n_i: Neighbourhood,
-        m_i: float,
-        sector: int,
-        target_id: int,
-    ) -> Plan:
-        p = self.params
-        f_m = p.k_m * (target - q_i)
-        v_des = f_m + p.k_r * repulsion(n_i)
-        return steer(
-            self.cyborg_id,
-            PlanMode.MOVE_TOWARD_CROWD,
-            self.algorithm,
-            q_i,
-            v_des,
-            p.dt,
-            weighted_neighbour_count=m_i,
-            target_sector=sector,
-            target_cyborg_id=target_id,
-            target_position=(float(target[0]), float(target[1])),
-            attraction=(float(f_m[0]), float(f_m[1])),
-        )
-
-    def _rejoin(self, state: SwarmArrays, i: int, q_i: np.ndarray) -> np.ndarray | None:
-        """relay: where to go to rejoin the leader (m), or None while connected to it, while
-        it is untracked (the paper's lost-leader rule), or once within r_free of that point."""
-        li = state.index_of(self.leader_id)
-        if li is None or not state.tracked[li]:
-            return None
-        groups = self.sensing_graph.groups(state)
-        if groups[i] == groups[li]:
-            q_l = state.positions[li]
-            self.last_connected_leader = (float(q_l[0]), float(q_l[1]))
-            return None
-        if self.last_connected_leader is None:
-            return None
-        target = np.asarray(self.last_connected_leader)
-        return target if np.hypot(*(target - q_i)) > self.params.free_range else None
-
-    def _gather(self, state: SwarmArrays, i: int, q_i: np.ndarray) -> np.ndarray | None:
-        """gather: the leader's position (m) to be moved toward, once the leader is within
-        r_free of the point it announced and this follower, connected to it, is farther than
-        r_free from it; else None (the rules before apply)."""
-        li = state.index_of(self.leader_id)
-        target = self.announcement.target
-        if li is None or not state.tracked[li] or target is None:
-            return None
-        q_l = state.positions[li]
-        r_free = self.params.free_range
-        at_target = np.hypot(*(q_l - np.asarray(target))) <= r_free
-        groups = self.sensing_graph.groups(state)
-        if at_target and groups[i] == groups[li] and np.hypot(*(q_l - q_i)) > r_free:
-            return q_l
-        return None
-
-    def _leader_untracked(self, state: SwarmArrays) -> bool:
-        li = state.index_of(self.leader_id)
-        return li is None or not bool(state.tracked[li])
-
-    def _remember_leader(self, state: SwarmArrays, q_i: np.ndarray) -> None:
-        li = state.index_of(self.leader_id)
-        if li is None or not state.tracked[li]:
-            return
-        q_l = state.positions[li]
+    def _remember_leader(self, planned: np.ndarray, q_l: np.ndarray, to_leader: np.ndarray) -> None:
         # Only a follower that sensed the leader at its last tracked instant heads back to it.
-        sensed = 0 < np.hypot(*(q_l - q_i)) <= self.params.sensing_range
-        self.last_seen_leader = (float(q_l[0]), float(q_l[1])) if sensed else None
+        sensed = (to_leader > 0.0) & (to_leader <= self.params.sensing_range)
+        self.last_seen_leader[planned] = np.where(sensed[planned, None], q_l, math.nan)
+
+    def _rejoin(
+        self,
+        decided: RoundDecisions,
+        state: SwarmArrays,
+        planned: np.ndarray,
+        row: np.ndarray,
+        q: np.ndarray,
+        leader: int,
+    ) -> np.ndarray:
+        """relay: a follower not connected to the leader through the sensing graph moves toward
+        where the leader was when its group was last connected, until within r_free of it; the
+        followers connected to the leader (returned, (k,) bool)."""
+        groups = sensing_groups(state.positions, state.tracked, self.params.sensing_range)
+        connected = planned & (groups[row] == groups[leader])
+        self.last_connected_leader[connected] = state.positions[leader]
+        point = self.last_connected_leader
+        # a follower never connected (NaN) is not away: it has no point to rejoin
+        away = np.hypot(*(point - q).T) > self.params.free_range
+        decided.move_toward(~connected & away, point, -1, -1)
+        return connected
+
+    def _gather(
+        self, decided: RoundDecisions, connected: np.ndarray, q_l: np.ndarray, to_leader: np.ndarray
+    ) -> None:
+        """gather: once the leader is within r_free of the point it announced, a connected
+        follower farther than r_free from it moves toward it (target cyborg: the leader)."""
+        r_free = self.params.free_range
+        point = self.announcement.target
+        if point is None or not np.hypot(*(q_l - np.asarray(point))) <= r_free:
+            return
+        decided.move_toward(connected & (to_leader > r_free), q_l, -1, self.leader_id)
+
+    def _lost_leader(self, decided: RoundDecisions, q: np.ndarray) -> None:
+        """The leader untracked: a follower that sensed it at its last tracked instant moves
+        toward that position, and holds once within r_free of it."""
+        point = self.last_seen_leader
+        seen = ~np.isnan(point[:, 0])
+        near = np.hypot(*(point - q).T) <= self.params.free_range
+        decided.decide(seen & near, PlanMode.HOLD)
+        decided.move_toward(seen, point, -1, -1)
+
+    def _toward_crowd(
+        self,
+        decided: RoundDecisions,
+        state: SwarmArrays,
+        row: np.ndarray,
+        q: np.ndarray,
+        offsets: np.ndarray,
+        distances: np.ndarray,
+        sensed: np.ndarray,
+        weight: np.ndarray,
+    ) -> None:
+        """MTC: the target sector is the best weighted count of the sensing range's sectors (ties:
+        :func:`sector_preference`); the target cyborg is the leader when it is in it, else the
+        member nearest the members' centroid (ties to the one nearer to i, then the lower id, so
+        that rounding cannot flip the choice from tick to tick)."""
+        p = self.params
+        rows = decided.open
+        if not rows.any():
+            return
+        heading = state.heading[row][:, None]
+        bearings = np.mod(np.arctan2(offsets[..., 1], offsets[..., 0]) - heading, TWO_PI)
+        sector = np.minimum((bearings * (p.sectors / TWO_PI)).astype(int), p.sectors - 1)
+        k = np.arange(len(row))
+        bins = (k[:, None] * p.sectors + sector)[sensed]  # each neighbour's (follower, sector)
+        weights = np.broadcast_to(weight, sensed.shape)[sensed]
+        scores = np.bincount(bins, weights, minlength=len(row) * p.sectors).reshape(-1, p.sectors)
+        best = scores >= scores.max(axis=1, keepdims=True) - 1e-9
+        chosen = np.argmin(np.where(best, self._sector_rank, p.sectors), axis=1)
+        members = sensed & (sector == chosen[:, None])
+        leader_member = members & (state.id == self.leader_id)
+        count = np.maximum(members.sum(axis=1), 1)[:, None]
+        centroid = np.where(members[..., None], offsets, 0.0).sum(axis=1) / count
+        to_centroid = np.round(np.hypot(*(offsets - centroid[:, None, :]).transpose(2, 0, 1)), 9)
+        nearest = members & (
+            to_centroid == np.where(members, to_centroid, np.inf).min(axis=1)[:, None]
+        )
+        near_i = np.round(distances, 9)
+        nearest &= near_i == np.where(nearest, near_i, np.inf).min(axis=1)[:, None]
+        ids = state.id.astype(np.int64)
+        nearest &= ids == np.where(nearest, ids, np.iinfo(np.int64).max).min(axis=1)[:, None]
+        target = np.where(leader_member.any(axis=1), first_true(leader_member), first_true(nearest))
+        decided.move_toward(rows, q + offsets[k, target], chosen, ids[target])
+
+    def _plans(
+        self,
+        decided: RoundDecisions,
+        q: np.ndarray,
+        offsets: np.ndarray,
+        distances: np.ndarray,
+        sensed: np.ndarray,
+    ) -> list[Plan]:
+        """The round's plans; V_des = k_m f_m + k_r f_r for those moving toward a target, with
+        f_r = -sum_j (q_j - q_i) / |q_j - q_i|^2 over N_i (distances below 1 mm count as 1 mm)."""
+        p = self.params
+        f_m = p.k_m * (decided.target - q)
+        d = np.maximum(distances, MIN_TERM_DISTANCE)
+        f_r = -np.where(sensed[..., None], offsets / (d**2)[..., None], 0.0).sum(axis=1)
+        v_des = f_m + p.k_r * f_r
+        plans = []
+        for k, cyborg_id in enumerate(self.follower_ids.tolist()):
+            m_i = float(decided.m[k])
+            if not decided.toward[k]:
+                mode = PlanMode(int(decided.mode[k]))
+                plans.append(Plan(cyborg_id, mode, self.algorithm, weighted_neighbour_count=m_i))
+                continue
+            target = decided.target[k]
+            plans.append(
+                steer(
+                    cyborg_id,
+                    PlanMode.MOVE_TOWARD_CROWD,
+                    self.algorithm,
+                    q[k],
+                    v_des[k],
+                    p.dt,
+                    weighted_neighbour_count=m_i,
+                    target_sector=int(decided.target_sector[k]),
+                    target_cyborg_id=int(decided.target_cyborg_id[k]),
+                    target_position=(float(target[0]), float(target[1])),
+                    attraction=(float(f_m[k, 0]), float(f_m[k, 1])),
+                )
+            )
+        return plans
