@@ -376,6 +376,8 @@ def test_a_frame_at_once_gives_what_the_per_body_estimator_gave(seed):
         reasons.update(reason for _body, reason in dropped)
         if fast.seen_any:
             assert_same_state(fast.snapshot(receive + 0.001), reference.snapshot(receive + 0.001))
+        rates = [fast.frame_rate(body, receive + 0.5) for body in SWARM.bodies]
+        assert rates == [reference.frame_rate(body, receive + 0.5) for body in SWARM.bodies]
     for body in SWARM.bodies:
         stats, track = fast.stats(body), reference.tracks[body]
         assert (stats.accepted, stats.clock_steps) == (track.accepted, track.clock_steps)
@@ -393,6 +395,16 @@ def test_poses_one_by_one_give_what_the_per_body_estimator_gave():
             assert fast.add_pose(*args) is reference.add_pose(*args)
         if fast.seen_any:
             assert_same_state(fast.snapshot(receive), reference.snapshot(receive))
+
+
+def test_the_frame_rate_counts_the_last_second_of_valid_poses_at_any_rate():
+    est = SwarmEstimator(SWARM, P, ARENA)
+    for k in range(1, 1001):  # 2 s at 500 Hz: more poses a second than a window first holds
+        est.add_pose("cyborg01", k / 500, k / 500, (1.0 + k * 1e-4, 1.0, 0.0), (0, 0, 0, 1))
+    assert est.frame_rate("cyborg01", 2.0) == 500.0
+    assert est.frame_rate("cyborg01", 2.5) == 250.0  # half a second since the last pose
+    assert est.frame_rate("cyborg01", 3.0) == 0.0
+    assert est.frame_rate("cyborg02", 2.0) == 0.0  # never seen
 
 
 def test_poses_are_placed_in_the_arena_frame_before_they_are_checked():

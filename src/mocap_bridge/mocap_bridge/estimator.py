@@ -35,7 +35,7 @@ also ends, at the latest, one timeout later. A body never seen is published at (
 from __future__ import annotations
 
 import math
-from collections import Counter, deque
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
@@ -120,6 +120,7 @@ REASONS = tuple(Rejection)
 _ACCEPTED = -1  # the code of a kept pose; a dropped one's is its index in REASONS
 _CODE = {reason: code for code, reason in enumerate(REASONS)}
 _INITIAL_WINDOW = 64  # samples a body's window holds before it grows (0.5 s at 100 Hz is 50)
+_NAME_LISTS_KEPT = 256  # lists of body names whose rows are kept (a frame's, see _rows_of)
 
 
 class BodyStats(NamedTuple):
@@ -170,7 +171,10 @@ class SwarmEstimator:
         self._window_t = np.full((n, _INITIAL_WINDOW), -math.inf)  # s
         self._window_x = np.zeros((n, _INITIAL_WINDOW))  # m
         self._window_y = np.zeros((n, _INITIAL_WINDOW))  # m
-        self._receive_times: list[deque[float]] = [deque() for _ in range(n)]  # the last 1 s
+        # s, bridge clock: each body's receive times of valid poses, its oldest overwritten first
+        # once more than a second old (the frame rate's window)
+        self._receive_times = np.full((n, _INITIAL_WINDOW), -math.inf)
+        self._frame_rows: dict[tuple[str, ...], tuple[np.ndarray, list[np.ndarray]]] = {}
         self.unknown: Counter[str] = Counter()
         self.newest_receive = 0.0  # s, bridge time of the newest accepted pose
 
@@ -205,32 +209,43 @@ class SwarmEstimator:
     ) -> list[tuple[str, Rejection]]:
         """Every body of one multi-body frame, checked and kept together as :meth:`add_pose`
         would take them one by one; the (body, reason) of each dropped pose, in frame order."""
-        rows = np.array([self._row.get(b, -1) for b in frame.body_names], dtype=np.intp)
-        known = rows >= 0
+        rows, groups = self._rows_of(frame.body_names)
         codes = np.full(len(rows), _CODE[Rejection.UNKNOWN_BODY])
-        for body in np.asarray(frame.body_names, dtype=object)[~known]:
+        for body in np.asarray(frame.body_names, dtype=object)[rows < 0]:
             self.unknown[body] += 1
-        if known.any():
-            stamps = np.full(int(known.sum()), frame.stamp, dtype=np.float64)
-            take = np.flatnonzero(known)
-            if len(np.unique(rows[take])) == len(take):
-                groups = [take]
-            else:  # a body named twice: its poses one after another, as they would arrive
-                groups = [take[k : k + 1] for k in range(len(take))]
-            for group in groups:
-                codes[group] = self._add(
-                    rows[group],
-                    stamps[: len(group)],
-                    receive_time,
-                    frame.position[group],
-                    frame.orientation[group],
-                    frame_id,
-                )
+        for group in groups:
+            codes[group] = self._add(
+                rows[group],
+                np.full(len(group), frame.stamp, dtype=np.float64),
+                receive_time,
+                frame.position[group],
+                frame.orientation[group],
+                frame_id,
+            )
         return [
             (body, REASONS[code])
             for body, code in zip(frame.body_names, codes.tolist())
             if code != _ACCEPTED
         ]
+
+    def _rows_of(self, names: tuple[str, ...]) -> tuple[np.ndarray, list[np.ndarray]]:
+        """Each named body's row (-1 for one the swarm does not define) and the groups of frame
+        positions taken together: all known ones, or one by one when a body is named twice (its
+        poses one after another, as they would arrive). Kept per list of names, since a mocap
+        system names the same bodies frame after frame."""
+        known = self._frame_rows.get(names)
+        if known is not None:
+            return known
+        rows = np.array([self._row.get(b, -1) for b in names], dtype=np.intp)
+        take = np.flatnonzero(rows >= 0)
+        if len(np.unique(rows[take])) == len(take):
+            groups = [take] if len(take) else []
+        else:
+            groups = [take[k : k + 1] for k in range(len(take))]
+        if len(self._frame_rows) >= _NAME_LISTS_KEPT:  # bodies flickering in and out of view
+            self._frame_rows.clear()
+        self._frame_rows[names] = rows, groups
+        return rows, groups
 
     def _add(
         self,
@@ -330,11 +345,12 @@ class SwarmEstimator:
         self.last_stamp[rows] = stamp
         self.last_receive[rows] = receive_time
         self.accepted[rows] += 1
-        for row in rows.tolist():
-            times = self._receive_times[row]
-            times.append(receive_time)
-            while times[0] < receive_time - 1.0:
-                times.popleft()
+        slot = np.argmin(self._receive_times[rows], axis=1)
+        if (self._receive_times[rows, slot] > receive_time - 1.0).any():
+            n, size = self._receive_times.shape
+            self._receive_times = np.hstack((self._receive_times, np.full((n, size), -math.inf)))
+            slot = np.argmin(self._receive_times[rows], axis=1)
+        self._receive_times[rows, slot] = receive_time
         self.newest_receive = max(self.newest_receive, receive_time)
 
     def _grow_windows(self) -> None:
@@ -362,7 +378,7 @@ class SwarmEstimator:
 
     def frame_rate(self, body: str, now: float) -> float:
         """Valid poses per second over the last second (Hz)."""
-        return float(sum(1 for t in self._receive_times[self._row[body]] if t > now - 1.0))
+        return float(np.count_nonzero(self._receive_times[self._row[body]] > now - 1.0))
 
     @property
     def seen_any(self) -> bool:
