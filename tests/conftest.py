@@ -9,10 +9,18 @@ import sys
 import tempfile
 from pathlib import Path
 
-# One domain per test run (valid Fast DDS domains are 0..232); children inherit the environment.
-os.environ["ROS_DOMAIN_ID"] = str(
-    int(os.environ.get("CYBORG_TEST_DOMAIN_ID", 100 + os.getpid() % 100))
-)
+
+def _test_domain() -> int:
+    """One domain per test process (valid Fast DDS domains are 0..232): pytest-xdist's workers of
+    one run (gw0, gw1, ...) take consecutive domains from one base, their controller's pid."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER")
+    if worker is None:
+        return 100 + os.getpid() % 100
+    return 100 + (os.getppid() + int(worker.removeprefix("gw"))) % 100
+
+
+# children inherit the environment
+os.environ["ROS_DOMAIN_ID"] = os.environ.get("CYBORG_TEST_DOMAIN_ID", str(_test_domain()))
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_LOCALHOST_ONLY", None)  # deprecated in Jazzy; the range above replaces it
 os.environ.setdefault("ROS_LOG_DIR", tempfile.mkdtemp(prefix="cyborg_ros_logs_"))

@@ -27,7 +27,8 @@ def time_to_goal(tmp_path, name: str, obstacle: str, seed: int, duration: float)
     field = tmp_path / f"{name}.yaml"
     field.write_text(FIELD.format(name=name) + obstacle)
     exp = SimExperiment("individual", cyborgs=2, seed=seed, arena=str(field), duration=duration)
-    run = HeadlessGraph(sim_graph(exp), "individual", seed).run(duration, stop_when_arrived=False)
+    # stopped once both have arrived: the leader's time to the goal is known by then
+    run = HeadlessGraph(sim_graph(exp), "individual", seed).run(duration)
     return compute_metrics(run)["leader_time_to_goal_s"]
 
 

@@ -101,10 +101,18 @@ def test_no_plans_without_new_states(graph, probe):
     pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
     graph.run("tgi_planner", "follower_planner", "--ros-args", "-p", "follower_id:=12")
     probe.wait_for_subscribers("/swarm/state")
-    # its plans' publisher known here too, so the one plan on the first state is not sent before
-    # the probe matched it (a loaded CI machine saw none of it)
-    probe.wait_for_publishers("/swarm/plans")
-    # The same state (same stamp) for 1.5 s, about 15 control ticks at 10 Hz ...
+    # A first state until its plan is here: the plans' publisher has matched the probe (seeing
+    # the publisher is not enough; two loaded test processes lost the first plan so) ...
+    wait_until(
+        lambda: (
+            pub.publish(fill_msg(SwarmState(), scene(4.0)))
+            or any(p.header.stamp.sec == 4 for p in plans)
+        ),
+        20,
+        "the plan for a first state",
+        poll=0.05,
+    )
+    # ... then the same state (same stamp) for 1.5 s, about 15 control ticks at 10 Hz ...
     start = time.monotonic()
     wait_until(
         lambda: pub.publish(fill_msg(SwarmState(), scene(5.0))) or time.monotonic() - start > 1.5,
