@@ -14,8 +14,11 @@ from typing import Any, NamedTuple
 
 import yaml
 
+from .cli import EXIT_USAGE, ErrorKinds
+
 __all__ = [
     "LEADER_DEFAULTS",
+    "CONFIG_ERRORS",
     "ConfigError",
     "Defaults",
     "config_dir",
@@ -26,6 +29,10 @@ __all__ = [
 
 class ConfigError(ValueError):
     """A configuration file is missing or unreadable, or a value in it is invalid."""
+
+
+CONFIG_ERRORS: ErrorKinds = ((ConfigError, EXIT_USAGE),)
+"""What a configuration error means to a shell (:mod:`cyborg_common.cli`)."""
 
 
 RCL_TRUE = ("Y", "y", "yes", "Yes", "YES", "true", "True", "TRUE", "on", "On", "ON")

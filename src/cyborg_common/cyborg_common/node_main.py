@@ -20,11 +20,10 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
 
+from .cli import EXIT_OK, EXIT_USAGE
 from .config import ConfigError
 from .heartbeat import start_heartbeat
 
-EXIT_OK = 0
-EXIT_BAD_PARAMETERS = 2
 SHUTDOWN_GRACE = 1.0  # s a signal's shutdown may trail an error it caused
 
 
@@ -49,7 +48,7 @@ def run_nodes(
         pass
     except ConfigError as exc:  # ParameterError and the cores' ConfigError
         print(f"[{_exe_name()}] bad parameters: {exc}", file=sys.stderr)
-        code = EXIT_BAD_PARAMETERS
+        code = EXIT_USAGE
     except Exception:
         # A signal that shuts the context down while the executor takes a message makes rclpy
         # raise a RuntimeError from the take instead of ExternalShutdownException (seen under

@@ -25,13 +25,12 @@ from rclpy.node import Node
 from std_srvs.srv import SetBool
 
 from .arena_frame import goal_refusal
+from .cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE
 from .params import ParameterError, declare_arena_frame
 from .qos import LATCHED
 from .topics import ESTOP, GOAL
 
 __all__ = ["estop_main", "goal_main"]
-
-EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
 
 def _args(argv: list[str] | None) -> list[str]:

@@ -14,10 +14,11 @@ import shutil
 import sys
 from pathlib import Path
 
+from .cli import EXIT_FAILED, EXIT_USAGE
+
 __all__ = ["ExecutableNotFound", "command", "main"]
 
-EXIT_NOT_FOUND = 1
-EXIT_USAGE = 2
+EXIT_NOT_FOUND = EXIT_FAILED  # as ``ros2 run`` exits for a package or executable it cannot find
 
 
 class ExecutableNotFound(LookupError):

@@ -25,7 +25,8 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
-from cyborg_common.config import ConfigError
+from cyborg_common.cli import EXIT_FAILED, EXIT_OK, run_cli
+from cyborg_common.config import CONFIG_ERRORS, ConfigError
 from cyborg_common.mocap_frame import MocapLayout
 from cyborg_common.mocap_frame import from_msg as frame_from_msg
 from cyborg_common.qos import MOCAP
@@ -35,8 +36,6 @@ from .estimator import Rejection
 from .node import declare_bridge, pose_of
 
 __all__ = ["FeedVerdict", "main", "verdict"]
-
-EXIT_OK, EXIT_FAILED = 0, 1
 
 
 class FeedVerdict(NamedTuple):
@@ -157,17 +156,22 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     return ap.parse_args(argv)
 
 
-def main(argv: list[str] | None = None) -> None:
+def main(argv: list[str] | None = None) -> int:
     """Judge the feed; exit 0 if the bridge would take it."""
     args = parse_args(rclpy.utilities.remove_ros_args(argv if argv is not None else sys.argv)[1:])
+    return run_cli("mocap_check", lambda: check_feed(args, argv), CONFIG_ERRORS)
+
+
+def check_feed(args: argparse.Namespace, argv: list[str] | None) -> int:
+    """Take the feed for ``args.window`` s (after its first pose, within ``args.timeout``) and
+    print the verdict; EXIT_OK if the bridge would track the leader."""
     rclpy.init(args=argv)
-    code = EXIT_FAILED
     try:
         node = MocapCheck()
-    except ConfigError as exc:
-        print(f"mocap_check: {exc}", file=sys.stderr)
+    except ConfigError:
         rclpy.try_shutdown()
-        sys.exit(EXIT_FAILED)
+        raise
+    code = EXIT_FAILED
     try:
         deadline = time.monotonic() + args.timeout  # for the first pose; then its window
         while not node.done(deadline, args.window):
@@ -180,4 +184,4 @@ def main(argv: list[str] | None = None) -> None:
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
-    sys.exit(code)
+    return code

@@ -30,6 +30,8 @@ from rosbags.interfaces import Qos
 from rosbags.rosbag2 import Reader, ReaderError
 from rosbags.rosbag2.metadata import parse_qos
 
+from cyborg_common.cli import EXIT_BAD_INPUT, ErrorKinds
+
 from . import recover
 from .types import typestore
 
@@ -37,7 +39,9 @@ from .types import typestore
 class BagError(RuntimeError):
     """A bag that cannot be read, or lacks what was asked of it."""
 
-    pass
+
+BAG_ERRORS: ErrorKinds = ((BagError, EXIT_BAD_INPUT),)
+"""What a bag error means to a shell (:mod:`cyborg_common.cli`)."""
 
 
 @dataclass(frozen=True)

@@ -5,20 +5,22 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .bag import Bag, BagError
+from cyborg_common.cli import run_cli
+
+from .bag import BAG_ERRORS, Bag
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Print a bag's topics, types, counts and duration."""
+def main(argv: list[str] | None = None) -> int:
+    """Print a bag's topics, types, counts and duration; the exit code."""
     ap = argparse.ArgumentParser(prog="info", description="describe a bag")
     ap.add_argument("bag")
     args = ap.parse_args(argv if argv is not None else sys.argv[1:])
-    try:
-        bag = Bag(args.bag)
-        duration = bag.duration
-    except BagError as exc:
-        print(f"info: {exc}", file=sys.stderr)
-        sys.exit(3)
+    return run_cli("info", lambda: describe(Bag(args.bag)), BAG_ERRORS)
+
+
+def describe(bag: Bag) -> None:
+    """Print what ``bag`` holds."""
+    duration = bag.duration
     total = sum(t.count for t in bag.topics.values())
     print(f"Bag:        {bag.path}")
     print(f"Storage:    {'mcap (lone file)' if bag.is_lone_mcap else 'rosbag2'}")

@@ -26,12 +26,10 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import Qos, QosDurability, QosReliability
 from rosgraph_msgs.msg import Clock
 
+from cyborg_common.cli import run_cli
 from cyborg_common.interfaces import message_class
-from cyborg_common.node_main import EXIT_OK
 
-from .bag import Bag, BagError
-
-EXIT_BAD_BAG = 3
+from .bag import BAG_ERRORS, Bag, BagError
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
@@ -153,17 +151,16 @@ class Player(Node):
             self.published += 1
 
 
-def main() -> None:
-    """Run the player."""
-    argv = rclpy.utilities.remove_ros_args(sys.argv)[1:]
-    args = parse_args(argv)
-    try:
-        bag = Bag(args.bag)
-    except BagError as exc:
-        print(f"play: {exc}", file=sys.stderr)
-        sys.exit(EXIT_BAD_BAG)
+def main() -> int:
+    """Run the player; the exit code."""
+    args = parse_args(rclpy.utilities.remove_ros_args(sys.argv)[1:])
+    return run_cli("play", lambda: play(args), BAG_ERRORS)
+
+
+def play(args: argparse.Namespace) -> None:
+    """Publish the bag ``args`` name as ``args`` say, and say what was published."""
+    bag = Bag(args.bag)
     rclpy.init(args=sys.argv)
-    code = EXIT_OK
     player = None
     try:
         player = Player(bag, args)
@@ -176,13 +173,9 @@ def main() -> None:
                 f"{', '.join(player.unacknowledged)}",
                 file=sys.stderr,
             )
-    except BagError as exc:
-        print(f"play: {exc}", file=sys.stderr)
-        code = EXIT_BAD_BAG
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
         pass
     finally:
         if player is not None:
             player.destroy_node()
         rclpy.try_shutdown()
-    sys.exit(code)

@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cyborg_common.cli import EXIT_FAILED, EXIT_OK
 from cyborg_common.config import config_dir
 from stim_tracker.tracker import DEFAULTS as TRACKER_DEFAULTS
 
@@ -168,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
     figures.calibration(rows, TARGET_AUTONOMY, TOLERANCE, args.out / "calibration.png")
     print(markdown(rows, chosen, args.seeds, made_at))
     if chosen is None:
-        return 1
+        return EXIT_FAILED
     defaults = TRACKER_DEFAULTS.load()
     if args.apply:
         print(f"calibrate: wrote the chosen values into {apply(chosen)}")
@@ -179,7 +180,7 @@ def main(argv: list[str] | None = None) -> int:
             f"calibrate: config/stim_tracker.yaml holds {defaults[THETA]:g} rad, "
             f"{defaults[V]:g} m/s, not the chosen values (--apply writes them)"
         )
-    return 0
+    return EXIT_OK
 
 
 if __name__ == "__main__":

@@ -22,11 +22,13 @@ import sys
 import time
 from pathlib import Path
 
+from cyborg_common.cli import EXIT_FAILED, EXIT_OK, CliError, run_cli
 from cyborg_common.config import ConfigError, config_dir
 from cyborg_common.ros2_run import command
 from cyborg_common.swarm import swarm_from_values
 from swarm_bag.bag import Bag, BagError
 
+from .errors import ERRORS
 from .graph import (
     BRIDGE,
     LEADER,
@@ -43,7 +45,6 @@ from .report import run_from_bag, write_report
 
 __all__ = ["leader_mocap_topic", "main"]
 
-EXIT_FAILED = 1
 MIN_MOCAP_RATE = 50.0  # Hz the leader's mocap topic must reach before anything starts
 FEED_TIMEOUT = 10.0  # s to wait for it
 
@@ -70,6 +71,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path)
     add_live_option(ap)
     args = ap.parse_args(argv)
+    return run_cli("real_run", lambda: run_in_the_lab(args, argv), ERRORS)
+
+
+def run_in_the_lab(args: argparse.Namespace, argv: list[str] | None) -> int:
+    """The lab run ``args`` describe: pre-flight, the graph until Ctrl-C (or ``--duration``),
+    the report; the exit code."""
     out = args.out or default_run_dir(f"real-{args.algorithm}")
     try:
         mocap_params = args.mocap_params.resolve()
@@ -89,11 +96,7 @@ def main(argv: list[str] | None = None) -> int:
         by_name = {n.name: n for n in nodes}
         topic = leader_mocap_topic(by_name[BRIDGE])
     except (ConfigError, KeyError, ValueError, OSError) as exc:
-        print(
-            f"real_run: cannot read the mocap parameters {args.mocap_params}: {exc}",
-            file=sys.stderr,
-        )
-        return EXIT_FAILED
+        raise CliError(f"cannot read the mocap parameters {args.mocap_params}: {exc}") from exc
     print(f"real_run: checking the mocap feed on {topic} as the bridge takes it", flush=True)
     check = command(
         "mocap_bridge",
@@ -104,21 +107,18 @@ def main(argv: list[str] | None = None) -> int:
         ],
     )
     if subprocess.run(check).returncode != 0:
-        print(
-            "real_run: the bridge would not track the leader (see above); start the mocap "
-            "driver, or fix the mocap parameters, first",
-            file=sys.stderr,
+        raise CliError(
+            "the bridge would not track the leader (see above); start the mocap driver, or fix "
+            "the mocap parameters, first"
         )
-        return EXIT_FAILED
     stop_on_sigterm()
-    code = 0
+    code = EXIT_OK
     try:
         with ProcessGraph(out / "logs") as graph:
             try:
                 graph.start_all([by_name[RADIO]])
             except GraphError as exc:
-                print(f"real_run: the radio refused to start: {exc}", file=sys.stderr)
-                return EXIT_FAILED
+                raise CliError(f"the radio refused to start: {exc}") from exc
             graph.start_all([n for n in nodes if n.name != RADIO])
             print(
                 f"real_run: running ({args.algorithm}); Ctrl-C to stop. Logs: {out / 'logs'}",
@@ -131,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
             if graph.supervision_failed:
                 print(f"real_run: {graph.supervision_failed}; stopping the graph", file=sys.stderr)
                 code = EXIT_FAILED
-    except GraphError as exc:
+    except GraphError as exc:  # the run so far is still reported
         print(f"real_run: {exc}", file=sys.stderr)
         code = EXIT_FAILED
     except KeyboardInterrupt:
@@ -142,14 +142,13 @@ def main(argv: list[str] | None = None) -> int:
 def report(out: Path, algorithm: str, goal: tuple[float, float, float]) -> int:
     """Every run that recorded is reported; the exit code of that."""
     if not (out / "bag" / "metadata.yaml").exists():
-        return 0
+        return EXIT_OK
     try:
         write_report(run_from_bag(Bag(out / "bag"), goal, algorithm, None), out / "report")
     except (BagError, ValueError) as exc:
-        print(f"real_run: report failed: {exc}", file=sys.stderr)
-        return EXIT_FAILED
+        raise CliError(f"the report failed: {exc}") from exc
     print(f"report: {out / 'report' / 'report.md'}")
-    return 0
+    return EXIT_OK
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from cyborg_common.cli import EXIT_OK, CliError, UsageError, run_cli
 from cyborg_common.config import ConfigError
 from cyborg_common.mocap_frame import MocapLayout
 from cyborg_common.ros2_run import command
@@ -32,6 +33,7 @@ from cyborg_common.swarm import swarm_from_values
 from cyborg_common.topics import GOAL, namespace_of, resolved
 from swarm_bag.bag import Bag, BagError
 
+from .errors import ERRORS
 from .graph import (
     BRIDGE,
     LEADER,
@@ -43,12 +45,11 @@ from .graph import (
     recorded_values,
     replan_graph,
 )
-from .processes import GraphError, ProcessGraph, stop_on_sigterm
+from .processes import ProcessGraph, stop_on_sigterm
 from .report import run_from_bag, write_report
 
 __all__ = ["main", "mocap_pattern", "mocap_source", "param_file_topics"]
 
-EXIT_FAILED, EXIT_USAGE = 1, 2
 POSE_TYPE = "geometry_msgs/msg/PoseStamped"
 FRAME_TYPE = "cyborg_msgs/msg/MocapFrame"
 BODY = "{body}"
@@ -116,6 +117,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--out", type=Path, help="default BAG_replan")
     args = ap.parse_args(argv)
+    return run_cli("replay", lambda: replay_bag(args), ERRORS)
+
+
+def replay_bag(args: argparse.Namespace) -> int:
+    """Play the bag ``args`` name (this process becomes the player), or replan it and report the
+    replanned run; the exit code."""
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     bag_path = Path(str(args.bag).rstrip("/"))
     play = ["swarm_bag", "play", str(bag_path), "--rate", f"{args.rate:g}", "--clock"]
@@ -124,13 +131,8 @@ def main(argv: list[str] | None = None) -> int:
         os.execvp(argv_play[0], argv_play)
     out = args.out or bag_path.with_name(bag_path.name + "_replan")
     if (out / "bag").exists():
-        print(f"replay: {out / 'bag'} exists already", file=sys.stderr)
-        return EXIT_USAGE
-    try:
-        bag = Bag(bag_path)
-    except BagError as exc:
-        print(f"replay: {exc}", file=sys.stderr)
-        return EXIT_FAILED
+        raise UsageError(f"{out / 'bag'} exists already")
+    bag = Bag(bag_path)
     topics = {name: t.msgtype for name, t in bag.topics.items()}
     algorithm = args.algorithm or bag.custom_data.get("algorithm", "tgi")
     params_file = args.mocap_params
@@ -145,56 +147,43 @@ def main(argv: list[str] | None = None) -> int:
             mocap, played = mocap_source(topics, bodies)
         else:
             mocap, played = {}, param_file_topics(topics, params_file, swarm)
+        ns = namespace_of(topics)  # a run in a namespace replans in it: its goal, its clock
     except (ValueError, ConfigError, OSError) as exc:
-        print(f"replay: {bag_path}: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    try:  # a run in a namespace replans in it: its goal and clock are there
-        ns = namespace_of(topics)
-    except ValueError as exc:
-        print(f"replay: {bag_path}: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+        raise UsageError(f"{bag_path}: {exc}") from exc
     played += [t for t in (resolved(GOAL, ns),) if t in topics]
     files = () if params_file is None else (params_file.resolve(),)
     print(f"replay: replanning {bag_path} with {algorithm} on {len(played)} topics", flush=True)
     nodes = in_namespace(replan_graph(algorithm, out / "bag", mocap, files, swarm, goal), ns)
     stop_on_sigterm()
-    try:
-        with ProcessGraph(out / "logs") as graph:
-            graph.start_all(nodes)
-            # the bridge on the mocap topics, the leader on /swarm/goal
-            argv_play = command(
-                play[0],
-                play[1],
-                [
-                    *play[2:],
-                    "--topics",
-                    *played,
-                    "--wait-for-subscribers",
-                    "1",
-                    *(["--ros-args", *remaps] if (remaps := namespace_args(ns)) else []),
-                ],
-            )
-            if subprocess.run(argv_play).returncode != 0:
-                print("replay: playing the bag failed", file=sys.stderr)
-                return EXIT_FAILED
-    except GraphError as exc:
-        print(f"replay: {exc}", file=sys.stderr)
-        return EXIT_FAILED
-    except KeyboardInterrupt:
-        return 130
+    with ProcessGraph(out / "logs") as graph:
+        graph.start_all(nodes)
+        # the bridge on the mocap topics, the leader on /swarm/goal
+        argv_play = command(
+            play[0],
+            play[1],
+            [
+                *play[2:],
+                "--topics",
+                *played,
+                "--wait-for-subscribers",
+                "1",
+                *(["--ros-args", *remaps] if (remaps := namespace_args(ns)) else []),
+            ],
+        )
+        if subprocess.run(argv_play).returncode != 0:
+            raise CliError("playing the bag failed")
     leader = next(n for n in nodes if n.name == LEADER)
     try:
         write_report(
             run_from_bag(Bag(out / "bag"), goal_of(leader), algorithm, None), out / "report"
         )
     except (BagError, ValueError) as exc:
-        print(f"replay: report failed: {exc}", file=sys.stderr)
-        return EXIT_FAILED
+        raise CliError(f"the report failed: {exc}") from exc
     print(
         f"replanned decisions: {out / 'bag'} (report: {out / 'report' / 'report.md'}), original: "
         f"{bag_path}"
     )
-    return 0
+    return EXIT_OK
 
 
 if __name__ == "__main__":

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from arena_sim.arena import Arena, load_arena
+from cyborg_common.cli import InputError, run_cli
 from cyborg_common.stamps import seconds
 from cyborg_common.topics import (
     APPLIED,
@@ -32,6 +33,7 @@ from cyborg_common.topics import (
 from swarm_bag.bag import Bag, BagError
 
 from . import figures
+from .errors import ERRORS
 from .graph import LEADER, goal_of, node, recorded_values
 from .metrics import MEASURES, RUN_KEYS, Estimates, RunData, autonomy, compute_metrics
 from .records import AppliedPulse, OnboardEstimate, RecordedEvent
@@ -204,8 +206,8 @@ def recorded_arena(bag: Bag) -> Arena | None:
         return None
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Report one bag."""
+def main(argv: list[str] | None = None) -> int:
+    """Report one bag; the exit code."""
     ap = argparse.ArgumentParser(prog="report", description=__doc__.split("\n\n")[0])
     ap.add_argument("bag")
     ap.add_argument("--out", type=Path, help="report directory (default: report/ beside the bag)")
@@ -224,18 +226,21 @@ def main(argv: list[str] | None = None) -> None:
         "(default: the run's, as its bag says)",
     )
     args = ap.parse_args(argv if argv is not None else sys.argv[1:])
+    return run_cli("report", lambda: report_bag(args), ERRORS)
+
+
+def report_bag(args: argparse.Namespace) -> None:
+    """Write the report of the bag ``args`` name and print its measures."""
     out = args.out or Path(args.bag).resolve().parent / "report"
     rocks = size = None
+    bag = Bag(args.bag)
     try:
-        bag = Bag(args.bag)
         arena = load_arena(args.arena) if args.arena else recorded_arena(bag)
         if arena is not None:
             rocks, size = arena.rocks, (arena.width, arena.height)
         goal = tuple(args.goal) if args.goal else None
-        run = run_from_bag(bag, goal, args.algorithm, args.seed)
-        metrics = write_report(run, out, rocks, size)
-    except (BagError, ValueError) as exc:
-        print(f"report: {exc}", file=sys.stderr)
-        sys.exit(3)
+        metrics = write_report(run_from_bag(bag, goal, args.algorithm, args.seed), out, rocks, size)
+    except ValueError as exc:  # a bag this report cannot be made of
+        raise InputError(str(exc)) from exc
     print(f"report: {out / 'report.md'}")
     print(json.dumps(metrics))

@@ -26,9 +26,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+from cyborg_common.cli import EXIT_FAILED, EXIT_OK, CliError, UsageError, run_cli
 from cyborg_common.ros2_run import command
 from swarm_bag.bag import Bag, BagError
 
+from .errors import ERRORS
 from .graph import (
     ARENA_SIM,
     SENSING,
@@ -41,13 +43,12 @@ from .graph import (
     sim_swarm,
 )
 from .metrics import IN_GOAL_AREA
-from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
+from .processes import ProcessGraph, default_run_dir, stop_on_sigterm
 from .provenance import provenance
 from .report import run_from_bag, write_report
 
 __all__ = ["free_udp_port", "free_udp_ports", "main"]
 
-EXIT_FAILED, EXIT_USAGE = 1, 2
 DDS_PORT_BASE, DDS_PORTS_PER_DOMAIN = (
     7400,
     250,
@@ -120,7 +121,11 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 
 def main(argv: list[str] | None = None) -> int:
     """Run one experiment; the exit code."""
-    args = parse_args(argv)
+    return run_cli("sim_run", lambda: run_experiment(parse_args(argv), argv), ERRORS)
+
+
+def run_experiment(args: argparse.Namespace, argv: list[str] | None) -> int:
+    """The experiment ``args`` describe, run and reported; the exit code."""
     try:
         exp = SimExperiment(
             args.algorithm,
@@ -132,12 +137,10 @@ def main(argv: list[str] | None = None) -> int:
             args.sensing,
         )
     except ValueError as exc:
-        print(f"sim_run: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+        raise UsageError(str(exc)) from exc
     out = args.out or default_run_dir(f"{exp.algorithm}-s{exp.seed}")
     if (out / "bag").exists():
-        print(f"sim_run: {out / 'bag'} exists already; choose another --out", file=sys.stderr)
-        return EXIT_USAGE
+        raise UsageError(f"{out / 'bag'} exists already; choose another --out")
     os.environ.setdefault(
         "ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST"
     )  # a simulation stays on this machine
@@ -159,21 +162,13 @@ def main(argv: list[str] | None = None) -> int:
     try:
         nodes = in_namespace(nodes, args.namespace)
     except ValueError as exc:
-        print(f"sim_run: --namespace: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+        raise UsageError(f"--namespace: {exc}") from exc
     logs = out / "logs"
-    try:
-        with ProcessGraph(logs) as graph:
-            graph.start_all([n for n in nodes if n.name != ARENA_SIM])
-            graph.start_all([n for n in nodes if n.name == ARENA_SIM])
-            if not monitor(exp, logs / "monitor.log", args.quiet, graph, args.namespace):
-                return EXIT_FAILED
-    except GraphError as exc:
-        print(f"sim_run: {exc}", file=sys.stderr)
-        return EXIT_FAILED
-    except KeyboardInterrupt:
-        print("sim_run: interrupted; the graph is stopped", file=sys.stderr)
-        return 130
+    with ProcessGraph(logs) as graph:  # stopped however this ends, Ctrl-C included
+        graph.start_all([n for n in nodes if n.name != ARENA_SIM])
+        graph.start_all([n for n in nodes if n.name == ARENA_SIM])
+        if not monitor(exp, logs / "monitor.log", args.quiet, graph, args.namespace):
+            return EXIT_FAILED
     arena = exp.loaded_arena
     try:
         metrics = write_report(
@@ -183,8 +178,7 @@ def main(argv: list[str] | None = None) -> int:
             (arena.width, arena.height),
         )
     except (BagError, ValueError) as exc:
-        print(f"sim_run: the report failed: {exc}", file=sys.stderr)
-        return EXIT_FAILED
+        raise CliError(f"the report failed: {exc}") from exc
     if not args.quiet:
         print(f"report: {out / 'report' / 'report.md'}  (bag: {out / 'bag'})")
         reached = metrics["leader_time_to_goal_s"]
@@ -197,7 +191,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{metrics[IN_GOAL_AREA]:.0%} in the goal area; "
             f"pulses {metrics['pulses_total']}"
         )
-    return 0
+    return EXIT_OK
 
 
 def monitor(
