@@ -36,6 +36,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from cyborg_common.mocap_frame import MocapLayout
 from cyborg_common.mocap_frame import fill_msg as fill_frame_msg
 from cyborg_common.node_main import main_for
+from cyborg_common.node_parameters import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.parameter import (
     NON_NEGATIVE,
     POSITIVE,
@@ -45,7 +46,6 @@ from cyborg_common.parameter import (
     one_of,
     specs_of,
 )
-from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.qos import LATCHED, MOCAP, RELIABLE
 from cyborg_common.sensing import ImuSample, fill_imu_msg, fill_ranges_msg, fill_speeds_msg
 from cyborg_common.stamps import to_parts

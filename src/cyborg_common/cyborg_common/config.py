@@ -1,7 +1,7 @@
 """The defaults in ``config/`` (ROS 2 parameter-file layout), read without rclpy.
 
-Nodes declare parameters from these (cyborg_common.params); batch runs and tests read them
-directly, so both use the same values.
+Nodes declare parameters from these (cyborg_common.node_parameters); batch runs and tests read
+them directly, so both use the same values.
 """
 
 from __future__ import annotations

@@ -26,7 +26,7 @@ from std_srvs.srv import SetBool
 
 from .arena_frame import goal_refusal
 from .cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE
-from .params import ParameterError, declare_arena_frame
+from .node_parameters import ParameterError, declare_arena_frame
 from .qos import LATCHED
 from .topics import ESTOP, GOAL
 

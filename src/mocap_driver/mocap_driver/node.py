@@ -17,8 +17,8 @@ from rclpy.node import Node
 from cyborg_common.config import ConfigError, Defaults
 from cyborg_common.mocap_frame import fill_msg
 from cyborg_common.node_main import main_for
+from cyborg_common.node_parameters import declare_parameters
 from cyborg_common.parameter import ParamSpec, one_of
-from cyborg_common.params import declare_parameters
 from cyborg_common.qos import MOCAP
 from cyborg_msgs.msg import MocapFrame
 

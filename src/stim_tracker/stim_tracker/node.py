@@ -17,8 +17,8 @@ from cyborg_common import pulse as pulse_msg
 from cyborg_common.contract import StimulusKind
 from cyborg_common.heartbeat import diagnostic_name
 from cyborg_common.node_main import main_for
+from cyborg_common.node_parameters import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.parameter import POSITIVE, ParamSpec, specs_of
-from cyborg_common.params import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.qos import RELIABLE
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import SwarmArrays, from_msg

@@ -42,13 +42,13 @@ from cyborg_common.arena_frame import goal_refusal
 from cyborg_common.config import LEADER_DEFAULTS
 from cyborg_common.contract import STEERED_MODES, PlanMode
 from cyborg_common.node_main import main_for
-from cyborg_common.parameter import POSITIVE, ParamSpec, in_range
-from cyborg_common.params import (
+from cyborg_common.node_parameters import (
     ParameterError,
     declare_arena_frame,
     declare_parameters,
     declare_swarm,
 )
+from cyborg_common.parameter import POSITIVE, ParamSpec, in_range
 from cyborg_common.qos import GOAL_SUBSCRIPTIONS, LATCHED, RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import SwarmArrays

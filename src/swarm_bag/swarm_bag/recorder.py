@@ -36,7 +36,7 @@ from rosbags.interfaces import (
 )
 
 from cyborg_common.node_main import main_for
-from cyborg_common.params import ParameterError
+from cyborg_common.node_parameters import ParameterError
 
 from .discovery import TopicDiscovery, subscription_qos
 from .types import typestore

@@ -24,13 +24,13 @@ from rclpy.publisher import Publisher
 
 from cyborg_common.arena_frame import goal_refusal
 from cyborg_common.node_main import main_for
-from cyborg_common.parameter import POSITIVE, Check, ParamSpec, one_of, specs_of
-from cyborg_common.params import (
+from cyborg_common.node_parameters import (
     ParameterError,
     declare_arena_frame,
     declare_parameters,
     declare_swarm,
 )
+from cyborg_common.parameter import POSITIVE, Check, ParamSpec, one_of, specs_of
 from cyborg_common.qos import GOAL_SUBSCRIPTIONS, RELIABLE
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import SwarmArrays, from_msg

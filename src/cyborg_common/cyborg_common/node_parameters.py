@@ -1,4 +1,5 @@
-"""Parameters declared with descriptions, their defaults read from ``config/``.
+"""Parameters declared on rclpy nodes with descriptions, their defaults read from ``config/`` (the
+facts each declaration comes from: :mod:`cyborg_common.parameter`).
 
 Every default lives in one YAML per concern under ``config/`` (ROS 2 parameter-file layout,
 installed to ``share/cyborg_common/config``). A node names its file and section; values given
