@@ -25,7 +25,7 @@ os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_LOCALHOST_ONLY", None)  # deprecated in Jazzy; the range above replaces it
 os.environ.setdefault("ROS_LOG_DIR", tempfile.mkdtemp(prefix="cyborg_ros_logs_"))
 os.environ["CYBORG_CONFIG_DIR"] = str(Path(__file__).resolve().parents[1] / "config")
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent / "support"))
 
 import pytest  # noqa: E402
 

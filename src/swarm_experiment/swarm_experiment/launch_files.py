@@ -12,7 +12,8 @@ description (:mod:`swarm_experiment.graph`), never by hand.
 mocap driver, foxglove_bridge or ``ros2 bag`` in a lab's own launch files. What the launchers add
 is not in them: ``real_run``'s pre-flight (mocap_check, the radio first), the restart of a node
 that exits, the run's custom data in the bag, and the report (``scripts/report.sh`` reports any
-bag). ``tests/test_launch_files.py`` checks that the committed files are what this writes, so a
+bag). ``tests/swarm_experiment/test_launch_files.py`` checks that the committed files are what
+this writes, so a
 node added to graph.py without its launch entry fails the suite. ``launch`` is not on PyPI:
 these files are not launched on machines without a Jazzy install.
 """

@@ -6,7 +6,8 @@ Every result is one command writing one directory of docs/ (:data:`RESULTS`); th
 includes each directory's summary as it was generated, with the hand-written reading of it from
 ``docs/notes/NAME.md`` (prose that says why, no retyped figures), so no figure is typed twice.
 ``--run`` first reruns the named results' commands (``scripts/reproduce.sh`` is this with
-``--run all``). ``tests/test_results.py`` checks that the page is what this writes and that each
+``--run all``). ``tests/swarm_experiment/test_results.py`` checks that the page is what this
+writes and that each
 summary's tables are what its ``summary.json`` gives.
 """
 

@@ -25,7 +25,7 @@ from swarm_bag.bag import Bag
 from swarm_bag.types import typestore
 
 pytestmark = pytest.mark.graph
-TALKER = Path(__file__).parent / "fixtures" / "talker.py"
+TALKER = Path(__file__).resolve().parents[1] / "fixtures" / "talker.py"
 
 
 def mcap_file(bag: Path) -> Path:

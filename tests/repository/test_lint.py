@@ -87,14 +87,19 @@ def test_shellcheck_finds_nothing():
     assert r.returncode == 0, r.stdout[-6000:] + r.stderr[-2000:]
 
 
-def imported_modules(package: Path) -> set[str]:
+def imported_modules_of(path: Path) -> set[str]:
+    """The top-level modules a file imports (absolute imports)."""
     names: set[str] = set()
-    for path in (package / package.name).rglob("*.py"):
-        for node in ast.walk(ast.parse(path.read_text(), str(path))):
-            if isinstance(node, ast.Import):
-                names |= {a.name.split(".")[0] for a in node.names}
-            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-                names.add(node.module.split(".")[0])
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            names |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names.add(node.module.split(".")[0])
+    return names
+
+
+def imported_modules(package: Path) -> set[str]:
+    names = set().union(*map(imported_modules_of, (package / package.name).rglob("*.py")))
     return names - set(sys.stdlib_module_names) - {"__future__", package.name}
 
 
@@ -118,3 +123,14 @@ def test_every_system_key_is_one_rosdep_resolves(package: Path):
     """`rosdep install --from-paths src` fails on a key rosdep does not know."""
     keys = {k for k in declared(package) if k.startswith("python3-")}
     assert keys <= set(ROSDEP_KEY.values()), f"{package.name}: keys rosdep lacks"
+
+
+def test_tests_sit_with_their_package_and_import_no_other_test_module():
+    tests = ROOT / "tests"
+    packages = {p.name for p in (ROOT / "src").iterdir() if (p / "package.xml").exists()}
+    for module in tests.rglob("test_*.py"):
+        folder = module.parent.relative_to(tests).as_posix()
+        assert folder in packages | {"repository"}, f"{module}: not in a package's folder"
+        imported = imported_modules_of(module)
+        assert not {m for m in imported if m.startswith("test_")}, f"{module} imports a test module"
+    assert [p.name for p in tests.glob("*.py")] == ["conftest.py"]  # helpers: tests/support/

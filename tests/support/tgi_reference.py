@@ -1,7 +1,7 @@
 """The per-follower TGI rule the planners ran until the round was vectorised (one follower at a
 time, its neighbourhood sensed on its own, the sensing graph shared by object identity), kept as
-the oracle that tests/test_tgi_round.py holds :class:`tgi_planner.tgi.TGIFollowers` to: the same
-states in, the same plans out."""
+the oracle that tests/tgi_planner/test_tgi_round.py holds :class:`tgi_planner.tgi.TGIFollowers`
+to: the same states in, the same plans out."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """The TGI round (tgi_planner.tgi.TGIFollowers, all followers decided together) plans as the
-per-follower rule it replaced (tests/tgi_reference.py): every plan of a simulated trial's states,
-and of random swarms, is the same plan, to the bit."""
+per-follower rule it replaced (tests/support/tgi_reference.py): every plan of a simulated trial's
+states, and of random swarms, is the same plan, to the bit."""
 
 from __future__ import annotations
 

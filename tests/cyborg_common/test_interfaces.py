@@ -17,7 +17,7 @@ from cyborg_common import mocap_frame
 from cyborg_common.swarm_state import SwarmArrays, fill_msg, from_msg
 from cyborg_msgs.msg import ArenaEvent, BackpackStatus, MocapFrame, MotionPlan, Stimulus, SwarmState
 
-MSG_DIR = Path(__file__).resolve().parents[1] / "src" / "cyborg_msgs" / "msg"
+MSG_DIR = Path(__file__).resolve().parents[2] / "src" / "cyborg_msgs" / "msg"
 
 
 @pytest.fixture(scope="module")

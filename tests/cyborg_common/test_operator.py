@@ -15,7 +15,7 @@ from cyborg_msgs.msg import BackpackStatus, MotionPlan
 from graph_harness import ROS2_RUN, wait_until
 
 pytestmark = pytest.mark.graph
-TALKER = Path(__file__).parent / "fixtures" / "talker.py"
+TALKER = Path(__file__).resolve().parents[1] / "fixtures" / "talker.py"
 
 
 def operator(*args: str) -> subprocess.CompletedProcess:

@@ -366,7 +366,7 @@ def assert_same_state(a, b) -> None:
 @pytest.mark.parametrize("seed", [1, 2])
 def test_a_frame_at_once_gives_what_the_per_body_estimator_gave(seed):
     """Frame by frame, the vectorised estimator drops the same poses for the same reasons and
-    publishes the same state as the per-body one (tests/estimator_reference.py), through a
+    publishes the same state as the per-body one (tests/support/estimator_reference.py), through a
     feed with every fault the checks know, a clock step and marker loss."""
     fast, reference = SwarmEstimator(SWARM, P, ARENA), PerBodyEstimator(SWARM, P, ARENA)
     reasons = Counter()

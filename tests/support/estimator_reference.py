@@ -1,6 +1,7 @@
 """The per-body mocap estimator the bridge ran until commit 07cbfa7 (a deque and running sums per
-body, each pose checked on its own), kept as the oracle that tests/test_mocap_estimator.py holds
-the vectorised :class:`mocap_bridge.estimator.SwarmEstimator` to: same input, same output."""
+body, each pose checked on its own), kept as the oracle that
+tests/mocap_bridge/test_mocap_estimator.py holds the vectorised
+:class:`mocap_bridge.estimator.SwarmEstimator` to: same input, same output."""
 
 from __future__ import annotations
 

@@ -27,7 +27,7 @@ from swarm_experiment.processes import NodeProcess, ProcessGraph, wait_until
 
 __all__ = ["ROOT", "ROS2_RUN", "Graph", "NodeProcess", "Probe", "dry_run_radio", "wait_until"]
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 ROS2_RUN = ROOT / "scripts" / "ros2_run.sh"
 STOP_TIMEOUT = 10.0  # s a test's node may take to exit on SIGINT
 

@@ -18,7 +18,7 @@ from graph_harness import ROOT, ROS2_RUN
 from swarm_bag.bag import Bag
 from swarm_bag.types import typestore
 
-FIXTURES = Path(__file__).parent / "fixtures" / "rosbag2"
+FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "rosbag2"
 WITH_METADATA = [
     "mcap_talker",
     "sqlite3_talker",

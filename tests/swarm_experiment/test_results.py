@@ -12,7 +12,7 @@ from swarm_experiment.rendering import summary_markdown, sweep_markdown
 from swarm_experiment.results import RESULTS, render
 from swarm_experiment.summary import sweep_measures
 
-DOCS = Path(__file__).resolve().parents[1] / "docs"
+DOCS = Path(__file__).resolve().parents[2] / "docs"
 BATCHES = [r for r in RESULTS if (DOCS / r.name / "summary.json").exists()]
 
 

@@ -1,5 +1,5 @@
 """mocap_driver: libmotioncapture's mock system, and its OptiTrack client against a stand-in
-NatNet server (tests/natnet_server.py, real NatNet packets over UDP on loopback), through
+NatNet server (tests/support/natnet_server.py, real NatNet packets over UDP on loopback), through
 SystemSource (pure) and as the node feeding the bridge over real DDS at the system's rate."""
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from graph_harness import wait_until
 from mocap_driver.source import SystemSource, natnet_server_answers, parse_options
 from natnet_server import body_name, natnet_standin, standing
 
-OPTITRACK = Path(__file__).resolve().parents[1] / "config" / "mocap_optitrack.yaml"
+OPTITRACK = Path(__file__).resolve().parents[2] / "config" / "mocap_optitrack.yaml"
 
 SIZE = 20
 # the mock's bodies: cyborg k at (0.2 + 0.15 k, 1.0, 0.02) m, cyborg k turned k * 0.1 rad

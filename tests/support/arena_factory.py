@@ -13,7 +13,7 @@ from arena_sim.mocap import MocapParams
 from arena_sim.model import InsectModel
 from cyborg_common.parameter import from_values
 
-CONFIG = Path(__file__).resolve().parents[1] / "config"
+CONFIG = Path(__file__).resolve().parents[2] / "config"
 
 
 @lru_cache

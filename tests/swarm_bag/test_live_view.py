@@ -30,7 +30,7 @@ from pty_peer import PtyPeer
 from swarm_bag.bag import Bag
 
 pytestmark = pytest.mark.graph
-TALKER = Path(__file__).parent / "fixtures" / "talker.py"
+TALKER = Path(__file__).resolve().parents[1] / "fixtures" / "talker.py"
 SUBPROTOCOL = "foxglove.sdk.v1"
 MESSAGE_DATA, TIME, SERVICE_CALL_RESPONSE = 1, 2, 3  # server binary opcodes
 CLIENT_MESSAGE_DATA, SERVICE_CALL_REQUEST = 1, 2  # client binary opcodes

@@ -14,7 +14,7 @@ import pytest
 
 from graph_harness import wait_until
 
-SLOW_GRAPH = Path(__file__).parent / "fixtures" / "slow_graph.py"
+SLOW_GRAPH = Path(__file__).resolve().parents[1] / "fixtures" / "slow_graph.py"
 CHILDREN = 3
 
 

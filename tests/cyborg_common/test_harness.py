@@ -14,7 +14,7 @@ from cyborg_msgs.msg import SwarmState
 from graph_harness import wait_until
 
 pytestmark = pytest.mark.graph
-TALKER = Path(__file__).parent / "fixtures" / "talker.py"
+TALKER = Path(__file__).resolve().parents[1] / "fixtures" / "talker.py"
 
 
 def test_messages_cross_processes_with_their_values(graph, probe):
@@ -75,7 +75,9 @@ def test_runner_refuses_bad_parameters_with_a_clear_error(graph):
 
 
 def test_harness_kills_a_process_that_ignores_sigint(graph):
-    stubborn = graph.run_python(Path(__file__).parent / "fixtures" / "ignore_sigint.py")
+    stubborn = graph.run_python(
+        Path(__file__).resolve().parents[1] / "fixtures" / "ignore_sigint.py"
+    )
     stubborn.wait_for_output("ignoring SIGINT")
     code = stubborn.stop(timeout=1.0)
     assert code == -signal.SIGKILL
