@@ -12,8 +12,8 @@ bash "$ROOT/scripts/setup.sh"
 source "$ROOT/scripts/env.sh"
 cd "$ROOT"
 # pytest.ini sets the per-test timeout, so a hung node fails its test instead of stalling CI;
-# worksteal keeps both processes busy to the end however long the last tests are.
-PYTEST=(python -m pytest tests -n "${CYBORG_TEST_WORKERS:-2}" --dist worksteal)
+# the tests marked `long` start first (tests/conftest.py), so both processes end together.
+PYTEST=(python -m pytest tests -n "${CYBORG_TEST_WORKERS:-2}" --dist load)
 GRAPH=true
 if [[ "${1:-}" == "--fast" ]]; then
   shift

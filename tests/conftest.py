@@ -55,3 +55,9 @@ def pytest_runtest_makereport(item, call):
     if report.when == "call":
         item.rep_call = report
     return report
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The tests marked ``long`` first, the rest in their order: each long one then starts while
+    there are short ones left to share out, and the test processes finish together."""
+    items.sort(key=lambda item: item.get_closest_marker("long") is None)

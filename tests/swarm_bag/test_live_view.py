@@ -288,6 +288,7 @@ def test_a_live_view_beyond_loopback_lets_clients_stop_the_swarm_and_nothing_mor
         client.close()
 
 
+@pytest.mark.long
 def test_sim_run_live_serves_the_run_with_the_simulated_clock(graph, tmp_path):
     port = free_tcp_port()
     run = graph.run(

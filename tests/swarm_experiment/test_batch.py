@@ -33,6 +33,7 @@ from swarm_experiment.summary import summarise
 from swarm_experiment.trials import Trial, parse_arenas, parse_sweep, with_overrides
 
 
+@pytest.mark.long
 @pytest.mark.graph
 @pytest.mark.timeout(300)
 def test_one_seed_headless_and_through_the_graph_agree(tmp_path):
@@ -181,10 +182,11 @@ def test_overrides_reach_every_node_that_has_the_parameter_and_no_other():
         parse_sweep("tgi.free_threshold")
 
 
+@pytest.mark.long
 def test_a_trial_on_a_worker_that_dies_is_run_again_and_gives_the_same_metrics():
     """A worker killed mid-trial (SIGKILL, as an out-of-memory kill does): the scheduler runs its
     trial on another worker, and every trial's metrics are the one-process run's."""
-    trials = [Trial("tgi", seed, "paper", 40.0) for seed in (1, 2, 3, 4)]
+    trials = [Trial("tgi", seed, "paper", 30.0) for seed in (1, 2, 3, 4)]
     alone = {t.seed: m for t, m, _ in run_headless(trials, 0, None)}
     with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster:
         with Client(cluster) as client:

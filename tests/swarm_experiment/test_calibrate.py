@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import shutil
 
+import pytest
+
 from graph_harness import ROOT
 from swarm_experiment.calibrate import apply, choose, main
 
@@ -31,6 +33,7 @@ def test_apply_sets_the_two_thresholds_and_keeps_the_rest(tmp_path, monkeypatch)
     assert len(changed) == 2 and len(before.splitlines()) == len(after.splitlines())
 
 
+@pytest.mark.long
 def test_a_small_search_writes_its_table_figure_and_choice_and_leaves_config_alone(
     tmp_path, capsys
 ):

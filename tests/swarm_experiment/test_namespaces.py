@@ -66,6 +66,7 @@ def test_two_experiments_in_one_domain_do_not_see_each_other(graph, probe):
         assert probe.node.count_publishers(topic) == 1 and probe.node.count_subscribers(topic) == 1
 
 
+@pytest.mark.long
 def test_sim_run_in_a_namespace_records_reports_and_replans_there(tmp_path):
     out = tmp_path / "run"
     run = [

@@ -72,6 +72,7 @@ def test_a_feed_in_another_frame_is_refused_naming_it_until_the_frame_is_configu
     assert "OK   /vrpn_mocap/cyborg00/pose" in r.stdout
 
 
+@pytest.mark.long
 def test_runs_records_in_split_files_reports_and_replans_with_its_own_mocap(tmp_path, probe):
     radio = dry_run_radio(tmp_path)
     feed = MocapFeed(probe, "/vrpn_mocap/{body}/pose")

@@ -52,6 +52,7 @@ KEYS = [
 ]
 
 
+@pytest.mark.long
 @pytest.mark.timeout(360)
 def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     out = tmp_path / "run"

@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pytest
 from geometry_msgs.msg import PoseStamped
 from rclpy.serialization import deserialize_message, serialize_message
 
@@ -80,6 +81,7 @@ def graph(algorithm: str) -> list:
     ]
 
 
+@pytest.mark.long
 def test_headless_and_message_wiring_decide_identical_pulses_for_a_minute():
     for algorithm in ("tgi", "boids", "tgi_gather"):
         headless = HeadlessGraph(graph(algorithm), algorithm, 3)
@@ -144,6 +146,7 @@ class PerBodyPoses(HeadlessGraph):
         return state
 
 
+@pytest.mark.long
 def test_per_body_poses_and_frame_messages_give_the_bridge_the_same_state():
     g = PerBodyPoses(graph("tgi"), "tgi", 3)
     g.run(30.0, stop_when_arrived=False)

@@ -77,22 +77,26 @@ def random_swarm(rng: np.random.Generator, n: int, stamp: float, spread: float) 
     return s
 
 
+# ranges, threshold and weight unlike the paper profile's, so the rules meet other cases
+PARAMS = TGIParams(
+    sensing_range=0.8,
+    free_range=0.25,
+    free_threshold=4,
+    sectors=8,
+    leader_weight=2.5,
+    k_m=0.5,
+    k_r=0.01,
+    cohesion="paper",
+    dt=0.05,
+)
+
+
 @pytest.mark.parametrize("cohesion", ["paper", "relay", "gather"])
 @pytest.mark.parametrize("n, spread", [(20, 0.6), (60, 0.3)])
 def test_random_swarms_get_the_per_follower_rules_plans(cohesion, n, spread):
     rng = np.random.default_rng(n)
-    params = TGIParams(
-        sensing_range=0.8,
-        free_range=0.25,
-        free_threshold=4,
-        sectors=8,
-        leader_weight=2.5,
-        k_m=0.5,
-        k_r=0.01,
-        cohesion=cohesion,
-        dt=0.05,
-    )
     announcement = LeaderAnnouncement(0)
+    params = replace(PARAMS, cohesion=cohesion)
     both = BothRules(TGIFollowers(list(range(1, n)), 0, params, announcement))
     for k in range(60):
         if k == 20:
@@ -107,16 +111,10 @@ def test_random_swarms_get_the_per_follower_rules_plans(cohesion, n, spread):
 
 
 def test_a_follower_absent_from_the_state_holds_and_an_empty_state_is_planned():
-    params = TGIParams(
-        sensing_range=1.0,
-        free_range=0.2,
-        free_threshold=2,
-        sectors=4,
-        leader_weight=3.0,
-        k_m=1.0,
-        k_r=0.0,
-        cohesion="paper",
-        dt=0.1,
-    )
-    plans = TGIFollowers([1, 7], 0, params).plan(SwarmArrays.empty(0))
+    state = random_swarm(np.random.default_rng(1), 7, 0.0, 0.3)  # ids 0 to 6
+    state.tracked[:] = True
+    plans = TGIFollowers([1, 7], 0, PARAMS).plan(state)
+    assert [p.cyborg_id for p in plans] == [1, 7]
+    assert plans[0] == TGIFollower(1, 0, PARAMS).plan(state) and plans[1].mode is PlanMode.HOLD
+    plans = TGIFollowers([1, 7], 0, PARAMS).plan(SwarmArrays.empty(0))
     assert [(p.cyborg_id, p.mode) for p in plans] == [(1, PlanMode.HOLD), (7, PlanMode.HOLD)]
