@@ -58,6 +58,7 @@ def test_ruff_format_changes_nothing():
     assert r.returncode == 0, r.stdout[-6000:] + r.stderr[-2000:]
 
 
+@pytest.mark.long  # half a minute with a cold cache, as in a fresh clone
 def test_mypy_finds_nothing():
     packages = [p.name for p in PACKAGES if (p / p.name / "__init__.py").exists()]
     r = subprocess.run(

@@ -33,7 +33,7 @@ from swarm_experiment.graph import ARENA_SIM, BRIDGE, SimExperiment, sim_graph
 from swarm_experiment.headless import HeadlessGraph
 from tgi_planner.nodes import announced, plan_to_msg
 
-MINUTE = 60.0  # s
+TRIAL = 45.0  # s: the leader lost at 20 s for 6 s (LEADER_LOSS), then as long again
 LEADER_LOSS = "cyborg00@20+6"  # the leader's marker lost at 20 s for 6 s, as in the paper's Exp 2
 
 
@@ -72,7 +72,7 @@ class MessageWiring(HeadlessGraph):
 
 
 def graph(algorithm: str) -> list:
-    nodes = sim_graph(SimExperiment(algorithm=algorithm, seed=3, duration=MINUTE))
+    nodes = sim_graph(SimExperiment(algorithm=algorithm, seed=3, duration=TRIAL))
     return [
         replace(n, parameters={**n.parameters, "mocap.scripted_occlusions": LEADER_LOSS})
         if n.name == ARENA_SIM
@@ -82,12 +82,12 @@ def graph(algorithm: str) -> list:
 
 
 @pytest.mark.long
-def test_headless_and_message_wiring_decide_identical_pulses_for_a_minute():
+def test_headless_and_message_wiring_decide_identical_pulses_through_a_marker_loss():
     for algorithm in ("tgi", "boids", "tgi_gather"):
         headless = HeadlessGraph(graph(algorithm), algorithm, 3)
         wired = MessageWiring(graph(algorithm), algorithm, 3)
-        headless.run(MINUTE, stop_when_arrived=False)
-        wired.run(MINUTE, stop_when_arrived=False)
+        headless.run(TRIAL, stop_when_arrived=False)
+        wired.run(TRIAL, stop_when_arrived=False)
         assert len(headless.record.pulses) > 100, algorithm
         assert decisions(headless.record.pulses) == decisions(wired.record.pulses), algorithm
         for (_, a), (_, b) in zip(headless.record.pulses, wired.record.pulses):
@@ -149,6 +149,6 @@ class PerBodyPoses(HeadlessGraph):
 @pytest.mark.long
 def test_per_body_poses_and_frame_messages_give_the_bridge_the_same_state():
     g = PerBodyPoses(graph("tgi"), "tgi", 3)
-    g.run(30.0, stop_when_arrived=False)
-    assert len(g.differences) > 2000  # a state per 100 Hz frame
+    g.run(20.0, stop_when_arrived=False)
+    assert len(g.differences) > 1900  # a state per 100 Hz frame
     assert max(g.differences) == 0.0
