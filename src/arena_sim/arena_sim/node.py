@@ -128,31 +128,35 @@ class ArenaSim(Node):
     def __init__(self) -> None:
         super().__init__("arena_sim")
         self.swarm = declare_swarm(self)
-        v = declare_parameters(self, SPECS, DEFAULTS.load())
+        values = declare_parameters(self, SPECS, DEFAULTS.load())
         try:
-            world = build_world(v, self.swarm)
+            world = build_world(values, self.swarm)
             self.base = UdpBaseStation(
-                v["base_station.host"],
-                v["base_station.port"],
+                values["base_station.host"],
+                values["base_station.port"],
                 world.station,
-                v["base_station.driver_port"],
+                values["base_station.driver_port"],
             )
         except (ValueError, OSError) as exc:
             raise ParameterError(str(exc)) from None
         self.arena, self.engine = world.arena, world.engine
-        self.rtf = v["real_time_factor"]
-        self.frame_id = v["mocap.frame_id"]
-        self.truth_period = 1.0 / v["truth_rate"]
+        self.rtf = values["real_time_factor"]
+        self.frame_id = values["mocap.frame_id"]
+        self.truth_period = 1.0 / values["truth_rate"]
         self._next_truth = 0.0
 
         self.clock_pub = self.create_publisher(ClockMsg, CLOCK, 10)
-        self.layout = MocapLayout(v["mocap.layout"])
+        self.layout = MocapLayout(values["mocap.layout"])
         if self.layout is MocapLayout.FRAME:
-            self.frame_pub = self.create_publisher(MocapFrameMsg, v["mocap.frame_topic"], MOCAP)
+            self.frame_pub = self.create_publisher(
+                MocapFrameMsg, values["mocap.frame_topic"], MOCAP
+            )
             self.mocap_pubs = [self.frame_pub]
         else:
             self.pose_pubs = [
-                self.create_publisher(PoseStamped, v["mocap.topic_pattern"].format(body=b), MOCAP)
+                self.create_publisher(
+                    PoseStamped, values["mocap.topic_pattern"].format(body=b), MOCAP
+                )
                 for b in self.swarm.bodies
             ]
             self.mocap_pubs = self.pose_pubs
@@ -169,7 +173,7 @@ class ArenaSim(Node):
         self.world = world
         self.marker_factory = MarkerFactory(Marker, MarkerArray, Point, self.frame_id)
         self._static = self.marker_factory.static(self.arena)
-        self.start_subscribers = v["start.mocap_subscribers"]
+        self.start_subscribers = values["start.mocap_subscribers"]
         self._wall_start: float | None = (
             None  # monotonic s the world started; None while it holds at t = 0
         )
@@ -178,12 +182,12 @@ class ArenaSim(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(TICK, self._tick, clock=steady)
         # markers are for watching: on the wall clock, whatever the real-time factor
-        self.create_timer(1.0 / v["markers_rate"], self._publish_markers, clock=steady)
+        self.create_timer(1.0 / values["markers_rate"], self._publish_markers, clock=steady)
         self.get_logger().info(
-            f"arena {self.arena.name}: {self.swarm.size} insects, seed {v['seed']}, x{self.rtf:g} "
-            "real time, "
-            f"base station on udp {v['base_station.host']}:{self.base.port} for the driver at "
-            f"port {v['base_station.driver_port']}"
+            f"arena {self.arena.name}: {self.swarm.size} insects, seed {values['seed']}, "
+            f"x{self.rtf:g} real time, "
+            f"base station on udp {values['base_station.host']}:{self.base.port} for the driver at "
+            f"port {values['base_station.driver_port']}"
         )
 
     # --- the loop -------------------------------------------------------------------------------

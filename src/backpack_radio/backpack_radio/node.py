@@ -70,10 +70,10 @@ class BackpackRadio(Node):
     def __init__(self) -> None:
         super().__init__("backpack_radio")
         swarm = declare_swarm(self)
-        v = declare_parameters(self, SPECS, DEFAULTS.load())
-        self.transport = self._transport(v)
+        values = declare_parameters(self, SPECS, DEFAULTS.load())
+        self.transport = self._transport(values)
         try:
-            self.driver = driver_from_values(v, list(swarm.ids), self.transport)
+            self.driver = driver_from_values(values, list(swarm.ids), self.transport)
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         self.safety = safety = self.driver.safety
@@ -88,21 +88,21 @@ class BackpackRadio(Node):
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         # armed by the first pulse of a round, fires BATCH_WINDOW later
         self._send_timer: Timer | None = None
-        self.create_timer(1.0 / v["tick_rate"], self._tick, clock=self._steady)
-        self.create_timer(1.0 / v["status_rate"], self._publish_status, clock=self._steady)
+        self.create_timer(1.0 / values["tick_rate"], self._tick, clock=self._steady)
+        self.create_timer(1.0 / values["status_rate"], self._publish_status, clock=self._steady)
         self.get_logger().info(
-            f"radio over {v['transport']}, max {safety.config.max_amplitude:g} V, "
+            f"radio over {values['transport']}, max {safety.config.max_amplitude:g} V, "
             f"duty limit {safety.config.duty_limit:g}"
         )
 
     @staticmethod
-    def _transport(v: dict):
-        if v["transport"] == "serial":
-            return SerialTransport(v["serial.port"], v["serial.baud"])
-        if v["transport"] == "udp":
+    def _transport(values: dict):
+        if values["transport"] == "serial":
+            return SerialTransport(values["serial.port"], values["serial.baud"])
+        if values["transport"] == "udp":
             return UdpTransport(
-                (v["udp.remote_host"], v["udp.remote_port"]),
-                (v["udp.local_host"], v["udp.local_port"]),
+                (values["udp.remote_host"], values["udp.remote_port"]),
+                (values["udp.local_host"], values["udp.local_port"]),
             )
         return DryRunTransport()
 

@@ -70,25 +70,25 @@ def conform(name: str, value: Any, default: Any) -> Any:
     return value
 
 
-def _kind(v: Any) -> str:
+def _kind(value: Any) -> str:
     return (
         "boolean"
-        if isinstance(v, bool)
+        if isinstance(value, bool)
         else "integer"
-        if isinstance(v, int)
+        if isinstance(value, int)
         else "number"
-        if isinstance(v, float)
+        if isinstance(value, float)
         else "string"
-        if isinstance(v, str)
+        if isinstance(value, str)
         else "list"
     )
 
 
-def _widen(v: Any, default: Any) -> Any:
+def _widen(value: Any, default: Any) -> Any:
     return (
-        float(v)
-        if isinstance(default, float) and isinstance(v, int) and not isinstance(v, bool)
-        else v
+        float(value)
+        if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool)
+        else value
     )
 
 
@@ -105,19 +105,19 @@ SWARM_PARAMS = (
 
 def declare_swarm(node: Node) -> SwarmDefinition:
     """Declare the shared ``swarm.*`` parameters (config/swarm.yaml) and build the definition."""
-    v = declare_parameters(node, SWARM_PARAMS, load_defaults(DEFAULTS.file, node.get_name()))
+    values = declare_parameters(node, SWARM_PARAMS, load_defaults(DEFAULTS.file, node.get_name()))
     try:
-        return swarm_from_values(v)
+        return swarm_from_values(values)
     except ValueError as exc:
         raise ParameterError(str(exc)) from None
 
 
 def declare_arena_frame(node: Node) -> ArenaFrame:
     """Declare the shared ``arena_frame.*`` parameters (config/swarm.yaml) and build the frame."""
-    v = declare_parameters(
+    values = declare_parameters(
         node, specs_of(ArenaFrame), load_defaults(DEFAULTS.file, node.get_name())
     )
     try:
-        return arena_frame_from_values(v)
+        return arena_frame_from_values(values)
     except ValueError as exc:
         raise ParameterError(str(exc)) from None

@@ -49,7 +49,10 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     return args
 
 
-DISCOVERY_SETTLE = 1.0  # s without news after which --all takes discovery as complete
+# s without news after which --all takes discovery as complete: Fast DDS's participant
+# announcement period (3 s), so a participant whose first announcements were lost or late (a
+# loaded machine: one second saw only the probe's node) is heard from once more meanwhile
+DISCOVERY_SETTLE = 3.0
 
 
 def live_topics(node: Node, timeout: float) -> dict[str, str]:

@@ -88,16 +88,16 @@ class MocapCheck(Node):
 
     def __init__(self) -> None:
         super().__init__("mocap_bridge")  # the bridge's name: its parameter files apply
-        swarm, self.estimator, v = declare_bridge(self)
+        swarm, self.estimator, values = declare_bridge(self)
         self.leader = swarm.body_name(swarm.leader_id)
-        self.frame_id = v["frame_id"]
+        self.frame_id = values["frame_id"]
         self.frame_ids: Counter[str] = Counter()
         self.first: float | None = None  # s, monotonic, when the leader's first pose came
-        if MocapLayout(v["input"]) is MocapLayout.FRAME:
-            self.source = self.resolve_topic_name(v["frame_topic"])
-            self.create_subscription(MocapFrame, v["frame_topic"], self._on_frame, MOCAP)
+        if MocapLayout(values["input"]) is MocapLayout.FRAME:
+            self.source = self.resolve_topic_name(values["frame_topic"])
+            self.create_subscription(MocapFrame, values["frame_topic"], self._on_frame, MOCAP)
         else:
-            topic = v["topic_pattern"].format(body=self.leader)
+            topic = values["topic_pattern"].format(body=self.leader)
             self.source = self.resolve_topic_name(topic)
             self.create_subscription(PoseStamped, topic, self._on_pose, MOCAP)
 

@@ -73,9 +73,9 @@ def declare_bridge(node: Node) -> tuple[SwarmDefinition, SwarmEstimator, dict[st
     judges a feed as the bridge would): the swarm, the estimator and the values."""
     swarm = declare_swarm(node)
     arena = declare_arena_frame(node)
-    v = declare_parameters(node, SPECS, DEFAULTS.load())
+    values = declare_parameters(node, SPECS, DEFAULTS.load())
     try:
-        return swarm, estimator_from_values(v, swarm, arena), v
+        return swarm, estimator_from_values(values, swarm, arena), values
     except ValueError as exc:
         raise ParameterError(str(exc)) from None
 
@@ -85,11 +85,11 @@ class MocapBridge(Node):
 
     def __init__(self) -> None:
         super().__init__("mocap_bridge")
-        self.swarm, self.estimator, v = declare_bridge(self)
-        self.expected_rate = tuple(v["expected_rate"])
-        self.layout = MocapLayout(v["input"])
-        self.pattern = v["topic_pattern"]
-        self.on_frame = v["publish_on_frame"]
+        self.swarm, self.estimator, values = declare_bridge(self)
+        self.expected_rate = tuple(values["expected_rate"])
+        self.layout = MocapLayout(values["input"])
+        self.pattern = values["topic_pattern"]
+        self.on_frame = values["publish_on_frame"]
         self.malformed_frames = 0
         self._last_warned: dict[tuple[str, str], float] = {}
         self._frame_stamp = -math.inf
@@ -99,7 +99,7 @@ class MocapBridge(Node):
         self.state_pub = self.create_publisher(SwarmState, STATE, RELIABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, RELIABLE)
         if self.layout is MocapLayout.FRAME:
-            source = v["frame_topic"]
+            source = values["frame_topic"]
             self.create_subscription(MocapFrame, source, self._on_frame, MOCAP)
         else:
             source = self.pattern.format(body="<body>")
@@ -111,8 +111,8 @@ class MocapBridge(Node):
                     MOCAP,
                 )
         if not self.on_frame:
-            self.create_timer(1.0 / v["publish_rate"], self._publish)
-        self.create_timer(1.0 / v["diagnostics_rate"], self._publish_diagnostics)
+            self.create_timer(1.0 / values["publish_rate"], self._publish)
+        self.create_timer(1.0 / values["diagnostics_rate"], self._publish_diagnostics)
         self._topic_regex = re.compile(
             "^" + re.escape(self.pattern).replace(re.escape("{body}"), "([^/]+)") + "$"
         )

@@ -47,26 +47,26 @@ class MocapDriver(Node):
 
     def __init__(self) -> None:
         super().__init__("mocap_driver")
-        v = declare_parameters(self, SPECS, DEFAULTS.load())
+        values = declare_parameters(self, SPECS, DEFAULTS.load())
         try:
-            options = parse_options(v["options"])
+            options = parse_options(values["options"])
         except ValueError as exc:
             raise ConfigError(f"options: {exc}") from None
-        if v["hostname"]:
-            options["hostname"] = v["hostname"]
-        if v["system"] == "mock":
-            options["rigid_bodies"] = v["rigid_bodies"]
-        self.get_logger().info(f"connecting to {v['system']} {options.get('hostname', '')}")
+        if values["hostname"]:
+            options["hostname"] = values["hostname"]
+        if values["system"] == "mock":
+            options["rigid_bodies"] = values["rigid_bodies"]
+        self.get_logger().info(f"connecting to {values['system']} {options.get('hostname', '')}")
         try:
-            self.source = SystemSource(v["system"], options)
+            self.source = SystemSource(values["system"], options)
         except ConnectionError as exc:
             raise ConfigError(str(exc)) from None
-        self.frame_id = v["frame_id"]
-        self.pub = self.create_publisher(MocapFrame, v["frame_topic"], MOCAP)
+        self.frame_id = values["frame_id"]
+        self.pub = self.create_publisher(MocapFrame, values["frame_topic"], MOCAP)
         self._stop = threading.Event()
         self._reader = threading.Thread(target=self._stream, daemon=True)
         self._reader.start()
-        self.get_logger().info(f"streaming {v['system']} frames on {self.pub.topic_name}")
+        self.get_logger().info(f"streaming {values['system']} frames on {self.pub.topic_name}")
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9

@@ -42,9 +42,9 @@ class OnboardLocaliserNode(Node):
     def __init__(self) -> None:
         super().__init__("onboard_localiser")
         self.swarm = declare_swarm(self)
-        v = declare_parameters(self, SPECS, DEFAULTS.load())
+        values = declare_parameters(self, SPECS, DEFAULTS.load())
         try:
-            self.localiser = localiser_from_values(v, self.swarm)
+            self.localiser = localiser_from_values(values, self.swarm)
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         self.malformed = 0
@@ -55,7 +55,7 @@ class OnboardLocaliserNode(Node):
             self.create_subscription(Imu, IMU.format(body=body), partial(self._on_imu, i), MOCAP)
         self.create_subscription(StepSpeeds, STEP_SPEEDS, self._on_speeds, MOCAP)
         self.create_subscription(UwbRanges, UWB_RANGES, self._on_ranges, MOCAP)
-        self.create_timer(1.0 / v["publish_rate"], self._publish)
+        self.create_timer(1.0 / values["publish_rate"], self._publish)
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics)
         anchors = len(self.swarm.anchors)
         self.get_logger().info(

@@ -40,9 +40,9 @@ class StimTracker(Node):
     def __init__(self) -> None:
         super().__init__("stim_tracker")
         swarm = declare_swarm(self)
-        v = declare_parameters(self, SPECS, DEFAULTS.load())
+        values = declare_parameters(self, SPECS, DEFAULTS.load())
         try:
-            self.tracker = tracker_from_values(v, list(swarm.ids))
+            self.tracker = tracker_from_values(values, list(swarm.ids))
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         self._state: SwarmArrays | None = None
@@ -54,7 +54,7 @@ class StimTracker(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, RELIABLE)
         self.create_subscription(SwarmState, STATE, self._on_state, RELIABLE)
         self.create_subscription(MotionPlan, PLANS, self._on_plan, RELIABLE)
-        self.create_timer(1.0 / v["diagnostics_rate"], self._publish_diagnostics)
+        self.create_timer(1.0 / values["diagnostics_rate"], self._publish_diagnostics)
         self.get_logger().info(f"tracking {swarm.size} cyborgs")
 
     def _now(self) -> float:

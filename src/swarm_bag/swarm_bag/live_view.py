@@ -128,10 +128,10 @@ class LiveView(Node):
         super().__init__("live_view")
         swarm = declare_swarm(self)
         self.arena = declare_arena_frame(self)
-        v = declare_parameters(self, SPECS, LIVE_VIEW_DEFAULTS.load())
-        self.service_timeout = v["service_timeout"]
+        values = declare_parameters(self, SPECS, LIVE_VIEW_DEFAULTS.load())
+        self.service_timeout = values["service_timeout"]
         # beyond loopback, anyone on the network is a client: they may stop the swarm, no more
-        self.remote_locked = not is_loopback(v["host"]) and not v["allow_remote_control"]
+        self.remote_locked = not is_loopback(values["host"]) and not values["allow_remote_control"]
         self.metrics = LiveMetrics(list(swarm.ids), swarm.leader_id)
         self.channels: dict[str, foxglove.Channel] = {}
         self.client_channels: dict[tuple[int, int], ClientChannel] = {}
@@ -153,15 +153,17 @@ class LiveView(Node):
         try:
             self.server = foxglove.start_server(
                 name="cyborg swarm",
-                host=v["host"],
-                port=v["port"],
+                host=values["host"],
+                port=values["port"],
                 capabilities=[Capability.ClientPublish, Capability.Services, Capability.Time],
                 supported_encodings=["cdr", "json"],
                 server_listener=_Listener(self),
                 services=[self._estop_service()],
             )
         except Exception as exc:  # the SDK's own error for a port in use or a bad address
-            raise ParameterError(f"cannot serve on {v['host']}:{v['port']}: {exc}") from None
+            raise ParameterError(
+                f"cannot serve on {values['host']}:{values['port']}: {exc}"
+            ) from None
         self.discovery = TopicDiscovery(self)
         self.create_subscription(ClockMsg, CLOCK, self._on_clock, 10)
         self.create_subscription(SwarmState, STATE, self._on_state, RELIABLE)
@@ -170,10 +172,12 @@ class LiveView(Node):
         for qos in GOAL_SUBSCRIPTIONS:  # the goal as the leader takes it
             self.create_subscription(PointStamped, GOAL, self._on_goal, qos)
         wall = Clock(clock_type=ClockType.STEADY_TIME)  # discovery must not wait for /clock
-        self.create_timer(v["discovery_period"], self._discover, clock=wall)
-        self.create_timer(1.0 / v["metrics_rate"], self._publish_metrics)
+        self.create_timer(values["discovery_period"], self._discover, clock=wall)
+        self.create_timer(1.0 / values["metrics_rate"], self._publish_metrics)
         self._discover()
-        self.get_logger().info(f"serving the graph to Foxglove on ws://{v['host']}:{v['port']}")
+        self.get_logger().info(
+            f"serving the graph to Foxglove on ws://{values['host']}:{values['port']}"
+        )
 
     def _now_ns(self) -> int:
         return self.get_clock().now().nanoseconds

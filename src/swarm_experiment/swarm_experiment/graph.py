@@ -252,8 +252,12 @@ def node(
 
 def goal_of(leader: NodeSpec) -> tuple[float, float, float]:
     """m: the goal region (x, y, radius) the leader planner runs with."""
-    v = leader.values()
-    return (float(v["goal.position"][0]), float(v["goal.position"][1]), float(v["goal.radius"]))
+    values = leader.values()
+    return (
+        float(values["goal.position"][0]),
+        float(values["goal.position"][1]),
+        float(values["goal.radius"]),
+    )
 
 
 def swarm_run_data(

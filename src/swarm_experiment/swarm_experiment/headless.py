@@ -174,29 +174,33 @@ class HeadlessGraph:
         # onboard sensing: the localisers' state drives the control chain, the bridge's is recorded
         self.localiser = None
         if LOCALISER in spec:
-            ov = spec[LOCALISER].values()
-            self.localiser = localiser_from_values(ov, self.swarm)
-            self.onboard_timer = Timer(1.0 / ov["publish_rate"])
+            localiser_values = spec[LOCALISER].values()
+            self.localiser = localiser_from_values(localiser_values, self.swarm)
+            self.onboard_timer = Timer(1.0 / localiser_values["publish_rate"])
 
-        lv = spec[LEADER].values()
-        fv = spec[PLANNERS].values()
+        leader_values = spec[LEADER].values()
+        follower_values = spec[PLANNERS].values()
         self.leader_round = PlanningRound(
-            OneByOne([build_leader(self.swarm.leader_id, lv)]), 1.0 / lv["control_rate"]
+            OneByOne([build_leader(self.swarm.leader_id, leader_values)]),
+            1.0 / leader_values["control_rate"],
         )
         # gather: the followers hear the leader's plans, a round late as over DDS (the leader's
         # plan on a state comes after the followers have planned on it)
-        self.announcement = LeaderAnnouncement(self.swarm.leader_id) if hears_leader(fv) else None
+        self.announcement = (
+            LeaderAnnouncement(self.swarm.leader_id) if hears_leader(follower_values) else None
+        )
         self.follower_round = PlanningRound(
-            hosted_followers(fv, self.swarm, self.announcement), 1.0 / fv["control_rate"]
+            hosted_followers(follower_values, self.swarm, self.announcement),
+            1.0 / follower_values["control_rate"],
         )
         self.goal = goal_of(spec[LEADER])
 
-        tv = spec[TRACKER].values()
-        self.tracker = tracker_from_values(tv, list(self.swarm.ids))
+        tracker_values = spec[TRACKER].values()
+        self.tracker = tracker_from_values(tracker_values, list(self.swarm.ids))
 
-        rv = spec[RADIO].values()
-        self.driver = driver_from_values(rv, list(self.swarm.ids), self.link)
-        self.radio_timer = Timer(1.0 / rv["tick_rate"])
+        radio_values = spec[RADIO].values()
+        self.driver = driver_from_values(radio_values, list(self.swarm.ids), self.link)
+        self.radio_timer = Timer(1.0 / radio_values["tick_rate"])
 
         self.state: SwarmArrays | None = None  # the newest /swarm/state
         self.state_received = -np.inf  # s, when the tracker got it

@@ -24,20 +24,20 @@ configured rule (the paper's by default), ``tgi_relay`` with ``relay`` and ``tgi
 ``gather`` (our extensions)."""
 
 
-def cohesion_of(v: dict[str, Any]) -> str | None:
-    """The ``tgi.cohesion`` rule followers with the values ``v`` plan by: an extension's
+def cohesion_of(values: dict[str, Any]) -> str | None:
+    """The ``tgi.cohesion`` rule followers with the values ``values`` plan by: an extension's
     algorithm name turns its rule on, ``tgi`` plans by the configured one; None for a follower
     that is no TGI follower."""
-    algorithm = v["algorithm"]
+    algorithm = values["algorithm"]
     if algorithm not in TGI_RULES:
         return None
-    return TGI_RULES[algorithm] if algorithm != TGI else v["tgi.cohesion"]
+    return TGI_RULES[algorithm] if algorithm != TGI else values["tgi.cohesion"]
 
 
-def hears_leader(v: dict[str, Any]) -> bool:
-    """Whether followers with the values ``v`` hear the leader's announcement (its plans on
+def hears_leader(values: dict[str, Any]) -> bool:
+    """Whether followers with the values ``values`` hear the leader's announcement (its plans on
     /swarm/plans): under the gather rule, however it was chosen."""
-    return cohesion_of(v) == "gather"
+    return cohesion_of(values) == "gather"
 
 
 ALGORITHMS = (*TGI_RULES, "boids", "individual")
@@ -81,7 +81,7 @@ def build_followers(
     algorithm: str,
     follower_ids: list[int],
     swarm: SwarmDefinition,
-    v: dict[str, Any],
+    values: dict[str, Any],
     announcement: LeaderAnnouncement | None = None,
 ) -> RoundPlanner:
     """The pure planners of ``follower_ids`` from declared parameter values, planned as one round
@@ -89,17 +89,17 @@ def build_followers(
     try:
         if algorithm in TGI_RULES:
             # the paper counts the leader as N followers: tgi.leader_weight 0 says so
-            weight = v["tgi.leader_weight"] or float(len(swarm.follower_ids))
-            values = {**v, "algorithm": algorithm, "tgi.leader_weight": weight}
-            values["tgi.cohesion"] = cohesion_of(values)
-            params = from_values(TGIParams, values, dt=_dt(v))
+            weight = values["tgi.leader_weight"] or float(len(swarm.follower_ids))
+            tgi_values = {**values, "algorithm": algorithm, "tgi.leader_weight": weight}
+            tgi_values["tgi.cohesion"] = cohesion_of(tgi_values)
+            params = from_values(TGIParams, tgi_values, dt=_dt(values))
             return TGIFollowers(follower_ids, swarm.leader_id, params, announcement)
         if algorithm == "boids":
-            boids = from_values(BoidsParams, v, dt=_dt(v))
+            boids = from_values(BoidsParams, values, dt=_dt(values))
             return OneByOne([BoidsFollower(i, swarm.leader_id, boids) for i in follower_ids])
         if algorithm == "individual":
-            goal = from_values(GoalParams, v, dt=_dt(v))
-            position = tuple(v["goal.position"])
+            goal = from_values(GoalParams, values, dt=_dt(values))
+            position = tuple(values["goal.position"])
             return OneByOne([GoalPlanner(i, goal, position, "individual") for i in follower_ids])
     except ValueError as exc:
         raise ConfigError(str(exc)) from exc
@@ -124,19 +124,21 @@ def parse_followers(text: str, swarm: SwarmDefinition) -> list[int]:
 
 
 def hosted_followers(
-    v: dict[str, Any], swarm: SwarmDefinition, announcement: LeaderAnnouncement | None = None
+    values: dict[str, Any], swarm: SwarmDefinition, announcement: LeaderAnnouncement | None = None
 ) -> RoundPlanner:
-    """The planners of the followers ``v["followers"]`` names (a ``swarm_planners`` node's, or
-    a headless run's), all with the values ``v``."""
-    ids = parse_followers(v["followers"], swarm)
-    return build_followers(v["algorithm"], ids, swarm, v, announcement)
+    """The planners of the followers ``values["followers"]`` names (a ``swarm_planners`` node's, or
+    a headless run's), all with the values ``values``."""
+    ids = parse_followers(values["followers"], swarm)
+    return build_followers(values["algorithm"], ids, swarm, values, announcement)
 
 
-def build_leader(leader_id: int, v: dict[str, Any]) -> GoalPlanner:
+def build_leader(leader_id: int, values: dict[str, Any]) -> GoalPlanner:
     """The leader's goal planner from declared parameter values."""
     try:
         return GoalPlanner(
-            leader_id, from_values(GoalParams, v, dt=_dt(v)), tuple(v["goal.position"])
+            leader_id,
+            from_values(GoalParams, values, dt=_dt(values)),
+            tuple(values["goal.position"]),
         )
     except ValueError as exc:
         raise ConfigError(str(exc)) from exc

@@ -162,16 +162,16 @@ def hear_leader(node: Node, leader_id: int) -> LeaderAnnouncement:
     return announcement
 
 
-def announcement_for(node: Node, v: dict, leader_id: int) -> LeaderAnnouncement | None:
-    """The leader's announcement when followers with the values ``v`` hear it, else None."""
-    return hear_leader(node, leader_id) if hears_leader(v) else None
+def announcement_for(node: Node, values: dict, leader_id: int) -> LeaderAnnouncement | None:
+    """The leader's announcement when followers with the values ``values`` hear it, else None."""
+    return hear_leader(node, leader_id) if hears_leader(values) else None
 
 
 def declare_follower(node: Node, defaults: dict) -> dict:
     """Declare the follower parameters (algorithm, control rate, the algorithm's own) on ``node``;
     their values."""
-    v = declare_parameters(node, (ALGORITHM_SPEC,), defaults)
-    return v | declare_parameters(node, specs_for(v["algorithm"]), defaults)
+    values = declare_parameters(node, (ALGORITHM_SPEC,), defaults)
+    return values | declare_parameters(node, specs_for(values["algorithm"]), defaults)
 
 
 def configure_follower(node: Node) -> tuple[RoundPlanner, float]:
@@ -184,10 +184,10 @@ def configure_follower(node: Node) -> tuple[RoundPlanner, float]:
             f"follower_id must be a follower's id ({swarm.follower_ids[0]} to "
             f"{swarm.follower_ids[-1]}, not the leader {swarm.leader_id}), got {cyborg_id}"
         )
-    v = declare_follower(node, FOLLOWER_DEFAULTS.load())
-    announcement = announcement_for(node, v, swarm.leader_id)
-    planner = build_followers(v["algorithm"], [cyborg_id], swarm, v, announcement)
-    return planner, v["control_rate"]
+    values = declare_follower(node, FOLLOWER_DEFAULTS.load())
+    announcement = announcement_for(node, values, swarm.leader_id)
+    planner = build_followers(values["algorithm"], [cyborg_id], swarm, values, announcement)
+    return planner, values["control_rate"]
 
 
 class SwarmPlannersNode(Node):
@@ -197,11 +197,13 @@ class SwarmPlannersNode(Node):
         super().__init__("swarm_planners")
         swarm = declare_swarm(self)
         defaults = HOST_DEFAULTS.load()
-        v = declare_parameters(self, (FOLLOWERS_SPEC,), defaults) | declare_follower(self, defaults)
-        planners = hosted_followers(v, swarm, announcement_for(self, v, swarm.leader_id))
+        values = declare_parameters(self, (FOLLOWERS_SPEC,), defaults) | declare_follower(
+            self, defaults
+        )
+        planners = hosted_followers(values, swarm, announcement_for(self, values, swarm.leader_id))
         publisher = self.create_publisher(MotionPlan, PLANS, RELIABLE)
-        self.feed = StateFeed(self, planners, publisher, v["control_rate"])
-        self.get_logger().info(f"planning followers {v['followers']} ({v['algorithm']})")
+        self.feed = StateFeed(self, planners, publisher, values["control_rate"])
+        self.get_logger().info(f"planning followers {values['followers']} ({values['algorithm']})")
 
 
 class LeaderPlannerNode(PlanningNode):
@@ -218,11 +220,11 @@ class LeaderPlannerNode(PlanningNode):
         swarm = declare_swarm(node)
         self.arena = declare_arena_frame(node)
         self.refused_goals = 0
-        v = declare_parameters(
+        values = declare_parameters(
             node, (*COMMON, GOAL_POSITION, *specs_of(GoalParams)), LEADER_DEFAULTS.load()
         )
-        self.leader: GoalPlanner = build_leader(swarm.leader_id, v)
-        return OneByOne([self.leader]), v["control_rate"]
+        self.leader: GoalPlanner = build_leader(swarm.leader_id, values)
+        return OneByOne([self.leader]), values["control_rate"]
 
     def _on_goal(self, msg: PointStamped) -> None:
         refusal = goal_refusal(self.arena, msg.point.x, msg.point.y)
