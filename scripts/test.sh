@@ -12,8 +12,9 @@ bash "$ROOT/scripts/setup.sh"
 source "$ROOT/scripts/env.sh"
 cd "$ROOT"
 # pytest.ini sets the per-test timeout, so a hung node fails its test instead of stalling CI;
-# the tests marked `long` start first (tests/conftest.py), so both processes end together.
-PYTEST=(python -m pytest tests -n "${CYBORG_TEST_WORKERS:-2}" --dist load)
+# the tests marked `long` start first (tests/conftest.py) and an idle process takes tests from
+# the other (worksteal), so both end together.
+PYTEST=(python -m pytest tests -n "${CYBORG_TEST_WORKERS:-2}" --dist worksteal)
 GRAPH=true
 if [[ "${1:-}" == "--fast" ]]; then
   shift

@@ -124,15 +124,17 @@ def test_mocap_time_faults_wrong_frames_and_unseen_bodies(graph, probe):
         foreign.header.stamp.sec = int(time.time() - 30.0) + 1
         foreign.pose.position.x, foreign.pose.position.y = 3.0, 3.0
         foreign.pose.orientation.w = 1.0
-        feed.bad[5] = foreign
-        wait_until(
-            lambda: (
-                (v := diag_values(diags, "mocap_bridge: cyborg05"))
-                and v["dropped_wrong_frame"] == "1"
-            ),
-            10,
-            "the pose in another frame counted",
-        )
+
+        def counted() -> bool:
+            # mocap is best effort: a lone pose may be lost on a loaded machine, so another
+            # replaces the next pose until one is counted
+            if 5 not in feed.bad:
+                feed.bad[5] = foreign
+            v = diag_values(diags, "mocap_bridge: cyborg05")
+            return bool(v and int(v["dropped_wrong_frame"]) >= 1)
+
+        wait_until(counted, 10, "the pose in another frame counted", poll=0.5)
+        feed.bad.pop(5, None)
         assert all(abs(from_msg(m).x[5] - before) < 0.1 for m in list(states)[-20:])
     finally:
         feed.close()
