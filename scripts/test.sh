@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # The test command: set up when needed (seconds when nothing changed), then pytest over tests/ in
-# two lanes, each in two processes (pytest-xdist; CYBORG_TEST_WORKERS to change):
+# two lanes:
 #   scripts/test.sh [--fast] [pytest args...]     e.g. scripts/test.sh --fast -k radio -x
-# --fast: the lane without DDS node processes (unit, core and headless tests), for development.
-# Without it (what CI runs): the fast lane, then the graph tests (marked `graph`: real node
-# processes over DDS), which run only when the fast lane passed.
+# --fast: the lane without DDS node processes (unit, core and headless tests), for development, in
+# two processes (pytest-xdist; CYBORG_TEST_WORKERS to change). Without it (what CI runs): the fast
+# lane, then the graph tests (marked `graph`: real node processes over DDS), one at a time
+# (CYBORG_GRAPH_WORKERS to run them side by side), which run only when the fast lane passed.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$ROOT/scripts/setup.sh"
@@ -14,7 +15,7 @@ cd "$ROOT"
 # pytest.ini sets the per-test timeout, so a hung node fails its test instead of stalling CI;
 # the tests marked `long` start first (tests/conftest.py) and an idle process takes tests from
 # the other (worksteal), so both end together.
-PYTEST=(python -m pytest tests -n "${CYBORG_TEST_WORKERS:-2}" --dist worksteal)
+PYTEST=(python -m pytest tests --dist worksteal)
 GRAPH=true
 if [[ "${1:-}" == "--fast" ]]; then
   shift
@@ -29,7 +30,8 @@ lane() {
   fi
   return "$status"
 }
-lane -m "not graph" "$@"
+lane -n "${CYBORG_TEST_WORKERS:-2}" -m "not graph" "$@"
 if [[ "$GRAPH" == true ]]; then
-  lane -m graph "$@"
+  # one at a time: two side by side on two cores lost messages their bounds assumed
+  lane -n "${CYBORG_GRAPH_WORKERS:-0}" -m graph "$@"
 fi
