@@ -1,7 +1,8 @@
 """The per-follower TGI rule the planners ran until the round was vectorised (one follower at a
 time, its neighbourhood sensed on its own, the sensing graph shared by object identity), kept as
 the oracle that tests/tgi_planner/test_tgi_round.py holds :class:`tgi_planner.tgi.TGIFollowers`
-to: the same states in, the same plans out."""
+to: the same states in, the same plans out. It holds the paper's rule and the relay; the gather
+rule was written on the round alone (its tests: tests/tgi_planner/test_tgi.py)."""
 
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from tgi_planner.neighbourhood import (
     sensing_groups,
 )
 from tgi_planner.plan import Plan, steer
-from tgi_planner.tgi import COHESION, LeaderAnnouncement, TGIParams
+from tgi_planner.tgi import COHESION, TGIParams
 
 
 class SensingGraph:
@@ -83,9 +84,9 @@ def repulsion(neighbours: Neighbourhood) -> np.ndarray:
 
 
 class TGIFollower:
-    """The TGI planner of one follower; keeps only where it last saw the leader. Followers
-    planned in one process may share their ``sensing_graph`` (relay: one flood per state) and
-    the leader's ``announcement`` (gather)."""
+    """The TGI planner of one follower (cohesion paper or relay); keeps only where it last saw
+    the leader. Followers planned in one process may share their ``sensing_graph`` (relay: one
+    flood per state)."""
 
     def __init__(
         self,
@@ -93,8 +94,8 @@ class TGIFollower:
         leader_id: int,
         params: TGIParams,
         sensing_graph: SensingGraph | None = None,
-        announcement: LeaderAnnouncement | None = None,
     ):
+        assert params.cohesion in ("paper", "relay"), "the reference holds paper TGI and relay"
         self.cyborg_id = cyborg_id
         self.leader_id = leader_id
         self.params = params
@@ -105,7 +106,6 @@ class TGIFollower:
         self.last_connected_leader: tuple[float, float] | None = None
         self.algorithm = COHESION[params.cohesion]
         self.sensing_graph = sensing_graph or SensingGraph(params.sensing_range)
-        self.announcement = announcement or LeaderAnnouncement(leader_id)
 
     def plan(self, state: SwarmArrays) -> Plan:
         """This follower's plan on ``state``: free motion, move toward the crowd, or hold."""
@@ -118,14 +118,10 @@ class TGIFollower:
         self._remember_leader(state, q_i)
 
         m_i = weighted_count(n_i.within(p.free_range), p.leader_weight)
-        if p.cohesion != "paper":  # relay, and gather, which builds on it
+        if p.cohesion == "relay":
             rejoin = self._rejoin(state, i, q_i)
             if rejoin is not None:
                 return self._toward(q_i, rejoin, n_i, m_i, sector=-1, target_id=-1)
-        if p.cohesion == "gather":
-            guide = self._gather(state, i, q_i)
-            if guide is not None:
-                return self._toward(q_i, guide, n_i, m_i, sector=-1, target_id=self.leader_id)
         if m_i > p.free_threshold:
             return Plan(
                 self.cyborg_id, PlanMode.FREE_MOTION, self.algorithm, weighted_neighbour_count=m_i
@@ -192,22 +188,6 @@ class TGIFollower:
             return None
         target = np.asarray(self.last_connected_leader)
         return target if np.hypot(*(target - q_i)) > self.params.free_range else None
-
-    def _gather(self, state: SwarmArrays, i: int, q_i: np.ndarray) -> np.ndarray | None:
-        """gather: the leader's position (m) to be moved toward, once the leader is within
-        r_free of the point it announced and this follower, connected to it, is farther than
-        r_free from it; else None (the rules before apply)."""
-        li = state.index_of(self.leader_id)
-        target = self.announcement.target
-        if li is None or not state.tracked[li] or target is None:
-            return None
-        q_l = state.positions[li]
-        r_free = self.params.free_range
-        at_target = np.hypot(*(q_l - np.asarray(target))) <= r_free
-        groups = self.sensing_graph.groups(state)
-        if at_target and groups[i] == groups[li] and np.hypot(*(q_l - q_i)) > r_free:
-            return q_l
-        return None
 
     def _leader_untracked(self, state: SwarmArrays) -> bool:
         li = state.index_of(self.leader_id)

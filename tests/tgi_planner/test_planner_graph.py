@@ -181,10 +181,13 @@ def test_leader_takes_a_new_goal_from_the_topic(graph, probe):
     wait_until(heading_north, 30, "a leader plan toward the new goal", poll=0.05)
 
 
-def test_gather_followers_are_called_to_the_leader_once_its_plans_say_it_is_there(graph, probe):
+def test_gather_followers_are_called_to_the_leaders_point_once_its_plans_say_it_is_there(
+    graph, probe
+):
     plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
     pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
-    # the leader at its goal (2, 1), seven followers resting 0.7 m off it (m_i > M), connected
+    # the leader at its goal (2, 1), seven followers resting 0.7 m off it (m_i > M), connected,
+    # outside the goal region (0.4 m)
     crowd = [(k, 1.35 + 0.02 * (k % 3), 1.0 + 0.02 * (k // 3), 0.0) for k in range(1, 8)]
     state = [(0, 2.05, 1.0, 0.0), *crowd]  # 5 cm off its goal point: steered, not holding
     graph.run(
@@ -222,8 +225,9 @@ def test_gather_followers_are_called_to_the_leader_once_its_plans_say_it_is_ther
 
     def called() -> bool:
         return any(
-            p.mode == MotionPlan.MODE_MOVE_TOWARD_CROWD and p.target_cyborg_id == 0
+            p.mode == MotionPlan.MODE_GO_TO_GOAL
+            and (p.target_position.x, p.target_position.y) == (2.0, 1.0)
             for p in follower_plans()
         )
 
-    wait_until(lambda: publish_until(called), 60, "the crowd called to the leader", poll=0.05)
+    wait_until(lambda: publish_until(called), 60, "the crowd called to the goal", poll=0.05)

@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 
 from cyborg_common.contract import PlanMode
+from cyborg_common.swarm import SwarmDefinition
 from swarm_factory import swarm
-from tgi_planner.factory import hears_leader
+from tgi_planner.conventional import GoalParams
+from tgi_planner.factory import FOLLOWER_DEFAULTS, build_followers, hears_leader
 from tgi_planner.plan import Plan
 from tgi_planner.tgi import LeaderAnnouncement, TGIFollowers, TGIParams
 
@@ -25,6 +27,19 @@ P = TGIParams(
     cohesion="paper",
     dt=0.1,
 )
+# the conventional controller that drives gather's called followers (the leader's)
+GOAL = GoalParams(
+    goal_radius=0.3,
+    arrival_tolerance=0.0,
+    speed_gain=1.0,
+    stall_window=2.0,
+    stall_progress=0.05,
+    escape_angle=math.pi / 2,
+    escape_duration=1.0,
+    stall_radius=0.3,
+    max_escalations=3,
+    dt=0.1,
+)
 ME = 5  # the follower under test, at the origin facing +x unless a test says otherwise
 
 
@@ -32,7 +47,8 @@ class TGIFollower:
     """One follower's TGI planner: a round of one (the leader is id 0)."""
 
     def __init__(self, me: int, params: TGIParams, announcement: LeaderAnnouncement | None = None):
-        self.round = TGIFollowers([me], 0, params, announcement)
+        goal = GOAL if params.cohesion == "gather" else None
+        self.round = TGIFollowers([me], 0, params, announcement, goal)
 
     def plan(self, state) -> Plan:
         return self.round.plan(state)[0]
@@ -312,26 +328,69 @@ def announced(target: tuple[float, float]) -> LeaderAnnouncement:
     return announcement
 
 
-def test_once_the_leader_is_at_its_point_a_connected_crowd_is_moved_to_it():
+def test_once_the_leader_is_at_its_point_a_connected_crowd_is_called_there():
     state = swarm([(0, 2.0, 0.05), *cluster(1.4)])  # 0.6 m off: connected, and m_i > M
     assert TGIFollower(1, RELAY).plan(state).mode is PlanMode.FREE_MOTION
-    p = TGIFollower(1, GATHER, announcement=announced((2.0, 0.0))).plan(state)
-    assert p.mode is PlanMode.MOVE_TOWARD_CROWD and p.algorithm == "tgi_gather"
-    assert p.target_cyborg_id == 0
-    np.testing.assert_allclose(p.target_position, (2.0, 0.05))
+    p = TGIFollower(1, GATHER, announcement=announced((2.1, 0.0))).plan(state)
+    assert p.mode is PlanMode.GO_TO_GOAL and p.algorithm == "tgi_gather"
+    assert p.weighted_neighbour_count == 6
+    np.testing.assert_allclose(p.target_position, (2.1, 0.0))  # the point, not the leader
+    assert p.desired_heading == pytest.approx(0.0, abs=1e-9)  # straight at it
 
 
 def test_before_the_leader_is_at_its_point_gather_is_the_relay():
-    state = swarm([(0, 1.7, 0.0), *cluster(1.4)])  # the leader 0.3 m short of it (r_free 0.2)
-    f = TGIFollower(1, GATHER, announcement=announced((2.0, 0.0)))
+    state = swarm([(0, 1.7, 0.0), *cluster(1.4)])  # 0.4 m short of it (goal region 0.3 m)
+    f = TGIFollower(1, GATHER, announcement=announced((2.1, 0.0)))
     assert f.plan(state).mode is PlanMode.FREE_MOTION
     unheard = TGIFollower(1, GATHER)  # nothing announced yet
     assert unheard.plan(swarm([(0, 2.0, 0.0), *cluster(1.4)])).mode is PlanMode.FREE_MOTION
+    away = TGIFollower(1, GATHER, announcement=announced((2.1, 0.0)))
+    away.plan(swarm([(0, 1.4, 0.5), *cluster(1.4)]))  # connected, the leader short of it
+    cut_off = away.plan(swarm([(0, 2.0, 0.0), *cluster(-0.4)]))  # the leader there, 2.4 m off
+    assert cut_off.mode is PlanMode.MOVE_TOWARD_CROWD and cut_off.target_cyborg_id == -1
+    np.testing.assert_allclose(cut_off.target_position, (1.4, 0.5))  # the relay's point
 
 
-def test_a_follower_with_the_leader_in_its_free_range_stays_free_at_the_point():
+def test_at_the_meeting_place_a_follower_moves_freely():
     f = TGIFollower(ME, GATHER, announcement=announced((2.0, 0.0)))
-    assert plan([(ME, 1.9, 0.0), (0, 2.0, 0.0)], follower=f).mode is PlanMode.FREE_MOTION
+    with_leader = [(ME, 1.8, 0.35), (0, 1.9, 0.2)]  # outside the region, the leader 0.18 m off
+    assert plan(with_leader, follower=f).mode is PlanMode.FREE_MOTION
+    alone_in_it = [(ME, 2.0, 0.25), (0, 1.8, -0.1)]  # in the region, no one in its free range
+    assert plan(alone_in_it, follower=f).mode is PlanMode.FREE_MOTION
+    assert plan(alone_in_it).mode is PlanMode.MOVE_TOWARD_CROWD  # where paper TGI steers it
+    outside = [(ME, 2.0, 0.5), (0, 1.8, -0.1)]
+    assert plan(outside, follower=f).mode is PlanMode.GO_TO_GOAL
+
+
+def stuck_at(f: TGIFollower, seconds: float, x: float = 1.0) -> Plan:
+    """A called follower that stays at (x, 0) for ``seconds`` at 10 Hz: its last plan."""
+    for k in range(round(seconds * 10) + 1):
+        p = f.plan(swarm([(0, 2.0, 0.0), (1, x, 0.0)], stamp=k * 0.1))
+    return p
+
+
+def test_a_called_follower_that_makes_no_progress_is_turned_aside_as_the_leader_is():
+    f = TGIFollower(1, GATHER, announcement=announced((2.0, 0.0)))
+    assert stuck_at(f, 1.9).desired_heading == pytest.approx(0.0, abs=1e-9)
+    turned = stuck_at(f, 2.1)  # the stall window is 2 s: an escape 90 degrees off
+    assert turned.mode is PlanMode.GO_TO_GOAL
+    assert abs(turned.desired_heading) == pytest.approx(math.pi / 2)
+
+
+def test_each_call_starts_the_approach_afresh():
+    f = TGIFollower(1, GATHER, announcement=announced((2.0, 0.0)))
+    stuck_at(f, 1.9)
+    f.plan(swarm([(0, 2.0, 0.0), (1, 1.85, 0.0)], stamp=2.0))  # with the leader: free
+    again = [f.plan(swarm([(0, 2.0, 0.0), (1, 1.0, 0.0)], stamp=2.1 + 0.1 * k)) for k in range(5)]
+    assert all(p.desired_heading == pytest.approx(0.0, abs=1e-9) for p in again)  # no stall yet
+
+
+def test_gather_followers_are_built_with_the_leaders_controller():
+    values = {**FOLLOWER_DEFAULTS.load(), "algorithm": "tgi", "tgi.cohesion": "gather"}
+    round_ = build_followers("tgi", [1], SwarmDefinition(size=20), values)
+    assert round_.goal is not None and round_.goal.goal_radius == values["goal.radius"]
+    with pytest.raises(ValueError, match="needs GoalParams"):
+        TGIFollowers([1], 0, GATHER)
 
 
 def test_only_the_leaders_steering_plans_announce_a_point():

@@ -1,6 +1,7 @@
 """The TGI round (tgi_planner.tgi.TGIFollowers, all followers decided together) plans as the
-per-follower rule it replaced (tests/support/tgi_reference.py): every plan of a simulated trial's
-states, and of random swarms, is the same plan, to the bit."""
+per-follower rule it replaced (tests/support/tgi_reference.py), under the paper's rule and the
+relay: every plan of a simulated trial's states, and of random swarms, is the same plan, to the
+bit. (The gather rule was written on the round alone: tests/tgi_planner/test_tgi.py.)"""
 
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ from cyborg_common.swarm_state import SwarmArrays
 from swarm_experiment.graph import ARENA_SIM, SimExperiment, sim_graph
 from swarm_experiment.headless import HeadlessGraph
 from tgi_planner.plan import Plan
-from tgi_planner.tgi import LeaderAnnouncement, TGIFollowers, TGIParams
+from tgi_planner.tgi import TGIFollowers, TGIParams
 from tgi_reference import SensingGraph, TGIFollower
 
 LEADER_LOSS = "cyborg00@8+4"  # s: the leader's marker lost at 8 s for 4 s
@@ -29,8 +30,7 @@ class BothRules:
         self.round = round_
         graph = SensingGraph(round_.params.sensing_range)
         self.reference = [
-            TGIFollower(int(i), round_.leader_id, round_.params, graph, round_.announcement)
-            for i in round_.follower_ids
+            TGIFollower(int(i), round_.leader_id, round_.params, graph) for i in round_.follower_ids
         ]
         self.plans: list[Plan] = []
         self.differences: list[tuple[float, Plan, Plan]] = []
@@ -43,7 +43,7 @@ class BothRules:
         return plans
 
 
-@pytest.mark.parametrize("algorithm", ["tgi", "tgi_relay", "tgi_gather"])
+@pytest.mark.parametrize("algorithm", ["tgi", "tgi_relay"])
 def test_a_trials_states_get_the_per_follower_rules_plans(algorithm):
     exp = SimExperiment(algorithm=algorithm, seed=3, duration=20.0)
     nodes = [
@@ -91,16 +91,13 @@ PARAMS = TGIParams(
 )
 
 
-@pytest.mark.parametrize("cohesion", ["paper", "relay", "gather"])
+@pytest.mark.parametrize("cohesion", ["paper", "relay"])
 @pytest.mark.parametrize("n, spread", [(20, 0.6), (60, 0.3)])
 def test_random_swarms_get_the_per_follower_rules_plans(cohesion, n, spread):
     rng = np.random.default_rng(n)
-    announcement = LeaderAnnouncement(0)
     params = replace(PARAMS, cohesion=cohesion)
-    both = BothRules(TGIFollowers(list(range(1, n)), 0, params, announcement))
+    both = BothRules(TGIFollowers(list(range(1, n)), 0, params))
     for k in range(60):
-        if k == 20:
-            announcement.hear(0, PlanMode.GO_TO_GOAL, (1.0, 1.0))
         both.plan(random_swarm(rng, n, 0.05 * k, spread))
     assert both.differences == []
     assert {p.mode for p in both.plans} == {

@@ -4,14 +4,14 @@
 uint8 MODE_HOLD = 0               # nothing to follow: no stimulus rather than wandering under stimulation
 uint8 MODE_FREE_MOTION = 1        # FM rule: enough neighbours in the free range, the insect moves on its own
 uint8 MODE_MOVE_TOWARD_CROWD = 2  # MTC rule: steer toward the target cyborg in the target sector
-uint8 MODE_GO_TO_GOAL = 3         # leader (or individual control): steer toward a goal point
+uint8 MODE_GO_TO_GOAL = 3         # leader, individual control, a follower tgi_gather calls: steer toward a goal point
 uint8 MODE_FLOCK = 4              # BOIDS baseline: separation, alignment, cohesion, leader following
 
 # stamp: the stamp of the swarm state the plan was computed from.
 std_msgs/Header header
 uint16 cyborg_id
 uint8 mode
-string algorithm                  # tgi | boids | individual | leader
+string algorithm                  # tgi | tgi_relay | tgi_gather | boids | individual | leader
 float32 weighted_neighbour_count  # m_i: neighbours in the free range, the leader weighted more
 int16 target_sector               # index of the target sector, -1 when none
 int32 target_cyborg_id            # id of the target cyborg, -1 when none (e.g. a last known position)

@@ -93,7 +93,8 @@ def build_followers(
             tgi_values = {**values, "algorithm": algorithm, "tgi.leader_weight": weight}
             tgi_values["tgi.cohesion"] = cohesion_of(tgi_values)
             params = from_values(TGIParams, tgi_values, dt=_dt(values))
-            return TGIFollowers(follower_ids, swarm.leader_id, params, announcement)
+            goal = from_values(GoalParams, values, dt=_dt(values)) if hears_leader(values) else None
+            return TGIFollowers(follower_ids, swarm.leader_id, params, announcement, goal)
         if algorithm == "boids":
             boids = from_values(BoidsParams, values, dt=_dt(values))
             return OneByOne([BoidsFollower(i, swarm.leader_id, boids) for i in follower_ids])

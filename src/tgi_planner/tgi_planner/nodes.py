@@ -78,7 +78,8 @@ GOAL_POSITION = ParamSpec(
 def specs_for(algorithm: str) -> tuple[ParamSpec, ...]:
     """The parameters a follower of ``algorithm`` declares."""
     return COMMON + {
-        **{name: specs_of(TGIParams) for name in TGI_RULES},
+        # a TGI follower's rule may be gather, whose call uses the leader's controller
+        **{name: (*specs_of(TGIParams), *specs_of(GoalParams)) for name in TGI_RULES},
         "boids": specs_of(BoidsParams),
         "individual": (GOAL_POSITION, *specs_of(GoalParams)),
     }.get(algorithm, ())

@@ -42,16 +42,18 @@ toward where the leader was when its group was last connected, as the lost-leade
 it; once within r_free of that point the paper's rule applies again.
 
 A second extension, ``tgi.cohesion: gather`` (the algorithm ``tgi_gather``), is the relay plus
-the guide's call at the destination: once the leader is within r_free of the point it announces
-(its plan's target, the goal: :class:`LeaderAnnouncement`), a connected follower keeps free
-motion only with the leader in its free range, and one farther than r_free from the leader is
-moved toward it (target cyborg: the leader).
+the guide's call at the meeting place: once the leader is inside the goal region (``goal.radius``)
+round the point it announces (its plan's target, the goal: :class:`LeaderAnnouncement`), a
+connected follower inside that region, or with the leader in its free range, moves freely; any
+other connected follower is driven to the point by the conventional controller, the leader's own
+(:class:`~tgi_planner.conventional.GoalPlanner`: straight at it, turning away when its progress
+stalls), from the round it is called on.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import ClassVar
 
 import numpy as np
@@ -68,6 +70,7 @@ from cyborg_common.parameter import (
 )
 from cyborg_common.swarm_state import SwarmArrays
 
+from .conventional import GoalParams, GoalPlanner
 from .neighbourhood import MIN_TERM_DISTANCE, TWO_PI, sensing_groups
 from .plan import Plan, steer
 
@@ -95,8 +98,9 @@ class TGIParams:
     k_r: float = param("m^2/s, weight k_r of the repulsion f_r (0 disables it)", FINITE)
     cohesion: str = param(
         "paper: the paper's rule; relay (our extension): free motion only while connected to "
-        "the leader through the sensing graph; gather: relay, and once the leader is at the "
-        "point it announces, free motion only within r_free of the leader",
+        "the leader through the sensing graph; gather: relay, and once the leader is in the goal "
+        "region round the point it announces, free motion only inside it or within r_free of the "
+        "leader, the rest driven there by the leader's conventional controller",
         one_of(*COHESION),
     )
     dt: float = field(kw_only=True)  # s, q_des = q_i + V_des dt: one control period
@@ -132,7 +136,8 @@ def first_true(mask: np.ndarray) -> np.ndarray:
 class LeaderAnnouncement:
     """What the leader tells its swarm each round under ``cohesion: gather`` (its one message
     beyond the relay's): the point its plan steers it toward (m, the goal), as heard from its
-    latest plan; None until it has said. Followers planned in one process share one."""
+    latest plan; None until it has said. Followers planned in one process share one. The goal
+    region's radius is the run's ``goal.radius``, which every planner is given."""
 
     def __init__(self, leader_id: int):
         self.leader_id = leader_id
@@ -187,7 +192,8 @@ class TGIFollowers:
     over the swarm (neighbourhoods, free-range counts, sector counts, target choice), the rules
     applied in the order of this module's docstring. Each follower keeps only where it last saw
     the leader (and, under the extensions, where it was last connected to it); followers planned
-    in one process share the leader's ``announcement`` (gather)."""
+    in one process share the leader's ``announcement`` (gather). Under gather, ``goal`` is the
+    conventional controller's parameters (the leader's), which drive a called follower."""
 
     def __init__(
         self,
@@ -195,7 +201,10 @@ class TGIFollowers:
         leader_id: int,
         params: TGIParams,
         announcement: LeaderAnnouncement | None = None,
+        goal: GoalParams | None = None,
     ):
+        if params.cohesion == "gather" and goal is None:
+            raise ValueError("the gather rule drives called followers: it needs GoalParams")
         self.follower_ids = np.asarray(follower_ids, dtype=np.int64)
         self.leader_id = leader_id
         self.params = params
@@ -207,6 +216,11 @@ class TGIFollowers:
         self.last_seen_leader = np.full((k, 2), math.nan)
         self.last_connected_leader = np.full((k, 2), math.nan)
         self._sector_rank = sector_preference(params.sectors)
+        self.goal = goal
+        # gather: each called follower's conventional controller, made at its first call and
+        # started afresh at each new call (its stall history is only of the approach)
+        self._drivers: dict[int, GoalPlanner] = {}
+        self._called = np.zeros(k, dtype=bool)
 
     def plan(self, state: SwarmArrays) -> list[Plan]:
         """Each follower's plan on ``state`` (in ``follower_ids`` order): free motion, move toward
@@ -243,13 +257,13 @@ class TGIFollowers:
         if p.cohesion != "paper" and leader is not None:  # relay, and gather, which builds on it
             connected = self._rejoin(decided, state, planned, row, q, leader)
             if p.cohesion == "gather":
-                self._gather(decided, connected, positions[leader], distances[:, leader])
+                self._gather(decided, connected, q, positions[leader], distances[:, leader])
         decided.decide(decided.m > p.free_threshold, PlanMode.FREE_MOTION)
         if leader is None:
             self._lost_leader(decided, q)
         decided.decide(~sensed.any(axis=1), PlanMode.HOLD)  # nothing in range
         self._toward_crowd(decided, state, row, q, offsets, distances, sensed, weight)
-        return self._plans(decided, q, offsets, distances, sensed)
+        return self._plans(decided, state, q, offsets, distances, sensed)
 
     def _remember_leader(self, planned: np.ndarray, q_l: np.ndarray, to_leader: np.ndarray) -> None:
         # Only a follower that sensed the leader at its last tracked instant heads back to it.
@@ -278,15 +292,43 @@ class TGIFollowers:
         return connected
 
     def _gather(
-        self, decided: RoundDecisions, connected: np.ndarray, q_l: np.ndarray, to_leader: np.ndarray
+        self,
+        decided: RoundDecisions,
+        connected: np.ndarray,
+        q: np.ndarray,
+        q_l: np.ndarray,
+        to_leader: np.ndarray,
     ) -> None:
-        """gather: once the leader is within r_free of the point it announced, a connected
-        follower farther than r_free from it moves toward it (target cyborg: the leader)."""
-        r_free = self.params.free_range
+        """gather: once the leader is in the goal region round the point it announced, a
+        connected follower in that region or within r_free of the leader moves freely, and any
+        other connected one is called (GO_TO_GOAL, driven by its conventional controller)."""
+        called = np.zeros_like(self._called)
         point = self.announcement.target
-        if point is None or not np.hypot(*(q_l - np.asarray(point))) <= r_free:
-            return
-        decided.move_toward(connected & (to_leader > r_free), q_l, -1, self.leader_id)
+        if point is not None and self.goal is not None:
+            region = self.goal.goal_radius
+            goal = np.asarray(point)
+            if np.hypot(*(q_l - goal)) <= region:
+                at_meeting = (np.hypot(*(q - goal).T) <= region) | (
+                    to_leader <= self.params.free_range
+                )
+                decided.decide(connected & at_meeting, PlanMode.FREE_MOTION)
+                called = connected & decided.open
+                decided.decide(called, PlanMode.GO_TO_GOAL)
+                for k in np.flatnonzero(called).tolist():
+                    driver = self._driver(k)
+                    if not self._called[k] or tuple(driver.goal) != point:  # a new call
+                        driver.set_goal(point)
+        self._called = called
+
+    def _driver(self, k: int) -> GoalPlanner:
+        """The conventional controller of the k-th follower (gather's call)."""
+        if k not in self._drivers:
+            assert self.goal is not None and self.announcement.target is not None
+            cyborg = int(self.follower_ids[k])
+            self._drivers[k] = GoalPlanner(
+                cyborg, self.goal, self.announcement.target, self.algorithm
+            )
+        return self._drivers[k]
 
     def _lost_leader(self, decided: RoundDecisions, q: np.ndarray) -> None:
         """The leader untracked: a follower that sensed it at its last tracked instant moves
@@ -343,13 +385,15 @@ class TGIFollowers:
     def _plans(
         self,
         decided: RoundDecisions,
+        state: SwarmArrays,
         q: np.ndarray,
         offsets: np.ndarray,
         distances: np.ndarray,
         sensed: np.ndarray,
     ) -> list[Plan]:
         """The round's plans; V_des = k_m f_m + k_r f_r for those moving toward a target, with
-        f_r = -sum_j (q_j - q_i) / |q_j - q_i|^2 over N_i (distances below 1 mm count as 1 mm)."""
+        f_r = -sum_j (q_j - q_i) / |q_j - q_i|^2 over N_i (distances below 1 mm count as 1 mm);
+        a called follower's (gather) from its conventional controller."""
         p = self.params
         f_m = p.k_m * (decided.target - q)
         d = np.maximum(distances, MIN_TERM_DISTANCE)
@@ -358,6 +402,10 @@ class TGIFollowers:
         plans = []
         for k, cyborg_id in enumerate(self.follower_ids.tolist()):
             m_i = float(decided.m[k])
+            if self._called[k]:
+                driven = self._driver(k).plan(state)
+                plans.append(replace(driven, weighted_neighbour_count=m_i))
+                continue
             if not decided.toward[k]:
                 mode = PlanMode(int(decided.mode[k]))
                 plans.append(Plan(cyborg_id, mode, self.algorithm, weighted_neighbour_count=m_i))
