@@ -7,11 +7,18 @@ import pytest
 
 from swarm_experiment.arrival import arrived
 from swarm_experiment.metrics import (
+    GOAL_DISTANCES,
+    MEASURES,
+    RUN_KEYS,
+    GoalShares,
+    Metrics,
     RunData,
     autonomy,
     closest_pairs,
     compute_metrics,
+    measure,
     time_to_gathered,
+    within_key,
 )
 from swarm_experiment.records import AppliedPulse
 
@@ -37,6 +44,20 @@ def run(applied=(), final_distances=(0.1, 0.3, 0.5, 0.7, 0.9, 1.1, 0.05, 0.05, 0
         GOAL,
         [AppliedPulse(*a) for a in applied],
     )
+
+
+def test_a_runs_metrics_are_the_fields_of_the_metrics_record_each_once():
+    m = compute_metrics(run())
+    assert list(m) == [*RUN_KEYS, *MEASURES]  # the tables' order
+    assert sorted(m) == sorted(Metrics.__annotations__)
+    assert [within_key(d) for d in GOAL_DISTANCES] == list(GoalShares.__annotations__)
+
+
+def test_a_measure_is_read_by_name_and_a_run_key_is_no_measure():
+    m = compute_metrics(run())
+    assert measure(m, "pulses_total") == 0 and measure(m, "position_error_mean_m") is None
+    with pytest.raises(KeyError, match="algorithm"):
+        measure(m, "algorithm")
 
 
 def test_the_arrival_curve_counts_the_swarm_within_each_distance_at_the_end():

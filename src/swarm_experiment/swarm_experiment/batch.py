@@ -39,7 +39,7 @@ from .graph import SENSING, SimExperiment, sim_graph
 from .metrics import RunData
 from .provenance import commit
 from .rendering import render_again, write_batch_page, write_sweep_page
-from .summary import Outcomes, summarise, sweep_measures, sweep_summary
+from .summary import BatchSummary, Outcomes, summarise, sweep_measures, sweep_summary
 from .trials import parse_arenas, parse_sweep, plan_trials, with_overrides
 
 __all__ = ["main"]
@@ -137,6 +137,7 @@ def main(argv: list[str] | None = None) -> None:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    summary: BatchSummary
     if sweeps:
         measures = sweep_measures(sensings)
         summary = {

@@ -28,6 +28,7 @@ import json
 import re
 import sys
 from pathlib import Path
+from typing import Final
 
 import numpy as np
 
@@ -37,6 +38,7 @@ from stim_tracker.tracker import DEFAULTS as TRACKER_DEFAULTS
 
 from . import figures
 from .execution import run_headless
+from .metrics import Metrics
 from .provenance import commit
 from .trials import Trial
 
@@ -46,7 +48,7 @@ __all__ = ["TARGET_AUTONOMY", "choose", "main"]
 TARGET_AUTONOMY, TOLERANCE = 0.26, 0.05
 MIN_REACHED = 0.9  # share of trials whose leader must reach the goal region
 THETA, V = "tracker.theta_threshold", "tracker.v_threshold"
-MEASURE = "autonomy_leader"
+MEASURE: Final = "autonomy_leader"
 
 
 def numbers(text: str) -> list[float]:
@@ -126,13 +128,13 @@ def main(argv: list[str] | None = None) -> int:
         for t, v in grid
         for seed in range(1, args.seeds + 1)
     ]
-    results: dict[tuple[float, float], list[dict]] = {pair: [] for pair in grid}
+    results: dict[tuple[float, float], list[Metrics]] = {pair: [] for pair in grid}
     rows = []
     for trial, metrics, _ in run_headless(trials, args.jobs, args.scheduler):
         pair = (dict(trial.overrides)[THETA], dict(trial.overrides)[V])
         results[pair].append(metrics)
         if len(results[pair]) == args.seeds:
-            runs = sorted(results[pair], key=lambda m: m["seed"])
+            runs = sorted(results[pair], key=lambda m: m["seed"] or 0)  # each trial has one
             values = [m[MEASURE] for m in runs]
             row = {
                 "theta": pair[0],

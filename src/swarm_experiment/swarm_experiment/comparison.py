@@ -12,6 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import mannwhitneyu
 
+from .metrics import measure
+from .summary import BatchSummary
+
 __all__ = ["ALGORITHMS", "ROWS", "comparison_markdown"]
 
 ALGORITHMS = ("tgi", "boids", "individual")
@@ -88,16 +91,16 @@ ROWS = (
 )
 
 
-def _values(summary: dict, algorithm: str, measure: str) -> np.ndarray:
+def _values(summary: BatchSummary, algorithm: str, key: str) -> np.ndarray:
     runs = summary["algorithms"][algorithm]["runs"]
-    return np.array([r[measure] for r in runs if r.get(measure) is not None], dtype=float)
+    return np.array([v for r in runs if (v := measure(r, key)) is not None], dtype=float)
 
 
 def _level(v: np.ndarray) -> str:
     return f"{v.mean():.3g} +- {v.std():.2g}" if len(v) else "n/a"
 
 
-def comparison_markdown(summary: dict) -> str:
+def comparison_markdown(summary: BatchSummary) -> str:
     """The comparison table ('' unless the batch ran all three algorithms)."""
     if not set(ALGORITHMS) <= set(summary["algorithms"]):
         return ""

@@ -18,7 +18,7 @@ from cyborg_common.ros2_run import command
 
 from .graph import SimExperiment, sim_graph
 from .headless import HeadlessGraph
-from .metrics import RunData, compute_metrics
+from .metrics import Metrics, RunData, compute_metrics
 from .trials import Trial, with_overrides
 
 __all__ = ["graph_trial", "headless_trial", "run_headless", "run_trial"]
@@ -51,7 +51,7 @@ def run_trial(
     return HeadlessGraph(nodes, algorithm, seed).run(duration, stop_when_arrived)
 
 
-def headless_trial(trial: Trial) -> tuple[dict, RunData | None]:
+def headless_trial(trial: Trial) -> tuple[Metrics, RunData | None]:
     """A trial's metrics (and its record, when it is to be kept): the task a worker runs."""
     run = run_trial(
         trial.algorithm,
@@ -64,7 +64,7 @@ def headless_trial(trial: Trial) -> tuple[dict, RunData | None]:
     return compute_metrics(run), run if trial.keep_run else None
 
 
-def graph_trial(trial: Trial, out: Path) -> tuple[dict, None]:
+def graph_trial(trial: Trial, out: Path) -> tuple[Metrics, None]:
     """A trial through the ``sim_run`` executable (real node processes over DDS)."""
     run_dir = out / "graph" / f"{trial.algorithm}_{trial.seed:03d}"
     argv = [
@@ -83,12 +83,13 @@ def graph_trial(trial: Trial, out: Path) -> tuple[dict, None]:
         "--quiet",
     ]
     subprocess.run(command("swarm_experiment", "sim_run", argv), check=True)
-    return json.loads((run_dir / "report" / "metrics.json").read_text()), None
+    metrics: Metrics = json.loads((run_dir / "report" / "metrics.json").read_text())
+    return metrics, None
 
 
 def run_headless(
     trials: Sequence[Trial], jobs: int, scheduler: str | None
-) -> Iterator[tuple[Trial, dict, RunData | None]]:
+) -> Iterator[tuple[Trial, Metrics, RunData | None]]:
     """Each trial with its outcome, as it finishes: on the cluster at ``scheduler``, on a local
     cluster of ``jobs`` workers, or (``jobs`` 0) in this process. A cluster left without any
     worker for ``NO_WORKER_TIMEOUT`` s is a RuntimeError, not a wait without end."""

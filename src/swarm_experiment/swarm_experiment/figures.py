@@ -13,7 +13,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .arrival import ARRIVED_FRACTION  # noqa: E402
-from .metrics import GOAL_DISTANCES, RunData, closest_pairs, final_groups, within_key  # noqa: E402
+from .metrics import (  # noqa: E402
+    GOAL_DISTANCES,
+    Metrics,
+    RunData,
+    closest_pairs,
+    final_groups,
+    measure,
+    within_key,
+)
 
 ENTANGLEMENT_LINE = 0.06  # m: closer than this, cyborgs entangle (paper, Fig. 4d, 4e)
 
@@ -125,12 +133,12 @@ def save_graph(fig, ax, out: Path, xlabel: str, ylabel: str) -> None:
     plt.close(fig)
 
 
-def arrival_curve(runs: dict[str, list[dict]], out: Path) -> None:
+def arrival_curve(runs: dict[str, Sequence[Metrics]], out: Path) -> None:
     """The share of the swarm within each of ``GOAL_DISTANCES`` (m) of the goal point at the end
     of the trials, mean and std over ``runs`` (their metrics), one line per algorithm."""
     fig, ax = plt.subplots(figsize=(6, 4))
     for name, metrics in runs.items():
-        shares = np.array([[m[within_key(d)] for d in GOAL_DISTANCES] for m in metrics])
+        shares = np.array([[measure(m, within_key(d)) for d in GOAL_DISTANCES] for m in metrics])
         ax.errorbar(
             GOAL_DISTANCES, shares.mean(axis=0), yerr=shares.std(axis=0), capsize=3, label=name
         )
@@ -201,16 +209,16 @@ def sweep(
     one line per algorithm."""
     fig, axes = plt.subplots(1, len(measures), figsize=(4 * len(measures), 3.5))
     x = np.arange(len(values))
-    for ax, measure in zip(np.atleast_1d(axes), measures):
+    for ax, key in zip(np.atleast_1d(axes), measures):
         for algorithm in next(iter(by_value.values())):
-            mean = [by_value[str(v)][algorithm]["mean"][measure] for v in values]
-            std = [by_value[str(v)][algorithm]["std"][measure] for v in values]
+            mean = [by_value[str(v)][algorithm]["mean"][key] for v in values]
+            std = [by_value[str(v)][algorithm]["std"][key] for v in values]
             mean = [np.nan if m is None else m for m in mean]  # not measured at that value
             std = [np.nan if s is None else s for s in std]
             ax.errorbar(x, mean, yerr=std, marker="o", capsize=3, label=algorithm)
         ax.set_xticks(x, [str(v) for v in values])
         ax.set_xlabel(name)
-        ax.set_title(measure)
+        ax.set_title(key)
     np.atleast_1d(axes)[0].legend()
     fig.tight_layout()
     fig.savefig(out, dpi=110)

@@ -11,6 +11,7 @@ first is in the goal region, or the whole run if it never is), reported beside i
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TypedDict, cast
 
 import numpy as np
 
@@ -38,37 +39,111 @@ def within_key(distance: float) -> str:
 
 IN_GOAL_AREA = within_key(GOAL_AREA_RADIUS)  # the share in the goal area at the end
 
-RUN_KEYS = ("algorithm", "seed", "cyborgs", "goal_region_m")  # the last: [x, y, radius]
-# with onboard sensing: the localisers' position error (m) while tracked, and the share tracked
-ONBOARD_MEASURES = ("position_error_mean_m", "position_error_p95_m", "onboard_tracked")
+
+class SplitMeasures(TypedDict):
+    """How the swarm split: the sensing graph's groups over the run."""
+
+    groups_mean: float  # groups of the sensing graph, on average over the states
+    time_split_s: float  # s with more than one group
+    leader_group_fraction: float | None  # share of the swarm in the leader's group at the end
+
+
+OnboardMeasures = TypedDict(
+    "OnboardMeasures",
+    {
+        "position_error_mean_m": float | None,  # the onboard estimates' error while tracked
+        "position_error_p95_m": float | None,
+        "onboard_tracked": float | None,  # share of the estimates flagged tracked
+    },
+)
+"""With onboard sensing, how well the localisers did (all None in a mocap run)."""
+
+GoalShares = TypedDict(
+    "GoalShares",
+    {
+        "within_0.2m_fraction": float,
+        "within_0.4m_fraction": float,
+        "within_0.6m_fraction": float,
+        "within_0.8m_fraction": float,
+        "within_1.0m_fraction": float,
+    },
+)
+"""The share of the swarm within each of :data:`GOAL_DISTANCES` of the goal point at the end."""
+
+
+class RunKeys(TypedDict):
+    """What a run is."""
+
+    algorithm: str
+    seed: int | None
+    cyborgs: int
+    goal_region_m: list[float]  # [x m, y m, radius m]
+
+
+class ControlMeasures(TypedDict):
+    """How much the cyborgs were stimulated: the degree of autonomy and the pulses."""
+
+    duration_s: float
+    autonomy_leader: float
+    autonomy_leader_approach: float  # until the leader first was in the goal region
+    autonomy_followers: float | None  # None without followers
+    stimulated_fraction_followers: float | None  # 1 - autonomy, as the paper compares it
+    stimulated_fraction_leader: float
+    stimulated_time_followers_s: float | None
+    peak_duty_leader: float  # the most stimulated share of any duty window
+    peak_duty_followers: float | None
+    pulses_total: int
+
+
+class SafetyMeasures(TypedDict):
+    """Entanglements as the paper counts them, and the simulator's climbing events."""
+
+    entanglements: int
+    entanglements_stimulated: int
+    climbing_events: int
+
+
+class ArrivalMeasures(GoalShares):
+    """Where the swarm ended and when it got there."""
+
+    arrived_fraction: float  # share in the goal region at the end
+    time_to_gathered_s: float | None
+    leader_time_to_goal_s: float | None
+
+
+class Metrics(
+    RunKeys, ControlMeasures, SafetyMeasures, ArrivalMeasures, SplitMeasures, OnboardMeasures
+):
+    """One run's metrics (:func:`compute_metrics`), as a bag's report and a batch's summary.json
+    hold them."""
+
+    min_pair_distance_m: float
+    overturns: int
+    mocap_loss_s: float  # s, the swarm's untracked time per cyborg
+
+
+RUN_KEYS = tuple(RunKeys.__annotations__)
 """What a run is: the keys of :func:`compute_metrics` that name it."""
+ONBOARD_MEASURES = tuple(OnboardMeasures.__annotations__)
 MEASURES = (
-    "duration_s",
-    "autonomy_leader",
-    "autonomy_leader_approach",
-    "autonomy_followers",
-    "stimulated_fraction_followers",
-    "stimulated_fraction_leader",
-    "stimulated_time_followers_s",
-    "peak_duty_leader",
-    "peak_duty_followers",
-    "pulses_total",
-    "entanglements",
-    "entanglements_stimulated",
-    "climbing_events",
+    *ControlMeasures.__annotations__,
+    *SafetyMeasures.__annotations__,
     "arrived_fraction",
-    *(within_key(d) for d in GOAL_DISTANCES),
+    *GoalShares.__annotations__,
     "time_to_gathered_s",
     "leader_time_to_goal_s",
     "min_pair_distance_m",
-    "groups_mean",
-    "time_split_s",
-    "leader_group_fraction",
+    *SplitMeasures.__annotations__,
     "overturns",
     "mocap_loss_s",
     *ONBOARD_MEASURES,
 )
 """What was measured of it: the other keys, in the order the tables show them."""
+NO_ESTIMATES: OnboardMeasures = {
+    "position_error_mean_m": None,
+    "position_error_p95_m": None,
+    "onboard_tracked": None,
+}
 
 
 @dataclass
@@ -87,15 +162,17 @@ class Estimates:
         times, errors, tracked = zip(*records)
         return cls(np.array(times), np.array(errors), np.array(tracked, dtype=bool))
 
-    def summary(self) -> dict[str, float | None]:
+    def summary(self) -> OnboardMeasures:
         """Mean and 95th percentile of the error (m) of the estimates flagged tracked, and the
         share of them that were."""
         err = self.error[self.tracked]
         if not err.size:
-            return {**dict.fromkeys(ONBOARD_MEASURES), "onboard_tracked": 0.0}
-        mean, p95 = float(np.mean(err)), float(np.percentile(err, 95))
-        share = float(np.mean(self.tracked))
-        return dict(zip(ONBOARD_MEASURES, (round(mean, 4), round(p95, 4), round(share, 4))))
+            return NO_ESTIMATES | {"onboard_tracked": 0.0}
+        return {
+            "position_error_mean_m": round(float(np.mean(err)), 4),
+            "position_error_p95_m": round(float(np.percentile(err, 95)), 4),
+            "onboard_tracked": round(float(np.mean(self.tracked)), 4),
+        }
 
 
 @dataclass
@@ -217,7 +294,7 @@ def final_groups(run: RunData) -> np.ndarray:
     return sensing_groups(np.column_stack((run.x[-1], run.y[-1])), run.tracked[-1], SPLIT_RANGE_M)
 
 
-def split_measures(run: RunData) -> dict[str, float | None]:
+def split_measures(run: RunData) -> SplitMeasures:
     """The mean number of groups, the time (s) with more than one, and the share of the swarm in
     the leader's group at the end (None if the leader is untracked then)."""
     count = group_counts(run)
@@ -237,6 +314,24 @@ def goal_distances(run: RunData) -> np.ndarray:
     return np.hypot(run.x - run.goal[0], run.y - run.goal[1])
 
 
+def measure(metrics: Metrics, key: str) -> float | None:
+    """A measure of a run by name (one of :data:`MEASURES`): a number, or None where the run
+    has none (a time to an event that did not happen, onboard errors of a mocap run)."""
+    value = metrics.get(key)
+    if value is None or isinstance(value, (int, float)):
+        return value
+    raise KeyError(f"{key!r} is no measure of a run")
+
+
+def goal_shares(run: RunData) -> GoalShares:
+    """The share of the swarm within each of :data:`GOAL_DISTANCES` of the goal at the end."""
+    final = goal_distances(run)[-1]
+    shares = {within_key(d): round(float(np.mean(final <= d)), 4) for d in GOAL_DISTANCES}
+    return cast(
+        GoalShares, shares
+    )  # its keys, one per distance (tests/swarm_experiment/test_metrics.py)
+
+
 def time_to_gathered(run: RunData) -> float | None:
     """S from the start until 90 % of the swarm first was within 0.6 m of the goal point (None
     if never)."""
@@ -251,7 +346,7 @@ def entanglement_episodes(run: RunData) -> list[Episode]:
     return overlap_episodes(run.times, run.x, run.y, run.tracked, run.ids, pulses)
 
 
-def compute_metrics(run: RunData) -> dict:
+def compute_metrics(run: RunData) -> Metrics:
     """Every metric of a run (the keys: swarm_experiment's README)."""
     if len(run.times) < 2:
         raise ValueError("a run needs at least two swarm states")
@@ -301,10 +396,7 @@ def compute_metrics(run: RunData) -> dict:
             1 for e in run.events if e.kind == ArenaEventKind.ENTANGLEMENT_START
         ),
         "arrived_fraction": round(float(np.mean(in_goal(run.x[-1], run.y[-1], run.goal))), 4),
-        **{
-            within_key(d): round(float(np.mean(goal_distances(run)[-1] <= d)), 4)
-            for d in GOAL_DISTANCES
-        },
+        **goal_shares(run),
         "time_to_gathered_s": None if (t90 := time_to_gathered(run)) is None else round(t90, 3),
         "leader_time_to_goal_s": round(float(run.times[reached[0]] - run.times[0]), 3)
         if reached
@@ -313,9 +405,5 @@ def compute_metrics(run: RunData) -> dict:
         **split_measures(run),
         "overturns": sum(1 for e in run.events if e.kind == ArenaEventKind.OVERTURN),
         "mocap_loss_s": round(untracked_s, 3),
-        **(
-            run.estimates.summary()
-            if run.estimates is not None
-            else dict.fromkeys(ONBOARD_MEASURES)
-        ),
+        **(run.estimates.summary() if run.estimates is not None else NO_ESTIMATES),
     }

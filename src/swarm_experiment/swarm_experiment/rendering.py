@@ -14,8 +14,8 @@ from .arrival import enough_in_area
 from .comparison import comparison_markdown
 from .execution import headless_trial
 from .graph import SimExperiment
-from .metrics import IN_GOAL_AREA, MEASURES, RunData
-from .summary import SHARES, SWEEP_MEASURES, sweep_measures
+from .metrics import IN_GOAL_AREA, MEASURES, RunData, measure
+from .summary import SHARES, SWEEP_MEASURES, BatchSummary, sweep_measures
 from .trials import Trial
 
 __all__ = [
@@ -30,7 +30,7 @@ __all__ = [
 ]
 
 
-def made_by_lines(summary: dict) -> list[str]:
+def made_by_lines(summary: BatchSummary) -> list[str]:
     """Which command at which commit made a summary (none for one made before it was kept)."""
     made_by = summary.get("made_by")
     if not made_by:
@@ -38,7 +38,7 @@ def made_by_lines(summary: dict) -> list[str]:
     return [f"Made by `{made_by['command']}` at commit {made_by['commit']}.", ""]
 
 
-def summary_markdown(summary: dict) -> str:
+def summary_markdown(summary: BatchSummary) -> str:
     """The summary as a markdown table with its figures."""
     algos = list(summary["algorithms"])
     arenas = summary.get("arenas", [])
@@ -80,7 +80,7 @@ def summary_markdown(summary: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def sweep_markdown(summary: dict, measures: tuple[str, ...] = SWEEP_MEASURES) -> str:
+def sweep_markdown(summary: BatchSummary, measures: tuple[str, ...] = SWEEP_MEASURES) -> str:
     """One table per swept parameter: each value's mean of the sweep measures, per algorithm."""
     lines: list[str] = made_by_lines(summary)
     sweeps = summary["sweeps"]
@@ -92,9 +92,9 @@ def sweep_markdown(summary: dict, measures: tuple[str, ...] = SWEEP_MEASURES) ->
             f"| {name} | " + " | ".join(f"{a} {m}" for a in algos for m in measures) + " |",
             "|---:|" + "---:|" * (len(algos) * len(measures)),
         ]
-        for value, summary in by_value.items():
+        for value, columns in by_value.items():
             cells = [
-                "n/a" if (v := summary[a]["mean"][m]) is None else f"{v:.3g}"
+                "n/a" if (v := columns[a]["mean"][m]) is None else f"{v:.3g}"
                 for a in algos
                 for m in measures
             ]
@@ -121,7 +121,7 @@ def render_again(out: Path) -> None:
     print(f"summary: {out / 'summary.md'}")
 
 
-def failures_markdown(summary: dict, duration: float, out: Path, drawn: int = 3) -> str:
+def failures_markdown(summary: BatchSummary, duration: float, out: Path, drawn: int = 3) -> str:
     """The trials whose leader never reached the goal region or whose swarm did not end in the
     goal area, per algorithm, with the paths of the first ``drawn`` of each (rerun here: a seed
     gives the same trial)."""
@@ -130,19 +130,21 @@ def failures_markdown(summary: dict, duration: float, out: Path, drawn: int = 3)
         failed = [
             r
             for r in data["runs"]
-            if r["leader_time_to_goal_s"] is None or not enough_in_area(r[IN_GOAL_AREA])
+            if r["leader_time_to_goal_s"] is None or not enough_in_area(measure(r, IN_GOAL_AREA))
         ]
         lines.append(f"- {algorithm}: {len(failed)} of {len(data['runs'])}")
         for r in failed:
             why = (
                 "the leader never reached the goal region"
                 if r["leader_time_to_goal_s"] is None
-                else f"{r[IN_GOAL_AREA]:.0%} of the swarm in the goal area at the end"
+                else f"{measure(r, IN_GOAL_AREA):.0%} of the swarm in the goal area at the end"
             )
             lines.append(f"  - {r['arena']} seed {r['seed']}: {why}")
         for r in failed[:drawn]:
+            seed = r["seed"]
+            assert seed is not None  # a batch's trials have seeds; only a bag's run may not
             trial = Trial(
-                r["algorithm"], r["seed"], r["arena"], duration, sensing=r["sensing"], keep_run=True
+                r["algorithm"], seed, r["arena"], duration, sensing=r["sensing"], keep_run=True
             )
             arena = SimExperiment(arena=r["arena"]).loaded_arena
             name = f"failed_{algorithm}_{r['arena'].replace(':', '')}_s{r['seed']}.png"
@@ -153,7 +155,9 @@ def failures_markdown(summary: dict, duration: float, out: Path, drawn: int = 3)
     return "\n".join(lines) + "\n"
 
 
-def write_batch_page(summary: dict, runs: dict[str, RunData], duration: float, out: Path) -> str:
+def write_batch_page(
+    summary: BatchSummary, runs: dict[str, RunData], duration: float, out: Path
+) -> str:
     """A batch's figures into ``out`` and its page (returned): the summary table, and over
     several arenas the trials that did not arrive (drawn; ``duration`` s, as they ran)."""
     for stale in out.glob("failed_*.png"):  # an earlier batch's, into the same directory
@@ -167,7 +171,10 @@ def write_batch_page(summary: dict, runs: dict[str, RunData], duration: float, o
 
 
 def write_sweep_page(
-    summary: dict, sweeps: Sequence[tuple[str, Sequence[Any]]], measures: tuple[str, ...], out: Path
+    summary: BatchSummary,
+    sweeps: Sequence[tuple[str, Sequence[Any]]],
+    measures: tuple[str, ...],
+    out: Path,
 ) -> str:
     """A sweep's figures into ``out`` and its page (returned): one table and figure per swept
     parameter."""
@@ -177,7 +184,7 @@ def write_sweep_page(
 
 
 def write_comparison_figures(
-    summary: dict, runs: dict[str, RunData], arena_name: str, out: Path
+    summary: BatchSummary, runs: dict[str, RunData], arena_name: str, out: Path
 ) -> None:
     """The autonomy bars, the entanglement boxes and each algorithm's first paths."""
     algos = summary["algorithms"]
@@ -185,7 +192,7 @@ def write_comparison_figures(
         {
             a: (
                 [r["autonomy_leader"] for r in v["runs"]],
-                [r["autonomy_followers"] for r in v["runs"]],
+                [f for r in v["runs"] if (f := r["autonomy_followers"]) is not None],
             )
             for a, v in algos.items()
         },

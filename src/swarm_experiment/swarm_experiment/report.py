@@ -35,7 +35,7 @@ from swarm_bag.bag import Bag, BagError
 from . import figures
 from .errors import ERRORS
 from .graph import LEADER, goal_of, node, recorded_values
-from .metrics import MEASURES, RUN_KEYS, Estimates, RunData, autonomy, compute_metrics
+from .metrics import MEASURES, RUN_KEYS, Estimates, Metrics, RunData, autonomy, compute_metrics
 from .records import AppliedPulse, OnboardEstimate, RecordedEvent
 
 KEYS = RUN_KEYS + MEASURES
@@ -147,7 +147,7 @@ def run_from_bag(
     )
 
 
-def shown(key: str, value) -> str:
+def shown(key: str, value: object) -> str:
     """A metric as the report prints it: what a missing value means rather than None."""
     if value is not None:
         return str(value)
@@ -156,7 +156,7 @@ def shown(key: str, value) -> str:
 
 def write_report(
     run: RunData, out: Path, rocks: list | None = None, size: tuple[float, float] | None = None
-) -> dict:
+) -> Metrics:
     """Write metrics.json, the figures and report.md to ``out``; the metrics."""
     out.mkdir(parents=True, exist_ok=True)
     metrics = compute_metrics(run)
@@ -174,7 +174,7 @@ def write_report(
         out / "autonomy.png",
     )
     figures.min_distance(run, out / "min_distance.png")
-    rows = "\n".join(f"| {k} | {shown(k, metrics[k])} |" for k in KEYS)
+    rows = "\n".join(f"| {k} | {shown(k, metrics.get(k))} |" for k in KEYS)
     seed = "seed not recorded" if run.seed is None else f"seed {run.seed}"
     (out / "report.md").write_text(f"""# Run report: {run.algorithm}, {seed}
 

@@ -42,7 +42,7 @@ from .graph import (
     sim_graph,
     sim_swarm,
 )
-from .metrics import IN_GOAL_AREA
+from .metrics import IN_GOAL_AREA, measure
 from .processes import ProcessGraph, default_run_dir, stop_on_sigterm
 from .provenance import provenance
 from .report import run_from_bag, write_report
@@ -188,7 +188,7 @@ def run_experiment(args: argparse.Namespace, argv: list[str] | None) -> int:
             f"{metrics['autonomy_leader_approach']:.2f}), followers "
             f"{metrics['autonomy_followers']:.2f}; entanglements {metrics['entanglements']}; "
             f"leader in the goal region {leader}; at the end "
-            f"{metrics[IN_GOAL_AREA]:.0%} in the goal area; "
+            f"{measure(metrics, IN_GOAL_AREA):.0%} in the goal area; "
             f"pulses {metrics['pulses_total']}"
         )
     return EXIT_OK

@@ -5,15 +5,54 @@ is the same however the trials ran."""
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NotRequired, TypedDict
 
 import numpy as np
 
 from .arrival import enough_in_area
-from .metrics import IN_GOAL_AREA, MEASURES
+from .metrics import IN_GOAL_AREA, MEASURES, Metrics, measure
 from .trials import Overrides, Trial
 
-__all__ = ["SHARES", "SWEEP_MEASURES", "Outcomes", "summarise", "sweep_measures", "sweep_summary"]
+__all__ = [
+    "SHARES",
+    "SWEEP_MEASURES",
+    "AlgorithmSummary",
+    "BatchSummary",
+    "Outcomes",
+    "TrialRecord",
+    "summarise",
+    "sweep_measures",
+    "sweep_summary",
+]
+
+
+class TrialRecord(Metrics):
+    """A batch trial's metrics, with where and how it ran."""
+
+    arena: str
+    sensing: str  # mocap | onboard
+
+
+class AlgorithmSummary(TypedDict):
+    """One algorithm's (or sweep value's) trials: the mean and spread of each measure (None
+    where no run has it; the mean also holds the :data:`SHARES` of the trials), and the runs."""
+
+    mean: dict[str, float | None]
+    std: dict[str, float | None]
+    runs: list[TrialRecord]
+
+
+class BatchSummary(TypedDict):
+    """A batch's summary.json: per algorithm (a batch) or per swept parameter and value (a
+    sweep), and how it was made."""
+
+    trials: int
+    made_by: NotRequired[dict[str, str]]  # the command and commit (provenance)
+    sensing: NotRequired[list[str]]
+    algorithms: NotRequired[dict[str, AlgorithmSummary]]
+    arenas: NotRequired[list[str]]
+    sweeps: NotRequired[dict[str, dict[str, dict[str, AlgorithmSummary]]]]
+
 
 EVENT_SHARES = {  # a time to an event: the share of runs where it happened
     "leader_time_to_goal_s": "leader_reached_goal_fraction",
@@ -30,15 +69,15 @@ class Outcomes:
 
     def __init__(self, arenas: Sequence[str]):
         self.arenas = list(arenas)
-        self._by: dict[tuple[Overrides, str], list[tuple[tuple[int, int], dict]]] = {}
+        self._by: dict[tuple[Overrides, str], list[tuple[tuple[int, int], TrialRecord]]] = {}
 
-    def add(self, trial: Trial, column: str, metrics: dict) -> None:
+    def add(self, trial: Trial, column: str, metrics: Metrics) -> None:
         """A finished trial's metrics, with its arena and sensing."""
         order = (self.arenas.index(trial.arena), trial.seed)
-        record = {**metrics, "arena": trial.arena, "sensing": trial.sensing}
+        record: TrialRecord = {**metrics, "arena": trial.arena, "sensing": trial.sensing}
         self._by.setdefault((trial.overrides, column), []).append((order, record))
 
-    def results(self, overrides: Overrides, columns: Sequence[str]) -> dict[str, list[dict]]:
+    def results(self, overrides: Overrides, columns: Sequence[str]) -> dict[str, list[TrialRecord]]:
         """Each column's metrics under ``overrides``, in arena and seed order."""
         return {
             c: [m for _, m in sorted(self._by[(overrides, c)], key=lambda om: om[0])]
@@ -46,25 +85,26 @@ class Outcomes:
         }
 
 
-def summarise(results: dict[str, list[dict]], trials: int) -> dict:
+def summarise(results: dict[str, list[TrialRecord]], trials: int) -> BatchSummary:
     """Mean and standard deviation of every measure over the runs that have it (a time to an
     event only over those where it happened; the share of runs where it did beside it), and the
     runs, per algorithm."""
-    out: dict[str, Any] = {"trials": trials, "algorithms": {}}
+    algorithms: dict[str, AlgorithmSummary] = {}
     for algorithm, runs in results.items():
-        mean, std = {}, {}
+        mean: dict[str, float | None] = {}
+        std: dict[str, float | None] = {}
         for k in MEASURES:
-            values = [r[k] for r in runs if r.get(k) is not None]
+            values = [v for r in runs if (v := measure(r, k)) is not None]
             mean[k] = round(float(np.mean(values)), 4) if values else None
             std[k] = round(float(np.std(values)), 4) if values else None
         for event, share in EVENT_SHARES.items():
-            mean[share] = round(sum(r.get(event) is not None for r in runs) / len(runs), 3)
-        ended_in_area = [r.get(IN_GOAL_AREA) for r in runs]
+            mean[share] = round(sum(measure(r, event) is not None for r in runs) / len(runs), 3)
+        ended_in_area = [measure(r, IN_GOAL_AREA) for r in runs]
         mean["swarm_arrived_fraction"] = round(
             sum(f is not None and enough_in_area(f) for f in ended_in_area) / len(runs), 3
         )
-        out["algorithms"][algorithm] = {"mean": mean, "std": std, "runs": runs}
-    return out
+        algorithms[algorithm] = {"mean": mean, "std": std, "runs": runs}
+    return {"trials": trials, "algorithms": algorithms}
 
 
 def sweep_measures(sensings: Sequence[str]) -> tuple[str, ...]:
@@ -77,12 +117,16 @@ def sweep_summary(
     sweeps: Sequence[tuple[str, Sequence[Any]]],
     columns: Sequence[str],
     trials: int,
-) -> dict[str, dict[str, dict]]:
+) -> dict[str, dict[str, dict[str, AlgorithmSummary]]]:
     """Per swept parameter and value (as text), each column's summary (:func:`summarise`)."""
     return {
         name: {
-            str(v): summarise(outcomes.results(((name, v),), columns), trials)["algorithms"]
+            str(v): _by_algorithm(summarise(outcomes.results(((name, v),), columns), trials))
             for v in values
         }
         for name, values in sweeps
     }
+
+
+def _by_algorithm(summary: BatchSummary) -> dict[str, AlgorithmSummary]:
+    return summary.get("algorithms", {})
