@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from planner_params import GOAL_PARAMS as G
 
 from cyborg_common.config import LEADER_DEFAULTS
 from cyborg_common.contract import PlanMode
@@ -16,18 +17,6 @@ from tgi_planner.boids import BoidsFollower, BoidsParams
 from tgi_planner.conventional import GoalParams, GoalPlanner
 from tgi_planner.factory import FOLLOWER_DEFAULTS, OneByOne, build_followers, build_leader
 
-G = GoalParams(
-    goal_radius=0.3,
-    arrival_tolerance=0.1,
-    speed_gain=1.0,
-    stall_window=10.0,
-    stall_progress=0.05,
-    escape_angle=math.pi / 2,
-    escape_duration=5.0,
-    stall_radius=0.3,
-    max_escalations=3,
-    dt=0.1,
-)
 GOAL = (3.0, 1.0)
 
 

@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
+from planner_params import GOAL_PARAMS
 
 from cyborg_common.contract import PlanMode
 from cyborg_common.swarm import SwarmDefinition
 from swarm_factory import swarm
-from tgi_planner.conventional import GoalParams
 from tgi_planner.factory import FOLLOWER_DEFAULTS, build_followers, hears_leader
 from tgi_planner.plan import Plan
 from tgi_planner.tgi import LeaderAnnouncement, TGIFollowers, TGIParams
@@ -27,19 +28,9 @@ P = TGIParams(
     cohesion="paper",
     dt=0.1,
 )
-# the conventional controller that drives gather's called followers (the leader's)
-GOAL = GoalParams(
-    goal_radius=0.3,
-    arrival_tolerance=0.0,
-    speed_gain=1.0,
-    stall_window=2.0,
-    stall_progress=0.05,
-    escape_angle=math.pi / 2,
-    escape_duration=1.0,
-    stall_radius=0.3,
-    max_escalations=3,
-    dt=0.1,
-)
+# the conventional controller that drives gather's called followers (the leader's), its stall
+# window short so that a test sees an escape soon
+GOAL = replace(GOAL_PARAMS, arrival_tolerance=0.0, stall_window=2.0, escape_duration=1.0)
 ME = 5  # the follower under test, at the origin facing +x unless a test says otherwise
 
 
