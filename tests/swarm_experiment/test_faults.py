@@ -1,5 +1,5 @@
 """The fault suite: hostile input and failures thrown at real node processes over real DDS and UDP,
-each case with its own deadlines (issue "Faults and hostile input"). A recorder killed with
+each case with its own deadlines. A recorder killed with
 SIGKILL is in test_bags.py; the simulated base station's exclusive socket in
 test_arena_base_station.py.
 """

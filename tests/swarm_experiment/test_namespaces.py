@@ -1,4 +1,4 @@
-"""Experiments in namespaces (issue "Live view and operator tools", part 5), real node processes
+"""Experiments in namespaces, real node processes
 over real DDS: two side by side in one ROS domain, neither seeing the other's stimuli, states or
 clock; and sim_run --namespace, whose bag reports and replans in that namespace."""
 

@@ -1,4 +1,4 @@
-"""Onboard sensing over real DDS (issue "Decentralised sensing"): arena_sim's emulated IMU and
+"""Onboard sensing over real DDS: arena_sim's emulated IMU and
 UWB, the onboard localiser, and the planners and tracker on its state instead of the mocap's;
 then ``sim_run.sh --sensing onboard`` end to end, its bag holding the sensor topics and its
 report the localisers' error."""
