@@ -3,9 +3,9 @@
 /**:
   ros__parameters:
     control_rate: 10.0          # Hz, at most: a plan on each new swarm state at most every 0.1 s
-    goal:                       # known to the leader (and to individual control) only
+    goal:                       # the position known to the leader (and to individual control) only
       position: [3.0, 1.75]     # m, arena frame; the paper arena's goal (config/arenas/paper.yaml)
-      radius: 0.4               # m, the goal region
+      radius: 0.4               # m, the goal region (also gather's meeting place round the leader's announced point)
       arrival_tolerance: 0.0    # m; 0: the leader (and individual control) is steered to the goal
                                 #   point throughout, as in the paper. > 0 (our addition): it holds,
                                 #   unstimulated, once this close, while inside the goal region
@@ -27,7 +27,7 @@
       w_cohesion: 1.0
       w_leader: 1.0
       speed: 0.05               # m/s, |V_des| per unit-weight steering vector
-    conventional:               # the leader's and individual control's stall recovery (Tran-Ngoc et al. 2023)
+    conventional:               # the stall recovery of the leader, individual control and gather's called followers (Tran-Ngoc et al. 2023)
       stall_window: 10.0        # s
       stall_progress: 0.05      # m, less progress toward the goal over the window is a stall
       escape_angle: 1.5708      # rad, 90 degrees off the goal direction

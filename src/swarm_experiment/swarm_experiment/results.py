@@ -82,6 +82,12 @@ RESULTS = (
         "--out docs/gather_arenas",
     ),
     Result(
+        "gather_heldout",
+        "Beyond the paper: the gather rule on arenas it was not designed on",
+        "scripts/batch.sh --trials 1 --algorithms tgi,tgi_gather --arenas random:21-40 "
+        "--out docs/gather_heldout",
+    ),
+    Result(
         "onboard",
         "Onboard sensing: the paper's proposed IMU + UWB",
         "scripts/batch.sh --trials 10 --algorithms tgi --sensing mocap,onboard --out docs/onboard",
