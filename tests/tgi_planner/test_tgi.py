@@ -376,6 +376,15 @@ def test_each_call_starts_the_approach_afresh():
     assert all(p.desired_heading == pytest.approx(0.0, abs=1e-9) for p in again)  # no stall yet
 
 
+def test_a_call_ends_when_the_leaders_marker_is_lost_and_starts_afresh_after():
+    f = TGIFollower(1, GATHER, announcement=announced((2.0, 0.0)))
+    stuck_at(f, 1.9)  # called, its progress window nearly full
+    lost = f.plan(swarm([(0, 2.0, 0.0, 0.0, False), (1, 1.0, 0.0)], stamp=2.0))
+    assert lost.mode is PlanMode.MOVE_TOWARD_CROWD and lost.target_cyborg_id == -1  # the paper's
+    back = [f.plan(swarm([(0, 2.0, 0.0), (1, 1.0, 0.0)], stamp=2.1 + 0.1 * k)) for k in range(5)]
+    assert all(p.desired_heading == pytest.approx(0.0, abs=1e-9) for p in back)  # no stall yet
+
+
 def test_gather_followers_are_built_with_the_leaders_controller():
     values = {**FOLLOWER_DEFAULTS.load(), "algorithm": "tgi", "tgi.cohesion": "gather"}
     round_ = build_followers("tgi", [1], SwarmDefinition(size=20), values)

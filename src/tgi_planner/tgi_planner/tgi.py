@@ -227,6 +227,8 @@ class TGIFollowers:
         the crowd, or hold."""
         p = self.params
         k = len(self.follower_ids)
+        # gather's call of the last round; this round's is made anew (none without the leader)
+        was_called, self._called = self._called, np.zeros(k, dtype=bool)
         if len(state) == 0:
             return [Plan(int(i), PlanMode.HOLD, self.algorithm) for i in self.follower_ids]
         is_follower = state.id[None, :] == self.follower_ids[:, None]  # (k, n)
@@ -257,7 +259,9 @@ class TGIFollowers:
         if p.cohesion != "paper" and leader is not None:  # relay, and gather, which builds on it
             connected = self._rejoin(decided, state, planned, row, q, leader)
             if p.cohesion == "gather":
-                self._gather(decided, connected, q, positions[leader], distances[:, leader])
+                self._gather(
+                    decided, connected, was_called, q, positions[leader], distances[:, leader]
+                )
         decided.decide(decided.m > p.free_threshold, PlanMode.FREE_MOTION)
         if leader is None:
             self._lost_leader(decided, q)
@@ -295,14 +299,15 @@ class TGIFollowers:
         self,
         decided: RoundDecisions,
         connected: np.ndarray,
+        was_called: np.ndarray,
         q: np.ndarray,
         q_l: np.ndarray,
         to_leader: np.ndarray,
     ) -> None:
         """gather: once the leader is in the goal region round the point it announced, a
         connected follower in that region or within r_free of the leader moves freely, and any
-        other connected one is called (GO_TO_GOAL, driven by its conventional controller)."""
-        called = np.zeros_like(self._called)
+        other connected one is called (GO_TO_GOAL, driven by its conventional controller; a
+        call that did not stand last round, ``was_called``, starts it afresh)."""
         point = self.announcement.target
         if point is not None and self.goal is not None:
             region = self.goal.goal_radius
@@ -312,13 +317,12 @@ class TGIFollowers:
                     to_leader <= self.params.free_range
                 )
                 decided.decide(connected & at_meeting, PlanMode.FREE_MOTION)
-                called = connected & decided.open
-                decided.decide(called, PlanMode.GO_TO_GOAL)
-                for k in np.flatnonzero(called).tolist():
+                self._called = connected & decided.open
+                decided.decide(self._called, PlanMode.GO_TO_GOAL)
+                for k in np.flatnonzero(self._called).tolist():
                     driver = self._driver(k)
-                    if not self._called[k] or tuple(driver.goal) != point:  # a new call
+                    if not was_called[k] or tuple(driver.goal) != point:  # a new call
                         driver.set_goal(point)
-        self._called = called
 
     def _driver(self, k: int) -> GoalPlanner:
         """The conventional controller of the k-th follower (gather's call)."""
