@@ -57,7 +57,15 @@ def pytest_runtest_makereport(item, call):
     return report
 
 
+LONG_TIMEOUT_S = 300
+"""A long test's timeout, unless it sets its own: a minute's work took over two on a machine
+whose two cores a batch shared (pytest.ini's 120 s is for the rest)."""
+
+
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """The tests marked ``long`` first, the rest in their order: each long one then starts while
     there are short ones left to share out, and the test processes finish together."""
     items.sort(key=lambda item: item.get_closest_marker("long") is None)
+    for item in items:
+        if item.get_closest_marker("long") and not item.get_closest_marker("timeout"):
+            item.add_marker(pytest.mark.timeout(LONG_TIMEOUT_S))

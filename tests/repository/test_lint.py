@@ -59,7 +59,6 @@ def test_ruff_format_changes_nothing():
 
 
 @pytest.mark.long  # half a minute with a cold cache, as in a fresh clone
-@pytest.mark.timeout(300)  # over two minutes cold while a batch held both cores
 def test_mypy_finds_nothing():
     packages = [p.name for p in PACKAGES if (p / p.name / "__init__.py").exists()]
     r = subprocess.run(
