@@ -14,7 +14,6 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>cyborg_msgs</exec_depend>
   <exec_depend>cyborg_common</exec_depend>
-  <exec_depend>backpack_radio</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
   <exec_depend>python3-matplotlib</exec_depend>

@@ -7,7 +7,7 @@ import socket
 import pytest
 
 from arena_sim.base_station import BaseStation, BaseStationParams, StopCommand, UdpBaseStation
-from backpack_radio.protocol import (
+from cyborg_common.radio_protocol import (
     Ack,
     AckResult,
     AddressMode,

@@ -14,7 +14,9 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-from backpack_radio.protocol import (
+from cyborg_common import mocap_frame
+from cyborg_common.qos import RELIABLE
+from cyborg_common.radio_protocol import (
     Ack,
     Channel,
     Frame,
@@ -23,8 +25,6 @@ from backpack_radio.protocol import (
     StimulusCommand,
     encode,
 )
-from cyborg_common import mocap_frame
-from cyborg_common.qos import RELIABLE
 from cyborg_common.swarm_state import from_msg
 from cyborg_msgs.msg import ArenaEvent, MocapFrame, SwarmState
 from graph_harness import wait_until

@@ -7,7 +7,10 @@ import math
 import pytest
 
 from backpack_radio.driver import DriverConfig, LinkError, RadioDriver, StopReason
-from backpack_radio.protocol import (
+from backpack_radio.safety import Admitted, Refusal, SafetyConfig, SafetyLayer
+from cyborg_common.contract import MAX_AMPLITUDE_V, LinkState, StimulusKind
+from cyborg_common.pulse import Pulse
+from cyborg_common.radio_protocol import (
     Ack,
     AckResult,
     Channel,
@@ -20,9 +23,6 @@ from backpack_radio.protocol import (
     Telemetry,
     encode,
 )
-from backpack_radio.safety import Admitted, Refusal, SafetyConfig, SafetyLayer
-from cyborg_common.contract import MAX_AMPLITUDE_V, LinkState, StimulusKind
-from cyborg_common.pulse import Pulse
 
 SAFE = SafetyConfig(
     max_amplitude=2.5, duty_limit=0.5, duty_window=10.0, max_duration=1.0, max_frequency=100.0

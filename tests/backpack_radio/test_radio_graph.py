@@ -11,8 +11,8 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import SetBool
 
-from backpack_radio.protocol import Ack, Frame, StimulusBatch, encode
 from cyborg_common.qos import RELIABLE
+from cyborg_common.radio_protocol import Ack, Frame, StimulusBatch, encode
 from cyborg_msgs.msg import BackpackStatus, Stimulus
 from graph_harness import wait_until
 from swarm_experiment.sim_run import free_udp_port

@@ -9,13 +9,13 @@ import time
 import pytest
 
 from backpack_radio.driver import DriverConfig, LinkError, RadioDriver
-from backpack_radio.protocol import (
-    StimulusBatch,
-)
 from backpack_radio.safety import SafetyConfig, SafetyLayer
 from backpack_radio.transports import SerialTransport
 from cyborg_common.contract import StimulusKind
 from cyborg_common.pulse import Pulse
+from cyborg_common.radio_protocol import (
+    StimulusBatch,
+)
 from graph_harness import wait_until
 from pty_peer import PtyPeer
 

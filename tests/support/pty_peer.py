@@ -8,7 +8,7 @@ import select
 import threading
 from pathlib import Path
 
-from backpack_radio.protocol import Ack, Frame, FrameDecoder, StimState, Telemetry, encode
+from cyborg_common.radio_protocol import Ack, Frame, FrameDecoder, StimState, Telemetry, encode
 
 
 class PtyPeer:

@@ -7,7 +7,7 @@ import socket
 import threading
 import time
 
-from backpack_radio.protocol import (
+from cyborg_common.radio_protocol import (
     Ack,
     Frame,
     FrameDecoder,

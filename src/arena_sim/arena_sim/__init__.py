@@ -4,6 +4,6 @@
 - :mod:`arena_sim.model`: the insect model's parameters and the individuals drawn from them.
 - :mod:`arena_sim.arena`: walls, rocks, hills, sand, start and goal from config/arenas/.
 - :mod:`arena_sim.mocap`: emulated motion capture (noise, occlusions).
-- :mod:`arena_sim.base_station`: the simulated radio base station (backpack_radio's protocol).
+- :mod:`arena_sim.base_station`: the simulated radio base station (cyborg_common.radio_protocol).
 - :mod:`arena_sim.node`: the rclpy node.
 """

@@ -1,7 +1,7 @@
 """The simulated radio base station: what a real one does with the frames backpack_radio sends.
 
 :class:`BaseStation` is the station itself, transport-free: it decodes exactly the frames of
-backpack_radio.protocol, acks every frame, reports each backpack's telemetry (battery, link
+cyborg_common.radio_protocol, acks every frame, reports each backpack's telemetry (battery, link
 quality, last sequence, stimulation state) every ``telemetry_period``, and hands the decoded
 pulses to the arena, the only way stimuli reach the simulated insects. Addressing: a unicast
 STOP_ALL stops one backpack; simulated backpack i belongs to group bit i % 32.
@@ -19,7 +19,8 @@ from collections.abc import Hashable
 from dataclasses import dataclass
 from typing import ClassVar
 
-from backpack_radio.protocol import (
+from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, check_fields, param
+from cyborg_common.radio_protocol import (
     Ack,
     AckResult,
     AddressMode,
@@ -33,7 +34,6 @@ from backpack_radio.protocol import (
     Telemetry,
     encode,
 )
-from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, check_fields, param
 
 __all__ = ["BaseStation", "BaseStationParams", "StopCommand", "UdpBaseStation"]
 

@@ -32,8 +32,7 @@ from cyborg_common.config import Defaults
 from cyborg_common.contract import LinkState, StimulusKind
 from cyborg_common.parameter import POSITIVE, check_fields, from_values, param
 from cyborg_common.pulse import Pulse
-
-from .protocol import (
+from cyborg_common.radio_protocol import (
     BROADCAST_ADDRESS,
     Ack,
     AckResult,
@@ -49,6 +48,7 @@ from .protocol import (
     encode,
     wire_units,
 )
+
 from .safety import Admitted, SafetyConfig, SafetyLayer
 
 DEFAULTS = Defaults("backpack_radio.yaml", "backpack_radio")

@@ -26,8 +26,7 @@ from typing import ClassVar
 from cyborg_common.contract import MAX_AMPLITUDE_V
 from cyborg_common.duty import DutyWindow
 from cyborg_common.parameter import POSITIVE, UNIT_INTERVAL, Check, check_fields, param
-
-from .protocol import wire_units
+from cyborg_common.radio_protocol import wire_units
 
 
 class Refusal(str, Enum):

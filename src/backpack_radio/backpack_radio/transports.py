@@ -10,8 +10,9 @@ import socket
 
 import serial
 
+from cyborg_common.radio_protocol import BASE_STATION_ID, Ack, Frame, FrameDecoder, encode
+
 from .driver import LinkError
-from .protocol import BASE_STATION_ID, Ack, Frame, FrameDecoder, encode
 
 
 class SerialTransport:

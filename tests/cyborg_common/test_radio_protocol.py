@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from backpack_radio.protocol import (
+from cyborg_common.radio_protocol import (
     BASE_STATION_ID,
     MAX_FRAME_BYTES,
     PROTOCOL_VERSION,

@@ -1,7 +1,8 @@
 """The backpack radio wire protocol: frame layout, message payloads, encoder and stream decoder.
 
-Pure Python (no rclpy); shared by the driver and arena_sim's simulated base station. The byte
-layouts are specified in this package's README so that firmware can implement them.
+Pure Python (no rclpy); shared by backpack_radio's driver and arena_sim's simulated base
+station. The byte layouts are specified in backpack_radio's README so that firmware can
+implement them.
 
 Frame (all integers little-endian)::
 
