@@ -121,12 +121,8 @@ def sweep_summary(
     """Per swept parameter and value (as text), each column's summary (:func:`summarise`)."""
     return {
         name: {
-            str(v): _by_algorithm(summarise(outcomes.results(((name, v),), columns), trials))
+            str(v): summarise(outcomes.results(((name, v),), columns), trials).get("algorithms", {})
             for v in values
         }
         for name, values in sweeps
     }
-
-
-def _by_algorithm(summary: BatchSummary) -> dict[str, AlgorithmSummary]:
-    return summary.get("algorithms", {})

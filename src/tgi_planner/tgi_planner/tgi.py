@@ -320,19 +320,12 @@ class TGIFollowers:
                 self._called = connected & decided.open
                 decided.decide(self._called, PlanMode.GO_TO_GOAL)
                 for k in np.flatnonzero(self._called).tolist():
-                    driver = self._driver(k)
-                    if not was_called[k] or tuple(driver.goal) != point:  # a new call
+                    driver = self._drivers.get(k)
+                    if driver is None:  # the k-th follower's first call: its own controller
+                        cyborg = int(self.follower_ids[k])
+                        self._drivers[k] = GoalPlanner(cyborg, self.goal, point, self.algorithm)
+                    elif not was_called[k] or tuple(driver.goal) != point:  # a new call
                         driver.set_goal(point)
-
-    def _driver(self, k: int) -> GoalPlanner:
-        """The conventional controller of the k-th follower (gather's call)."""
-        if k not in self._drivers:
-            assert self.goal is not None and self.announcement.target is not None
-            cyborg = int(self.follower_ids[k])
-            self._drivers[k] = GoalPlanner(
-                cyborg, self.goal, self.announcement.target, self.algorithm
-            )
-        return self._drivers[k]
 
     def _lost_leader(self, decided: RoundDecisions, q: np.ndarray) -> None:
         """The leader untracked: a follower that sensed it at its last tracked instant moves
@@ -407,7 +400,7 @@ class TGIFollowers:
         for k, cyborg_id in enumerate(self.follower_ids.tolist()):
             m_i = float(decided.m[k])
             if self._called[k]:
-                driven = self._driver(k).plan(state)
+                driven = self._drivers[k].plan(state)
                 plans.append(replace(driven, weighted_neighbour_count=m_i))
                 continue
             if not decided.toward[k]:
