@@ -45,7 +45,7 @@ from cyborg_common.mocap_frame import MocapLayout  # noqa: E402
 from cyborg_common.qos import MOCAP, RELIABLE  # noqa: E402
 from cyborg_common.radio_protocol import StimulusCommand  # noqa: E402
 from cyborg_common.stamps import seconds  # noqa: E402
-from cyborg_msgs.msg import MocapFrame, MotionPlans, Stimulus, SwarmState  # noqa: E402
+from cyborg_msgs.msg import MocapFrame, MotionPlan, Stimulus, SwarmState  # noqa: E402
 from graph_harness import Probe, wait_until  # noqa: E402
 from swarm_experiment.graph import BRIDGE, LEADER, PLANNERS, RADIO, TRACKER, node  # noqa: E402
 from swarm_experiment.processes import ProcessGraph  # noqa: E402
@@ -160,7 +160,7 @@ def measure(n: int, seconds_: float, layout: MocapLayout, log_dir: Path) -> dict
     """Latency figures for ``n`` cyborgs over ``seconds_`` s of steady stimulation."""
     probe = Probe("latency_bench")
     states = stamped(probe, "/swarm/state", SwarmState)
-    rounds = stamped(probe, "/swarm/plans", MotionPlans)
+    plans = stamped(probe, "/swarm/plans", MotionPlan)
     stimuli = stamped(probe, "/swarm/stimulus", Stimulus)
     world = World(probe, n, layout)
     size = {"swarm.size": n}
@@ -191,7 +191,6 @@ def measure(n: int, seconds_: float, layout: MocapLayout, log_dir: Path) -> dict
     finally:
         world.close()
         probe.close()
-    plans = [(t, plan) for t, r in rounds for plan in r.plans]
     return trace(n, states, plans, stimuli, world.radio, start, end) | {
         "mocap_frames_per_s": round(frame_rate, 1)
     }

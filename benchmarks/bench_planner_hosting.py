@@ -26,7 +26,7 @@ from proc_stats import cpu_seconds, proc_tree, rss_mb  # noqa: E402
 
 from cyborg_common.qos import RELIABLE  # noqa: E402
 from cyborg_common.swarm_state import fill_msg  # noqa: E402
-from cyborg_msgs.msg import SwarmState  # noqa: E402
+from cyborg_msgs.msg import MotionPlan, SwarmState  # noqa: E402
 from graph_harness import Graph, Probe, wait_until  # noqa: E402
 from swarm_factory import swarm  # noqa: E402
 
@@ -35,7 +35,7 @@ def measure(mode: str, followers: int, seconds: float, log_dir: Path) -> dict:
     """CPU, memory and plan rate of one way of hosting the planners."""
     graph, probe = Graph(log_dir), Probe("bench_probe")
     try:
-        _, plans = probe.subscribe_plans()
+        plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
         pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
         size = ["-p", f"swarm.size:={followers + 1}"]
         if mode == "processes":

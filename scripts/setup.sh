@@ -49,7 +49,7 @@ verify() {
   python - <<'PY'
 import configparser, pathlib, sys
 import cyborg_msgs.msg as m
-for name in ("SwarmState", "MotionPlan", "MotionPlans", "Stimulus", "BackpackStatus", "ArenaEvent", "MocapFrame",
+for name in ("SwarmState", "MotionPlan", "Stimulus", "BackpackStatus", "ArenaEvent", "MocapFrame",
              "SwarmMetrics"):
     getattr(m, name)()
 root = pathlib.Path.cwd()

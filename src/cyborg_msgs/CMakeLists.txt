@@ -10,7 +10,6 @@ find_package(geometry_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SwarmState.msg"
   "msg/MotionPlan.msg"
-  "msg/MotionPlans.msg"
   "msg/Stimulus.msg"
   "msg/BackpackStatus.msg"
   "msg/ArenaEvent.msg"

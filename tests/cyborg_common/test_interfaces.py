@@ -15,15 +15,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from cyborg_common import mocap_frame
 from cyborg_common.swarm_state import SwarmArrays, fill_msg, from_msg
-from cyborg_msgs.msg import (
-    ArenaEvent,
-    BackpackStatus,
-    MocapFrame,
-    MotionPlan,
-    MotionPlans,
-    Stimulus,
-    SwarmState,
-)
+from cyborg_msgs.msg import ArenaEvent, BackpackStatus, MocapFrame, MotionPlan, Stimulus, SwarmState
 
 MSG_DIR = Path(__file__).resolve().parents[2] / "src" / "cyborg_msgs" / "msg"
 
@@ -68,14 +60,6 @@ def sample_plan() -> MotionPlan:
     m.target_position.x, m.target_position.y = 1.0, 2.0
     m.desired_position.x, m.desired_position.y = 0.5, 0.25
     m.desired_velocity.x, m.desired_velocity.y = -0.1, 0.05
-    return m
-
-
-def sample_round() -> MotionPlans:
-    free = MotionPlan(cyborg_id=5, mode=MotionPlan.MODE_FREE_MOTION, algorithm="tgi")
-    m = MotionPlans(plans=[sample_plan(), free])
-    m.header.stamp.sec, m.header.stamp.nanosec = 3, 500_000_000
-    m.header.frame_id = "world"
     return m
 
 
@@ -130,7 +114,6 @@ def sample_mocap_frame() -> MocapFrame:
 SAMPLES = [
     sample_swarm_state,
     sample_plan,
-    sample_round,
     sample_stimulus,
     sample_status,
     sample_event,

@@ -11,7 +11,7 @@ import pytest
 from geometry_msgs.msg import PointStamped
 
 from cyborg_common.qos import LATCHED, RELIABLE
-from cyborg_msgs.msg import BackpackStatus
+from cyborg_msgs.msg import BackpackStatus, MotionPlan
 from graph_harness import ROS2_RUN, wait_until
 
 pytestmark = pytest.mark.graph
@@ -31,7 +31,7 @@ def leader_target(plans) -> tuple[float, float] | None:
 
 def test_estop_goal_and_topics_from_the_shell(graph, probe):
     status = probe.subscribe("/radio/status", BackpackStatus, RELIABLE)
-    _, plans = probe.subscribe_plans()
+    plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
     graph.run(
         "backpack_radio", "backpack_radio", "--ros-args", "-p", "transport:=dry_run"
     ).wait_for_output("radio over", 60)

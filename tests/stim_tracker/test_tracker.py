@@ -192,20 +192,6 @@ def test_unknown_cyborgs_are_ignored():
     assert t.step(swarm([(9, 0.0, 0.0)]), 0.0, 0.0) == []
 
 
-def test_a_round_is_decided_at_once_and_its_non_finite_plans_dropped():
-    t = Tracker(P, [3, 4, 5])
-    s = swarm([(3, 0.0, 0.0), (4, 1.0, 0.0), (5, 2.0, 0.0)], stamp=10.0)
-    round_ = [
-        PlanInput(3, MTC, 2.0, (1.0, 0.0), received=10.0),  # 2 rad off its heading: steered
-        PlanInput(4, MTC, math.nan, (1.0, 0.0), received=10.0),
-        PlanInput(5, FREE, 2.0, (1.0, 0.0), received=10.0),  # free: nothing
-    ]
-    pulses, dropped = t.decide_round(round_, s, state_received=10.0, now=10.0)
-    assert [p.cyborg_id for p in pulses] == [3] and pulses[0].kind == StimulusKind.LEFT
-    assert dropped == [4] and 4 not in t.plans
-    assert set(t.plans) == {3, 5}
-
-
 @settings(max_examples=300, deadline=None)
 @given(
     st.floats(0.01, 1e6),

@@ -8,7 +8,7 @@ import pytest
 
 from cyborg_common.qos import RELIABLE
 from cyborg_common.swarm_state import fill_msg
-from cyborg_msgs.msg import MotionPlan, MotionPlans, Stimulus, SwarmState
+from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmState
 from graph_harness import wait_until
 from swarm_factory import swarm
 
@@ -24,7 +24,7 @@ def plan(cid: int, mode: int, orientation: float, target=(2.0, 0.0)) -> MotionPl
 def test_plans_and_states_in_stimuli_out(graph, probe):
     stimuli = probe.subscribe("/swarm/stimulus", Stimulus, RELIABLE)
     state_pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
-    plan_pub = probe.publisher("/swarm/plans", MotionPlans, RELIABLE)
+    plan_pub = probe.publisher("/swarm/plans", MotionPlan, RELIABLE)
     tracker = graph.run("stim_tracker", "stim_tracker")
     probe.wait_for_subscribers("/swarm/plans")
     probe.wait_for_subscribers("/swarm/state")
@@ -48,7 +48,8 @@ def test_plans_and_states_in_stimuli_out(graph, probe):
     def feed() -> bool:
         s = swarm(cyborgs, stamp=probe.node.get_clock().now().nanoseconds * 1e-9)
         state_pub.publish(fill_msg(SwarmState(), s))
-        plan_pub.publish(MotionPlans(plans=plans))  # one round
+        for p in plans:
+            plan_pub.publish(p)
         return {m.cyborg_id for m in stimuli} >= {1, 2}
 
     wait_until(feed, 30, "stimuli for cyborgs 1 and 2", poll=0.05)

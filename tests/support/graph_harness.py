@@ -23,8 +23,6 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
-from cyborg_common.qos import RELIABLE
-from cyborg_msgs.msg import MotionPlans
 from swarm_experiment.processes import NodeProcess, ProcessGraph, wait_until
 
 __all__ = ["ROOT", "ROS2_RUN", "Graph", "NodeProcess", "Probe", "dry_run_radio", "wait_until"]
@@ -108,20 +106,6 @@ class Probe:
 
         self.node.create_subscription(msg_type, topic, on_msg, qos)
         return bucket
-
-    def subscribe_plans(self, topic: str = "/swarm/plans") -> tuple[list[Any], list[Any]]:
-        """Collect the planning rounds on ``topic`` and, in a second (live) list, their plans one
-        by one."""
-        rounds: list[Any] = []
-        plans = self.received.setdefault(topic, [])
-
-        def on_round(msg: Any) -> None:
-            with self._lock:
-                rounds.append(msg)
-                plans.extend(msg.plans)
-
-        self.node.create_subscription(MotionPlans, topic, on_round, RELIABLE)
-        return rounds, plans
 
     def publisher(self, topic: str, msg_type: type, qos: QoSProfile | int = 10):
         return self.node.create_publisher(msg_type, topic, qos)

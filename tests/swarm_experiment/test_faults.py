@@ -18,7 +18,7 @@ from cyborg_common.heartbeat import HEARTBEAT, status_name
 from cyborg_common.qos import RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import from_msg
-from cyborg_msgs.msg import BackpackStatus, MotionPlan, MotionPlans, Stimulus, SwarmState
+from cyborg_msgs.msg import BackpackStatus, MotionPlan, Stimulus, SwarmState
 from graph_harness import wait_until
 from mocap_feed import MocapFeed, N
 from swarm_experiment.graph import LEADER, PLANNERS, TRACKER, SimExperiment, node, sim_graph
@@ -43,18 +43,16 @@ class Plans:
     bodies walk along +x, so the tracker steers them left every pulse)."""
 
     def __init__(self, probe, ids: tuple[int, ...]):
-        self.pub = probe.publisher("/swarm/plans", MotionPlans, RELIABLE)
+        self.pub = probe.publisher("/swarm/plans", MotionPlan, RELIABLE)
         self.ids = ids
         self.timer = probe.node.create_timer(0.1, self._publish)
 
     def _publish(self) -> None:
-        plans = [
-            MotionPlan(cyborg_id=cid, mode=MotionPlan.MODE_MOVE_TOWARD_CROWD) for cid in self.ids
-        ]
-        for plan in plans:
-            plan.desired_orientation = math.pi / 2
-            plan.target_position.x, plan.target_position.y = 1.0, 3.0
-        self.pub.publish(MotionPlans(plans=plans))
+        for cid in self.ids:
+            msg = MotionPlan(cyborg_id=cid, mode=MotionPlan.MODE_MOVE_TOWARD_CROWD)
+            msg.desired_orientation = math.pi / 2
+            msg.target_position.x, msg.target_position.y = 1.0, 3.0
+            self.pub.publish(msg)
 
 
 def test_mocap_time_faults_wrong_frames_and_unseen_bodies(graph, probe):

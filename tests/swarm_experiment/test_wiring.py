@@ -31,7 +31,7 @@ from mocap_bridge.node import pose_of
 from stim_tracker.node import plan_input
 from swarm_experiment.graph import ARENA_SIM, BRIDGE, SimExperiment, sim_graph
 from swarm_experiment.headless import HeadlessGraph
-from tgi_planner.nodes import announced, plan_to_msg, round_to_msg
+from tgi_planner.nodes import announced, plan_to_msg
 
 TRIAL = 45.0  # s: the leader lost at 20 s for 6 s (LEADER_LOSS), then as long again
 LEADER_LOSS = "cyborg00@20+6"  # the leader's marker lost at 20 s for 6 s, as in the paper's Exp 2
@@ -61,9 +61,8 @@ class MessageWiring(HeadlessGraph):
     def deliver_state(self, state):
         return from_msg(over_the_wire(fill_msg(SwarmState(), state)))
 
-    def deliver_round(self, plans, state, received):
-        msg = over_the_wire(round_to_msg(plans, state))
-        return [plan_input(plan, received) for plan in msg.plans]
+    def deliver_plan(self, plan, state, received):
+        return plan_input(over_the_wire(plan_to_msg(plan, state)), received)
 
     def deliver_pulse(self, pulse):
         return pulse_msg.from_msg(over_the_wire(pulse_msg.fill_msg(Stimulus(), pulse)))

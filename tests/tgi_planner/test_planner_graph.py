@@ -32,8 +32,8 @@ def defaults(section: str):
     return load_defaults("tgi_planner.yaml", section)
 
 
-def test_planner_processes_publish_the_core_plans_a_round_a_message(graph, probe):
-    rounds, plans = probe.subscribe_plans()
+def test_planner_processes_publish_the_core_plans(graph, probe):
+    plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
     pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
     graph.run(
         "tgi_planner",
@@ -94,18 +94,10 @@ def test_planner_processes_publish_the_core_plans_a_round_a_message(graph, probe
     assert MotionPlan.MODE_FREE_MOTION in modes and MotionPlan.MODE_MOVE_TOWARD_CROWD in modes
     assert MotionPlan.MODE_GO_TO_GOAL in modes
     assert checked >= {0, 1, 2, 3} | set(range(10, 20))
-    # each planner's round in one message, on one state: swarm_planners' all its followers
-    hosted = [1, 2, *range(10, 20)]
-    by_size = {len(r.plans) for r in list(rounds)}
-    assert by_size == {1, len(hosted)}
-    for r in list(rounds):
-        assert all(p.header.stamp == r.header.stamp for p in r.plans)
-        if len(r.plans) > 1:
-            assert [p.cyborg_id for p in r.plans] == hosted
 
 
 def test_no_plans_without_new_states(graph, probe):
-    _, plans = probe.subscribe_plans()
+    plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
     pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
     graph.run("tgi_planner", "follower_planner", "--ros-args", "-p", "follower_id:=12")
     probe.wait_for_subscribers("/swarm/state")
@@ -169,7 +161,7 @@ def test_leader_takes_a_new_goal_from_the_topic(graph, probe):
 
     from cyborg_common.qos import LATCHED
 
-    _, plans = probe.subscribe_plans()
+    plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
     state_pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
     goal_pub = probe.publisher("/swarm/goal", PointStamped, LATCHED)
     graph.run("tgi_planner", "leader_planner")
@@ -192,7 +184,7 @@ def test_leader_takes_a_new_goal_from_the_topic(graph, probe):
 def test_gather_followers_are_called_to_the_leaders_point_once_its_plans_say_it_is_there(
     graph, probe
 ):
-    _, plans = probe.subscribe_plans()
+    plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
     pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
     # the leader at its goal (2, 1), seven followers resting 0.7 m off it (m_i > M), connected,
     # outside the goal region (0.4 m)

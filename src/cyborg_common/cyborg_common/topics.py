@@ -33,7 +33,7 @@ __all__ = [
 ]
 
 STATE = "swarm/state"  # cyborg_msgs/SwarmState: the bridge's estimate of every cyborg
-PLANS = "swarm/plans"  # cyborg_msgs/MotionPlans: the planners' desired motions, a round a message
+PLANS = "swarm/plans"  # cyborg_msgs/MotionPlan: the planners' desired motions
 GOAL = "swarm/goal"  # geometry_msgs/PointStamped: the leader's goal (latched)
 STIMULUS = "swarm/stimulus"  # cyborg_msgs/Stimulus: the tracker's requests to the radio
 LIVE_METRICS = "swarm/live_metrics"  # cyborg_msgs/SwarmMetrics: the live view's running figures

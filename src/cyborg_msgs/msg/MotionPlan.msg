@@ -1,5 +1,4 @@
-# What a planner wants one cyborg to do next (the paper's motion planning output): one element of a
-# MotionPlans round on /swarm/plans.
+# What a planner wants one cyborg to do next (the paper's motion planning output), on /swarm/plans.
 # In HOLD and FREE_MOTION there is no desired motion: the tracker applies no stimulus.
 
 uint8 MODE_HOLD = 0               # nothing to follow: no stimulus rather than wandering under stimulation

@@ -23,7 +23,7 @@ from cyborg_common.qos import RELIABLE
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_common.topics import DIAGNOSTICS, PLANS, STATE, STIMULUS
-from cyborg_msgs.msg import MotionPlan, MotionPlans, Stimulus, SwarmState
+from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmState
 
 from .tracker import DEFAULTS, PlanInput, TrackerParams, tracker_from_values
 
@@ -53,7 +53,7 @@ class StimTracker(Node):
         self.stim_pub = self.create_publisher(Stimulus, STIMULUS, RELIABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, RELIABLE)
         self.create_subscription(SwarmState, STATE, self._on_state, RELIABLE)
-        self.create_subscription(MotionPlans, PLANS, self._on_round, RELIABLE)
+        self.create_subscription(MotionPlan, PLANS, self._on_plan, RELIABLE)
         self.create_timer(1.0 / values["diagnostics_rate"], self._publish_diagnostics)
         self.get_logger().info(f"tracking {swarm.size} cyborgs")
 
@@ -72,22 +72,19 @@ class StimTracker(Node):
             return
         self._state_received = self._now()
 
-    def _on_round(self, msg: MotionPlans) -> None:
+    def _on_plan(self, msg: MotionPlan) -> None:
         now = self._now()
-        state = self._state
-        pulses, dropped = self.tracker.decide_round(
-            [plan_input(plan, now) for plan in msg.plans], state, self._state_received, now
-        )
-        if dropped:
-            self.bad_plans += len(dropped)
+        if not self.tracker.update_plan(plan_input(msg, now)):
+            self.bad_plans += 1
             self.get_logger().warning(
-                f"dropped the plans of cyborgs {' '.join(map(str, dropped))} with a non-finite "
-                f"orientation or target ({self.bad_plans} so far)",
+                f"dropped a plan of cyborg {msg.cyborg_id} with a non-finite orientation or "
+                f"target ({self.bad_plans} so far)",
                 throttle_duration_sec=5.0,
             )
-        if state is None:  # no pulse without a state
             return
-        for pulse in pulses:
+        state = self._state
+        pulse = self.tracker.decide(msg.cyborg_id, state, self._state_received, now)
+        if pulse is not None and state is not None:  # a pulse is only ever decided on a state
             out = pulse_msg.fill_msg(Stimulus(), pulse)
             out.header.stamp.sec, out.header.stamp.nanosec = to_parts(state.stamp)
             out.header.frame_id = state.frame_id

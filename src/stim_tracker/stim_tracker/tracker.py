@@ -7,9 +7,8 @@ Pure Python and numpy (no rclpy). Time is passed in (s, the node's clock).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import ClassVar, NamedTuple
+from typing import ClassVar
 
 from cyborg_common.config import Defaults
 from cyborg_common.contract import MAX_AMPLITUDE_V, STEERED_MODES, StimulusKind
@@ -107,13 +106,6 @@ def heading_error(desired: float, moving_direction: float) -> float:
     return math.pi if theta == -math.pi else theta
 
 
-class RoundPulses(NamedTuple):
-    """What the tracker makes of a planning round."""
-
-    pulses: list[Pulse]  # to send now, in the round's order
-    dropped: list[int]  # cyborgs whose plan had a non-finite orientation or target
-
-
 class Tracker:
     """The trajectory tracker of a whole swarm (the algorithm: this package's README)."""
 
@@ -138,7 +130,8 @@ class Tracker:
         self, cyborg_id: int, state: SwarmArrays | None, state_received: float, now: float
     ) -> Pulse | None:
         """The pulse to send now for one cyborg, on the newest state (received at
-        ``state_received``) and its newest plan; None when it gets none."""
+        ``state_received``) and its newest plan; None when it gets none. The node calls it as
+        each plan arrives, so a plan is acted on at once."""
         if self.started is None:
             self.started = now
         if state is None or now - state_received > self.params.state_timeout:
@@ -150,23 +143,6 @@ class Tracker:
         if pulse is not None:
             self._record(pulse, now)
         return pulse
-
-    def decide_round(
-        self,
-        plans: Sequence[PlanInput],
-        state: SwarmArrays | None,
-        state_received: float,
-        now: float,
-    ) -> RoundPulses:
-        """A planning round as it arrives: its plans kept (:meth:`update_plan`), then the pulse
-        of each cyborg it planned (:meth:`decide`), so a round is acted on at once."""
-        dropped = [plan.cyborg_id for plan in plans if not self.update_plan(plan)]
-        decided = (
-            self.decide(plan.cyborg_id, state, state_received, now)
-            for plan in plans
-            if plan.cyborg_id not in dropped
-        )
-        return RoundPulses([pulse for pulse in decided if pulse is not None], dropped)
 
     def step(self, state: SwarmArrays | None, state_received: float, now: float) -> list[Pulse]:
         """The pulses to send now for every cyborg of ``state`` (:meth:`decide` for each)."""

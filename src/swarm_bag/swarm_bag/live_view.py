@@ -54,7 +54,7 @@ from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import SwarmArrays
 from cyborg_common.swarm_state import from_msg as state_from_msg
 from cyborg_common.topics import APPLIED, CLOCK, ESTOP, GOAL, LIVE_METRICS, LIVE_SCENE, PLANS, STATE
-from cyborg_msgs.msg import MotionPlans, Stimulus, SwarmMetrics, SwarmState
+from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmMetrics, SwarmState
 
 from .discovery import TopicDiscovery, subscription_qos
 from .live_metrics import LIVE_VIEW_DEFAULTS, LiveMetrics
@@ -168,7 +168,7 @@ class LiveView(Node):
         self.create_subscription(ClockMsg, CLOCK, self._on_clock, 10)
         self.create_subscription(SwarmState, STATE, self._on_state, RELIABLE)
         self.create_subscription(Stimulus, APPLIED, self._on_applied, RELIABLE)
-        self.create_subscription(MotionPlans, PLANS, self._on_round, RELIABLE)
+        self.create_subscription(MotionPlan, PLANS, self._on_plan, RELIABLE)
         for qos in GOAL_SUBSCRIPTIONS:  # the goal as the leader takes it
             self.create_subscription(PointStamped, GOAL, self._on_goal, qos)
         wall = Clock(clock_type=ClockType.STEADY_TIME)  # discovery must not wait for /clock
@@ -215,15 +215,13 @@ class LiveView(Node):
         self.metrics.state(s.stamp, s.x, s.y, s.tracked)
         self.state = s
 
-    def _on_round(self, msg: MotionPlans) -> None:
-        for plan in msg.plans:
-            target = (plan.target_position.x, plan.target_position.y)
-            if plan.mode in STEERED_MODES:
-                self.targets[plan.cyborg_id] = target
-            else:
-                self.targets.pop(plan.cyborg_id, None)
-            if plan.cyborg_id == self.leader_id and plan.mode == PlanMode.GO_TO_GOAL:  # its goal
-                self.goal = (*target, self.goal_radius)
+    def _on_plan(self, msg: MotionPlan) -> None:
+        if msg.mode in STEERED_MODES:
+            self.targets[msg.cyborg_id] = (msg.target_position.x, msg.target_position.y)
+        else:
+            self.targets.pop(msg.cyborg_id, None)
+        if msg.cyborg_id == self.leader_id and msg.mode == PlanMode.GO_TO_GOAL:  # its goal
+            self.goal = (msg.target_position.x, msg.target_position.y, self.goal_radius)
 
     def _on_goal(self, msg: PointStamped) -> None:
         if goal_refusal(self.arena, msg.point.x, msg.point.y) is None:

@@ -259,23 +259,21 @@ class HeadlessGraph:
             self._control(state, t)
 
     def _control(self, state: SwarmArrays, t: float) -> None:
-        """The planners plan on a published state as it arrives, the tracker decides each
-        planner's round as it arrives, and the radio sends what they decided in one frame."""
+        """The planners plan on a published state as it arrives, the tracker decides as each plan
+        arrives, and the radio sends what that round decided in one frame."""
         self.state = state
         self.state_received = t
         decided = False
         heard: list[Plan] = []
         for planning in (self.leader_round, self.follower_round):
-            plans = planning.plan(self.state)
-            if not plans:
-                continue
-            heard += plans
-            delivered = self.deliver_round(plans, self.state, t)
-            pulses, _ = self.tracker.decide_round(delivered, self.state, self.state_received, t)
-            for pulse in pulses:
-                self.record.pulses.append((t, pulse))
-                self.driver.submit(self.deliver_pulse(pulse), t)
-                decided = True
+            for plan in planning.plan(self.state):
+                heard.append(plan)
+                self.tracker.update_plan(self.deliver_plan(plan, self.state, t))
+                pulse = self.tracker.decide(plan.cyborg_id, self.state, self.state_received, t)
+                if pulse is not None:
+                    self.record.pulses.append((t, pulse))
+                    self.driver.submit(self.deliver_pulse(pulse), t)
+                    decided = True
         if decided:
             self.driver.send_pending(t)
             self._record_applied(t)
@@ -302,14 +300,11 @@ class HeadlessGraph:
         """A published swarm state as its subscribers receive it."""
         return state
 
-    def deliver_round(
-        self, plans: list[Plan], state: SwarmArrays, received: float
-    ) -> list[PlanInput]:
-        """A planning round on ``state`` as the tracker takes it, received at ``received`` (s)."""
-        return [
-            PlanInput(p.cyborg_id, int(p.mode), p.message_orientation, p.message_target, received)
-            for p in plans
-        ]
+    def deliver_plan(self, plan: Plan, state: SwarmArrays, received: float) -> PlanInput:
+        """A plan as the tracker takes it, received at ``received`` (s)."""
+        return PlanInput(
+            plan.cyborg_id, int(plan.mode), plan.message_orientation, plan.message_target, received
+        )
 
     def deliver_announcement(
         self, plan: Plan, state: SwarmArrays

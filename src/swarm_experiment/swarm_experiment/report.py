@@ -116,8 +116,8 @@ def run_from_bag(
                     seconds(msg.header.stamp), int(msg.kind), tuple(int(i) for i in msg.cyborg_ids)
                 )
             )
-        elif rec.topic == plans:
-            algorithms.update(p.algorithm for p in msg.plans if p.algorithm != "leader")
+        elif rec.topic == plans and msg.algorithm != "leader":
+            algorithms[msg.algorithm] += 1
     if ids is None:
         raise BagError(f"{bag.path}: no {state} message to measure the run from")
     name = algorithm or (algorithms.most_common(1)[0][0] if algorithms else "unknown")

@@ -35,7 +35,7 @@ from cyborg_common.qos import GOAL_SUBSCRIPTIONS, RELIABLE
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_common.topics import GOAL, PLANS, STATE
-from cyborg_msgs.msg import MotionPlan, MotionPlans, SwarmState
+from cyborg_msgs.msg import MotionPlan, SwarmState
 
 from .boids import BoidsParams
 from .conventional import GoalParams, GoalPlanner
@@ -105,20 +105,11 @@ def plan_to_msg(plan: Plan, state: SwarmArrays) -> MotionPlan:
     return msg
 
 
-def round_to_msg(plans: list[Plan], state: SwarmArrays) -> MotionPlans:
-    """A planning round as one MotionPlans, stamped with the state it was made on."""
-    msg = MotionPlans(plans=[plan_to_msg(plan, state) for plan in plans])
-    msg.header.stamp.sec, msg.header.stamp.nanosec = to_parts(state.stamp)
-    msg.header.frame_id = state.frame_id
-    return msg
-
-
 Configure = Callable[[Node], tuple[RoundPlanner, float]]
 
 
 class PlanningNode(Node):
-    """Plans one cyborg's motion on each swarm state and publishes it on /swarm/plans (a round
-    of one).
+    """Plans one cyborg's motion on each swarm state and publishes it on /swarm/plans.
 
     ``configure(node)`` declares the node's parameters and returns its planner and control rate.
     """
@@ -126,14 +117,13 @@ class PlanningNode(Node):
     def __init__(self, name: str, configure: Configure):
         super().__init__(name)
         planner, control_rate = configure(self)
-        publisher = self.create_publisher(MotionPlans, PLANS, RELIABLE)
+        publisher = self.create_publisher(MotionPlan, PLANS, RELIABLE)
         self.feed = StateFeed(self, planner, publisher, control_rate)
 
 
 class StateFeed:
     """Subscribes /swarm/state on ``node`` and has each planner plan on each new state as it
-    arrives, at most at ``control_rate`` (:class:`PlanningRound`), publishing each round's plans
-    in one message."""
+    arrives, at most at ``control_rate`` (:class:`PlanningRound`), publishing the plans."""
 
     def __init__(
         self, node: Node, planners: RoundPlanner, publisher: Publisher, control_rate: float
@@ -154,9 +144,8 @@ class StateFeed:
                 throttle_duration_sec=5.0,
             )
             return
-        plans = self.round.plan(state)
-        if plans:  # none when the state is not new or comes before the next control tick
-            self.publisher.publish(round_to_msg(plans, state))
+        for plan in self.round.plan(state):
+            self.publisher.publish(plan_to_msg(plan, state))
 
 
 def announced(msg: MotionPlan) -> tuple[int, int, tuple[float, float]]:
@@ -168,12 +157,9 @@ def announced(msg: MotionPlan) -> tuple[int, int, tuple[float, float]]:
 def hear_leader(node: Node, leader_id: int) -> LeaderAnnouncement:
     """The leader's announcement (``cohesion: gather``), kept from its plans on /swarm/plans."""
     announcement = LeaderAnnouncement(leader_id)
-
-    def hear(msg: MotionPlans) -> None:
-        for plan in msg.plans:
-            announcement.hear(*announced(plan))
-
-    node.create_subscription(MotionPlans, PLANS, hear, RELIABLE)
+    node.create_subscription(
+        MotionPlan, PLANS, lambda msg: announcement.hear(*announced(msg)), RELIABLE
+    )
     return announcement
 
 
@@ -216,7 +202,7 @@ class SwarmPlannersNode(Node):
             self, defaults
         )
         planners = hosted_followers(values, swarm, announcement_for(self, values, swarm.leader_id))
-        publisher = self.create_publisher(MotionPlans, PLANS, RELIABLE)
+        publisher = self.create_publisher(MotionPlan, PLANS, RELIABLE)
         self.feed = StateFeed(self, planners, publisher, values["control_rate"])
         self.get_logger().info(f"planning followers {values['followers']} ({values['algorithm']})")
 
