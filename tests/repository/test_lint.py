@@ -1,6 +1,6 @@
 """The repository's own checks: ruff (the rules in ruff.toml), mypy over every package of src/
-(mypy.ini: mypy's default checks, untyped libraries as Any), shellcheck on every script, and
-every Python import of a package declared in its package.xml.
+(mypy.ini: mypy's default checks, untyped libraries and Dask as Any), shellcheck on every
+script, and every Python import of a package declared in its package.xml.
 """
 
 from __future__ import annotations
