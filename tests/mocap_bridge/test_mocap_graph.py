@@ -74,18 +74,25 @@ def test_twenty_bodies_become_one_swarm_state_with_loss_and_reacquisition(graph,
         wait_until(lambda: latest().tracked[0], 5, "leader re-acquired")
 
         # an all-zero pose (an occluded Vicon body) is dropped and counted, the cyborg stays put
-        zero = PoseStamped()
-        zero.header.frame_id = "world"
-        zero.header.stamp.sec = int(time.time()) + 1
-        zero.pose.orientation.w = 1.0
-        feed.bad[5] = zero
+        def zero_pose() -> PoseStamped:
+            zero = PoseStamped()
+            zero.header.frame_id = "world"
+            zero.header.stamp.sec = int(time.time())
+            zero.pose.orientation.w = 1.0
+            return zero
+
+        sent = [-math.inf]  # s, when the last one went
 
         def zero_counted():
+            # sent again (every 0.5 s, so the body's rate stays) until it is counted: mocap is
+            # best effort, and one message may be lost
+            if time.monotonic() - sent[0] > 0.5:
+                feed.bad[5], sent[0] = zero_pose(), time.monotonic()
             for arr in diags[-3:]:
                 for st in arr.status:
                     if st.name == "mocap_bridge: cyborg05":
                         values = {kv.key: kv.value for kv in st.values}
-                        if values["dropped_zero_pose"] == "1":
+                        if int(values["dropped_zero_pose"]) >= 1:
                             return values
             return None
 
