@@ -45,7 +45,7 @@ from cyborg_common.mocap_frame import MocapLayout  # noqa: E402
 from cyborg_common.qos import MOCAP, RELIABLE  # noqa: E402
 from cyborg_common.radio_protocol import StimulusCommand  # noqa: E402
 from cyborg_common.stamps import seconds  # noqa: E402
-from cyborg_msgs.msg import MocapFrame, MotionPlan, Stimulus, SwarmState  # noqa: E402
+from cyborg_msgs.msg import MocapFrame, PlanRound, StimulusRound, SwarmState  # noqa: E402
 from graph_harness import Probe, wait_until  # noqa: E402
 from swarm_experiment.graph import BRIDGE, LEADER, PLANNERS, RADIO, TRACKER, node  # noqa: E402
 from swarm_experiment.processes import ProcessGraph  # noqa: E402
@@ -160,8 +160,8 @@ def measure(n: int, seconds_: float, layout: MocapLayout, log_dir: Path) -> dict
     """Latency figures for ``n`` cyborgs over ``seconds_`` s of steady stimulation."""
     probe = Probe("latency_bench")
     states = stamped(probe, "/swarm/state", SwarmState)
-    plans = stamped(probe, "/swarm/plans", MotionPlan)
-    stimuli = stamped(probe, "/swarm/stimulus", Stimulus)
+    plans = stamped(probe, "/swarm/plans", PlanRound)
+    stimuli = stamped(probe, "/swarm/stimulus", StimulusRound)
     world = World(probe, n, layout)
     size = {"swarm.size": n}
     nodes = [
@@ -205,11 +205,13 @@ def trace(n, states, plans, stimuli, radio, start: float, end: float) -> dict:
     plans_of: dict[int, list[tuple[float, float]]] = defaultdict(
         list
     )  # cyborg -> (received, stamp)
-    for t, m in plans:
-        plans_of[m.cyborg_id].append((t, seconds(m.header.stamp)))
+    for t, m in plans:  # a planner's round
+        for cid in m.cyborg_id:
+            plans_of[cid].append((t, seconds(m.header.stamp)))
     pending: dict[int, list[tuple[float, float]]] = defaultdict(list)  # cyborg -> (received, stamp)
-    for t, m in stimuli:
-        pending[m.cyborg_id].append((t, seconds(m.header.stamp)))
+    for t, m in stimuli:  # the tracker's round
+        for cid in m.cyborg_id:
+            pending[cid].append((t, seconds(m.header.stamp)))
     rows, unpaired = [], 0
     for r, cid in sorted(radio):
         queue = pending[cid]

@@ -26,16 +26,21 @@ from proc_stats import cpu_seconds, proc_tree, rss_mb  # noqa: E402
 
 from cyborg_common.qos import RELIABLE  # noqa: E402
 from cyborg_common.swarm_state import fill_msg  # noqa: E402
-from cyborg_msgs.msg import MotionPlan, SwarmState  # noqa: E402
+from cyborg_msgs.msg import PlanRound, SwarmState  # noqa: E402
 from graph_harness import Graph, Probe, wait_until  # noqa: E402
 from swarm_factory import swarm  # noqa: E402
+
+
+def plan_count(rounds: list[PlanRound]) -> int:
+    """The plans in ``rounds``."""
+    return sum(len(r.cyborg_id) for r in list(rounds))
 
 
 def measure(mode: str, followers: int, seconds: float, log_dir: Path) -> dict:
     """CPU, memory and plan rate of one way of hosting the planners."""
     graph, probe = Graph(log_dir), Probe("bench_probe")
     try:
-        plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
+        rounds = probe.subscribe("/swarm/plans", PlanRound, RELIABLE)
         pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
         size = ["-p", f"swarm.size:={followers + 1}"]
         if mode == "processes":
@@ -64,10 +69,12 @@ def measure(mode: str, followers: int, seconds: float, log_dir: Path) -> dict:
 
         t_next = time.monotonic()
         wait_until(
-            lambda: tick() or len({p.cyborg_id for p in plans}) >= followers, 60, "plans from all"
+            lambda: tick() or len({c for r in list(rounds) for c in r.cyborg_id}) >= followers,
+            60,
+            "plans from all",
         )
         pids = [q for p in procs for q in proc_tree(p.pid)]
-        cpu0, t0, n0 = cpu_seconds(pids), time.monotonic(), len(plans)
+        cpu0, t0, n0 = cpu_seconds(pids), time.monotonic(), plan_count(rounds)
         while time.monotonic() - t0 < seconds:
             t_next += 0.05
             tick()
@@ -76,7 +83,7 @@ def measure(mode: str, followers: int, seconds: float, log_dir: Path) -> dict:
         return {
             "cpu_cores": round((cpu_seconds(pids) - cpu0) / elapsed, 3),
             "rss_mb": round(rss_mb(pids), 1),
-            "plans_per_s": round((len(plans) - n0) / elapsed, 1),
+            "plans_per_s": round((plan_count(rounds) - n0) / elapsed, 1),
             "processes": len(pids),
         }
     finally:

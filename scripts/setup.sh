@@ -49,10 +49,9 @@ verify() {
   python - <<'PY'
 import configparser, pathlib, sys
 import cyborg_msgs.msg as m
-for name in ("SwarmState", "MotionPlan", "Stimulus", "BackpackStatus", "ArenaEvent", "MocapFrame",
-             "SwarmMetrics"):
-    getattr(m, name)()
 root = pathlib.Path.cwd()
+for msg in sorted((root / "src" / "cyborg_msgs" / "msg").glob("*.msg")):
+    getattr(m, msg.stem)()
 missing = []
 for egg in sorted((root / "install").glob("*/lib/python3*/site-packages/*.egg-info")):
     pkg = egg.parts[len(root.parts) + 1]

@@ -9,8 +9,9 @@ find_package(geometry_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SwarmState.msg"
-  "msg/MotionPlan.msg"
+  "msg/PlanRound.msg"
   "msg/Stimulus.msg"
+  "msg/StimulusRound.msg"
   "msg/BackpackStatus.msg"
   "msg/ArenaEvent.msg"
   "msg/MocapFrame.msg"

@@ -1,5 +1,6 @@
-"""backpack_radio as a process over UDP: stimuli in, frames out, acks back, applied and status
-right, 10 V leaves as 2.5 V, e-stop within a tick, watchdog, foreign datagrams dropped.
+"""backpack_radio as a process over UDP: stimulus rounds in, a frame a round out, acks back,
+applied and status right, 10 V leaves as 2.5 V, a non-finite pulse refused and counted, e-stop
+within a tick, watchdog, foreign datagrams dropped.
 """
 
 from __future__ import annotations
@@ -9,14 +10,16 @@ import time
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
+from rounds import stimulus_round_msg
 from std_srvs.srv import SetBool
 
+from cyborg_common.contract import StimulusKind
 from cyborg_common.qos import RELIABLE
 from cyborg_common.radio_protocol import Ack, Frame, StimulusBatch, encode
-from cyborg_msgs.msg import BackpackStatus, Stimulus
+from cyborg_msgs.msg import BackpackStatus, Stimulus, StimulusRound
 from graph_harness import wait_until
 from swarm_experiment.sim_run import free_udp_port
-from udp_peer import UdpBaseStation, stimulus
+from udp_peer import UdpBaseStation, pulse, stimulus
 
 pytestmark = pytest.mark.graph
 
@@ -27,7 +30,7 @@ def test_radio_node_over_udp(graph, probe):
     applied = probe.subscribe("/radio/applied", Stimulus, RELIABLE)
     status = probe.subscribe("/radio/status", BackpackStatus, RELIABLE)
     diags = probe.subscribe("/diagnostics", DiagnosticArray, RELIABLE)
-    pub = probe.publisher("/swarm/stimulus", Stimulus, RELIABLE)
+    pub = probe.publisher("/swarm/stimulus", StimulusRound, RELIABLE)
     radio = graph.run(
         "backpack_radio",
         "backpack_radio",
@@ -82,6 +85,25 @@ def test_radio_node_over_udp(graph, probe):
         wait_until(lambda: base.stops_after(t_frame), 5, "the watchdog's stop-all")
         assert 0.9 <= base.stops_after(t_frame)[0] - t_frame <= 1.5
 
+        # a round leaves in one frame at once; a non-finite pulse in it is refused and counted
+        n_frames = len(base.frames)
+        pub.publish(stimulus_round_msg(pulse(5, 1.0), pulse(6, float("nan")), pulse(7, 1.5)))
+        wait_until(
+            lambda: any(c.backpack_id == 7 for c in base.commands()), 10, "the round's frame"
+        )
+        (batch,) = [f.body for _, f in base.frames[n_frames:] if isinstance(f.body, StimulusBatch)]
+        assert [c.backpack_id for c in batch.commands] == [5, 7]
+        wait_until(
+            lambda: any(
+                kv.key == "malformed_requests" and kv.value == "1"
+                for d in diags[-5:]
+                for st in d.status
+                for kv in st.values
+            ),
+            10,
+            "the non-finite pulse counted",
+        )
+
         # unknown backpack: refused, never sent
         pub.publish(stimulus(99, 1.0))
         wait_until(
@@ -129,7 +151,7 @@ def test_radio_node_over_udp(graph, probe):
 
         future = client.call_async(SetBool.Request(data=False))
         wait_until(future.done, 10, "the e-stop cleared")
-        pub.publish(stimulus(4, 1.5, Stimulus.KIND_ACCELERATE))
+        pub.publish(stimulus(4, 1.5, StimulusKind.ACCELERATE))
         wait_until(
             lambda: any(c.backpack_id == 4 for c in base.commands()), 10, "commands flow again"
         )

@@ -9,12 +9,12 @@ from enum import IntEnum
 import pytest
 
 from cyborg_common import contract
-from cyborg_msgs.msg import ArenaEvent, BackpackStatus, MotionPlan, Stimulus, SwarmState
+from cyborg_msgs.msg import ArenaEvent, BackpackStatus, PlanRound, Stimulus, SwarmState
 
 # enum -> (message class, prefix of its constants)
 CASES = {
     contract.StimulusKind: (Stimulus, "KIND_"),
-    contract.PlanMode: (MotionPlan, "MODE_"),
+    contract.PlanMode: (PlanRound, "MODE_"),
     contract.Role: (SwarmState, "ROLE_"),
     contract.Condition: (SwarmState, "CONDITION_"),
     contract.LinkState: (BackpackStatus, "LINK_"),

@@ -13,9 +13,20 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from cyborg_common import mocap_frame
+from cyborg_common import mocap_frame, plan_round
+from cyborg_common.contract import StimulusKind
+from cyborg_common.plan_round import PlanRound
+from cyborg_common.pulse import Pulse, fill_round, round_from_msg
 from cyborg_common.swarm_state import SwarmArrays, fill_msg, from_msg
-from cyborg_msgs.msg import ArenaEvent, BackpackStatus, MocapFrame, MotionPlan, Stimulus, SwarmState
+from cyborg_msgs.msg import (
+    ArenaEvent,
+    BackpackStatus,
+    MocapFrame,
+    Stimulus,
+    StimulusRound,
+    SwarmState,
+)
+from cyborg_msgs.msg import PlanRound as PlanRoundMsg
 
 MSG_DIR = Path(__file__).resolve().parents[2] / "src" / "cyborg_msgs" / "msg"
 
@@ -46,21 +57,38 @@ def sample_swarm_state() -> SwarmState:
     return fill_msg(SwarmState(), s)
 
 
-def sample_plan() -> MotionPlan:
-    m = MotionPlan(
-        cyborg_id=4,
-        mode=MotionPlan.MODE_MOVE_TOWARD_CROWD,
+def sample_round() -> PlanRound:
+    return PlanRound(
+        stamp=3.5,
+        frame_id="world",
         algorithm="tgi",
-        weighted_neighbour_count=3.5,
-        target_sector=17,
-        target_cyborg_id=0,
-        desired_orientation=-2.5,
+        cyborg_id=np.array([4, 7, 19], np.uint16),
+        mode=np.array([2, 1, 0], np.uint8),
+        weighted_neighbour_count=np.array([3.5, 7.0, 0.0], np.float32),
+        target_sector=np.array([17, -1, -1], np.int16),
+        target_cyborg_id=np.array([0, -1, -1], np.int32),
+        target_x=np.array([1.0, 0.0, 0.0]),
+        target_y=np.array([2.0, 0.0, 0.0]),
+        desired_orientation=np.array([-2.5, 0.0, 0.0]),
+        desired_x=np.array([0.5, 0.0, 0.0]),
+        desired_y=np.array([0.25, 0.0, 0.0]),
+        desired_vx=np.array([-0.1, 0.0, 0.0]),
+        desired_vy=np.array([0.05, 0.0, 0.0]),
     )
-    m.header.stamp.sec, m.header.stamp.nanosec = 3, 500_000_000
-    m.target_position.x, m.target_position.y = 1.0, 2.0
-    m.desired_position.x, m.desired_position.y = 0.5, 0.25
-    m.desired_velocity.x, m.desired_velocity.y = -0.1, 0.05
-    return m
+
+
+def sample_plan_round() -> PlanRoundMsg:
+    return plan_round.fill_msg(PlanRoundMsg(), sample_round())
+
+
+SAMPLE_PULSES = [
+    Pulse(19, StimulusKind.ACCELERATE, 2.5, 0.5, 50.0, -0.25, 0.015625),
+    Pulse(3, StimulusKind.LEFT, 1.5, 0.5, 50.0, 1.25, 0.0),
+]
+
+
+def sample_stimulus_round() -> StimulusRound:
+    return fill_round(StimulusRound(), SAMPLE_PULSES, 8.25, "world")
 
 
 def sample_stimulus() -> Stimulus:
@@ -113,8 +141,9 @@ def sample_mocap_frame() -> MocapFrame:
 
 SAMPLES = [
     sample_swarm_state,
-    sample_plan,
+    sample_plan_round,
     sample_stimulus,
+    sample_stimulus_round,
     sample_status,
     sample_event,
     sample_mocap_frame,
@@ -174,6 +203,38 @@ def test_swarm_state_with_unequal_arrays_is_refused():
     msg.x = msg.x[:-1]
     with pytest.raises(ValueError, match="unequal length.*x"):
         from_msg(msg)
+
+
+def test_a_plan_round_round_trips_through_its_message():
+    msg = deserialize_message(serialize_message(sample_plan_round()), PlanRoundMsg)
+    assert plan_round.from_msg(msg) == sample_round()
+    assert msg.header.stamp.sec == 3 and msg.header.stamp.nanosec == 500_000_000
+
+
+@pytest.mark.parametrize("field", ["mode", "target_y", "desired_vx"])
+def test_a_plan_round_with_unequal_arrays_is_refused(field):
+    msg = sample_plan_round()
+    setattr(msg, field, getattr(msg, field)[:-1])
+    with pytest.raises(ValueError, match=f"unequal length.*{field}"):
+        plan_round.from_msg(msg)
+
+
+def test_a_stimulus_round_round_trips_its_pulses():
+    msg = deserialize_message(serialize_message(sample_stimulus_round()), StimulusRound)
+    assert round_from_msg(msg) == (SAMPLE_PULSES, [])  # values exact in float32
+    assert msg.header.stamp.sec == 8 and msg.header.frame_id == "world"
+
+
+def test_a_stimulus_round_refuses_a_bad_pulse_and_keeps_the_rest():
+    msg = sample_stimulus_round()
+    msg.amplitude[1] = math.nan
+    assert round_from_msg(msg) == ([SAMPLE_PULSES[0]], ["cyborg 3: non-finite amplitude"])
+    msg = sample_stimulus_round()
+    msg.kind[0] = 7
+    assert round_from_msg(msg) == ([SAMPLE_PULSES[1]], ["cyborg 19: unknown stimulus kind 7"])
+    msg.speed = msg.speed[:1]
+    with pytest.raises(ValueError, match="unequal length.*speed"):
+        round_from_msg(msg)
 
 
 def test_pose_frame_round_trips_through_its_message():

@@ -9,9 +9,10 @@ from pathlib import Path
 
 import pytest
 from geometry_msgs.msg import PointStamped
+from rounds import plans_of
 
 from cyborg_common.qos import LATCHED, RELIABLE
-from cyborg_msgs.msg import BackpackStatus, MotionPlan
+from cyborg_msgs.msg import BackpackStatus, PlanRound
 from graph_harness import ROS2_RUN, wait_until
 
 pytestmark = pytest.mark.graph
@@ -25,13 +26,13 @@ def operator(*args: str) -> subprocess.CompletedProcess:
 
 
 def leader_target(plans) -> tuple[float, float] | None:
-    mine = [p for p in list(plans) if p.cyborg_id == 0]
-    return (mine[-1].target_position.x, mine[-1].target_position.y) if mine else None
+    mine = [p for p in plans_of(plans) if p.cyborg_id == 0]
+    return mine[-1].target if mine else None
 
 
 def test_estop_goal_and_topics_from_the_shell(graph, probe):
     status = probe.subscribe("/radio/status", BackpackStatus, RELIABLE)
-    plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
+    plans = probe.subscribe("/swarm/plans", PlanRound, RELIABLE)
     graph.run(
         "backpack_radio", "backpack_radio", "--ros-args", "-p", "transport:=dry_run"
     ).wait_for_output("radio over", 60)

@@ -8,9 +8,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cyborg_common.contract import StimulusKind
-from stim_tracker.tracker import PlanInput, Tracker, TrackerParams, heading_error
+from cyborg_common.contract import PlanMode, StimulusKind
+from stim_tracker.tracker import PlanInput, Tracker, TrackerParams, heading_error, plan_inputs
 from swarm_factory import swarm
+from tgi_planner.plan import Plan, round_of
 
 P = TrackerParams(
     theta_threshold=1.0,
@@ -218,3 +219,40 @@ def test_never_above_2_5_volts_whatever_the_gains(steer, gain, distance, desired
 def test_invalid_parameters_are_refused(change):
     with pytest.raises(ValueError):
         TrackerParams(**{**P.__dict__, **change})
+
+
+def test_a_round_is_decided_at_once_and_a_non_finite_plan_in_it_dropped():
+    t = Tracker(P, [1, 2, 3])
+    s = swarm(
+        [(k, 0.0, float(k), 0.0, True, 0.05, 0.0) for k in (1, 2, 3)], stamp=10.0
+    )  # all walking along +x
+    plans = [
+        PlanInput(1, MTC, math.pi / 2, (1.0, 0.0), 10.0),  # 90 deg to the left: steer
+        PlanInput(2, MTC, math.nan, (1.0, 0.0), 10.0),
+        PlanInput(3, FREE, 0.0, (1.0, 0.0), 10.0),  # free motion: nothing
+    ]
+    pulses, dropped = t.decide_round(plans, s, state_received=10.0, now=10.0)
+    assert [(p.cyborg_id, p.kind) for p in pulses] == [(1, StimulusKind.LEFT)]
+    assert dropped == [2] and 2 not in t.plans
+
+
+def test_plan_inputs_read_each_row_of_a_round():
+    r = round_of(
+        [
+            Plan(
+                4,
+                PlanMode.GO_TO_GOAL,
+                "leader",
+                target_position=(2.0, 1.0),
+                desired_velocity=(0.0, -0.1),
+                desired_position=(0.0, 0.0),
+            ),
+            Plan(5, PlanMode.HOLD, "leader"),
+        ],
+        3.0,
+        "world",
+    )
+    assert plan_inputs(r, received=3.25) == [
+        PlanInput(4, GOAL, -math.pi / 2, (2.0, 1.0), 3.25),
+        PlanInput(5, HOLD, 0.0, (0.0, 0.0), 3.25),
+    ]

@@ -1,5 +1,6 @@
 """A radio base station over UDP for graph tests: it acks every frame and reports telemetry for
-every backpack, like arena_sim's, and records what it received; and the Stimulus a test sends."""
+every backpack, like arena_sim's, and records what it received; and the stimulus rounds a test
+sends."""
 
 from __future__ import annotations
 
@@ -7,6 +8,10 @@ import socket
 import threading
 import time
 
+from rounds import stimulus_round_msg
+
+from cyborg_common.contract import StimulusKind
+from cyborg_common.pulse import Pulse
 from cyborg_common.radio_protocol import (
     Ack,
     Frame,
@@ -17,7 +22,7 @@ from cyborg_common.radio_protocol import (
     Telemetry,
     encode,
 )
-from cyborg_msgs.msg import Stimulus
+from cyborg_msgs.msg import StimulusRound
 
 
 class UdpBaseStation:
@@ -66,13 +71,11 @@ class UdpBaseStation:
         self.sock.close()
 
 
-def stimulus(cid: int, amplitude: float, kind: int = Stimulus.KIND_LEFT) -> Stimulus:
-    return Stimulus(
-        cyborg_id=cid,
-        kind=kind,
-        amplitude=amplitude,
-        duration=0.5,
-        pulse_frequency=50.0,
-        heading_error=0.7,
-        speed=0.01,
-    )
+def pulse(cid: int, amplitude: float, kind: StimulusKind = StimulusKind.LEFT) -> Pulse:
+    """A 0.5 s, 50 Hz pulse train for ``cid`` of ``amplitude`` (V)."""
+    return Pulse(cid, kind, amplitude, 0.5, 50.0, 0.7, 0.01)
+
+
+def stimulus(cid: int, amplitude: float, kind: StimulusKind = StimulusKind.LEFT) -> StimulusRound:
+    """A tracker's round of one :func:`pulse`."""
+    return stimulus_round_msg(pulse(cid, amplitude, kind))

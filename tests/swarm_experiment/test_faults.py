@@ -9,21 +9,23 @@ from __future__ import annotations
 import math
 import socket
 import time
+from dataclasses import replace
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
+from rounds import plan_round_msg, pulses_of, stimulus_round_msg
 
+from cyborg_common.contract import PlanMode
 from cyborg_common.heartbeat import HEARTBEAT, status_name
 from cyborg_common.qos import RELIABLE
-from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import from_msg
-from cyborg_msgs.msg import BackpackStatus, MotionPlan, Stimulus, SwarmState
+from cyborg_msgs.msg import BackpackStatus, PlanRound, Stimulus, StimulusRound, SwarmState
 from graph_harness import wait_until
 from mocap_feed import MocapFeed, N
 from swarm_experiment.graph import LEADER, PLANNERS, TRACKER, SimExperiment, node, sim_graph
 from swarm_experiment.sim_run import free_udp_ports
-from udp_peer import UdpBaseStation, stimulus
+from udp_peer import UdpBaseStation, pulse, stimulus
 
 pytestmark = pytest.mark.graph
 DAY = 86400.0  # s
@@ -43,21 +45,16 @@ class Plans:
     bodies walk along +x, so the tracker steers them left every pulse)."""
 
     def __init__(self, probe, ids: tuple[int, ...]):
-        self.pub = probe.publisher("/swarm/plans", MotionPlan, RELIABLE)
-        self.ids = ids
-        self.timer = probe.node.create_timer(0.1, self._publish)
-
-    def _publish(self) -> None:
-        for cid in self.ids:
-            msg = MotionPlan(cyborg_id=cid, mode=MotionPlan.MODE_MOVE_TOWARD_CROWD)
-            msg.desired_orientation = math.pi / 2
-            msg.target_position.x, msg.target_position.y = 1.0, 3.0
-            self.pub.publish(msg)
+        self.pub = probe.publisher("/swarm/plans", PlanRound, RELIABLE)
+        self.round = plan_round_msg(
+            [(cid, PlanMode.MOVE_TOWARD_CROWD, math.pi / 2, (1.0, 3.0)) for cid in ids]
+        )
+        self.timer = probe.node.create_timer(0.1, lambda: self.pub.publish(self.round))
 
 
 def test_mocap_time_faults_wrong_frames_and_unseen_bodies(graph, probe):
     states = probe.subscribe("/swarm/state", SwarmState, RELIABLE)
-    stimuli = probe.subscribe("/swarm/stimulus", Stimulus, RELIABLE)
+    stimuli = probe.subscribe("/swarm/stimulus", StimulusRound, RELIABLE)
     diags = probe.subscribe("/diagnostics", DiagnosticArray, RELIABLE)
     # (the feed's bodies walk on along +x: a field large enough for the test's minute)
     field = "arena_frame.bounds:=[0.0, 20.0, 0.0, 20.0]"
@@ -68,7 +65,7 @@ def test_mocap_time_faults_wrong_frames_and_unseen_bodies(graph, probe):
     Plans(probe, (3, 8))
 
     def stimulated_after(cid: int, t: float) -> bool:
-        return any(m.cyborg_id == cid and seconds(m.header.stamp) > t for m in list(stimuli))
+        return any(p.pulse.cyborg_id == cid and p.stamp > t for p in pulses_of(stimuli))
 
     def latest():
         return from_msg(states[-1]) if states else None
@@ -192,7 +189,7 @@ def test_radio_applies_only_what_was_acknowledged_and_refuses_what_cannot_be_sen
     unacked = probe.subscribe("/radio/unacknowledged", Stimulus, RELIABLE)
     status = probe.subscribe("/radio/status", BackpackStatus, RELIABLE)
     diags = probe.subscribe("/diagnostics", DiagnosticArray, RELIABLE)
-    pub = probe.publisher("/swarm/stimulus", Stimulus, RELIABLE)
+    pub = probe.publisher("/swarm/stimulus", StimulusRound, RELIABLE)
     (local_port,) = free_udp_ports(1)
     graph.run(
         "backpack_radio",
@@ -245,10 +242,8 @@ def test_radio_applies_only_what_was_acknowledged_and_refuses_what_cannot_be_sen
         wait_until(lambda: any(m.cyborg_id == 3 for m in applied), 10, "applied again")
 
         # 7. a frequency that is 0 on the wire is refused and counted; a NaN field is malformed
-        zero_hz = stimulus(4, 2.0)
-        zero_hz.pulse_frequency = 0.3
-        nan_field = stimulus(4, 2.0)
-        nan_field.heading_error = math.nan
+        zero_hz = stimulus_round_msg(replace(pulse(4, 2.0), pulse_frequency=0.3))
+        nan_field = stimulus_round_msg(replace(pulse(4, 2.0), heading_error=math.nan))
         sent_before = len(base.commands())
         pub.publish(zero_hz)
         pub.publish(nan_field)

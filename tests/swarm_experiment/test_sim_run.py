@@ -172,7 +172,8 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     replan = out / "bag_replan"
     with next((replan / "bag").glob("*.mcap")).open("rb") as f:
         replanned = Counter(channel.topic for _, channel, _ in make_reader(f).iter_messages())
-    assert replanned["/swarm/state"] > 200 and replanned["/swarm/plans"] > 1000, replanned
+    # rounds of two planners (leader, swarm_planners) at 10 Hz over the 45 s: 900 if none is lost
+    assert replanned["/swarm/state"] > 200 and replanned["/swarm/plans"] > 300, replanned
     assert replanned["/radio/applied"] > 0
     replan_metrics = json.loads((replan / "report" / "metrics.json").read_text())
     assert replan_metrics["cyborgs"] == 20 and replan_metrics["duration_s"] > 30

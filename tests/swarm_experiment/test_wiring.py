@@ -3,8 +3,8 @@
 The batch's :class:`HeadlessGraph` hands each hop's value straight to the next core. Here a
 subclass puts every hop through the message the nodes exchange, serialised to CDR and back as
 DDS carries it, with the nodes' own conversion functions (arena_sim's mocap frame message, the
-bridge's reading of it, the swarm state's and the plan's messages, the tracker's plan input, the
-stimulus). Same seed, same configuration (with a scripted marker loss, which the nodes apply):
+bridge's reading of it, the swarm state's, the planning round's and the stimulus round's
+messages). Same seed, same configuration (with a scripted marker loss, which the nodes apply):
 the tracker must decide the same pulses for the first simulated minute: the same cyborgs, kinds,
 amplitudes and times, and the values it reports of the state that caused it (heading error,
 speed) to the precision of the Stimulus message's float32 fields.
@@ -20,18 +20,16 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.serialization import deserialize_message, serialize_message
 
 from arena_sim.node import pose_msg
-from cyborg_common import mocap_frame
+from cyborg_common import mocap_frame, plan_round
 from cyborg_common import pulse as pulse_msg
 from cyborg_common.arena_frame import arena_frame_from_values
 from cyborg_common.stamps import wire_time
 from cyborg_common.swarm_state import fill_msg, from_msg
-from cyborg_msgs.msg import MocapFrame, Stimulus, SwarmState
+from cyborg_msgs.msg import MocapFrame, PlanRound, StimulusRound, SwarmState
 from mocap_bridge.estimator import estimator_from_values
 from mocap_bridge.node import pose_of
-from stim_tracker.node import plan_input
 from swarm_experiment.graph import ARENA_SIM, BRIDGE, SimExperiment, sim_graph
 from swarm_experiment.headless import HeadlessGraph
-from tgi_planner.nodes import announced, plan_to_msg
 
 TRIAL = 45.0  # s: the leader lost at 20 s for 6 s (LEADER_LOSS), then as long again
 LEADER_LOSS = "cyborg00@20+6"  # the leader's marker lost at 20 s for 6 s, as in the paper's Exp 2
@@ -61,14 +59,14 @@ class MessageWiring(HeadlessGraph):
     def deliver_state(self, state):
         return from_msg(over_the_wire(fill_msg(SwarmState(), state)))
 
-    def deliver_plan(self, plan, state, received):
-        return plan_input(over_the_wire(plan_to_msg(plan, state)), received)
+    def deliver_round(self, plans):
+        return plan_round.from_msg(over_the_wire(plan_round.fill_msg(PlanRound(), plans)))
 
-    def deliver_pulse(self, pulse):
-        return pulse_msg.from_msg(over_the_wire(pulse_msg.fill_msg(Stimulus(), pulse)))
-
-    def deliver_announcement(self, plan, state):
-        return announced(over_the_wire(plan_to_msg(plan, state)))
+    def deliver_pulses(self, pulses, state):
+        msg = pulse_msg.fill_round(StimulusRound(), pulses, state.stamp, state.frame_id)
+        received, refused = pulse_msg.round_from_msg(over_the_wire(msg))
+        assert not refused
+        return received
 
 
 def graph(algorithm: str) -> list:

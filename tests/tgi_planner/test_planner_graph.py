@@ -7,12 +7,14 @@ import time
 
 import numpy as np
 import pytest
+from rounds import PlanRow, plans_of
 
 from cyborg_common.config import load_defaults
+from cyborg_common.contract import PlanMode
 from cyborg_common.qos import RELIABLE
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import fill_msg
-from cyborg_msgs.msg import MotionPlan, SwarmState
+from cyborg_msgs.msg import PlanRound, SwarmState
 from graph_harness import wait_until
 from swarm_factory import swarm
 from tgi_planner.factory import build_followers, build_leader
@@ -33,7 +35,7 @@ def defaults(section: str):
 
 
 def test_planner_processes_publish_the_core_plans(graph, probe):
-    plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
+    plans = probe.subscribe("/swarm/plans", PlanRound, RELIABLE)
     pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
     graph.run(
         "tgi_planner",
@@ -61,14 +63,14 @@ def test_planner_processes_publish_the_core_plans(graph, probe):
     def publish_and_count() -> bool:
         stamp[0] += 0.05
         pub.publish(fill_msg(SwarmState(), scene(stamp[0])))
-        return {p.cyborg_id for p in plans} >= {0, 1, 2, 3} | set(range(10, 20))
+        return {p.cyborg_id for p in plans_of(plans)} >= {0, 1, 2, 3} | set(range(10, 20))
 
     wait_until(publish_and_count, 60, "plans from every planner", poll=0.05)
 
     swarm_def = SwarmDefinition(size=20)
     checked = set()
-    for msg in list(plans):
-        state = scene(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
+    for msg in plans_of(plans):
+        state = scene(msg.stamp)
         if msg.cyborg_id == 0:
             v = defaults("leader_planner")
             expected = build_leader(0, v).plan(state)
@@ -85,19 +87,19 @@ def test_planner_processes_publish_the_core_plans(graph, probe):
         )
         assert msg.weighted_neighbour_count == pytest.approx(expected.weighted_neighbour_count)
         if expected.desired_velocity is not None:
-            np.testing.assert_allclose(
-                (msg.desired_velocity.x, msg.desired_velocity.y), expected.desired_velocity
-            )
+            np.testing.assert_allclose(msg.desired_velocity, expected.desired_velocity)
             assert msg.desired_orientation == pytest.approx(expected.desired_heading)
         checked.add(msg.cyborg_id)
-    modes = {p.mode for p in plans}
-    assert MotionPlan.MODE_FREE_MOTION in modes and MotionPlan.MODE_MOVE_TOWARD_CROWD in modes
-    assert MotionPlan.MODE_GO_TO_GOAL in modes
+    modes = {p.mode for p in plans_of(plans)}
+    assert PlanMode.FREE_MOTION in modes and PlanMode.MOVE_TOWARD_CROWD in modes
+    assert PlanMode.GO_TO_GOAL in modes
+    # a round a message: swarm_planners' twelve followers share theirs
+    assert any(len(msg.cyborg_id) == 12 for msg in list(plans))
     assert checked >= {0, 1, 2, 3} | set(range(10, 20))
 
 
 def test_no_plans_without_new_states(graph, probe):
-    plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
+    plans = probe.subscribe("/swarm/plans", PlanRound, RELIABLE)
     pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
     graph.run("tgi_planner", "follower_planner", "--ros-args", "-p", "follower_id:=12")
     probe.wait_for_subscribers("/swarm/state")
@@ -106,7 +108,7 @@ def test_no_plans_without_new_states(graph, probe):
     wait_until(
         lambda: (
             pub.publish(fill_msg(SwarmState(), scene(4.0)))
-            or any(p.header.stamp.sec == 4 for p in plans)
+            or any(p.header.stamp.sec == 4 for p in list(plans))
         ),
         20,
         "the plan for a first state",
@@ -124,13 +126,13 @@ def test_no_plans_without_new_states(graph, probe):
     wait_until(
         lambda: (
             pub.publish(fill_msg(SwarmState(), scene(6.0)))
-            or any(p.header.stamp.sec == 6 for p in plans)
+            or any(p.header.stamp.sec == 6 for p in list(plans))
         ),
         20,
         "the plan for the new state",
         poll=0.05,
     )
-    assert sum(p.header.stamp.sec == 5 for p in plans) == 1
+    assert sum(p.header.stamp.sec == 5 for p in list(plans)) == 1
 
 
 @pytest.mark.parametrize(
@@ -161,7 +163,7 @@ def test_leader_takes_a_new_goal_from_the_topic(graph, probe):
 
     from cyborg_common.qos import LATCHED
 
-    plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
+    plans = probe.subscribe("/swarm/plans", PlanRound, RELIABLE)
     state_pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
     goal_pub = probe.publisher("/swarm/goal", PointStamped, LATCHED)
     graph.run("tgi_planner", "leader_planner")
@@ -175,7 +177,8 @@ def test_leader_takes_a_new_goal_from_the_topic(graph, probe):
         stamp[0] += 0.05
         state_pub.publish(fill_msg(SwarmState(), scene(stamp[0])))
         return any(
-            p.cyborg_id == 0 and abs(p.desired_orientation - math.pi / 2) < 1e-6 for p in plans
+            p.cyborg_id == 0 and abs(p.desired_orientation - math.pi / 2) < 1e-6
+            for p in plans_of(plans)
         )
 
     wait_until(heading_north, 30, "a leader plan toward the new goal", poll=0.05)
@@ -184,7 +187,7 @@ def test_leader_takes_a_new_goal_from_the_topic(graph, probe):
 def test_gather_followers_are_called_to_the_leaders_point_once_its_plans_say_it_is_there(
     graph, probe
 ):
-    plans = probe.subscribe("/swarm/plans", MotionPlan, RELIABLE)
+    plans = probe.subscribe("/swarm/plans", PlanRound, RELIABLE)
     pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
     # the leader at its goal (2, 1), seven followers resting 0.7 m off it (m_i > M), connected,
     # outside the goal region (0.4 m)
@@ -207,12 +210,12 @@ def test_gather_followers_are_called_to_the_leaders_point_once_its_plans_say_it_
         pub.publish(fill_msg(SwarmState(), swarm(state, stamp=stamp[0])))
         return done()
 
-    def follower_plans() -> list[MotionPlan]:
-        return [p for p in list(plans) if p.cyborg_id == 1]
+    def follower_plans() -> list[PlanRow]:
+        return [p for p in plans_of(plans) if p.cyborg_id == 1]
 
     # nothing announced yet: the relay's rule, free motion in the connected crowd
     wait_until(lambda: publish_until(lambda: len(follower_plans()) >= 3), 60, "plans", poll=0.05)
-    assert {p.mode for p in follower_plans()} == {MotionPlan.MODE_FREE_MOTION}
+    assert {p.mode for p in follower_plans()} == {PlanMode.FREE_MOTION}
     graph.run(
         "tgi_planner",
         "leader_planner",
@@ -225,9 +228,7 @@ def test_gather_followers_are_called_to_the_leaders_point_once_its_plans_say_it_
 
     def called() -> bool:
         return any(
-            p.mode == MotionPlan.MODE_GO_TO_GOAL
-            and (p.target_position.x, p.target_position.y) == (2.0, 1.0)
-            for p in follower_plans()
+            p.mode == PlanMode.GO_TO_GOAL and p.target == (2.0, 1.0) for p in follower_plans()
         )
 
     wait_until(lambda: publish_until(called), 60, "the crowd called to the goal", poll=0.05)

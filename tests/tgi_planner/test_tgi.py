@@ -13,7 +13,7 @@ from cyborg_common.contract import PlanMode
 from cyborg_common.swarm import SwarmDefinition
 from swarm_factory import swarm
 from tgi_planner.factory import FOLLOWER_DEFAULTS, build_followers, hears_leader
-from tgi_planner.plan import Plan
+from tgi_planner.plan import Plan, round_of
 from tgi_planner.tgi import LeaderAnnouncement, TGIFollowers, TGIParams
 
 # 4 sectors of 90 degrees: sector 0 is [0, 90) degrees left of the heading, 1 [90, 180), ...
@@ -401,6 +401,16 @@ def test_only_the_leaders_steering_plans_announce_a_point():
     assert announcement.target is None
     announcement.hear(0, PlanMode.GO_TO_GOAL, (2.0, 1.0))
     assert announcement.target == (2.0, 1.0)
+
+
+def test_a_round_announces_what_its_leaders_plan_says():
+    announcement = LeaderAnnouncement(0)
+    follower = Plan(3, PlanMode.GO_TO_GOAL, "leader", target_position=(1.0, 1.0))
+    announcement.hear_round(round_of([follower], 1.0, "world"))
+    assert announcement.target is None
+    leader = Plan(0, PlanMode.GO_TO_GOAL, "leader", target_position=(2.5, 0.5))
+    announcement.hear_round(round_of([follower, leader], 1.0, "world"))
+    assert announcement.target == (2.5, 0.5)
 
 
 def test_nothing_in_range_holds():

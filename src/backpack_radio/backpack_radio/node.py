@@ -18,7 +18,6 @@ from dataclasses import replace
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.timer import Timer
 from std_srvs.srv import SetBool
 
 from cyborg_common import pulse as pulse_msg
@@ -29,16 +28,13 @@ from cyborg_common.node_parameters import ParameterError, declare_parameters, de
 from cyborg_common.parameter import POSITIVE, ParamSpec, in_range, one_of, specs_of
 from cyborg_common.qos import RELIABLE
 from cyborg_common.topics import APPLIED, DIAGNOSTICS, ESTOP, RADIO_STATUS, STIMULUS, UNACKNOWLEDGED
-from cyborg_msgs.msg import BackpackStatus, Stimulus
+from cyborg_msgs.msg import BackpackStatus, Stimulus, StimulusRound
 
 from .driver import DEFAULTS, DriverConfig, Sent, driver_from_values
 from .safety import Refusal, SafetyConfig
 from .transports import DryRunTransport, SerialTransport, UdpTransport
 
 TRANSPORTS = ("serial", "udp", "dry_run")
-BATCH_WINDOW = (
-    0.002  # s after a round's first pulse before its frame is sent: the round arrives together
-)
 SPECS = (
     ParamSpec(
         "transport",
@@ -83,11 +79,9 @@ class BackpackRadio(Node):
         self.unacked_pub = self.create_publisher(Stimulus, UNACKNOWLEDGED, RELIABLE)
         self.status_pub = self.create_publisher(BackpackStatus, RADIO_STATUS, RELIABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, RELIABLE)
-        self.create_subscription(Stimulus, STIMULUS, self._on_stimulus, RELIABLE)
+        self.create_subscription(StimulusRound, STIMULUS, self._on_round, RELIABLE)
         self.create_service(SetBool, ESTOP, self._on_estop)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        # armed by the first pulse of a round, fires BATCH_WINDOW later
-        self._send_timer: Timer | None = None
         self.create_timer(1.0 / values["tick_rate"], self._tick, clock=self._steady)
         self.create_timer(1.0 / values["status_rate"], self._publish_status, clock=self._steady)
         self.get_logger().info(
@@ -106,27 +100,22 @@ class BackpackRadio(Node):
             )
         return DryRunTransport()
 
-    def _on_stimulus(self, msg: Stimulus) -> None:
+    def _on_round(self, msg: StimulusRound) -> None:
+        """A tracker's round: its valid pulses sent at once, in one frame."""
         try:
-            pulse = pulse_msg.from_msg(msg)
+            pulses, refused = pulse_msg.round_from_msg(msg)
         except ValueError as exc:
-            self.malformed += 1
+            pulses, refused = [], [str(exc)]
+        if refused:
+            self.malformed += len(refused)
             self.get_logger().warning(
-                f"refused a stimulus: {exc} ({self.malformed} so far)", throttle_duration_sec=5.0
+                f"refused stimuli: {'; '.join(refused)} ({self.malformed} so far)",
+                throttle_duration_sec=5.0,
             )
-            return
-        self.driver.submit(pulse, time.monotonic())
-        if self._send_timer is None:
-            # the tracker's pulses of one decision round arrive back to back: one frame for them
-            self._send_timer = self.create_timer(
-                BATCH_WINDOW, self._send_pending, clock=self._steady
-            )
-
-    def _send_pending(self) -> None:
-        if self._send_timer is not None:
-            self.destroy_timer(self._send_timer)
-        self._send_timer = None
-        self.driver.send_pending(time.monotonic())
+        now = time.monotonic()
+        for pulse in pulses:
+            self.driver.submit(pulse, now)
+        self.driver.send_pending(now)
         self._publish_outcomes()
 
     def _tick(self) -> None:

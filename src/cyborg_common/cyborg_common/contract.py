@@ -45,7 +45,7 @@ class Channel(IntEnum):
 
 
 class PlanMode(IntEnum):
-    """cyborg_msgs/MotionPlan ``MODE_*``."""
+    """cyborg_msgs/PlanRound ``MODE_*``."""
 
     HOLD = 0
     FREE_MOTION = 1

@@ -1,18 +1,31 @@
 """A pulse train asked for one cyborg: what cyborg_msgs/Stimulus carries, without rclpy.
 
-The tracker produces them, the radio driver sends them, and ``/radio/applied`` reports them;
-:func:`fill_msg` and :func:`from_msg` are the one mapping to and from the message, for every node
-(duck-typed on the message object, like :mod:`cyborg_common.swarm_state`).
+The tracker produces them, a round at a time on ``/swarm/stimulus`` (cyborg_msgs/StimulusRound:
+:func:`fill_round`, :func:`round_from_msg`), the radio driver sends them, and ``/radio/applied``
+reports them one by one (cyborg_msgs/Stimulus: :func:`fill_msg`): the one mapping to and from
+the messages, for every node (duck-typed on the message object, like
+:mod:`cyborg_common.swarm_state`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
 
 from .contract import StimulusKind
+from .stamps import to_parts
+from .swarm_state import as_array
 
-__all__ = ["Pulse", "fill_msg", "from_msg"]
+__all__ = ["Pulse", "RoundPulses", "fill_msg", "fill_round", "round_from_msg"]
+
+_VALUES = ("amplitude", "duration", "pulse_frequency", "heading_error", "speed")
+# StimulusRound's arrays (the fields of Pulse) and their array typecodes
+_ROUND_COLUMNS = {"cyborg_id": "H", "kind": "B", **dict.fromkeys(_VALUES, "f")}
+_KINDS = frozenset(int(k) for k in StimulusKind)
 
 
 @dataclass(frozen=True)
@@ -36,26 +49,48 @@ def fill_msg(msg, pulse: Pulse):
     return msg
 
 
-def from_msg(msg) -> Pulse:
-    """The pulse a cyborg_msgs/Stimulus asks for; ValueError for a kind the contract lacks or a
-    non-finite field (none may reach a published message)."""
-    try:
-        kind = StimulusKind(msg.kind)
-    except ValueError as exc:
-        raise ValueError(f"unknown stimulus kind {msg.kind}") from exc
-    values = {
-        name: getattr(msg, name)
-        for name in ("amplitude", "duration", "pulse_frequency", "heading_error", "speed")
-    }
-    bad = [name for name, value in values.items() if not math.isfinite(value)]
+def fill_round(msg, pulses: Sequence[Pulse], stamp: float, frame_id: str):
+    """Write ``pulses``, decided on the swarm state of ``stamp`` (s) in ``frame_id``, into a
+    cyborg_msgs/StimulusRound; returns ``msg``."""
+    msg.header.stamp.sec, msg.header.stamp.nanosec = to_parts(stamp)
+    msg.header.frame_id = frame_id
+    for name, typecode in _ROUND_COLUMNS.items():
+        setattr(msg, name, as_array(typecode, np.array([getattr(p, name) for p in pulses])))
+    return msg
+
+
+class RoundPulses(NamedTuple):
+    """What a cyborg_msgs/StimulusRound asks for."""
+
+    pulses: list[Pulse]  # the valid ones, in the round's order
+    refused: list[str]  # why each other one was refused: "cyborg 3: non-finite amplitude"
+
+
+def round_from_msg(msg) -> RoundPulses:
+    """The pulses a cyborg_msgs/StimulusRound asks for. A pulse of a kind the contract lacks or
+    with a non-finite field is refused (none may reach a published message); ValueError when
+    the arrays disagree in length, so a malformed round is refused whole."""
+    columns = {name: list(getattr(msg, name)) for name in _ROUND_COLUMNS}
+    n = len(columns["cyborg_id"])
+    bad = [name for name, column in columns.items() if len(column) != n]
     if bad:
-        raise ValueError(f"non-finite {', '.join(bad)}")
-    return Pulse(
-        msg.cyborg_id,
-        kind,
-        msg.amplitude,
-        msg.duration,
-        msg.pulse_frequency,
-        msg.heading_error,
-        msg.speed,
-    )
+        raise ValueError(
+            f"StimulusRound arrays of unequal length: cyborg_id has {n}, mismatched: "
+            f"{', '.join(bad)}"
+        )
+    pulses, refused = [], []
+    for row in zip(*columns.values()):
+        cyborg_id, kind, *values = row
+        reason = _refusal(kind, values)
+        if reason is None:
+            pulses.append(Pulse(int(cyborg_id), StimulusKind(kind), *map(float, values)))
+        else:
+            refused.append(f"cyborg {cyborg_id}: {reason}")
+    return RoundPulses(pulses, refused)
+
+
+def _refusal(kind: int, values: list[float]) -> str | None:
+    if kind not in _KINDS:
+        return f"unknown stimulus kind {kind}"
+    names = [name for name, value in zip(_VALUES, values) if not math.isfinite(value)]
+    return f"non-finite {', '.join(names)}" if names else None

@@ -33,9 +33,9 @@ __all__ = [
 ]
 
 STATE = "swarm/state"  # cyborg_msgs/SwarmState: the bridge's estimate of every cyborg
-PLANS = "swarm/plans"  # cyborg_msgs/MotionPlan: the planners' desired motions
+PLANS = "swarm/plans"  # cyborg_msgs/PlanRound: the planners' desired motions, a round a message
 GOAL = "swarm/goal"  # geometry_msgs/PointStamped: the leader's goal (latched)
-STIMULUS = "swarm/stimulus"  # cyborg_msgs/Stimulus: the tracker's requests to the radio
+STIMULUS = "swarm/stimulus"  # cyborg_msgs/StimulusRound: the tracker's requests to the radio
 LIVE_METRICS = "swarm/live_metrics"  # cyborg_msgs/SwarmMetrics: the live view's running figures
 LIVE_SCENE = (
     "swarm/live_scene"  # visualization_msgs/MarkerArray: the live view's 3D scene of the estimates

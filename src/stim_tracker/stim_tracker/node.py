@@ -1,9 +1,9 @@
 """stim_tracker node: /swarm/state and /swarm/plans in, /swarm/stimulus and /diagnostics out.
 
-One tracker for the whole swarm (leader and followers). It decides as each plan arrives, on the
-newest swarm state, so a plan is acted on at once (no tick to wait for); each stimulus is
-stamped with the state it was decided on. Stale or untracked cyborgs get nothing. Times are
-the node clock (simulated time with ``use_sim_time``).
+One tracker for the whole swarm (leader and followers). It decides each planning round as it
+arrives, on the newest swarm state, so a round is acted on at once (no tick to wait for), and
+sends the round's pulses in one message, stamped with the state they were decided on. Stale or
+untracked cyborgs get nothing. Times are the node clock (simulated time with ``use_sim_time``).
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import math
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 
+from cyborg_common import plan_round
 from cyborg_common import pulse as pulse_msg
 from cyborg_common.contract import StimulusKind
 from cyborg_common.heartbeat import diagnostic_name
@@ -20,12 +21,11 @@ from cyborg_common.node_main import main_for
 from cyborg_common.node_parameters import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.parameter import POSITIVE, ParamSpec, specs_of
 from cyborg_common.qos import RELIABLE
-from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_common.topics import DIAGNOSTICS, PLANS, STATE, STIMULUS
-from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmState
+from cyborg_msgs.msg import PlanRound, StimulusRound, SwarmState
 
-from .tracker import DEFAULTS, PlanInput, TrackerParams, tracker_from_values
+from .tracker import DEFAULTS, TrackerParams, plan_inputs, tracker_from_values
 
 PLANNER_SILENT = "planner silent"
 SPECS = (
@@ -49,11 +49,12 @@ class StimTracker(Node):
         self._state_received = -math.inf
         self.bad_states = 0
         self.bad_plans = 0
+        self.bad_rounds = 0
         self._silent: set[int] = set()  # cyborgs whose planner went silent, as last reported
-        self.stim_pub = self.create_publisher(Stimulus, STIMULUS, RELIABLE)
+        self.stim_pub = self.create_publisher(StimulusRound, STIMULUS, RELIABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, RELIABLE)
         self.create_subscription(SwarmState, STATE, self._on_state, RELIABLE)
-        self.create_subscription(MotionPlan, PLANS, self._on_plan, RELIABLE)
+        self.create_subscription(PlanRound, PLANS, self._on_round, RELIABLE)
         self.create_timer(1.0 / values["diagnostics_rate"], self._publish_diagnostics)
         self.get_logger().info(f"tracking {swarm.size} cyborgs")
 
@@ -72,23 +73,30 @@ class StimTracker(Node):
             return
         self._state_received = self._now()
 
-    def _on_plan(self, msg: MotionPlan) -> None:
+    def _on_round(self, msg: PlanRound) -> None:
         now = self._now()
-        if not self.tracker.update_plan(plan_input(msg, now)):
-            self.bad_plans += 1
+        try:
+            plans = plan_inputs(plan_round.from_msg(msg), now)
+        except ValueError as exc:
+            self.bad_rounds += 1
             self.get_logger().warning(
-                f"dropped a plan of cyborg {msg.cyborg_id} with a non-finite orientation or "
-                f"target ({self.bad_plans} so far)",
+                f"dropped a malformed planning round ({self.bad_rounds} so far): {exc}",
                 throttle_duration_sec=5.0,
             )
             return
         state = self._state
-        pulse = self.tracker.decide(msg.cyborg_id, state, self._state_received, now)
-        if pulse is not None and state is not None:  # a pulse is only ever decided on a state
-            out = pulse_msg.fill_msg(Stimulus(), pulse)
-            out.header.stamp.sec, out.header.stamp.nanosec = to_parts(state.stamp)
-            out.header.frame_id = state.frame_id
-            self.stim_pub.publish(out)
+        pulses, dropped = self.tracker.decide_round(plans, state, self._state_received, now)
+        if dropped:
+            self.bad_plans += len(dropped)
+            self.get_logger().warning(
+                f"dropped the plans of cyborgs {' '.join(map(str, dropped))} with a non-finite "
+                f"orientation or target ({self.bad_plans} so far)",
+                throttle_duration_sec=5.0,
+            )
+        if pulses and state is not None:  # a pulse is only ever decided on a state
+            self.stim_pub.publish(
+                pulse_msg.fill_round(StimulusRound(), pulses, state.stamp, state.frame_id)
+            )
 
     def _publish_diagnostics(self) -> None:
         now = self._now()
@@ -124,6 +132,7 @@ class StimTracker(Node):
                 values=[
                     KeyValue(key="silent", value=" ".join(map(str, sorted(silent)))),
                     KeyValue(key="dropped_plans", value=str(self.bad_plans)),
+                    KeyValue(key="dropped_rounds", value=str(self.bad_rounds)),
                     KeyValue(key="dropped_states", value=str(self.bad_states)),
                 ],
             )
@@ -139,17 +148,6 @@ class StimTracker(Node):
             ids = " ".join(map(str, sorted(self._silent - silent)))
             self.get_logger().info(f"plans resumed for cyborgs {ids}")
         self._silent = silent
-
-
-def plan_input(msg: MotionPlan, received: float) -> PlanInput:
-    """What the tracker takes of a MotionPlan received at ``received`` (s)."""
-    return PlanInput(
-        msg.cyborg_id,
-        msg.mode,
-        msg.desired_orientation,
-        (msg.target_position.x, msg.target_position.y),
-        received,
-    )
 
 
 def main() -> None:

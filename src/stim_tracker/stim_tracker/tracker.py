@@ -7,8 +7,9 @@ Pure Python and numpy (no rclpy). Time is passed in (s, the node's clock).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import ClassVar
+from typing import ClassVar, NamedTuple
 
 from cyborg_common.config import Defaults
 from cyborg_common.contract import MAX_AMPLITUDE_V, STEERED_MODES, StimulusKind
@@ -22,6 +23,7 @@ from cyborg_common.parameter import (
     in_range,
     param,
 )
+from cyborg_common.plan_round import PlanRound
 from cyborg_common.pulse import Pulse
 from cyborg_common.swarm_state import SwarmArrays
 
@@ -80,13 +82,30 @@ class TrackerParams:
 
 @dataclass(frozen=True)
 class PlanInput:
-    """The part of a cyborg_msgs/MotionPlan the tracker uses."""
+    """The part of one cyborg's plan (an entry of a cyborg_msgs/PlanRound) the tracker uses."""
 
     cyborg_id: int
     mode: int
     desired_orientation: float  # rad, angle of o_des
     target_position: tuple[float, float]  # m, p_target (or p_goal)
     received: float  # s, tracker clock
+
+
+def plan_inputs(plans: PlanRound, received: float) -> list[PlanInput]:
+    """What the tracker takes of a planning round received at ``received`` (s)."""
+    return [
+        PlanInput(int(cid), int(mode), float(o), (float(x), float(y)), received)
+        for cid, mode, o, x, y in zip(
+            plans.cyborg_id, plans.mode, plans.desired_orientation, plans.target_x, plans.target_y
+        )
+    ]
+
+
+class RoundDecision(NamedTuple):
+    """What the tracker makes of a planning round."""
+
+    pulses: list[Pulse]  # to send now, in the round's order
+    dropped: list[int]  # cyborgs whose plan had a non-finite orientation or target
 
 
 @dataclass
@@ -130,8 +149,7 @@ class Tracker:
         self, cyborg_id: int, state: SwarmArrays | None, state_received: float, now: float
     ) -> Pulse | None:
         """The pulse to send now for one cyborg, on the newest state (received at
-        ``state_received``) and its newest plan; None when it gets none. The node calls it as
-        each plan arrives, so a plan is acted on at once."""
+        ``state_received``) and its newest plan; None when it gets none."""
         if self.started is None:
             self.started = now
         if state is None or now - state_received > self.params.state_timeout:
@@ -143,6 +161,23 @@ class Tracker:
         if pulse is not None:
             self._record(pulse, now)
         return pulse
+
+    def decide_round(
+        self,
+        plans: Sequence[PlanInput],
+        state: SwarmArrays | None,
+        state_received: float,
+        now: float,
+    ) -> RoundDecision:
+        """A planning round as it arrives: its plans kept (:meth:`update_plan`), then the pulse
+        of each cyborg it planned (:meth:`decide`), so a round is acted on at once."""
+        dropped = [plan.cyborg_id for plan in plans if not self.update_plan(plan)]
+        decided = (
+            self.decide(plan.cyborg_id, state, state_received, now)
+            for plan in plans
+            if plan.cyborg_id not in dropped
+        )
+        return RoundDecision([pulse for pulse in decided if pulse is not None], dropped)
 
     def step(self, state: SwarmArrays | None, state_received: float, now: float) -> list[Pulse]:
         """The pulses to send now for every cyborg of ``state`` (:meth:`decide` for each)."""

@@ -38,6 +38,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import SetBool
 from visualization_msgs.msg import Marker, MarkerArray
 
+from cyborg_common import plan_round
 from cyborg_common.arena_frame import goal_refusal
 from cyborg_common.config import LEADER_DEFAULTS
 from cyborg_common.contract import STEERED_MODES, PlanMode
@@ -54,7 +55,7 @@ from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import SwarmArrays
 from cyborg_common.swarm_state import from_msg as state_from_msg
 from cyborg_common.topics import APPLIED, CLOCK, ESTOP, GOAL, LIVE_METRICS, LIVE_SCENE, PLANS, STATE
-from cyborg_msgs.msg import MotionPlan, Stimulus, SwarmMetrics, SwarmState
+from cyborg_msgs.msg import PlanRound, Stimulus, SwarmMetrics, SwarmState
 
 from .discovery import TopicDiscovery, subscription_qos
 from .live_metrics import LIVE_VIEW_DEFAULTS, LiveMetrics
@@ -168,7 +169,7 @@ class LiveView(Node):
         self.create_subscription(ClockMsg, CLOCK, self._on_clock, 10)
         self.create_subscription(SwarmState, STATE, self._on_state, RELIABLE)
         self.create_subscription(Stimulus, APPLIED, self._on_applied, RELIABLE)
-        self.create_subscription(MotionPlan, PLANS, self._on_plan, RELIABLE)
+        self.create_subscription(PlanRound, PLANS, self._on_round, RELIABLE)
         for qos in GOAL_SUBSCRIPTIONS:  # the goal as the leader takes it
             self.create_subscription(PointStamped, GOAL, self._on_goal, qos)
         wall = Clock(clock_type=ClockType.STEADY_TIME)  # discovery must not wait for /clock
@@ -215,13 +216,19 @@ class LiveView(Node):
         self.metrics.state(s.stamp, s.x, s.y, s.tracked)
         self.state = s
 
-    def _on_plan(self, msg: MotionPlan) -> None:
-        if msg.mode in STEERED_MODES:
-            self.targets[msg.cyborg_id] = (msg.target_position.x, msg.target_position.y)
-        else:
-            self.targets.pop(msg.cyborg_id, None)
-        if msg.cyborg_id == self.leader_id and msg.mode == PlanMode.GO_TO_GOAL:  # its goal
-            self.goal = (msg.target_position.x, msg.target_position.y, self.goal_radius)
+    def _on_round(self, msg: PlanRound) -> None:
+        try:
+            plans = plan_round.from_msg(msg)
+        except ValueError:
+            return  # the tracker's business to count
+        for cid, mode, x, y in zip(plans.cyborg_id, plans.mode, plans.target_x, plans.target_y):
+            cid, target = int(cid), (float(x), float(y))
+            if mode in STEERED_MODES:
+                self.targets[cid] = target
+            else:
+                self.targets.pop(cid, None)
+            if cid == self.leader_id and mode == PlanMode.GO_TO_GOAL:  # its goal
+                self.goal = (*target, self.goal_radius)
 
     def _on_goal(self, msg: PointStamped) -> None:
         if goal_refusal(self.arena, msg.point.x, msg.point.y) is None:

@@ -40,13 +40,14 @@ from backpack_radio.driver import driver_from_values
 from cyborg_common.arena_frame import arena_frame_from_values
 from cyborg_common.contract import Role
 from cyborg_common.mocap_frame import PoseFrame
+from cyborg_common.plan_round import PlanRound
 from cyborg_common.pulse import Pulse
 from cyborg_common.stamps import wire_time
 from cyborg_common.swarm import swarm_from_values
 from cyborg_common.swarm_state import SwarmArrays
 from mocap_bridge.estimator import estimator_from_values
 from onboard_localiser.localiser import localiser_from_values
-from stim_tracker.tracker import PlanInput, tracker_from_values
+from stim_tracker.tracker import plan_inputs, tracker_from_values
 from tgi_planner.factory import (
     OneByOne,
     PlanningRound,
@@ -54,7 +55,7 @@ from tgi_planner.factory import (
     hears_leader,
     hosted_followers,
 )
-from tgi_planner.plan import Plan
+from tgi_planner.plan import round_of
 from tgi_planner.tgi import LeaderAnnouncement
 
 from .arrival import arrived
@@ -259,27 +260,29 @@ class HeadlessGraph:
             self._control(state, t)
 
     def _control(self, state: SwarmArrays, t: float) -> None:
-        """The planners plan on a published state as it arrives, the tracker decides as each plan
-        arrives, and the radio sends what that round decided in one frame."""
+        """The planners plan on a published state as it arrives, the tracker decides each
+        planner's round as it arrives, and the radio sends each round's pulses in one frame."""
         self.state = state
         self.state_received = t
-        decided = False
-        heard: list[Plan] = []
+        heard: list[PlanRound] = []
         for planning in (self.leader_round, self.follower_round):
-            for plan in planning.plan(self.state):
-                heard.append(plan)
-                self.tracker.update_plan(self.deliver_plan(plan, self.state, t))
-                pulse = self.tracker.decide(plan.cyborg_id, self.state, self.state_received, t)
-                if pulse is not None:
-                    self.record.pulses.append((t, pulse))
-                    self.driver.submit(self.deliver_pulse(pulse), t)
-                    decided = True
-        if decided:
-            self.driver.send_pending(t)
-            self._record_applied(t)
-        if self.announcement is not None:
-            for plan in heard:
-                self.announcement.hear(*self.deliver_announcement(plan, self.state))
+            plans = planning.plan(self.state)
+            if not plans:
+                continue
+            sent = self.deliver_round(round_of(plans, state.stamp, state.frame_id))
+            heard.append(sent)
+            pulses, _ = self.tracker.decide_round(
+                plan_inputs(sent, t), self.state, self.state_received, t
+            )
+            if pulses:
+                self.record.pulses += [(t, pulse) for pulse in pulses]
+                for pulse in self.deliver_pulses(pulses, state):
+                    self.driver.submit(pulse, t)
+                self.driver.send_pending(t)
+                self._record_applied(t)
+        if self.announcement is not None:  # the followers hear the round after they planned
+            for heard_round in heard:
+                self.announcement.hear_round(heard_round)
 
     def _record_applied(self, t: float) -> None:
         """What /radio/applied carries: the pulses the base station acknowledged, at the time the
@@ -300,22 +303,13 @@ class HeadlessGraph:
         """A published swarm state as its subscribers receive it."""
         return state
 
-    def deliver_plan(self, plan: Plan, state: SwarmArrays, received: float) -> PlanInput:
-        """A plan as the tracker takes it, received at ``received`` (s)."""
-        return PlanInput(
-            plan.cyborg_id, int(plan.mode), plan.message_orientation, plan.message_target, received
-        )
+    def deliver_round(self, plans: PlanRound) -> PlanRound:
+        """A planner's round as the tracker and the followers receive it."""
+        return plans
 
-    def deliver_announcement(
-        self, plan: Plan, state: SwarmArrays
-    ) -> tuple[int, int, tuple[float, float]]:
-        """A plan on ``state`` as the followers hear it (gather): its cyborg, mode and target
-        (m)."""
-        return plan.cyborg_id, int(plan.mode), plan.message_target
-
-    def deliver_pulse(self, pulse: Pulse) -> Pulse:
-        """A tracker's pulse as the radio receives it."""
-        return pulse
+    def deliver_pulses(self, pulses: list[Pulse], state: SwarmArrays) -> list[Pulse]:
+        """A tracker's round of pulses, decided on ``state``, as the radio receives it."""
+        return pulses
 
     # --- a trial ------------------------------------------------------------------------------
 

@@ -22,6 +22,7 @@ from geometry_msgs.msg import PointStamped
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 
+from cyborg_common import plan_round
 from cyborg_common.arena_frame import goal_refusal
 from cyborg_common.node_main import main_for
 from cyborg_common.node_parameters import (
@@ -32,10 +33,9 @@ from cyborg_common.node_parameters import (
 )
 from cyborg_common.parameter import POSITIVE, Check, ParamSpec, one_of, specs_of
 from cyborg_common.qos import GOAL_SUBSCRIPTIONS, RELIABLE
-from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_common.topics import GOAL, PLANS, STATE
-from cyborg_msgs.msg import MotionPlan, SwarmState
+from cyborg_msgs.msg import PlanRound, SwarmState
 
 from .boids import BoidsParams
 from .conventional import GoalParams, GoalPlanner
@@ -53,7 +53,7 @@ from .factory import (
     hears_leader,
     hosted_followers,
 )
-from .plan import Plan
+from .plan import Plan, round_of
 from .tgi import LeaderAnnouncement, TGIParams
 
 ALGORITHM_SPEC = ParamSpec(
@@ -85,31 +85,17 @@ def specs_for(algorithm: str) -> tuple[ParamSpec, ...]:
     }.get(algorithm, ())
 
 
-def plan_to_msg(plan: Plan, state: SwarmArrays) -> MotionPlan:
-    """A plan as a MotionPlan, stamped with the state it was made on."""
-    msg = MotionPlan(
-        cyborg_id=plan.cyborg_id,
-        mode=int(plan.mode),
-        algorithm=plan.algorithm,
-        weighted_neighbour_count=plan.weighted_neighbour_count,
-        target_sector=plan.target_sector,
-        target_cyborg_id=plan.target_cyborg_id,
-    )
-    msg.header.stamp.sec, msg.header.stamp.nanosec = to_parts(state.stamp)
-    msg.header.frame_id = state.frame_id
-    msg.target_position.x, msg.target_position.y = plan.message_target
-    msg.desired_orientation = plan.message_orientation
-    if plan.desired_velocity is not None and plan.desired_position is not None:
-        msg.desired_velocity.x, msg.desired_velocity.y = plan.desired_velocity
-        msg.desired_position.x, msg.desired_position.y = plan.desired_position
-    return msg
+def round_to_msg(plans: list[Plan], state: SwarmArrays) -> PlanRound:
+    """A planner's round as one PlanRound, stamped with the state it was made on."""
+    return plan_round.fill_msg(PlanRound(), round_of(plans, state.stamp, state.frame_id))
 
 
 Configure = Callable[[Node], tuple[RoundPlanner, float]]
 
 
 class PlanningNode(Node):
-    """Plans one cyborg's motion on each swarm state and publishes it on /swarm/plans.
+    """Plans one cyborg's motion on each swarm state and publishes it on /swarm/plans (a round
+    of one).
 
     ``configure(node)`` declares the node's parameters and returns its planner and control rate.
     """
@@ -117,13 +103,14 @@ class PlanningNode(Node):
     def __init__(self, name: str, configure: Configure):
         super().__init__(name)
         planner, control_rate = configure(self)
-        publisher = self.create_publisher(MotionPlan, PLANS, RELIABLE)
+        publisher = self.create_publisher(PlanRound, PLANS, RELIABLE)
         self.feed = StateFeed(self, planner, publisher, control_rate)
 
 
 class StateFeed:
     """Subscribes /swarm/state on ``node`` and has each planner plan on each new state as it
-    arrives, at most at ``control_rate`` (:class:`PlanningRound`), publishing the plans."""
+    arrives, at most at ``control_rate`` (:class:`PlanningRound`), publishing each round's plans
+    in one message."""
 
     def __init__(
         self, node: Node, planners: RoundPlanner, publisher: Publisher, control_rate: float
@@ -144,22 +131,23 @@ class StateFeed:
                 throttle_duration_sec=5.0,
             )
             return
-        for plan in self.round.plan(state):
-            self.publisher.publish(plan_to_msg(plan, state))
-
-
-def announced(msg: MotionPlan) -> tuple[int, int, tuple[float, float]]:
-    """What a follower hears of a plan on /swarm/plans (gather): its cyborg, mode and target
-    (m)."""
-    return msg.cyborg_id, msg.mode, (msg.target_position.x, msg.target_position.y)
+        plans = self.round.plan(state)
+        if plans:  # none when the state is not new or comes before the next control tick
+            self.publisher.publish(round_to_msg(plans, state))
 
 
 def hear_leader(node: Node, leader_id: int) -> LeaderAnnouncement:
     """The leader's announcement (``cohesion: gather``), kept from its plans on /swarm/plans."""
     announcement = LeaderAnnouncement(leader_id)
-    node.create_subscription(
-        MotionPlan, PLANS, lambda msg: announcement.hear(*announced(msg)), RELIABLE
-    )
+
+    def hear(msg: PlanRound) -> None:
+        try:
+            plans = plan_round.from_msg(msg)
+        except ValueError:
+            return  # a malformed round says nothing (the tracker counts and reports it)
+        announcement.hear_round(plans)
+
+    node.create_subscription(PlanRound, PLANS, hear, RELIABLE)
     return announcement
 
 
@@ -202,7 +190,7 @@ class SwarmPlannersNode(Node):
             self, defaults
         )
         planners = hosted_followers(values, swarm, announcement_for(self, values, swarm.leader_id))
-        publisher = self.create_publisher(MotionPlan, PLANS, RELIABLE)
+        publisher = self.create_publisher(PlanRound, PLANS, RELIABLE)
         self.feed = StateFeed(self, planners, publisher, values["control_rate"])
         self.get_logger().info(f"planning followers {values['followers']} ({values['algorithm']})")
 

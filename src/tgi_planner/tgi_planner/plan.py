@@ -1,13 +1,16 @@
-"""The output every planner produces: one Plan per cyborg per control tick."""
+"""The output every planner produces: one Plan per cyborg per control tick, and a planner's
+round of them as cyborg_msgs/PlanRound carries it."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from cyborg_common.contract import PlanMode
+from cyborg_common.plan_round import PlanRound
 
 # Below this |V_des| (m/s) there is no direction to steer in.
 MIN_DESIRED_SPEED = 1e-9
@@ -15,7 +18,7 @@ MIN_DESIRED_SPEED = 1e-9
 
 @dataclass(frozen=True)
 class Plan:
-    """One cyborg's plan for one control tick (a cyborg_msgs/MotionPlan)."""
+    """One cyborg's plan for one control tick (an entry of a cyborg_msgs/PlanRound)."""
 
     cyborg_id: int
     mode: PlanMode
@@ -39,13 +42,13 @@ class Plan:
 
     @property
     def message_orientation(self) -> float:
-        """MotionPlan.desired_orientation (rad): the angle of o_des, 0 without desired motion."""
+        """PlanRound.desired_orientation (rad): the angle of o_des, 0 without desired motion."""
         heading = self.desired_heading
         return 0.0 if heading is None else heading
 
     @property
     def message_target(self) -> tuple[float, float]:
-        """MotionPlan.target_position (m): p_target or p_goal, the origin when there is none."""
+        """PlanRound.target_x, target_y (m): p_target or p_goal, the origin when there is none."""
         return (0.0, 0.0) if self.target_position is None else self.target_position
 
     @property
@@ -83,4 +86,41 @@ def steer(
         desired_velocity=(float(v_des[0]), float(v_des[1])),
         desired_position=(float(q_des[0]), float(q_des[1])),
         **fields,
+    )
+
+
+def round_of(plans: Sequence[Plan], stamp: float, frame_id: str) -> PlanRound:
+    """A planner's round of ``plans``, made on the swarm state of ``stamp`` (s) in ``frame_id``,
+    as cyborg_msgs/PlanRound carries it. ValueError for no plans or plans of several algorithms
+    (a round is one planner's)."""
+    algorithms = {plan.algorithm for plan in plans}
+    if len(algorithms) != 1:
+        raise ValueError(f"a round is one algorithm's plans, got {sorted(algorithms) or 'none'}")
+
+    def column(value, dtype) -> np.ndarray:
+        return np.array([value(plan) for plan in plans], dtype)
+
+    def desired(plan: Plan) -> tuple[float, float, float, float]:
+        if plan.desired_velocity is None or plan.desired_position is None:
+            return (0.0, 0.0, 0.0, 0.0)
+        return (*plan.desired_position, *plan.desired_velocity)
+
+    motion = column(desired, np.float64).reshape(len(plans), 4)
+    target = column(lambda p: p.message_target, np.float64).reshape(len(plans), 2)
+    return PlanRound(
+        stamp,
+        frame_id,
+        algorithms.pop(),
+        cyborg_id=column(lambda p: p.cyborg_id, np.uint16),
+        mode=column(lambda p: int(p.mode), np.uint8),
+        weighted_neighbour_count=column(lambda p: p.weighted_neighbour_count, np.float32),
+        target_sector=column(lambda p: p.target_sector, np.int16),
+        target_cyborg_id=column(lambda p: p.target_cyborg_id, np.int32),
+        target_x=target[:, 0],
+        target_y=target[:, 1],
+        desired_orientation=column(lambda p: p.message_orientation, np.float64),
+        desired_x=motion[:, 0],
+        desired_y=motion[:, 1],
+        desired_vx=motion[:, 2],
+        desired_vy=motion[:, 3],
     )

@@ -68,6 +68,7 @@ from cyborg_common.parameter import (
     one_of,
     param,
 )
+from cyborg_common.plan_round import PlanRound
 from cyborg_common.swarm_state import SwarmArrays
 
 from .conventional import GoalParams, GoalPlanner
@@ -150,6 +151,11 @@ class LeaderAnnouncement:
         leader_steering = cyborg_id == self.leader_id and mode == PlanMode.GO_TO_GOAL
         if leader_steering and all(map(math.isfinite, target)):
             self.target = (float(target[0]), float(target[1]))
+
+    def hear_round(self, plans: PlanRound) -> None:
+        """Each plan of a round on /swarm/plans (:meth:`hear`)."""
+        for cid, mode, x, y in zip(plans.cyborg_id, plans.mode, plans.target_x, plans.target_y):
+            self.hear(int(cid), int(mode), (float(x), float(y)))
 
 
 @dataclass
