@@ -23,7 +23,7 @@ from websockets.sync.client import connect
 
 from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_common.radio_protocol import StimulusBatch
-from cyborg_msgs.msg import BackpackStatus
+from cyborg_msgs.msg import BackpackStatus, Stimulus
 from graph_harness import wait_until
 from mocap_feed import MocapFeed
 from pty_peer import PtyPeer
@@ -326,6 +326,7 @@ def test_real_run_live_serves_the_lab_run_until_ctrl_c(graph, probe, tmp_path):
     serial = {"transport": "serial", "serial": {"port": str(station.link), "baud": 115200}}
     radio.write_text(yaml.safe_dump({"backpack_radio": {"ros__parameters": serial}}))
     feed = MocapFeed(probe, "/vrpn_mocap/{body}/pose")
+    applied = probe.subscribe("/radio/applied", Stimulus, RELIABLE)
     try:
         run = graph.run(
             "swarm_experiment",
@@ -377,6 +378,9 @@ def test_real_run_live_serves_the_lab_run_until_ctrl_c(graph, probe, tmp_path):
             assert len(by_ns["cyborgs"]) == 20 and by_ns["goal"][0].scale.x > 0
         finally:
             client.close()
+        # a pulse acknowledged over the serial line before the run is stopped (on a loaded
+        # machine the first ones come late)
+        wait_until(lambda: applied, 60, "a pulse applied")
         run.signal(signal.SIGINT)  # Ctrl-C: the graph stops, the run is reported
         assert run.wait(timeout=60) == 0, run.output()[-2000:]
     finally:
