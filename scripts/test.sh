@@ -4,8 +4,9 @@
 #   scripts/test.sh [--fast] [pytest args...]     e.g. scripts/test.sh --fast -k radio -x
 # --fast: the lane without DDS node processes (unit, core and headless tests), for development, in
 # two processes (pytest-xdist; CYBORG_TEST_WORKERS to change). Without it (what CI runs): the fast
-# lane, then the graph tests (marked `graph`: real node processes over DDS), one at a time
-# (CYBORG_GRAPH_WORKERS to run them side by side), which run only when the fast lane passed.
+# lane, then the graph tests (marked `graph`: real node processes over DDS), two side by side
+# (CYBORG_GRAPH_WORKERS to change; each test process has its own ROS domain), which run only when
+# the fast lane passed.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$ROOT/scripts/setup.sh"
@@ -32,6 +33,6 @@ lane() {
 }
 lane -n "${CYBORG_TEST_WORKERS:-2}" -m "not graph" "$@"
 if [[ "$GRAPH" == true ]]; then
-  # one at a time: two side by side on two cores lost messages their bounds assumed
-  lane -n "${CYBORG_GRAPH_WORKERS:-0}" -m graph "$@"
+  # two side by side: their bounds held with a two-core CPU hog beside them (docs/architecture.md)
+  lane -n "${CYBORG_GRAPH_WORKERS:-2}" -m graph "$@"
 fi
