@@ -46,6 +46,15 @@ def test_radio_node_over_udp(graph, probe):
     )
     try:
 
+        def counted(key: str, value: str) -> bool:
+            """Whether the radio's latest link diagnostics say ``key`` is ``value``."""
+            return any(
+                st.name == "backpack_radio: link"
+                and any(kv.key == key and kv.value == value for kv in st.values)
+                for d in diags[-5:]
+                for st in d.status
+            )
+
         def latest_status(cid: int):
             return next((s for s in reversed(status) if s.cyborg_id == cid), None)
 
@@ -93,30 +102,12 @@ def test_radio_node_over_udp(graph, probe):
         )
         (batch,) = [f.body for _, f in base.frames[n_frames:] if isinstance(f.body, StimulusBatch)]
         assert [c.backpack_id for c in batch.commands] == [5, 7]
-        wait_until(
-            lambda: any(
-                kv.key == "malformed_requests" and kv.value == "1"
-                for d in diags[-5:]
-                for st in d.status
-                for kv in st.values
-            ),
-            10,
-            "the non-finite pulse counted",
-        )
+        wait_until(lambda: counted("malformed_requests", "1"), 10, "the non-finite pulse counted")
 
         # unknown backpack: refused, never sent
         pub.publish(stimulus(99, 1.0))
         wait_until(
-            lambda: any(
-                st.name == "backpack_radio: link"
-                and any(
-                    kv.key == "refused_unknown_backpack" and kv.value == "1" for kv in st.values
-                )
-                for d in diags[-5:]
-                for st in d.status
-            ),
-            10,
-            "the unknown backpack refused",
+            lambda: counted("refused_unknown_backpack", "1"), 10, "the unknown backpack refused"
         )
         assert all(c.backpack_id != 99 for c in base.commands())
 
@@ -159,16 +150,7 @@ def test_radio_node_over_udp(graph, probe):
         # a datagram from any other source is dropped and counted
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as foreign:
             foreign.sendto(encode(Frame(0, Ack(0))), ("127.0.0.1", local_port))
-        wait_until(
-            lambda: any(
-                kv.key == "rx_foreign_dropped" and kv.value == "1"
-                for d in diags[-5:]
-                for st in d.status
-                for kv in st.values
-            ),
-            10,
-            "foreign dropped",
-        )
+        wait_until(lambda: counted("rx_foreign_dropped", "1"), 10, "foreign dropped")
         t_stop = time.monotonic()
         assert radio.stop() == 0
         wait_until(lambda: len(base.stops_after(t_stop)) >= 3, 5, "shutdown's repeated stop-all")

@@ -28,6 +28,8 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from swarm_experiment.sim_run import free_udp_port
+
 NAT_CONNECT, NAT_SERVERINFO, NAT_REQUEST_MODELDEF, NAT_MODELDEF, NAT_FRAMEOFDATA = 0, 1, 4, 5, 7
 NATNET_VERSION = (4, 1, 0, 0)
 MOTIVE_VERSION = (3, 1, 0, 0)
@@ -84,9 +86,9 @@ class NatNetServer:
         self.command.bind(("127.0.0.1", 0))
         self.command.settimeout(0.1)
         self.command_port = self.command.getsockname()[1]
-        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:  # a free port for data
-            probe.bind(("127.0.0.1", 0))
-            self.data_port = probe.getsockname()[1]
+        # the client binds the data port: one below the ephemeral range, which another
+        # process's sockets (a DDS participant's, say) could take before the client binds it
+        self.data_port = free_udp_port()
         self.data = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.clients: set[str] = set()
         self.requests: list[int] = []  # the command ids received, in order
