@@ -1,10 +1,13 @@
-"""stim_tracker as a process: plans and states in, the expected stimuli out on /swarm/stimulus."""
+"""stim_tracker as a process: plans and states in, the expected stimuli out on /swarm/stimulus, a
+round's pulses in one message; a non-finite plan and a malformed round dropped and counted."""
 
 from __future__ import annotations
 
 import math
+from array import array
 
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from rounds import plan_round_msg, pulses_of
 
 from cyborg_common.contract import PlanMode, StimulusKind
@@ -19,6 +22,7 @@ pytestmark = pytest.mark.graph
 
 def test_plans_and_states_in_stimuli_out(graph, probe):
     rounds = probe.subscribe("/swarm/stimulus", StimulusRound, RELIABLE)
+    diags = probe.subscribe("/diagnostics", DiagnosticArray, RELIABLE)
     state_pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)
     plan_pub = probe.publisher("/swarm/plans", PlanRound, RELIABLE)
     tracker = graph.run("stim_tracker", "stim_tracker")
@@ -40,13 +44,17 @@ def test_plans_and_states_in_stimuli_out(graph, probe):
             (3, PlanMode.FREE_MOTION, 2.0, (2.0, 0.0)),
             (4, PlanMode.MOVE_TOWARD_CROWD, 2.0, (2.0, 0.0)),
             (5, PlanMode.FLOCK, 0.1, (2.0, 0.0)),
+            (6, PlanMode.MOVE_TOWARD_CROWD, math.nan, (2.0, 0.0)),  # dropped and counted
         ]
     )
+    malformed = plan_round_msg([(1, PlanMode.MOVE_TOWARD_CROWD, 0.0, (2.0, 0.0))])
+    malformed.target_y = array("d")  # its arrays disagree: the whole round is dropped, counted
 
     def feed() -> bool:
         s = swarm(cyborgs, stamp=probe.node.get_clock().now().nanoseconds * 1e-9)
         state_pub.publish(fill_msg(SwarmState(), s))
         plan_pub.publish(plans)
+        plan_pub.publish(malformed)
         return {p.pulse.cyborg_id for p in pulses_of(rounds)} >= {1, 2}
 
     wait_until(feed, 30, "stimuli for cyborgs 1 and 2", poll=0.05)
@@ -71,4 +79,19 @@ def test_plans_and_states_in_stimuli_out(graph, probe):
     starts = [stamped.stamp for stamped in by_id[1]]
     # one pulse train at a time (the paper profile has no refractory time)
     assert all(b - a >= 0.5 - 0.01 for a, b in zip(starts, starts[1:]))
+
+    def dropped() -> dict[str, int] | None:
+        for d in reversed(list(diags)):
+            for st in d.status:
+                if st.name.endswith("planners"):
+                    return {
+                        kv.key: int(kv.value) for kv in st.values if kv.key.startswith("dropped")
+                    }
+        return None
+
+    wait_until(
+        lambda: (v := dropped()) and v["dropped_plans"] >= 1 and v["dropped_rounds"] >= 1,
+        30,
+        "the NaN plan and the malformed round counted",
+    )
     assert tracker.stop() == 0
