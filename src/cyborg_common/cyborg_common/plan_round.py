@@ -13,7 +13,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from .stamps import seconds, to_parts
-from .swarm_state import as_array
+from .swarm_state import as_array, equal_lengths
 
 __all__ = ["PlanRound", "fill_msg", "from_msg"]
 
@@ -82,10 +82,5 @@ def from_msg(msg) -> PlanRound:
     than misread.
     """
     columns = {name: np.asarray(getattr(msg, name), dtype) for name, (_, dtype) in _COLUMNS.items()}
-    n = len(columns["cyborg_id"])
-    bad = [name for name, column in columns.items() if len(column) != n]
-    if bad:
-        raise ValueError(
-            f"PlanRound arrays of unequal length: cyborg_id has {n}, mismatched: {', '.join(bad)}"
-        )
+    equal_lengths("PlanRound", columns)
     return PlanRound(seconds(msg.header.stamp), msg.header.frame_id, msg.algorithm, **columns)

@@ -18,7 +18,7 @@ import numpy as np
 
 from .contract import StimulusKind
 from .stamps import to_parts
-from .swarm_state import as_array
+from .swarm_state import as_array, equal_lengths
 
 __all__ = ["Pulse", "RoundPulses", "fill_msg", "fill_round", "round_from_msg"]
 
@@ -71,13 +71,7 @@ def round_from_msg(msg) -> RoundPulses:
     with a non-finite field is refused (none may reach a published message); ValueError when
     the arrays disagree in length, so a malformed round is refused whole."""
     columns = {name: list(getattr(msg, name)) for name in _ROUND_COLUMNS}
-    n = len(columns["cyborg_id"])
-    bad = [name for name, column in columns.items() if len(column) != n]
-    if bad:
-        raise ValueError(
-            f"StimulusRound arrays of unequal length: cyborg_id has {n}, mismatched: "
-            f"{', '.join(bad)}"
-        )
+    equal_lengths("StimulusRound", columns)
     pulses, refused = [], []
     for row in zip(*columns.values()):
         cyborg_id, kind, *values = row

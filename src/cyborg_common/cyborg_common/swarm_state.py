@@ -7,6 +7,7 @@ skips rosidl's per-element type check, and reading one back is a zero-copy ``np.
 from __future__ import annotations
 
 import array
+from collections.abc import Mapping, Sized
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
@@ -86,6 +87,19 @@ def as_array(typecode: str, values: np.ndarray) -> array.array:
     return out
 
 
+def equal_lengths(message: str, columns: Mapping[str, Sized]) -> int:
+    """The length every column of a ``message`` has, the first one's; ValueError naming the
+    columns that differ, so a malformed message is refused rather than misread."""
+    first, *_ = columns
+    n = len(columns[first])
+    bad = [name for name, column in columns.items() if len(column) != n]
+    if bad:
+        raise ValueError(
+            f"{message} arrays of unequal length: {first} has {n}, mismatched: {', '.join(bad)}"
+        )
+    return n
+
+
 def fill_msg(msg, state: SwarmArrays):
     """Write ``state`` into a cyborg_msgs/SwarmState instance and return it."""
     msg.header.stamp.sec, msg.header.stamp.nanosec = to_parts(state.stamp)
@@ -104,16 +118,10 @@ def from_msg(msg) -> SwarmArrays:
     Raises ValueError when the arrays disagree in length, so a malformed message is refused
     rather than misread.
     """
-    n = len(msg.id)
     cols = {name: np.asarray(getattr(msg, name), dtype=np.float64) for name in _FLOAT_FIELDS}
     role = np.asarray(msg.role, dtype=np.uint8)
     tracked = np.asarray(msg.tracked, dtype=bool)
-    columns: dict[str, np.ndarray] = {**cols, "role": role, "tracked": tracked}
-    bad = [name for name, col in columns.items() if len(col) != n]
-    if bad:
-        raise ValueError(
-            f"SwarmState arrays of unequal length: id has {n}, mismatched: {', '.join(bad)}"
-        )
+    equal_lengths("SwarmState", {"id": msg.id, **cols, "role": role, "tracked": tracked})
     return SwarmArrays(
         stamp=seconds(msg.header.stamp),
         frame_id=msg.header.frame_id,
