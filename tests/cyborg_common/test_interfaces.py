@@ -211,6 +211,10 @@ def test_a_plan_round_round_trips_through_its_message():
     assert msg.header.stamp.sec == 3 and msg.header.stamp.nanosec == 500_000_000
 
 
+def test_a_plan_rounds_targets_are_each_plans_cyborg_mode_and_target():
+    assert sample_round().targets() == [(4, 2, (1.0, 2.0)), (7, 1, (0.0, 0.0)), (19, 0, (0.0, 0.0))]
+
+
 @pytest.mark.parametrize("field", ["mode", "target_y", "desired_vx"])
 def test_a_plan_round_with_unequal_arrays_is_refused(field):
     msg = sample_plan_round()

@@ -57,6 +57,13 @@ class PlanRound:
     def __len__(self) -> int:
         return len(self.cyborg_id)
 
+    def targets(self) -> list[tuple[int, int, tuple[float, float]]]:
+        """Each plan's cyborg, mode and target (m), in the round's order."""
+        return [
+            (int(cid), int(mode), (float(x), float(y)))
+            for cid, mode, x, y in zip(self.cyborg_id, self.mode, self.target_x, self.target_y)
+        ]
+
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, PlanRound):
             return NotImplemented

@@ -221,8 +221,7 @@ class LiveView(Node):
             plans = plan_round.from_msg(msg)
         except ValueError:
             return  # the tracker's business to count
-        for cid, mode, x, y in zip(plans.cyborg_id, plans.mode, plans.target_x, plans.target_y):
-            cid, target = int(cid), (float(x), float(y))
+        for cid, mode, target in plans.targets():
             if mode in STEERED_MODES:
                 self.targets[cid] = target
             else:

@@ -154,8 +154,8 @@ class LeaderAnnouncement:
 
     def hear_round(self, plans: PlanRound) -> None:
         """Each plan of a round on /swarm/plans (:meth:`hear`)."""
-        for cid, mode, x, y in zip(plans.cyborg_id, plans.mode, plans.target_x, plans.target_y):
-            self.hear(int(cid), int(mode), (float(x), float(y)))
+        for cyborg_id, mode, target in plans.targets():
+            self.hear(cyborg_id, mode, target)
 
 
 @dataclass
