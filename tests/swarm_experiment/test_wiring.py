@@ -150,3 +150,23 @@ def test_per_body_poses_and_frame_messages_give_the_bridge_the_same_state():
     g.run(20.0, stop_when_arrived=False)
     assert len(g.differences) > 1900  # a state per 100 Hz frame
     assert max(g.differences) == 0.0
+
+
+class ArrivedOnRecord(HeadlessGraph):
+    """The published states put the whole swarm on the goal point from 5 s on, while the insects
+    themselves are still at the start."""
+
+    def deliver_state(self, state):
+        if state.stamp < 5.0:
+            return state
+        gx, gy, _ = self.goal
+        return replace(state, x=np.full_like(state.x, gx), y=np.full_like(state.y, gy))
+
+
+def test_a_trial_stops_when_its_recorded_state_has_arrived_whatever_the_truth():
+    g = ArrivedOnRecord(graph("tgi"), "tgi", 3)
+    run = g.run(TRIAL)
+    truth_at_goal = np.hypot(g.engine.pos[:, 0] - g.goal[0], g.engine.pos[:, 1] - g.goal[1])
+    assert truth_at_goal.min() > 1.0  # the insects are nowhere near the goal
+    # stopped on the first such state (physics and states at 20 Hz)
+    assert 5.0 <= run.times[-1] < 5.1 and g.engine.t < 5.1

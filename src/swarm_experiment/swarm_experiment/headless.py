@@ -166,7 +166,6 @@ class HeadlessGraph:
         self.world = world = build_world(sim, self.swarm)
         self.arena, self.engine = world.arena, world.engine
         self.link = LoopbackLink(world.station)
-        self.truth_timer = Timer(1.0 / sim["truth_rate"])
 
         bridge = spec[BRIDGE].values()
         self.estimator = estimator_from_values(bridge, self.swarm, arena_frame_from_values(bridge))
@@ -314,15 +313,21 @@ class HeadlessGraph:
     # --- a trial ------------------------------------------------------------------------------
 
     def arrived(self) -> bool:
-        """The monitor's stop rule, on the true positions (it follows /arena/truth)."""
-        return arrived(self.engine.pos[:, 0], self.engine.pos[:, 1], self.goal, self.leader_mask)
+        """The monitor's stop rule, on the newest recorded /swarm/state (the positions the
+        metrics read, so a trial it ends has arrived by them too)."""
+        r = self.record
+        return bool(r.times) and arrived(r.x[-1], r.y[-1], self.goal, self.leader_mask)
 
     def run(self, duration: float, stop_when_arrived: bool = True) -> RunData:
-        """Step until ``duration`` s of simulated time or, if asked, until the swarm has arrived."""
+        """Step until ``duration`` s of simulated time or, if asked, until the swarm has arrived
+        (looked at on each recorded state)."""
+        recorded = 0
         while self.engine.t < duration - EPS:
             self.step()
-            if stop_when_arrived and self.truth_timer.due(self.engine.t) and self.arrived():
-                break
+            if stop_when_arrived and len(self.record.times) > recorded:
+                recorded = len(self.record.times)
+                if self.arrived():
+                    break
         return self.run_data()
 
     def run_data(self) -> RunData:

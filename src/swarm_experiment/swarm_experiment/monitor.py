@@ -2,9 +2,10 @@
 
     monitor --duration S --goal X Y R [--arrived F] [--publish-goal] [--quiet]
 
-Follows /clock and /arena/truth (or, without arena_sim, /swarm/state); exits 0 when the
-simulated duration has passed or when the leader is in the goal region and ``--arrived`` of the
-swarm in the goal area (:mod:`swarm_experiment.arrival`, the batch's rule too), printing why. With
+Follows /clock and /swarm/state (the state the bag records and the metrics read, so a run it
+ends has arrived by them too); exits 0 when the simulated duration has passed or when the
+leader is in the goal region and ``--arrived`` of the swarm in the goal area
+(:mod:`swarm_experiment.arrival`, the batch's rule too), printing why. With
 ``--publish-goal`` it is also the operator: it publishes the goal on /swarm/goal (latched), so
 the run's goal is in its bag. sim_run waits on it, then stops the graph.
 """
@@ -25,7 +26,7 @@ from tqdm import tqdm
 from cyborg_common.contract import Role
 from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_common.stamps import seconds
-from cyborg_common.topics import ARENA_TRUTH, CLOCK, GOAL, STATE
+from cyborg_common.topics import CLOCK, GOAL, STATE
 from cyborg_msgs.msg import SwarmState
 
 from .arrival import ARRIVED_FRACTION, arrived, in_goal_area
@@ -40,8 +41,7 @@ class Monitor(Node):
         self.sim_time = 0.0
         self.at_goal, self.n, self.arrived = 0, 0, False
         self.create_subscription(Clock, CLOCK, self._on_clock, 10)
-        for topic in (ARENA_TRUTH, STATE):
-            self.create_subscription(SwarmState, topic, self._on_state, RELIABLE)
+        self.create_subscription(SwarmState, STATE, self._on_state, RELIABLE)
         if args.publish_goal:
             goal = PointStamped()
             goal.header.frame_id = "world"
