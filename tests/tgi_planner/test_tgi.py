@@ -349,7 +349,9 @@ def test_at_the_meeting_place_a_follower_moves_freely():
     alone_in_it = [(ME, 2.0, 0.25), (0, 1.8, -0.1)]  # in the region, no one in its free range
     assert plan(alone_in_it, follower=f).mode is PlanMode.FREE_MOTION
     assert plan(alone_in_it).mode is PlanMode.MOVE_TOWARD_CROWD  # where paper TGI steers it
-    outside = [(ME, 2.0, 0.5), (0, 1.8, -0.1)]
+    in_the_area = [(ME, 2.0, 0.55), (0, 1.8, -0.1)]  # 0.55 m off: in the goal area (0.6 m)
+    assert plan(in_the_area, follower=f).mode is PlanMode.FREE_MOTION
+    outside = [(ME, 2.0, 0.65), (0, 1.8, -0.1)]
     assert plan(outside, follower=f).mode is PlanMode.GO_TO_GOAL
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 from enum import IntEnum
 
 __all__ = [
+    "GOAL_AREA_RADIUS",
     "MAX_AMPLITUDE_V",
     "ArenaEventKind",
     "Channel",
@@ -23,6 +24,13 @@ __all__ = [
 
 MAX_AMPLITUDE_V = 2.5
 """V: the highest amplitude a G. portentosa backpack may ever apply (the paper's bound)."""
+
+GOAL_AREA_RADIUS = 0.6
+"""m from the goal point: the goal area, where the swarm has gathered (the arrival rule's, and the
+meeting place of the extensions that call followers in). Followers that gather round a leader at
+the goal in TGI's free motion keep about the free range (0.3 m) between neighbours, and 20 of
+them spread that way cover a disc of about 0.6 m radius; the leader's own goal region (0.4 m)
+is one cyborg's arrival, too small for the crowd."""
 
 
 class StimulusKind(IntEnum):

@@ -3,20 +3,19 @@ graph run and for the headless batch.
 
 The paper's trials ran until the swarm reached the goal area (its Fig. 3b-d show the final
 positions: the swarm gathered round the leader at the goal). Here that is: the leader inside the
-goal region (``goal.radius``) and 90 % of the swarm within ``GOAL_AREA_RADIUS`` of the goal
-point. 0.6 m because followers that gather round a leader at the goal in TGI's free motion keep
-about the free range (0.3 m) between neighbours, and 20 of them spread that way cover a disc of
-about 0.6 m radius; asking the whole crowd into the 0.4 m region would keep trials running long
-after the swarm has gathered.
+goal region (``goal.radius``) and 90 % of the swarm within ``GOAL_AREA_RADIUS`` (0.6 m, its
+reason: :mod:`cyborg_common.contract`) of the goal point; asking the whole crowd into the 0.4 m
+region would keep trials running long after the swarm has gathered.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from cyborg_common.contract import GOAL_AREA_RADIUS
+
 __all__ = [
     "ARRIVED_FRACTION",
-    "GOAL_AREA_RADIUS",
     "arrived",
     "enough_in_area",
     "in_goal",
@@ -26,8 +25,6 @@ __all__ = [
 ARRIVED_FRACTION = 0.9
 """Share of the swarm that must be in the goal area, with the leader in the goal region, for the
 swarm to have arrived."""
-GOAL_AREA_RADIUS = 0.6
-"""m from the goal point: the goal area the swarm gathers in."""
 
 
 def _distance(x: np.ndarray, y: np.ndarray, goal: tuple[float, float, float]) -> np.ndarray:

@@ -16,11 +16,11 @@ from typing import TypedDict, cast
 import numpy as np
 
 from backpack_radio.driver import DEFAULTS as RADIO_DEFAULTS
-from cyborg_common.contract import ArenaEventKind
+from cyborg_common.contract import GOAL_AREA_RADIUS, ArenaEventKind
 from tgi_planner.factory import FOLLOWER_DEFAULTS
 from tgi_planner.neighbourhood import sensing_groups
 
-from .arrival import GOAL_AREA_RADIUS, enough_in_area, in_goal
+from .arrival import enough_in_area, in_goal
 from .entanglement import Episode, overlap_episodes
 from .records import AppliedPulse, OnboardEstimate, RecordedEvent
 

@@ -44,8 +44,9 @@ it; once within r_free of that point the paper's rule applies again.
 A second extension, ``tgi.cohesion: gather`` (the algorithm ``tgi_gather``), is the relay plus
 the guide's call at the meeting place: once the leader is inside the goal region (``goal.radius``)
 round the point it announces (its plan's target, the goal: :class:`LeaderAnnouncement`), a
-connected follower inside that region, or with the leader in its free range, moves freely; any
-other connected follower is driven to the point by the conventional controller, the leader's own
+connected follower inside the goal area round that point (``GOAL_AREA_RADIUS``, the disc the
+gathered swarm fills), or with the leader in its free range, moves freely; any other connected
+follower is driven to the point by the conventional controller, the leader's own
 (:class:`~tgi_planner.conventional.GoalPlanner`: straight at it, turning away when its progress
 stalls), from the round it is called on.
 """
@@ -58,7 +59,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from cyborg_common.contract import PlanMode
+from cyborg_common.contract import GOAL_AREA_RADIUS, PlanMode
 from cyborg_common.parameter import (
     FINITE,
     POSITIVE,
@@ -100,8 +101,8 @@ class TGIParams:
     cohesion: str = param(
         "paper: the paper's rule; relay (our extension): free motion only while connected to "
         "the leader through the sensing graph; gather: relay, and once the leader is in the goal "
-        "region round the point it announces, free motion only inside it or within r_free of the "
-        "leader, the rest driven there by the leader's conventional controller",
+        "region round the point it announces, free motion only in the goal area round it or within "
+        "r_free of the leader, the rest driven there by the leader's conventional controller",
         one_of(*COHESION),
     )
     dt: float = field(kw_only=True)  # s, q_des = q_i + V_des dt: one control period
@@ -311,15 +312,15 @@ class TGIFollowers:
         to_leader: np.ndarray,
     ) -> None:
         """gather: once the leader is in the goal region round the point it announced, a
-        connected follower in that region or within r_free of the leader moves freely, and any
-        other connected one is called (GO_TO_GOAL, driven by its conventional controller; a
-        call that did not stand last round, ``was_called``, starts it afresh)."""
+        connected follower in the goal area round it or within r_free of the leader moves
+        freely, and any other connected one is called (GO_TO_GOAL, driven by its conventional
+        controller; a call that did not stand last round, ``was_called``, starts it afresh)."""
         point = self.announcement.target
         if point is not None and self.goal is not None:
             region = self.goal.goal_radius
             goal = np.asarray(point)
             if np.hypot(*(q_l - goal)) <= region:
-                at_meeting = (np.hypot(*(q - goal).T) <= region) | (
+                at_meeting = (np.hypot(*(q - goal).T) <= GOAL_AREA_RADIUS) | (
                     to_leader <= self.params.free_range
                 )
                 decided.decide(connected & at_meeting, PlanMode.FREE_MOTION)
