@@ -108,6 +108,14 @@ def test_the_leaders_approach_autonomy_ends_when_it_first_is_in_the_goal_region(
     assert m["autonomy_leader"] == pytest.approx(1 - 3.5 / 10.0, abs=1e-4)
 
 
+def test_the_followers_approach_autonomy_is_over_the_leaders_approach():
+    # follower 1 stimulated [2, 5] during the leader's approach (9 s) and [9.5, 10] after it
+    r = run(applied=[(2.0, 1, 3.0, 0), (9.5, 1, 0.5, 0)])
+    m = compute_metrics(r)
+    assert m["autonomy_followers_approach"] == pytest.approx(1 - 3.0 / 9.0 / 9, abs=1e-4)
+    assert m["autonomy_followers"] == pytest.approx(1 - 3.5 / 10.0 / 9, abs=1e-4)
+
+
 def test_closest_pairs_name_the_two_nearest_cyborgs_at_each_state():
     r = run(final_distances=(0.1, 0.15, 1.0))
     distance, pair = closest_pairs(r)

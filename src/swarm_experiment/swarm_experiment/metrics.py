@@ -5,7 +5,9 @@ Degree of autonomy (the paper's definition): for each cyborg, the share of the r
 stimulation, stimulation being the union of the applied pulses' intervals [t, t + duration].
 The tracker is calibrated on the leader's, over the whole run as the paper defines it.
 ``autonomy_leader_approach`` is the leader's over its approach only (from the start until it
-first is in the goal region, or the whole run if it never is), reported beside it.
+first is in the goal region, or the whole run if it never is), reported beside it;
+``autonomy_followers_approach`` the followers' over the same span, where the rules that call
+followers in once the leader is there (gather) are compared with paper TGI on equal time.
 """
 
 from __future__ import annotations
@@ -87,6 +89,7 @@ class ControlMeasures(TypedDict):
     autonomy_leader: float
     autonomy_leader_approach: float  # until the leader first was in the goal region
     autonomy_followers: float | None  # None without followers
+    autonomy_followers_approach: float | None  # until the leader first was in the goal region
     stimulated_fraction_followers: float | None  # 1 - autonomy, as the paper compares it
     stimulated_fraction_leader: float
     stimulated_time_followers_s: float | None
@@ -364,6 +367,7 @@ def compute_metrics(run: RunData) -> Metrics:
         float(np.mean([autonomy(run, i) for i in followers])) if followers else None
     )
     autonomy_leader = autonomy(run, run.leader_id)
+    approach_end = float(run.times[reached[0]]) if reached else None
     episodes = entanglement_episodes(run)
     return {
         "algorithm": run.algorithm,
@@ -372,10 +376,13 @@ def compute_metrics(run: RunData) -> Metrics:
         "goal_region_m": [float(v) for v in run.goal],
         "duration_s": round(run.duration, 3),
         "autonomy_leader": round(autonomy_leader, 4),
-        "autonomy_leader_approach": round(
-            autonomy(run, run.leader_id, float(run.times[reached[0]]) if reached else None), 4
-        ),
+        "autonomy_leader_approach": round(autonomy(run, run.leader_id, approach_end), 4),
         "autonomy_followers": None if autonomy_followers is None else round(autonomy_followers, 4),
+        "autonomy_followers_approach": round(
+            float(np.mean([autonomy(run, i, approach_end) for i in followers])), 4
+        )
+        if followers
+        else None,
         # per second of trial: the share stimulated (1 - autonomy), as the paper compares it
         "stimulated_fraction_followers": None
         if autonomy_followers is None
