@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from swarm_experiment.rendering import summary_markdown, sweep_markdown
-from swarm_experiment.results import RESULTS, render
+from swarm_experiment.results import DIGEST_TITLE, DIGESTS, RESULTS, digest, render
 from swarm_experiment.summary import sweep_measures
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
@@ -41,3 +41,18 @@ def test_an_included_page_links_into_its_directory(tmp_path):
     assert "### Part" in page and "![a](comparison/a.png)" in page and "Why it differs." in page
     assert "# Batch" not in page.replace("# Results", "")
     assert page.count("Not generated under the current model yet") == len(RESULTS) - 1
+
+
+def test_the_digest_reads_each_rows_figures_from_its_results_summary(tmp_path):
+    (tmp_path / "gather").mkdir()
+    runs = {"mean": {"gathered_fraction": 0.8, "entanglements": 76.6}, "std": {"entanglements": 22}}
+    (tmp_path / "gather" / "summary.json").write_text(
+        json.dumps({"algorithms": {"tgi_gather": runs}})
+    )
+    table = digest(tmp_path)
+    row = next(
+        line for line in table.splitlines() if line.startswith("| tgi_gather | `docs/gather`")
+    )
+    assert row.split(" | ")[2:] == ["80%", "n/a", "n/a", "n/a", "76.6 +- 22", "n/a |"]
+    assert table.count("not generated yet") == sum(len(d.rows) for d in DIGESTS) - 1
+    assert render(tmp_path).index(DIGEST_TITLE) < render(tmp_path).index("relay cohesion rule")

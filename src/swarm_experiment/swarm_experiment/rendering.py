@@ -20,6 +20,7 @@ from .trials import Trial
 
 __all__ = [
     "FAILURES",
+    "cell",
     "failures_markdown",
     "render_again",
     "summary_markdown",
@@ -36,6 +37,16 @@ def made_by_lines(summary: BatchSummary) -> list[str]:
     if not made_by:
         return []
     return [f"Made by `{made_by['command']}` at commit {made_by['commit']}.", ""]
+
+
+def cell(summary: BatchSummary, algorithm: str, key: str) -> str:
+    """One algorithm's figure of a summary as its tables show it: a share of the trials as a
+    percentage, a measure as mean +- sd, n/a where no run has it."""
+    mean, std = summary["algorithms"][algorithm]["mean"], summary["algorithms"][algorithm]["std"]
+    m, s = mean.get(key), std.get(key)
+    if key in SHARES:
+        return f"{m:.0%}"
+    return "n/a" if m is None else (f"{m:.3g} +- {s:.2g}" if s is not None else f"{m:.3g}")
 
 
 def summary_markdown(summary: BatchSummary) -> str:
@@ -55,16 +66,11 @@ def summary_markdown(summary: BatchSummary) -> str:
         "|---|" + "---:|" * len(algos),
     ]
     for k in MEASURES:
-        cells = []
-        for a in algos:
-            m, s = summary["algorithms"][a]["mean"].get(k), summary["algorithms"][a]["std"].get(k)
-            cells.append(
-                "n/a" if m is None else (f"{m:.3g} +- {s:.2g}" if s is not None else f"{m:.3g}")
-            )
-        lines.append(f"| {k} | " + " | ".join(cells) + " |")
+        lines.append(f"| {k} | " + " | ".join(cell(summary, a, k) for a in algos) + " |")
     for k in SHARES:  # of the trials
-        cells = [f"{summary['algorithms'][a]['mean'][k]:.0%}" for a in algos]
-        lines.append(f"| {k} (of the trials) | " + " | ".join(cells) + " |")
+        lines.append(
+            f"| {k} (of the trials) | " + " | ".join(cell(summary, a, k) for a in algos) + " |"
+        )
     lines += ["", comparison_markdown(summary)]
     lines += ["![autonomy](autonomy.png)", "", "![entanglements](entanglements.png)", ""]
     lines += ["![share of the swarm near the goal](arrival.png)", ""]
