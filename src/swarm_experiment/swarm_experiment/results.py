@@ -87,7 +87,7 @@ RESULTS = (
     Result(
         "gather_heldout",
         "Beyond the paper: the gather rule on arenas it was not designed on",
-        "scripts/batch.sh --trials 1 --algorithms tgi,tgi_gather --arenas random:21-40 "
+        "scripts/batch.sh --trials 1 --algorithms tgi,tgi_gather --arenas random:41-60 "
         "--out docs/gather_heldout",
     ),
     Result(
@@ -136,7 +136,7 @@ DIGESTS = (
         ),
     ),
     Digest(
-        "20 held-out generated arenas x 1 seed (random:21-40)",
+        "20 held-out generated arenas x 1 seed (random:41-60)",
         (("gather_heldout", "tgi"), ("gather_heldout", "tgi_gather")),
     ),
 )
