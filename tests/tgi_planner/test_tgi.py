@@ -350,19 +350,9 @@ def test_at_the_meeting_place_a_follower_moves_freely():
     assert plan(alone_in_it, follower=f).mode is PlanMode.FREE_MOTION
     assert plan(alone_in_it).mode is PlanMode.MOVE_TOWARD_CROWD  # where paper TGI steers it
     in_the_area = [(ME, 2.0, 0.55), (0, 1.8, -0.1)]  # 0.55 m off: in the goal area (0.6 m)
-    assert plan(in_the_area, follower=f).mode is PlanMode.FREE_MOTION  # it was in the region
+    assert plan(in_the_area, follower=f).mode is PlanMode.FREE_MOTION
     outside = [(ME, 2.0, 0.65), (0, 1.8, -0.1)]
     assert plan(outside, follower=f).mode is PlanMode.GO_TO_GOAL
-
-
-def test_a_called_follower_is_at_the_meeting_place_from_the_goal_region_until_out_of_the_area():
-    f = TGIFollower(ME, GATHER, announcement=announced((2.0, 0.0)))
-    leader = (0, 1.8, -0.1)  # in the goal region (0.3 m here), no follower in its free range
-    steps = [(0.7, PlanMode.GO_TO_GOAL), (0.5, PlanMode.GO_TO_GOAL)]  # coming in: called
-    steps += [(0.25, PlanMode.FREE_MOTION), (0.5, PlanMode.FREE_MOTION)]  # in, then walking out
-    steps += [(0.65, PlanMode.GO_TO_GOAL), (0.5, PlanMode.GO_TO_GOAL)]  # out: called till in
-    for y, mode in steps:
-        assert plan([(ME, 2.0, y), leader], follower=f).mode is mode, y
 
 
 def stuck_at(f: TGIFollower, seconds: float, x: float = 1.0) -> Plan:

@@ -44,11 +44,11 @@ it; once within r_free of that point the paper's rule applies again.
 A second extension, ``tgi.cohesion: gather`` (the algorithm ``tgi_gather``), is the relay plus
 the guide's call at the meeting place: once the leader is inside the goal region (``goal.radius``)
 round the point it announces (its plan's target, the goal: :class:`LeaderAnnouncement`), a
-connected follower at the meeting place (once inside the goal region round that point, until it
-leaves the goal area, ``GOAL_AREA_RADIUS``, the disc the gathered swarm fills), or with the
-leader in its free range, moves freely; any other connected follower is driven to the point by
-the conventional controller, the leader's own (:class:`~tgi_planner.conventional.GoalPlanner`:
-straight at it, turning away when its progress stalls), from the round it is called on.
+connected follower inside the goal area round that point (``GOAL_AREA_RADIUS``, the disc the
+gathered swarm fills), or with the leader in its free range, moves freely; any other connected
+follower is driven to the point by the conventional controller, the leader's own
+(:class:`~tgi_planner.conventional.GoalPlanner`: straight at it, turning away when its progress
+stalls), from the round it is called on.
 """
 
 from __future__ import annotations
@@ -101,9 +101,8 @@ class TGIParams:
     cohesion: str = param(
         "paper: the paper's rule; relay (our extension): free motion only while connected to "
         "the leader through the sensing graph; gather: relay, and once the leader is in the goal "
-        "region round the point it announces, free motion only at the meeting place (in the goal "
-        "region, until out of the goal area) or within r_free of the leader, the rest driven "
-        "there by the leader's conventional controller",
+        "region round the point it announces, free motion only in the goal area round it or within "
+        "r_free of the leader, the rest driven there by the leader's conventional controller",
         one_of(*COHESION),
     )
     dt: float = field(kw_only=True)  # s, q_des = q_i + V_des dt: one control period
@@ -229,9 +228,6 @@ class TGIFollowers:
         # started afresh at each new call (its stall history is only of the approach)
         self._drivers: dict[int, GoalPlanner] = {}
         self._called = np.zeros(k, dtype=bool)
-        # gather: which followers are at the meeting place (in the goal region since they last
-        # were outside the goal area)
-        self._at_meeting = np.zeros(k, dtype=bool)
 
     def plan(self, state: SwarmArrays) -> list[Plan]:
         """Each follower's plan on ``state`` (in ``follower_ids`` order): free motion, move toward
@@ -316,23 +312,17 @@ class TGIFollowers:
         to_leader: np.ndarray,
     ) -> None:
         """gather: once the leader is in the goal region round the point it announced, a
-        connected follower at the meeting place (inside the goal region round the point since it
-        was last outside the goal area) or within r_free of the leader moves freely, and any
-        other connected one is called (GO_TO_GOAL, driven by its conventional
+        connected follower in the goal area round it or within r_free of the leader moves
+        freely, and any other connected one is called (GO_TO_GOAL, driven by its conventional
         controller; a call that did not stand last round, ``was_called``, starts it afresh)."""
         point = self.announcement.target
         if point is not None and self.goal is not None:
             region = self.goal.goal_radius
             goal = np.asarray(point)
             if np.hypot(*(q_l - goal)) <= region:
-                # conventional.Arrival's hysteresis, per follower: in once inside the goal region,
-                # out only once outside the goal area, so that a follower resting or walking
-                # freely near the area's edge is not called and freed round after round
-                to_point = np.hypot(*(q - goal).T)
-                self._at_meeting = (to_point <= region) | (
-                    self._at_meeting & (to_point <= GOAL_AREA_RADIUS)
+                at_meeting = (np.hypot(*(q - goal).T) <= GOAL_AREA_RADIUS) | (
+                    to_leader <= self.params.free_range
                 )
-                at_meeting = self._at_meeting | (to_leader <= self.params.free_range)
                 decided.decide(connected & at_meeting, PlanMode.FREE_MOTION)
                 self._called = connected & decided.open
                 decided.decide(self._called, PlanMode.GO_TO_GOAL)
