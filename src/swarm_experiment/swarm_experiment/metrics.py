@@ -363,11 +363,15 @@ def compute_metrics(run: RunData) -> Metrics:
     ]
     untracked_s = float(np.sum(~run.tracked[:-1] * np.diff(run.times)[:, None]))
     stim_followers = [stimulated_time(run, i) for i in followers]
-    autonomy_followers = (
-        float(np.mean([autonomy(run, i) for i in followers])) if followers else None
-    )
-    autonomy_leader = autonomy(run, run.leader_id)
     approach_end = float(run.times[reached[0]]) if reached else None
+
+    def followers_autonomy(until: float | None = None) -> float | None:
+        """The followers' mean degree of autonomy up to ``until`` (s); None without followers."""
+        return float(np.mean([autonomy(run, i, until) for i in followers])) if followers else None
+
+    autonomy_followers = followers_autonomy()
+    autonomy_followers_approach = followers_autonomy(approach_end)
+    autonomy_leader = autonomy(run, run.leader_id)
     episodes = entanglement_episodes(run)
     return {
         "algorithm": run.algorithm,
@@ -378,11 +382,9 @@ def compute_metrics(run: RunData) -> Metrics:
         "autonomy_leader": round(autonomy_leader, 4),
         "autonomy_leader_approach": round(autonomy(run, run.leader_id, approach_end), 4),
         "autonomy_followers": None if autonomy_followers is None else round(autonomy_followers, 4),
-        "autonomy_followers_approach": round(
-            float(np.mean([autonomy(run, i, approach_end) for i in followers])), 4
-        )
-        if followers
-        else None,
+        "autonomy_followers_approach": None
+        if autonomy_followers_approach is None
+        else round(autonomy_followers_approach, 4),
         # per second of trial: the share stimulated (1 - autonomy), as the paper compares it
         "stimulated_fraction_followers": None
         if autonomy_followers is None

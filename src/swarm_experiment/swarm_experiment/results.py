@@ -173,6 +173,12 @@ def _included(name: str, text: str) -> str:
     return re.sub(r"\]\((?![a-z]+:|/)([^)]+)\)", rf"]({name}/\1)", body).strip()
 
 
+def _notes(docs: Path, name: str) -> list[str]:
+    """The hand-written reading ``docs/notes/NAME.md`` and a blank line, or nothing."""
+    notes = docs / "notes" / f"{name}.md"
+    return [notes.read_text().strip(), ""] if notes.exists() else []
+
+
 def digest(docs: Path) -> str:
     """The :data:`DIGESTS` tables from the summaries ``docs`` holds (a row whose result is not
     generated yet says so)."""
@@ -197,15 +203,8 @@ def render(docs: Path) -> str:
     parts = [HEADER]
     for result in RESULTS:
         if result.name == DIGEST_BEFORE:
-            parts += [f"## {DIGEST_TITLE}", ""]
-            notes = docs / "notes" / "digest.md"
-            if notes.exists():
-                parts += [notes.read_text().strip(), ""]
-            parts += [digest(docs), ""]
-        parts += [f"## {result.title}", "", f"`{result.command}`", ""]
-        notes = docs / "notes" / f"{result.name}.md"
-        if notes.exists():
-            parts += [notes.read_text().strip(), ""]
+            parts += [f"## {DIGEST_TITLE}", "", *_notes(docs, "digest"), digest(docs), ""]
+        parts += [f"## {result.title}", "", f"`{result.command}`", "", *_notes(docs, result.name)]
         page = docs / result.name / result.page
         if page.exists():
             parts += [_included(result.name, page.read_text()), ""]
