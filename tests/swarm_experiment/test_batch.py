@@ -19,6 +19,7 @@ import subprocess
 import threading
 import time
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from dask.distributed import Client, LocalCluster
@@ -241,9 +242,13 @@ def test_a_batch_over_generated_arenas_runs_each_seed_on_each_and_lists_what_did
     assert summary["arenas"] == ["random:1", "random:2"]
     assert [(r["arena"], r["seed"]) for r in runs] == [("random:1", 1), ("random:2", 1)]
     text = (out / "summary.md").read_text()
-    # 20 s is too short to arrive anywhere: both trials listed, the first two drawn
+    # 20 s is too short to arrive anywhere: both trials listed, and drawn on one sheet
     assert "individual: 2 of 2" in text and "random:2 seed 1" in text
-    assert (out / "failed_individual_random1_s1.png").stat().st_size > 10_000
+    assert "![failed_individual.png](failed_individual.png)" in text
+    sheet = plt.imread(out / "failed_individual.png")[..., :3]
+    left, right = np.array_split(sheet, 2, axis=1)  # a panel each, side by side
+    for panel in (left, right):
+        assert (panel.min(axis=2) < 0.5).mean() > 0.01  # paths, rocks and frame drawn on it
     assert not stale.exists()
     # --render writes the page again from summary.json, keeping the drawn failures
     failures = text[text.index(FAILURES) :]

@@ -152,7 +152,7 @@ def main(argv: list[str] | None = None) -> None:
         summary["arenas"] = arenas
         summary["sensing"] = sensings
         summary["made_by"] = made_by
-        markdown = write_batch_page(summary, runs, args.duration, out)
+        markdown = write_batch_page(summary, runs, args.duration, out, args.jobs, args.scheduler)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     (out / "summary.md").write_text(markdown)
     print(markdown)

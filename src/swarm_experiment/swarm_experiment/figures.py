@@ -32,6 +32,66 @@ def paths(
     """Fig. 3b: leader's path (yellow), followers' (blue), stimulation points (red), final positions
     (black for the leader's group of the sensing graph; other groups in colours, as squares)."""
     fig, ax = plt.subplots(figsize=(6, 6))
+    draw_paths(ax, run, rocks, size, stimulation=True)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"{run.algorithm}: paths, stimulation points, final positions")
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+class PathsSheet:
+    """Many trials' paths on one figure, a small panel each (as :func:`paths`, without the
+    stimulation points), filled one trial at a time so that no trial's record is kept longer."""
+
+    COLUMNS = 5
+    PANEL = 2.6  # in, a panel's side
+
+    def __init__(self, panels: int, title: str):
+        rows = max(1, -(-panels // self.COLUMNS))
+        columns = min(max(panels, 1), self.COLUMNS)
+        self.fig, axes = plt.subplots(
+            rows, columns, figsize=(columns * self.PANEL, rows * self.PANEL + 0.5), squeeze=False
+        )
+        self.axes = list(axes.flat)
+        for ax in self.axes:
+            ax.set_axis_off()
+        self.fig.suptitle(title)
+
+    def draw(
+        self,
+        panel: int,
+        run: RunData,
+        caption: str,
+        rocks: list | None = None,
+        size: tuple[float, float] | None = None,
+    ) -> None:
+        """Trial ``run`` into panel ``panel`` (0-based, row by row), captioned."""
+        ax = self.axes[panel]
+        ax.set_axis_on()
+        draw_paths(ax, run, rocks, size, stimulation=False)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(caption, fontsize=8)
+
+    def save(self, out: Path) -> None:
+        """The sheet as a PNG at ``out``; the figure is closed."""
+        self.fig.tight_layout()
+        self.fig.savefig(out, dpi=100)
+        plt.close(self.fig)
+
+
+def draw_paths(
+    ax: Any,
+    run: RunData,
+    rocks: list | None,
+    size: tuple[float, float] | None,
+    stimulation: bool,
+) -> None:
+    """A run's rocks, goal region, paths, (optionally) stimulation points and final positions
+    coloured by group of the sensing graph, onto ``ax``."""
     for rock in rocks or []:
         ax.fill(*np.array(rock).T, color="0.6", zorder=1)
     gx, gy, r = run.goal
@@ -47,7 +107,7 @@ def paths(
             lw=2.0 if leader else 0.8,
             zorder=3 if leader else 2,
         )
-    stim = [(p.time, p.cyborg_id) for p in run.applied if p.cyborg_id in ids]
+    stim = [(p.time, p.cyborg_id) for p in run.applied if p.cyborg_id in ids] if stimulation else []
     if stim:
         k = np.clip(np.searchsorted(run.times, [t for t, _ in stim]), 0, len(run.times) - 1)
         cols = [ids.index(i) for _, i in stim]
@@ -80,13 +140,6 @@ def paths(
         ax.set_xlim(0, size[0])
         ax.set_ylim(0, size[1])
     ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(f"{run.algorithm}: paths, stimulation points, final positions")
-    ax.legend(loc="upper left", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
 
 
 def autonomy_bars(groups: dict[str, tuple[list[float], list[float]]], out: Path) -> None:
