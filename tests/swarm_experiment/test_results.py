@@ -9,7 +9,16 @@ from pathlib import Path
 import pytest
 
 from swarm_experiment.rendering import summary_markdown, sweep_markdown
-from swarm_experiment.results import DIGEST_TITLE, DIGESTS, RESULTS, digest, render
+from swarm_experiment.results import (
+    AIMS,
+    DIGEST_TITLE,
+    DIGESTS,
+    RESULTS,
+    aims,
+    digest,
+    readme_with_aims,
+    render,
+)
 from swarm_experiment.summary import sweep_measures
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
@@ -53,6 +62,51 @@ def test_the_digest_reads_each_rows_figures_from_its_results_summary(tmp_path):
     row = next(
         line for line in table.splitlines() if line.startswith("| tgi_gather | `docs/gather`")
     )
-    assert row.split(" | ")[2:] == ["80%", "n/a", "n/a", "n/a", "76.6 +- 22", "n/a |"]
+    assert row.split(" | ")[2:] == ["80%", "n/a", "n/a", "n/a", "n/a", "76.6 +- 22", "n/a |"]
     assert table.count("not generated yet") == sum(len(d.rows) for d in DIGESTS) - 1
     assert render(tmp_path).index(DIGEST_TITLE) < render(tmp_path).index("relay cohesion rule")
+
+
+def _summary(algorithm: str, mean: dict, runs: int) -> dict:
+    """A batch summary holding one algorithm's means over ``runs`` trials."""
+    return {"algorithms": {algorithm: {"mean": mean, "std": {}, "runs": [{}] * runs}}}
+
+
+def test_the_aims_table_checks_each_aim_and_says_by_how_much(tmp_path):
+    for name, summary in {
+        "gather_arenas": _summary(
+            "tgi_gather", {"gathered_fraction": 53 / 60, "entanglements": 90.0}, 60
+        ),
+        "arenas": _summary("tgi", {"gathered_fraction": 0.3, "entanglements": 100.0}, 60),
+        "gather": {
+            "algorithms": {
+                **_summary("tgi", {"autonomy_followers": 0.70, "entanglements": 80.0}, 10)[
+                    "algorithms"
+                ],
+                **_summary("tgi_gather", {"autonomy_followers": 0.66, "entanglements": 81.5}, 10)[
+                    "algorithms"
+                ],
+            }
+        },
+    }.items():
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "summary.json").write_text(json.dumps(summary))
+    rows = aims(tmp_path).splitlines()[2:]
+    verdicts = [row.rstrip(" |").rsplit(" | ", 1)[1] for row in rows]
+    # 53 of 60 is one short of 90 %; 0.66 is within 0.05 of 0.70; 81.5 is above 80; 90 below 100
+    assert verdicts == ["no: 1 trials short", "yes", "no: 1.5 over", "yes"]
+    assert "88% (53 of 60)" in rows[0] and "30% (18 of 60)" in rows[0]
+    assert [a.result for a in AIMS] == ["gather_arenas", "gather", "gather", "gather_arenas"]
+
+
+def test_an_aim_whose_results_are_missing_says_so(tmp_path):
+    assert aims(tmp_path).count("not generated yet") == len(AIMS)
+
+
+def test_the_readme_shows_the_aims_table_generated_from_docs(tmp_path):
+    readme = (DOCS.parent / "README.md").read_text()
+    assert readme == readme_with_aims(readme, DOCS), (
+        "README.md's aims are stale: run python -m swarm_experiment.results"
+    )
+    with pytest.raises(ValueError, match="aims"):
+        readme_with_aims("# no block\n", DOCS)
