@@ -147,13 +147,11 @@ def failures_markdown(
         for k, r in enumerate(failed):
             seed = r["seed"]
             assert seed is not None  # a batch's trials have seeds; only a bag's run may not
+            share = measure(r, IN_GOAL_AREA)
             short, why = (
                 ("leader never in", "the leader never reached the goal region")
                 if r["leader_time_to_goal_s"] is None
-                else (
-                    f"{measure(r, IN_GOAL_AREA):.0%} in",
-                    f"{measure(r, IN_GOAL_AREA):.0%} of the swarm in the goal area at the end",
-                )
+                else (f"{share:.0%} in", f"{share:.0%} of the swarm in the goal area at the end")
             )
             lines.append(f"  - {r['arena']} seed {seed}: {why}")
             trial = Trial(
