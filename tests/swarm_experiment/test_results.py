@@ -67,27 +67,24 @@ def test_the_digest_reads_each_rows_figures_from_its_results_summary(tmp_path):
     assert render(tmp_path).index(DIGEST_TITLE) < render(tmp_path).index("relay cohesion rule")
 
 
-def _summary(algorithm: str, mean: dict, runs: int) -> dict:
-    """A batch summary holding one algorithm's means over ``runs`` trials."""
-    return {"algorithms": {algorithm: {"mean": mean, "std": {}, "runs": [{}] * runs}}}
+def _summary(runs: int, **means: dict) -> dict:
+    """A batch summary holding each named algorithm's means over ``runs`` trials."""
+    return {
+        "algorithms": {a: {"mean": m, "std": {}, "runs": [{}] * runs} for a, m in means.items()}
+    }
 
 
 def test_the_aims_table_checks_each_aim_and_says_by_how_much(tmp_path):
     for name, summary in {
         "gather_arenas": _summary(
-            "tgi_gather", {"gathered_fraction": 53 / 60, "entanglements": 90.0}, 60
+            60, tgi_gather={"gathered_fraction": 53 / 60, "entanglements": 90.0}
         ),
-        "arenas": _summary("tgi", {"gathered_fraction": 0.3, "entanglements": 100.0}, 60),
-        "gather": {
-            "algorithms": {
-                **_summary("tgi", {"autonomy_followers": 0.70, "entanglements": 80.0}, 10)[
-                    "algorithms"
-                ],
-                **_summary("tgi_gather", {"autonomy_followers": 0.66, "entanglements": 81.5}, 10)[
-                    "algorithms"
-                ],
-            }
-        },
+        "arenas": _summary(60, tgi={"gathered_fraction": 0.3, "entanglements": 100.0}),
+        "gather": _summary(
+            10,
+            tgi={"autonomy_followers": 0.70, "entanglements": 80.0},
+            tgi_gather={"autonomy_followers": 0.66, "entanglements": 81.5},
+        ),
     }.items():
         (tmp_path / name).mkdir()
         (tmp_path / name / "summary.json").write_text(json.dumps(summary))
@@ -103,7 +100,7 @@ def test_an_aim_whose_results_are_missing_says_so(tmp_path):
     assert aims(tmp_path).count("not generated yet") == len(AIMS)
 
 
-def test_the_readme_shows_the_aims_table_generated_from_docs(tmp_path):
+def test_the_readme_shows_the_aims_table_generated_from_docs():
     readme = (DOCS.parent / "README.md").read_text()
     assert readme == readme_with_aims(readme, DOCS), (
         "README.md's aims are stale: run python -m swarm_experiment.results"
