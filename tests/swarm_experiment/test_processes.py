@@ -32,10 +32,15 @@ def slow_graph(tmp_path: Path) -> Iterator:
     the end whatever the test found."""
     started: list[subprocess.Popen] = []
 
-    def start(delay: float) -> subprocess.Popen:
+    def start(delay: float, interrupts_ignored: bool = False) -> subprocess.Popen:
+        """The launcher; with ``interrupts_ignored`` started with SIGINT ignored, as a
+        non-interactive shell starts a job run with ``&``."""
+        argv = [sys.executable, str(SLOW_GRAPH), str(tmp_path), str(CHILDREN), str(delay)]
+        if interrupts_ignored:
+            argv = ["bash", "-c", 'trap "" INT; exec "$@"', "bash", *argv]
         with (tmp_path / "stderr").open("w") as stderr:  # the child keeps its own descriptor
             launcher = subprocess.Popen(
-                [sys.executable, str(SLOW_GRAPH), str(tmp_path), str(CHILDREN), str(delay)],
+                argv,
                 stdout=subprocess.PIPE,
                 stderr=stderr,
                 text=True,
@@ -87,3 +92,14 @@ def test_a_third_interrupt_kills_what_is_left_at_once(slow_graph, tmp_path):
     err = stderr.read_text()
     assert "killed: child0, child1, child2" in err, err
     assert not files(tmp_path, "clean")
+
+
+def test_a_launcher_started_with_interrupts_ignored_still_stops_its_nodes_on_one(
+    slow_graph, tmp_path
+):
+    launcher = slow_graph(0.2, interrupts_ignored=True)  # as `sim_run.sh &` from a script
+    launcher.send_signal(signal.SIGINT)
+    assert launcher.wait(timeout=60) == 130
+    err = (tmp_path / "stderr").read_text()
+    assert not any(alive(pid) for pid in pids(tmp_path)), err
+    assert files(tmp_path, "clean") == set(pids(tmp_path)), err  # the nodes got SIGINT too

@@ -4,7 +4,8 @@ its own session with one log file, stopped in reverse start order.
 Stopping is SIGINT to the process group (every node exits cleanly on it), then SIGKILL after a
 grace period, naming the node that needed it; one by one, so the recorder (started first)
 closes its bag last, on a quiet machine. A :class:`ProcessGraph` is a context manager: whatever
-ends the block (an error, Ctrl-C, SIGTERM through :func:`stop_on_sigterm`), no child outlives it.
+ends the block (an error, Ctrl-C, SIGTERM through :func:`stop_on_signals`), no child outlives
+it.
 
 Supervision (:meth:`ProcessGraph.supervise`): a node that exits while the graph runs is restarted
 with the same arguments, at most ``max_restarts`` times, each restart said on stderr and logged to
@@ -35,7 +36,7 @@ __all__ = [
     "NodeProcess",
     "ProcessGraph",
     "default_run_dir",
-    "stop_on_sigterm",
+    "stop_on_signals",
     "wait_until",
 ]
 
@@ -329,11 +330,15 @@ def default_run_dir(label: str) -> Path:
     )
 
 
-def stop_on_sigterm() -> None:
-    """Make SIGTERM end the program like Ctrl-C does, so every ``with ProcessGraph`` block stops its
-    nodes."""
+def stop_on_signals() -> None:
+    """Make SIGINT and SIGTERM end the program as Ctrl-C does, so every ``with ProcessGraph``
+    block stops its nodes. SIGINT gets Python's own handler back even where the program was
+    started with it ignored (a non-interactive shell starts a job run with ``&`` that way, and
+    Python then keeps it ignored): such a run could not be interrupted, and the nodes it starts
+    would inherit it ignored, where now they start with the default."""
 
     def handler(signum: int, _frame: FrameType | None) -> None:
         raise KeyboardInterrupt(f"signal {signum}")
 
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGTERM, handler)

@@ -39,7 +39,7 @@ from .graph import (
     live_view_node,
     real_graph,
 )
-from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_sigterm
+from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_signals
 from .provenance import provenance
 from .report import run_from_bag, write_report
 
@@ -111,7 +111,7 @@ def run_in_the_lab(args: argparse.Namespace, argv: list[str] | None) -> int:
             "the bridge would not track the leader (see above); start the mocap driver, or fix "
             "the mocap parameters, first"
         )
-    stop_on_sigterm()
+    stop_on_signals()
     code = EXIT_OK
     try:
         with ProcessGraph(out / "logs") as graph:

@@ -45,7 +45,7 @@ from .graph import (
     recorded_values,
     replan_graph,
 )
-from .processes import ProcessGraph, stop_on_sigterm
+from .processes import ProcessGraph, stop_on_signals
 from .report import run_from_bag, write_report
 
 __all__ = ["main", "mocap_pattern", "mocap_source", "param_file_topics"]
@@ -154,7 +154,7 @@ def replay_bag(args: argparse.Namespace) -> int:
     files = () if params_file is None else (params_file.resolve(),)
     print(f"replay: replanning {bag_path} with {algorithm} on {len(played)} topics", flush=True)
     nodes = in_namespace(replan_graph(algorithm, out / "bag", mocap, files, swarm, goal), ns)
-    stop_on_sigterm()
+    stop_on_signals()
     with ProcessGraph(out / "logs") as graph:
         graph.start_all(nodes)
         # the bridge on the mocap topics, the leader on /swarm/goal

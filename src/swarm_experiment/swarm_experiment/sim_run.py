@@ -43,7 +43,7 @@ from .graph import (
     sim_swarm,
 )
 from .metrics import IN_GOAL_AREA, measure
-from .processes import ProcessGraph, default_run_dir, stop_on_sigterm
+from .processes import ProcessGraph, default_run_dir, stop_on_signals
 from .provenance import provenance
 from .report import run_from_bag, write_report
 
@@ -144,7 +144,7 @@ def run_experiment(args: argparse.Namespace, argv: list[str] | None) -> int:
     os.environ.setdefault(
         "ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST"
     )  # a simulation stays on this machine
-    stop_on_sigterm()
+    stop_on_signals()
     if not args.quiet:
         print(
             f"sim_run: {exp.algorithm}, {exp.cyborgs} cyborgs, arena {exp.loaded_arena.name}, seed "
