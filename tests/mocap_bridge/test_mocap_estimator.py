@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from cyborg_common.arena_frame import ArenaFrame
-from cyborg_common.mocap_frame import PoseFrame
+from cyborg_common.mocap_frame import PoseBlock, PoseFrame
 from cyborg_common.swarm import SwarmDefinition
 from estimator_reference import PerBodyEstimator
-from mocap_bridge.estimator import BridgeParams, Rejection, SwarmEstimator, yaw_of
+from mocap_bridge.estimator import REASONS, BridgeParams, Rejection, SwarmEstimator, yaw_of
 
 P = BridgeParams(
     tracking_timeout=0.5,
@@ -310,20 +310,22 @@ def test_window_regression_matches_least_squares_over_a_long_wall_clock_run():
     assert len(data) > 64 and data[-1, 0] - data[0, 0] <= P.velocity_window
 
 
-def faulty_stream(seed: int, frames: int = 1500):
-    """Frames at about 100 Hz of every body and a stranger (cyborg77), with what a mocap feed
-    does wrong: markers lost for a while, NaN and zero poses, bad quaternions, poses outside the
-    arena, jumps, stale and repeated stamps, stamps from the future, a clock stepping back,
-    another frame_id, and a body named twice in a frame: (frame, receive s, frame_id)."""
+def faulty_stream(seed: int, frames: int = 1500, period: float = 0.01, faults: float = 1.0):
+    """Frames about ``period`` s apart (100 Hz) of every body and a stranger (cyborg77), with
+    what a mocap feed does wrong (``faults`` times as often): markers lost for a while, NaN and
+    zero poses, bad quaternions, poses outside the arena, jumps, stale and repeated stamps, stamps
+    from the future, a clock stepping back, another frame_id, a body named twice in a frame, and
+    a pause of the whole feed for longer than the tracking timeout: (frame, receive s,
+    frame_id)."""
     rng = np.random.default_rng(seed)
     bodies = [*SWARM.bodies, "cyborg77"]
     clock_offset, t = 0.0, 100.0
     for k in range(frames):
-        t += 0.01 + rng.uniform(-0.003, 0.003)
+        t += period * (1 + rng.uniform(-0.3, 0.3)) + (0.6 if k % 500 == 250 else 0.0)
         if k == frames // 2:
             clock_offset = -30.0  # the mocap PC restarted
         shown = [b for b in bodies if rng.random() > (0.6 if 400 < k < 500 else 0.03)]
-        if rng.random() < 0.02 and shown:
+        if rng.random() < 0.02 * faults and shown:
             shown.append(shown[0])
         n = len(shown)
         phase = t * 0.3 + np.arange(n)
@@ -333,7 +335,7 @@ def faulty_stream(seed: int, frames: int = 1500):
         yaw = phase + math.pi / 2
         orientation = np.column_stack((np.zeros(n), np.zeros(n), np.sin(yaw / 2), np.cos(yaw / 2)))
         for i in range(n):
-            fault = rng.random()
+            fault = rng.random() / faults
             if fault < 0.01:
                 position[i, rng.integers(3)] = rng.choice([math.nan, math.inf])
             elif fault < 0.02:
@@ -345,11 +347,11 @@ def faulty_stream(seed: int, frames: int = 1500):
             elif fault < 0.05:
                 position[i, :2] += 0.4
         stamp = t + clock_offset
-        if rng.random() < 0.02:
+        if rng.random() < 0.02 * faults:
             stamp -= 0.05  # a late frame
-        elif rng.random() < 0.005:
+        elif rng.random() < 0.005 * faults:
             stamp += 86400.0  # a day ahead
-        frame_id = "map" if rng.random() < 0.01 else None
+        frame_id = "map" if rng.random() < 0.01 * faults else None
         yield PoseFrame(stamp, k, tuple(shown), position, orientation), t + 0.002, frame_id
 
 
@@ -421,3 +423,97 @@ def test_poses_are_placed_in_the_arena_frame_before_they_are_checked():
     assert est.add_pose("cyborg02", 1.0, 1.0, (1.0, 0.0, 1.0), facing_mocap_x) is (
         Rejection.OUTSIDE_ARENA
     )
+
+
+ESTIMATOR_STATE = (
+    "last_stamp",
+    "last_receive",
+    "position",
+    "heading",
+    "accepted",
+    "rejected",
+    "clock_steps",
+    "_step_since",
+    "_step_stamp",
+    "_window_t",
+    "_window_x",
+    "_window_y",
+    "_receive_times",
+    "newest_receive",
+    "unknown",
+)
+
+
+def assert_identical(a: SwarmEstimator, b: SwarmEstimator) -> None:
+    for name in ESTIMATOR_STATE:
+        x, y = getattr(a, name), getattr(b, name)
+        if isinstance(x, np.ndarray):
+            assert x.shape == y.shape and np.array_equal(x, y, equal_nan=True), name
+        else:
+            assert x == y, name
+
+
+def blocks_of(stream, rng):
+    """The stream's frames in blocks of one to six over every body (present or not), one
+    frame_id each; a frame naming a body twice as a block of its own."""
+    bodies = (*SWARM.bodies, "cyborg77")
+    pending: list = []
+
+    def block():
+        frames = [frame for frame, _, _ in pending]
+        return PoseBlock.of_frames(frames, bodies), [r for _, r, _ in pending], pending[0][2]
+
+    for item in stream:
+        frame, _, frame_id = item
+        twice = len(set(frame.body_names)) < len(frame.body_names)
+        if pending and (twice or frame_id != pending[0][2] or len(pending) >= rng.integers(1, 7)):
+            yield block(), pending
+            pending = []
+        if twice:
+            yield (PoseBlock.of(frame), [item[1]], frame_id), [item]
+        else:
+            pending.append(item)
+    if pending:
+        yield block(), pending
+
+
+@pytest.mark.parametrize(
+    ("seed", "period", "faults"), [(1, 0.01, 1.0), (2, 0.01, 0.1), (3, 0.0025, 0.1)]
+)
+def test_a_block_of_frames_gives_what_its_frames_one_by_one_give_to_the_bit(seed, period, faults):
+    """Frames taken a block at a time (as the headless graph takes a simulated step's) drop the
+    same poses and leave the estimator exactly as frame by frame, through every fault, a clock
+    step, marker loss, a feed that pauses and windows that grow (400 Hz); the states published
+    after each frame of a block are the snapshots one by one would publish, but their velocities."""
+    one, many = SwarmEstimator(SWARM, P, ARENA), SwarmEstimator(SWARM, P, ARENA)
+    rng = np.random.default_rng(seed)
+    sizes = Counter()
+    for (block, receives, frame_id), frames in blocks_of(
+        faulty_stream(seed, 1500, period, faults), rng
+    ):
+        now = receives[-1] + 0.001
+        expected = []
+        for frame, receive, _ in frames:
+            expected.append(one.add_frame(frame, receive, frame_id))
+            s = one.snapshot(now)
+            expected[-1] = (expected[-1], s.stamp, s.x, s.y, s.tracked, one.seen_any)
+        codes, states = many.add_block(block, receives, frame_id, now=now)
+        sizes[len(block)] += 1
+        for f, (dropped, stamp, x, y, tracked, seen_any) in enumerate(expected):
+            names = block.body_names
+            assert dropped == [
+                (names[c], REASONS[code]) for c, code in enumerate(codes[f]) if code >= 0
+            ]
+            assert bool(states.seen_any[f]) == seen_any
+            if seen_any:
+                assert states.stamp[f] == stamp
+                assert np.array_equal(states.x[f], x) and np.array_equal(states.y[f], y)
+                assert np.array_equal(states.tracked[f], tracked)
+        assert_identical(one, many)
+        a, b = one.snapshot(now), many.snapshot(now)
+        for name in ("vx", "vy", "speed", "moving_direction"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert sizes[1] and sum(sizes.values()) < 1000  # blocks of one and of several
+    assert one.clock_steps.sum() > 0 and one._window_t.shape[1] >= 64
+    if period < 0.005:
+        assert one._window_t.shape[1] > 64  # the windows grew

@@ -54,6 +54,15 @@ def test_bench_headless():
     assert all(0 < v < 60 for v in result["wall_s"].values())
 
 
+def test_bench_estimator():
+    result = run(
+        [sys.executable, str(BENCH / "bench_estimator.py"), "--bodies", "20", "--frames", "200"]
+    )
+    ways = result["us_per_frame"]["20"]
+    assert set(ways) == {"frame", "frame_and_state", "block", "snapshot"}
+    assert all(math.isfinite(v) and v > 0 for v in ways.values())
+
+
 def test_bench_msg_layout():
     result = run(
         [sys.executable, str(BENCH / "bench_msg_layout.py"), "--sizes", "20", "--repeat", "20"]

@@ -23,6 +23,7 @@ from arena_sim.node import pose_msg
 from cyborg_common import mocap_frame, plan_round
 from cyborg_common import pulse as pulse_msg
 from cyborg_common.arena_frame import arena_frame_from_values
+from cyborg_common.mocap_frame import PoseBlock
 from cyborg_common.stamps import wire_time
 from cyborg_common.swarm_state import fill_msg, from_msg
 from cyborg_msgs.msg import MocapFrame, PlanRound, StimulusRound, SwarmState
@@ -51,10 +52,16 @@ def over_the_wire(msg):
 class MessageWiring(HeadlessGraph):
     """Every hop through its message, as between the node processes."""
 
-    def deliver_frame(self, frame):
-        shown = frame.shown(self.swarm.bodies)
-        msg = over_the_wire(mocap_frame.fill_msg(MocapFrame(), shown, "world"))
-        return mocap_frame.from_msg(msg)
+    def deliver_frames(self, frames):
+        received = [
+            mocap_frame.from_msg(
+                over_the_wire(
+                    mocap_frame.fill_msg(MocapFrame(), frame.shown(self.swarm.bodies), "world")
+                )
+            )
+            for frame in frames
+        ]
+        return PoseBlock.of_frames(received, self.swarm.bodies)
 
     def deliver_state(self, state):
         return from_msg(over_the_wire(fill_msg(SwarmState(), state)))
@@ -112,8 +119,8 @@ def test_a_pose_message_carries_what_the_bridge_reads():
 
 
 class PerBodyPoses(HeadlessGraph):
-    """The bridge fed as vrpn_mocap feeds it: one PoseStamped per visible body, besides the
-    frame message the simulated graph uses; both estimates are kept."""
+    """Beside the graph's bridge, which takes each step's frames as one block, a second one fed
+    as vrpn_mocap feeds it: one PoseStamped per visible body, and a state after each frame."""
 
     def __init__(self, *args):
         super().__init__(*args)
@@ -122,45 +129,49 @@ class PerBodyPoses(HeadlessGraph):
         self.pose_estimator = estimator_from_values(
             bridge, self.swarm, arena_frame_from_values(bridge)
         )
-        self.differences: list[float] = []
+        self.pose_states: list = []  # the second bridge's state after each frame
+        self.planned_on: list[tuple] = []  # (the graph's state planned on, the second's then)
 
-    def deliver_frame(self, frame):
-        for i in np.flatnonzero(frame.visible):
-            stamp, position, orientation = pose_of(over_the_wire(pose_msg(frame, i, "world")))
-            self.pose_estimator.add_pose(
-                self.swarm.bodies[i], stamp, wire_time(self.engine.t), position, orientation
-            )
-        return super().deliver_frame(frame)
+    def deliver_frames(self, frames):
+        now = wire_time(self.engine.t)
+        for frame in frames:
+            for i in np.flatnonzero(frame.visible):
+                stamp, position, orientation = pose_of(over_the_wire(pose_msg(frame, i, "world")))
+                self.pose_estimator.add_pose(
+                    self.swarm.bodies[i], stamp, now, position, orientation
+                )
+            if self.pose_estimator.seen_any:
+                self.pose_states.append(self.pose_estimator.snapshot(now))
+        return super().deliver_frames(frames)
 
     def deliver_state(self, state):
-        other = self.pose_estimator.snapshot(wire_time(self.engine.t))
-        assert np.array_equal(other.tracked, state.tracked)
-        self.differences.append(
-            max(
-                float(np.nanmax(np.abs(getattr(other, f) - getattr(state, f))))
-                for f in ("x", "y", "heading", "vx", "vy")
-            )
-        )
+        # the state the planners take is the newest recorded, after the frame it follows
+        self.planned_on.append((state, self.pose_states[self.record.count - 1]))
         return state
 
 
 @pytest.mark.long
-def test_per_body_poses_and_frame_messages_give_the_bridge_the_same_state():
+def test_per_body_poses_and_frame_blocks_give_the_bridge_the_same_states():
     g = PerBodyPoses(graph("tgi"), "tgi", 3)
     g.run(20.0, stop_when_arrived=False)
-    assert len(g.differences) > 1900  # a state per 100 Hz frame
-    assert max(g.differences) == 0.0
+    run = g.run_data()
+    assert len(run.times) == len(g.pose_states) > 1900  # a state per 100 Hz frame
+    for column, field in (("times", "stamp"), ("x", "x"), ("y", "y"), ("tracked", "tracked")):
+        assert np.array_equal(getattr(run, column), [getattr(s, field) for s in g.pose_states])
+    assert len(g.planned_on) == 200  # 20 s at the 10 Hz control rate
+    for state, other in g.planned_on:
+        for field in ("stamp", "tracked", "x", "y", "heading", "vx", "vy", "moving_direction"):
+            assert np.array_equal(getattr(state, field), getattr(other, field)), field
 
 
 class ArrivedOnRecord(HeadlessGraph):
-    """The published states put the whole swarm on the goal point from 5 s on, while the insects
+    """The recorded states put the whole swarm on the goal point from 5 s on, while the insects
     themselves are still at the start."""
 
-    def deliver_state(self, state):
-        if state.stamp < 5.0:
-            return state
+    def deliver_states(self, states):
         gx, gy, _ = self.goal
-        return replace(state, x=np.full_like(state.x, gx), y=np.full_like(state.y, gy))
+        late = states.stamp[:, None] >= 5.0
+        return states._replace(x=np.where(late, gx, states.x), y=np.where(late, gy, states.y))
 
 
 def test_a_trial_stops_when_its_recorded_state_has_arrived_whatever_the_truth():

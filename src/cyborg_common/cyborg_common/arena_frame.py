@@ -99,14 +99,20 @@ class ArenaFrame:
     def from_mocap(
         self, position: np.ndarray, orientation: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Poses in the mocap's coordinates ((k, 3) m; (k, 4) quaternions x, y, z, w) in the
+        """Poses in the mocap's coordinates ((..., 3) m; (..., 4) quaternions x, y, z, w) in the
         arena frame. A body's own axes are taken as the mocap system defines them on creation,
         aligned with its world axes: levelling a Y-up system levels the body's axes too (a body
         at rest on the floor has an upright orientation in the arena either way), and the turn
-        about up turns its heading."""
+        about up turns its heading. Element by element (no matrix product, whose rounding may
+        depend on the array's shape), so a pose maps the same alone or among many."""
         if self.identity:
             return position, orientation
-        arena = (position - np.asarray(self.origin)) @ self._rotation.T
+        d = position - np.asarray(self.origin)
+        r = self._rotation
+        arena = np.stack(
+            [d[..., 0] * r[i, 0] + d[..., 1] * r[i, 1] + d[..., 2] * r[i, 2] for i in range(3)],
+            axis=-1,
+        )
         unlevel = self._level * np.array([-1.0, -1.0, -1.0, 1.0])
         levelled = _quaternion_product(_quaternion_product(self._level, orientation), unlevel)
         return arena, _quaternion_product(self._turn, levelled)

@@ -15,7 +15,7 @@ import numpy as np
 from .stamps import seconds, to_parts
 from .swarm_state import as_array
 
-__all__ = ["MocapLayout", "PoseFrame", "fill_msg", "from_msg"]
+__all__ = ["MocapLayout", "PoseBlock", "PoseFrame", "fill_msg", "from_msg"]
 
 
 class MocapLayout(str, Enum):
@@ -37,6 +37,66 @@ class PoseFrame:
 
     def __len__(self) -> int:
         return len(self.body_names)
+
+
+@dataclass(frozen=True)
+class PoseBlock:
+    """Frames of a multi-body mocap one after another, over one list of bodies: what the bridge
+    takes in one call (a simulated step's frames, or a single frame). A body a frame does not show
+    is absent from it (``present`` false); its pose there is not read."""
+
+    stamps: np.ndarray  # (k,) s, each frame's capture time
+    body_names: tuple[str, ...]  # (b,)
+    position: np.ndarray  # (k, b, 3) m
+    orientation: np.ndarray  # (k, b, 4) quaternion x, y, z, w
+    present: np.ndarray  # (k, b) bool
+
+    def __len__(self) -> int:
+        return len(self.stamps)
+
+    def part(self, start: int, stop: int | None = None) -> "PoseBlock":
+        """Its frames ``start`` to ``stop`` (the last, by default)."""
+        frames = slice(start, stop)
+        return PoseBlock(
+            self.stamps[frames],
+            self.body_names,
+            self.position[frames],
+            self.orientation[frames],
+            self.present[frames],
+        )
+
+    @classmethod
+    def of(cls, frame: PoseFrame) -> "PoseBlock":
+        """A block of the one frame, every body it names present."""
+        return cls(
+            np.array([frame.stamp], dtype=np.float64),
+            frame.body_names,
+            np.asarray(frame.position, dtype=np.float64).reshape(1, -1, 3),
+            np.asarray(frame.orientation, dtype=np.float64).reshape(1, -1, 4),
+            np.ones((1, len(frame)), dtype=bool),
+        )
+
+    @classmethod
+    def of_frames(cls, frames: "list[PoseFrame]", bodies: tuple[str, ...]) -> "PoseBlock":
+        """The frames over ``bodies`` (each frame naming some of them, once each)."""
+        column = {name: c for c, name in enumerate(bodies)}
+        k, b = len(frames), len(bodies)
+        position, orientation = np.zeros((k, b, 3)), np.zeros((k, b, 4))
+        present = np.zeros((k, b), dtype=bool)
+        for f, frame in enumerate(frames):
+            cols = [column[name] for name in frame.body_names]
+            position[f, cols], orientation[f, cols], present[f, cols] = (
+                frame.position,
+                frame.orientation,
+                True,
+            )
+        return cls(
+            np.array([f.stamp for f in frames], dtype=np.float64),
+            bodies,
+            position,
+            orientation,
+            present,
+        )
 
 
 def fill_msg(msg, frame: PoseFrame, frame_id: str):

@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from enum import Enum
 from typing import NamedTuple
@@ -45,7 +45,7 @@ import numpy as np
 
 from cyborg_common.arena_frame import ArenaFrame
 from cyborg_common.config import Defaults
-from cyborg_common.mocap_frame import PoseFrame
+from cyborg_common.mocap_frame import PoseBlock, PoseFrame
 from cyborg_common.parameter import (
     NON_NEGATIVE,
     POSITIVE,
@@ -118,6 +118,7 @@ def yaw_of(qx, qy, qz, qw):
 
 REASONS = tuple(Rejection)
 _ACCEPTED = -1  # the code of a kept pose; a dropped one's is its index in REASONS
+_ABSENT = -2  # the code of a body a frame of a block does not show
 _CODE = {reason: code for code, reason in enumerate(REASONS)}
 _INITIAL_WINDOW = 64  # samples a body's window holds before it grows (0.5 s at 100 Hz is 50)
 _NAME_LISTS_KEPT = 256  # lists of body names whose rows are kept (a frame's, see _rows_of)
@@ -131,6 +132,130 @@ class BodyStats(NamedTuple):
     clock_steps: int  # times re-acquired on a mocap clock that stepped back
     last_stamp: float  # s, mocap clock, of the last valid pose (-inf before one)
     last_receive: float  # s, bridge clock, when it was received (-inf before one)
+
+
+class FrameStates(NamedTuple):
+    """The states the bridge publishes after each frame of a block, in the columns a recorder
+    keeps of them (a snapshot's velocities, a regression each, are left to :meth:`snapshot`)."""
+
+    stamp: np.ndarray  # (k,) s, bridge clock: the receive time of the newest kept pose
+    x: np.ndarray  # (k, n) m
+    y: np.ndarray  # (k, n) m
+    tracked: np.ndarray  # (k, n) bool, at the time the block was taken
+    seen_any: np.ndarray  # (k,) bool: some body had a valid pose by then (there is a state)
+
+
+class _Before(NamedTuple):
+    """The estimator's columns a block's states start from."""
+
+    position: np.ndarray  # (n, 2) m, each body's last valid position
+    last_receive: np.ndarray  # (n,) s, bridge clock
+    seen: np.ndarray  # (n,) bool: a valid pose so far
+    newest_receive: float  # s, bridge clock
+
+
+@dataclass(frozen=True)
+class _Poses:
+    """A block's poses as the checks read them: as received and in the arena frame."""
+
+    stamp: np.ndarray  # (k,) s, mocap clock
+    receive: np.ndarray  # (k,) s, bridge clock
+    raw_position: np.ndarray  # (k, b, 3) m, the mocap's coordinates
+    raw_orientation: np.ndarray  # (k, b, 4)
+    position: np.ndarray  # (k, b, 3) m, arena frame
+    orientation: np.ndarray  # (k, b, 4)
+    present: np.ndarray  # (k, b) bool
+
+    @property
+    def x(self) -> np.ndarray:
+        """(k, b) m, arena frame."""
+        return self.position[..., 0]
+
+    @property
+    def y(self) -> np.ndarray:
+        """(k, b) m, arena frame."""
+        return self.position[..., 1]
+
+    def piece(self, f0: int, f1: int, cols: np.ndarray) -> "_Poses":
+        """Frames f0 to f1 of the columns ``cols``."""
+        return _Poses(
+            self.stamp[f0:f1],
+            self.receive[f0:f1],
+            self.raw_position[f0:f1, cols],
+            self.raw_orientation[f0:f1, cols],
+            self.position[f0:f1, cols],
+            self.orientation[f0:f1, cols],
+            self.present[f0:f1, cols],
+        )
+
+
+def _previous(mask: np.ndarray) -> np.ndarray:
+    """(k, c) the frame of each column's previous true entry before each frame, -1 for none."""
+    if len(mask) == 1:
+        return np.full(mask.shape, -1)
+    latest = np.maximum.accumulate(np.where(mask, np.arange(len(mask))[:, None], -1), axis=0)
+    previous = np.empty_like(latest)
+    previous[0] = -1
+    previous[1:] = latest[:-1]
+    return previous
+
+
+def _preceding(previous: np.ndarray, own: np.ndarray, in_piece: np.ndarray) -> np.ndarray:
+    """(k, c) each pose's predecessor's value: of the pose frame ``previous`` of its column
+    (``in_piece``, (k,) per frame or (k, c)), or for none the body's own (``own``, (c,))."""
+    if len(previous) == 1:
+        return own[None, :]
+    at = np.maximum(previous, 0)
+    values = in_piece[at] if in_piece.ndim == 1 else np.take_along_axis(in_piece, at, axis=0)
+    return np.where(previous >= 0, values, own)
+
+
+def _grown(a: np.ndarray, fill: float) -> np.ndarray:
+    """``a`` with as many columns again, filled with ``fill``."""
+    return np.hstack((a, np.full(a.shape, fill)))
+
+
+def _insertion_slots(
+    times: np.ndarray,
+    keep: np.ndarray,
+    new: np.ndarray,
+    in_use: Callable[[np.ndarray, np.ndarray], np.ndarray],
+) -> tuple[np.ndarray, int, bool]:
+    """Where the samples ``keep`` marks ((k, c): frame f's sample of column c, at time new[f])
+    go, inserted one after another into rows of sample times ``times`` (c, slots), each into
+    its row's oldest slot (np.argmin: the first of equal ones): the (m, c) slots of the first
+    m frames, m, and whether the first frame finds a slot still ``in_use`` (old, new) -> bool, so
+    that the rows must grow first (then m is 1 and its slots are to be found again).
+
+    One by one, the j-th sample of a row takes the row's j-th oldest slot (the argmin once the
+    j - 1 before it are marked taken), as long as every new time exceeds the old times of the
+    slots to be taken (kept poses are newer than the row's samples, unless a mocap clock stepped
+    back and left newer ones in it): where that is not certain, m is 1. At most as many frames as
+    a row has slots."""
+    k, c = keep.shape
+    cols = np.arange(c)
+    rounds = int(keep.sum(axis=0).max()) if k > 1 else 1
+    marked = times.copy() if rounds > 1 else times
+    order = np.empty((max(rounds, 1), c), dtype=np.intp)  # (j, c): each row's j-th oldest slot
+    for j in range(len(order)):
+        order[j] = np.argmin(marked, axis=1)
+        if j + 1 < rounds:
+            marked[cols, order[j]] = math.inf
+    rank = np.maximum(np.cumsum(keep, axis=0) - 1, 0) if k > 1 else np.zeros((1, c), np.intp)
+    slots = order[rank, cols]
+    old = times[cols, slots]
+    full = (keep & in_use(old, new[:, None])).any(axis=1)
+    m = int(np.argmax(full)) if full.any() else k
+    if m == 0:
+        return slots[:1], 1, True
+    count = keep[:m].sum(axis=0)
+    several = count >= 2
+    if several.any():
+        least_new = np.where(keep[:m], new[:m, None], math.inf).min(axis=0)
+        last_old = times[cols, order[np.maximum(count - 1, 0), cols]]
+        if not (least_new[several] > last_old[several]).all():
+            m = 1
+    return slots[:m], m, False
 
 
 class SwarmEstimator:
@@ -174,7 +299,7 @@ class SwarmEstimator:
         # s, bridge clock: each body's receive times of valid poses, its oldest overwritten first
         # once more than a second old (the frame rate's window)
         self._receive_times = np.full((n, _INITIAL_WINDOW), -math.inf)
-        self._frame_rows: dict[tuple[str, ...], tuple[np.ndarray, list[np.ndarray]]] = {}
+        self._frame_rows: dict[tuple[str, ...], tuple[np.ndarray, bool]] = {}
         self.unknown: Counter[str] = Counter()
         self.newest_receive = 0.0  # s, bridge time of the newest accepted pose
 
@@ -190,18 +315,14 @@ class SwarmEstimator:
         """Check one pose (stamp s on the mocap's clock, received at ``receive_time`` s on the
         bridge's; position x, y, z in m; quaternion x, y, z, w; ``frame_id`` of its header, None
         when handed over in memory) and keep it when valid; returns why it was dropped, or None."""
-        row = self._row.get(body)
-        if row is None:
-            self.unknown[body] += 1
-            return Rejection.UNKNOWN_BODY
-        code = self._add(
-            np.array([row]),
+        block = PoseBlock(
             np.array([stamp], dtype=np.float64),
-            receive_time,
-            np.array([position], dtype=np.float64),
-            np.array([orientation], dtype=np.float64),
-            frame_id,
-        )[0]
+            (body,),
+            np.array([[position]], dtype=np.float64),
+            np.array([[orientation]], dtype=np.float64),
+            np.ones((1, 1), dtype=bool),
+        )
+        code = int(self.add_block(block, (receive_time,), frame_id)[0][0, 0])
         return None if code == _ACCEPTED else REASONS[code]
 
     def add_frame(
@@ -209,95 +330,153 @@ class SwarmEstimator:
     ) -> list[tuple[str, Rejection]]:
         """Every body of one multi-body frame, checked and kept together as :meth:`add_pose`
         would take them one by one; the (body, reason) of each dropped pose, in frame order."""
-        rows, groups = self._rows_of(frame.body_names)
-        codes = np.full(len(rows), _CODE[Rejection.UNKNOWN_BODY])
-        for body in np.asarray(frame.body_names, dtype=object)[rows < 0]:
-            self.unknown[body] += 1
-        for group in groups:
-            codes[group] = self._add(
-                rows[group],
-                np.full(len(group), frame.stamp, dtype=np.float64),
-                receive_time,
-                frame.position[group],
-                frame.orientation[group],
-                frame_id,
-            )
+        codes, _ = self.add_block(PoseBlock.of(frame), (receive_time,), frame_id)
         return [
             (body, REASONS[code])
-            for body, code in zip(frame.body_names, codes.tolist())
+            for body, code in zip(frame.body_names, codes[0].tolist())
             if code != _ACCEPTED
         ]
 
-    def _rows_of(self, names: tuple[str, ...]) -> tuple[np.ndarray, list[np.ndarray]]:
-        """Each named body's row (-1 for one the swarm does not define) and the groups of frame
-        positions taken together: all known ones, or one by one when a body is named twice (its
-        poses one after another, as they would arrive). Kept per list of names, since a mocap
-        system names the same bodies frame after frame."""
+    def add_block(
+        self,
+        block: PoseBlock,
+        receive_times: float | Sequence[float] | np.ndarray,
+        frame_id: str | None = None,
+        now: float | None = None,
+    ) -> tuple[np.ndarray, FrameStates | None]:
+        """The frames of ``block``, received at ``receive_times`` (s, bridge clock, one per frame,
+        or one for all),
+        each checked and kept exactly as :meth:`add_frame` would take them one after another
+        (the same codes, the same state, to the bit); the (k, b) code of each pose (its
+        rejection's index in REASONS, -1 kept, -2 absent) and, with ``now`` (s, bridge clock),
+        the state published after each frame at that time.
+
+        Frames are taken together while doing so provably changes nothing: up to a frame with a
+        dropped pose, a body re-acquired after its first pose of the block, or a window that
+        must grow; that frame is then taken alone."""
+        k, b = block.present.shape
+        receive = np.broadcast_to(np.asarray(receive_times, dtype=np.float64), (k,))
+        rows, unique = self._rows_of(block.body_names)
+        present = block.present
+        codes = np.where(present, _CODE[Rejection.UNKNOWN_BODY], _ABSENT)
+        for c in np.flatnonzero(rows < 0).tolist():
+            if shown := int(np.count_nonzero(present[:, c])):
+                self.unknown[block.body_names[c]] += shown
+        before = None  # what the states after each frame start from
+        if now is not None:
+            before = _Before(
+                self.position.copy(),
+                self.last_receive.copy(),
+                self.accepted > 0,
+                self.newest_receive,
+            )
+        with np.errstate(all="ignore"):  # where mocap enters: into the arena frame, once
+            position, orientation = self.arena.from_mocap(block.position, block.orientation)
+        poses = _Poses(
+            block.stamps, receive, block.position, block.orientation, position, orientation, present
+        )
+        known = np.flatnonzero(rows >= 0)
+        if unique:
+            self._take(rows, known, 0, k, poses, frame_id, codes)
+        else:  # a body named twice in a frame: its poses one after another, as they would arrive
+            for f in range(k):
+                for c in known[present[f, known]].tolist():
+                    self._take(rows, np.array([c]), f, f + 1, poses, frame_id, codes)
+        if now is None or before is None:
+            return codes, None
+        return codes, self._states(rows, unique, codes == _ACCEPTED, poses, before, now)
+
+    def _rows_of(self, names: tuple[str, ...]) -> tuple[np.ndarray, bool]:
+        """Each named body's row (-1 for one the swarm does not define), and whether no body is
+        named twice. Kept per list of names, since a mocap system names the same bodies frame
+        after frame."""
         known = self._frame_rows.get(names)
         if known is not None:
             return known
         rows = np.array([self._row.get(b, -1) for b in names], dtype=np.intp)
-        take = np.flatnonzero(rows >= 0)
-        if len(np.unique(rows[take])) == len(take):
-            groups = [take] if len(take) else []
-        else:
-            groups = [take[k : k + 1] for k in range(len(take))]
+        taken = rows[rows >= 0]
         if len(self._frame_rows) >= _NAME_LISTS_KEPT:  # bodies flickering in and out of view
             self._frame_rows.clear()
-        self._frame_rows[names] = rows, groups
-        return rows, groups
+        self._frame_rows[names] = rows, len(np.unique(taken)) == len(taken)
+        return self._frame_rows[names]
 
-    def _add(
+    def _take(
         self,
         rows: np.ndarray,
-        stamp: np.ndarray,
-        receive_time: float,
-        position: np.ndarray,
-        orientation: np.ndarray,
+        cols: np.ndarray,
+        f0: int,
+        f1: int,
+        poses: _Poses,
         frame_id: str | None,
-    ) -> np.ndarray:
-        """Check poses of distinct bodies (``rows``; (k,) s, (k, 3) m, (k, 4)) and keep the valid
-        ones; each pose's code: _ACCEPTED or its rejection's index."""
+        codes: np.ndarray,
+    ) -> None:
+        """Frames f0 to f1 of the block's columns ``cols`` (distinct bodies), as many at once as
+        give what one by one would; each pose's code into ``codes``."""
+        r = rows[cols]
+        f = f0
+        while f < f1:
+            piece = poses.piece(f, min(f1, f + _INITIAL_WINDOW), cols)
+            code = self._check(r, piece, frame_id)
+            dropped = piece.present & (code != _ACCEPTED)
+            clean = f1 - f if not dropped.any() else int(np.argmax(dropped.any(axis=1)))
+            if clean == 0:  # a frame with dropped poses, alone: its predecessors were all kept
+                self._confirm_clock_steps(r, piece.stamp[0], piece.receive[0], code[0])
+                dropped = piece.present[0] & (code[0] != _ACCEPTED)
+                np.add.at(self.rejected, (r[dropped], code[0, dropped]), 1)
+                keep = (piece.present[0] & (code[0] == _ACCEPTED))[None, :]
+                taken = self._keep(r, keep, piece)
+            else:
+                taken = self._keep(r, piece.present[:clean], piece)
+            codes[f : f + taken, cols] = code[:taken]
+            f += taken
+
+    def _check(self, rows: np.ndarray, piece: _Poses, frame_id: str | None) -> np.ndarray:
+        """The (k, c) code of each pose of ``piece`` (frames one after another, one body per
+        column), _ACCEPTED or its rejection's index, each checked against the body's previous
+        pose in the piece, or else its last kept one: exact up to and including the first frame
+        with a dropped pose (after it, a predecessor may be one that was dropped)."""
         p = self.params
-        code = np.full(len(rows), _ACCEPTED)
+        present = piece.present
+        code = np.full(present.shape, _ACCEPTED)
 
         def drop(mask: np.ndarray, reason: Rejection) -> None:
             code[(code == _ACCEPTED) & mask] = _CODE[reason]  # the first failed check names it
 
         if frame_id is not None and frame_id != self.frame_id:
             code[:] = _CODE[Rejection.WRONG_FRAME]
+        stamp, receive = piece.stamp[:, None], piece.receive[:, None]
+        x, y = piece.x, piece.y
         with np.errstate(all="ignore"):  # NaN and inf are dropped here, not warned about
             drop(
                 ~(
                     np.isfinite(stamp)
-                    & np.isfinite(position).all(axis=1)
-                    & np.isfinite(orientation).all(axis=1)
+                    & np.isfinite(piece.raw_position).all(axis=2)
+                    & np.isfinite(piece.raw_orientation).all(axis=2)
                 ),
                 Rejection.NON_FINITE,
             )
-            drop((position == 0.0).all(axis=1), Rejection.ZERO_POSE)
-            norm = np.sqrt(np.sum(orientation * orientation, axis=1))
+            drop((piece.raw_position == 0.0).all(axis=2), Rejection.ZERO_POSE)
+            norm = np.sqrt(np.sum(piece.raw_orientation * piece.raw_orientation, axis=2))
             drop(np.abs(norm - 1.0) > p.quaternion_tolerance, Rejection.BAD_QUATERNION)
-            # where mocap enters: into the arena frame, once
-            position, orientation = self.arena.from_mocap(position, orientation)
-            x, y = position[:, 0], position[:, 1]
             drop(~self.arena.contains(x, y, p.arena_margin), Rejection.OUTSIDE_ARENA)
-            drop(stamp - receive_time > p.max_stamp_lead, Rejection.FUTURE_STAMP)
-            drop(stamp <= self.last_stamp[rows], Rejection.STAMP_NOT_NEWER)
-            tracked = receive_time - self.last_receive[rows] <= p.tracking_timeout
-            allowed = p.max_speed * (stamp - self.last_stamp[rows]) + p.jump_tolerance
-            moved = np.hypot(x - self.position[rows, 0], y - self.position[rows, 1])
-            drop(tracked & (self.accepted[rows] > 0) & (moved > allowed), Rejection.JUMP)
-        self._confirm_clock_steps(rows, stamp, receive_time, code)
-        dropped = code != _ACCEPTED
-        np.add.at(self.rejected, (rows[dropped], code[dropped]), 1)
-        self._keep(
-            rows[~dropped], stamp[~dropped], receive_time, position[~dropped], orientation[~dropped]
-        )
+            drop(stamp - receive > p.max_stamp_lead, Rejection.FUTURE_STAMP)
+            previous = _previous(present)
+            last_stamp = _preceding(previous, self.last_stamp[rows], piece.stamp)
+            drop(stamp <= last_stamp, Rejection.STAMP_NOT_NEWER)
+            last_receive = _preceding(previous, self.last_receive[rows], piece.receive)
+            tracked = receive - last_receive <= p.tracking_timeout
+            allowed = p.max_speed * (stamp - last_stamp) + p.jump_tolerance
+            moved = np.hypot(
+                x - _preceding(previous, self.position[rows, 0], x),
+                y - _preceding(previous, self.position[rows, 1], y),
+            )
+            seen = (previous >= 0) | (self.accepted[rows] > 0)
+            drop(tracked & seen & (moved > allowed), Rejection.JUMP)
+        code[~present] = _ABSENT
         return code
 
     def _confirm_clock_steps(
-        self, rows: np.ndarray, stamp: np.ndarray, receive_time: float, code: np.ndarray
+        self, rows: np.ndarray, stamp: float, receive_time: float, code: np.ndarray
     ) -> None:
         """A not-newer stamp that extends a run of rising stamps (a repeated old frame does not)
         lasting ``clock_step_confirmation`` s: the mocap clock stepped back, and the body is
@@ -305,10 +484,10 @@ class SwarmEstimator:
         old = np.flatnonzero(code == _CODE[Rejection.STAMP_NOT_NEWER])
         if len(old) == 0:
             return
-        r, t = rows[old], stamp[old]
-        starts = np.isnan(self._step_since[r]) | (t <= self._step_stamp[r])
+        r = rows[old]
+        starts = np.isnan(self._step_since[r]) | (stamp <= self._step_stamp[r])
         self._step_since[r[starts]] = receive_time
-        self._step_stamp[r] = t
+        self._step_stamp[r] = stamp
         stepped = ~starts & (
             receive_time - self._step_since[r] >= self.params.clock_step_confirmation
         )
@@ -317,47 +496,97 @@ class SwarmEstimator:
         self.clock_steps[r] += 1
         code[old[stepped]] = _ACCEPTED  # every other check had passed, and no jump is checked
 
-    def _keep(
-        self,
-        rows: np.ndarray,
-        stamp: np.ndarray,
-        receive_time: float,
-        position: np.ndarray,
-        orientation: np.ndarray,
-    ) -> None:
-        if len(rows) == 0:
-            return
+    def _keep(self, rows: np.ndarray, keep: np.ndarray, piece: _Poses) -> int:
+        """Keep the poses ``keep`` marks ((k, c), of frames one after another, one body per
+        column) as one by one would; returns how many leading frames were kept: all, or up to
+        the first where doing so at once could differ (a body re-acquired after its first pose
+        here, a window that must grow, a slot order not provably argmin's). At least one."""
         p = self.params
-        self._step_since[rows] = self._step_stamp[rows] = math.nan
+        k = len(keep)
+        previous = _previous(keep)
+        prior = _preceding(previous, self.last_receive[rows], piece.receive)
+        reacquired = keep & (piece.receive[:k, None] - prior > p.tracking_timeout)
+        late = (reacquired & (previous >= 0)).any(axis=1)
+        if k > 1 and late.any():
+            k = int(np.argmax(late))  # >= 1: a late re-acquisition has an earlier pose here
         # re-acquired: old samples would fake a velocity
-        self._window_t[
-            rows[receive_time - self.last_receive[rows] > p.tracking_timeout]
-        ] = -math.inf
-        slot = np.argmin(self._window_t[rows], axis=1)  # an empty slot, or the oldest sample
-        if (self._window_t[rows, slot] >= stamp - p.velocity_window).any():
+        self._window_t[rows[reacquired[:k].any(axis=0)]] = -math.inf
+        stamp, receive = piece.stamp[:k], piece.receive[:k]
+        window, k_window, grow_window = _insertion_slots(
+            self._window_t[rows], keep[:k], stamp, lambda old, new: old >= new - p.velocity_window
+        )
+        ring, k_ring, grow_ring = _insertion_slots(
+            self._receive_times[rows], keep[:k], receive, lambda old, new: old > new - 1.0
+        )
+        k = min(k_window, k_ring)
+        if grow_window:
             self._grow_windows()
-            slot = np.argmin(self._window_t[rows], axis=1)
-        self._window_t[rows, slot] = stamp
-        self._window_x[rows, slot] = position[:, 0]
-        self._window_y[rows, slot] = position[:, 1]
-        self.position[rows] = position[:, :2]
-        self.heading[rows] = yaw_of(*orientation.T)
-        self.last_stamp[rows] = stamp
-        self.last_receive[rows] = receive_time
-        self.accepted[rows] += 1
-        slot = np.argmin(self._receive_times[rows], axis=1)
-        if (self._receive_times[rows, slot] > receive_time - 1.0).any():
-            n, size = self._receive_times.shape
-            self._receive_times = np.hstack((self._receive_times, np.full((n, size), -math.inf)))
-            slot = np.argmin(self._receive_times[rows], axis=1)
-        self._receive_times[rows, slot] = receive_time
-        self.newest_receive = max(self.newest_receive, receive_time)
+            window = np.argmin(self._window_t[rows], axis=1)[None, :]
+        if grow_ring:
+            self._receive_times = _grown(self._receive_times, -math.inf)
+            ring = np.argmin(self._receive_times[rows], axis=1)[None, :]
+        keep = keep[:k]
+        f, c = np.nonzero(keep)
+        if len(f) == 0:
+            return k
+        r = rows[c]
+        self._window_t[r, window[f, c]] = stamp[f]
+        self._window_x[r, window[f, c]] = piece.x[f, c]
+        self._window_y[r, window[f, c]] = piece.y[f, c]
+        self._receive_times[r, ring[f, c]] = receive[f]
+        cols = np.flatnonzero(keep.any(axis=0))
+        last = k - 1 - np.argmax(keep[::-1, cols], axis=0)  # each body's last pose kept here
+        r = rows[cols]
+        self._step_since[r] = self._step_stamp[r] = math.nan
+        self.position[r, 0] = piece.x[last, cols]
+        self.position[r, 1] = piece.y[last, cols]
+        self.heading[r] = yaw_of(*piece.orientation[last, cols].T)
+        self.last_stamp[r] = stamp[last]
+        self.last_receive[r] = receive[last]
+        self.accepted[rows] += keep.sum(axis=0)
+        self.newest_receive = max(self.newest_receive, float(receive[f].max()))
+        return k
 
     def _grow_windows(self) -> None:
-        n, size = self._window_t.shape
-        self._window_t = np.hstack((self._window_t, np.full((n, size), -math.inf)))
-        self._window_x = np.hstack((self._window_x, np.zeros((n, size))))
-        self._window_y = np.hstack((self._window_y, np.zeros((n, size))))
+        self._window_t = _grown(self._window_t, -math.inf)
+        self._window_x = _grown(self._window_x, 0.0)
+        self._window_y = _grown(self._window_y, 0.0)
+
+    def _states(
+        self,
+        rows: np.ndarray,
+        unique: bool,
+        kept: np.ndarray,
+        poses: _Poses,
+        before: _Before,
+        now: float,
+    ) -> FrameStates:
+        """The state after each frame of a block whose poses ``kept`` marks (k, b), from the
+        estimator ``before`` it and each body's latest kept pose: what :meth:`snapshot` would
+        publish after each frame, but its velocities."""
+        k, b = kept.shape
+        position, last_receive, seen, newest_before = before
+        latest = np.full((k, self.swarm.size), -1)  # each body's latest kept pose: f * b + column
+        key = np.where(kept, np.arange(k)[:, None] * b + np.arange(b), -1)
+        known = np.flatnonzero(rows >= 0)
+        if unique:
+            latest[:, rows[known]] = key[:, known]
+        else:  # a body named twice: its later pose
+            for c in known.tolist():
+                np.maximum(latest[:, rows[c]], key[:, c], out=latest[:, rows[c]])
+        latest = np.maximum.accumulate(latest, axis=0)
+        has = latest >= 0
+        f, c = np.divmod(np.maximum(latest, 0), b)
+        receive = np.where(has, poses.receive[f], last_receive)
+        seen = has | seen
+        stamp = np.maximum.accumulate(np.where(kept.any(axis=1), poses.receive, newest_before))
+        return FrameStates(
+            np.maximum(stamp, newest_before),
+            np.where(has, poses.x[f, c], position[:, 0]),
+            np.where(has, poses.y[f, c], position[:, 1]),
+            seen & (now - receive <= self.params.tracking_timeout),
+            np.asarray(seen.any(axis=1)),
+        )
 
     def stats(self, body: str) -> BodyStats | None:
         """A body's counters; None for a body the swarm does not define."""

@@ -15,6 +15,14 @@ callbacks run:
    the same wire protocol to the same base station; its tick keeps the link (acks, heartbeat,
    watchdogs) at ``tick_rate``.
 
+A step's frames all reach the bridge at the step's time, so the planners take at most one of the
+states published on them: the first stamped with that time, when a round is due then (the states
+before it are stamped no newer than one they were offered already, the ones after it with the
+same time). The bridge takes the frames up to that one and the rest each as one block
+(:meth:`SwarmEstimator.add_block`: the same states, to the bit, as frame by frame), and only the
+state the planners take is a full snapshot with velocities; of the others the recorder keeps
+what it keeps of every state (stamp, positions, tracked).
+
 With onboard sensing (an onboard_localiser in the list) the world's IMU samples and ranging
 rounds go to the localiser as they fall, and the control chain runs on the localiser's state at
 its ``publish_rate`` instead of the bridge's, which is still recorded (the ground truth of the
@@ -28,7 +36,7 @@ hold them: /swarm/state, /radio/applied (what the driver sent), /arena/events.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -39,13 +47,13 @@ from arena_sim.world import WorldStep, build_world, step_world
 from backpack_radio.driver import driver_from_values
 from cyborg_common.arena_frame import arena_frame_from_values
 from cyborg_common.contract import Role
-from cyborg_common.mocap_frame import PoseFrame
+from cyborg_common.mocap_frame import PoseBlock
 from cyborg_common.plan_round import PlanRound
 from cyborg_common.pulse import Pulse
 from cyborg_common.stamps import wire_time
 from cyborg_common.swarm import swarm_from_values
 from cyborg_common.swarm_state import SwarmArrays
-from mocap_bridge.estimator import estimator_from_values
+from mocap_bridge.estimator import FrameStates, estimator_from_values
 from onboard_localiser.localiser import localiser_from_values
 from stim_tracker.tracker import plan_inputs, tracker_from_values
 from tgi_planner.factory import (
@@ -133,24 +141,41 @@ class Timer:
         return True
 
 
+def states_of(s: SwarmArrays) -> FrameStates:
+    """One published state, in the columns the recorder keeps."""
+    return FrameStates(
+        np.array([s.stamp]),
+        s.x[None].copy(),
+        s.y[None].copy(),
+        s.tracked[None].copy(),
+        np.ones(1, bool),
+    )
+
+
 @dataclass
 class Recording:
-    """What a recorder would keep of a headless run."""
+    """What a recorder would keep of a headless run. /swarm/state in blocks of states."""
 
-    times: list[float] = field(default_factory=list)
-    x: list[np.ndarray] = field(default_factory=list)
-    y: list[np.ndarray] = field(default_factory=list)
-    tracked: list[np.ndarray] = field(default_factory=list)
+    states: list[FrameStates] = field(default_factory=list)
+    count: int = 0  # states recorded
     applied: list[AppliedPulse] = field(default_factory=list)
     events: list[RecordedEvent] = field(default_factory=list)
     pulses: list[tuple[float, Pulse]] = field(default_factory=list)  # the tracker's /swarm/stimulus
     estimates: list[OnboardEstimate] = field(default_factory=list)  # onboard/state
 
-    def state(self, s: SwarmArrays) -> None:
-        self.times.append(s.stamp)
-        self.x.append(s.x.copy())
-        self.y.append(s.y.copy())
-        self.tracked.append(s.tracked.copy())
+    def add(self, states: FrameStates) -> None:
+        """The states published, of those after each frame of a block (seen_any: there is one)."""
+        if not states.seen_any.all():
+            states = FrameStates(*(column[states.seen_any] for column in states))
+        if len(states.stamp):
+            self.states.append(states)
+            self.count += len(states.stamp)
+
+    def column(self, name: str, n: int) -> np.ndarray:
+        """One column of every state recorded, one row per state ((0, n) before one)."""
+        if not self.states:
+            return np.zeros((0,) if name == "stamp" else (0, n))
+        return np.concatenate([getattr(s, name) for s in self.states])
 
 
 class HeadlessGraph:
@@ -217,11 +242,8 @@ class HeadlessGraph:
         self.link.now = t
         self.link.send_telemetry(t)
         self.record.events += [RecordedEvent(e.time, int(e.kind), e.ids) for e in result.events]
-        bridge_now = wire_time(t)  # the bridge's clock: /clock, in whole nanoseconds
-        for frame in result.mocap:
-            self.estimator.add_frame(self.deliver_frame(frame), bridge_now)
-            if self.publish_on_frame:
-                self._publish_state(t)
+        if result.mocap:
+            self._bridge(self.deliver_frames(result.mocap), t)
         if not self.publish_on_frame and self.state_timer.due(t):
             self._publish_state(t)
         if self.localiser is not None:
@@ -231,13 +253,38 @@ class HeadlessGraph:
             self._record_applied(t)
         return result
 
+    def _bridge(self, block: PoseBlock, t: float) -> None:
+        """The bridge takes a step's frames, all received at the step's time ``t`` (s), and
+        publishes a state on each (with ``publish_on_frame``); the control chain takes the first
+        stamped ``t`` when a planning round is due then (see the module's docstring)."""
+        now = wire_time(t)  # the bridge's clock: /clock, in whole nanoseconds
+        if not self.publish_on_frame:
+            self.estimator.add_block(block, now)
+            return
+        start = 0
+        if self.localiser is None and (self.leader_round.due(now) or self.follower_round.due(now)):
+            while start < len(block) and self.estimator.newest_receive != now:
+                self._take(block.part(start, start + 1), now)
+                start += 1
+            if self.estimator.newest_receive == now:
+                self._control(self.deliver_state(self.estimator.snapshot(now)), t)
+        if start < len(block):
+            self._take(block.part(start), now)
+
+    def _take(self, block: PoseBlock, now: float) -> None:
+        """The bridge takes frames received at bridge time ``now``; their states are recorded."""
+        _, states = self.estimator.add_block(block, now, now=now)
+        assert states is not None  # asked for with now
+        self.record.add(self.deliver_states(states))
+
     def _publish_state(self, t: float) -> None:
-        """The bridge publishes a state; the planners plan on it as it arrives, the tracker decides
-        as each plan arrives, and the radio sends what that round decided in one frame."""
+        """The bridge publishes a state at its rate; the planners plan on it as it arrives, the
+        tracker decides as each plan arrives, and the radio sends what that round decided in one
+        frame."""
         if not self.estimator.seen_any:
             return
         state = self.deliver_state(self.estimator.snapshot(wire_time(t)))
-        self.record.state(state)
+        self.record.add(self.deliver_states(states_of(state)))
         if self.localiser is None:
             self._control(state, t)
 
@@ -293,14 +340,24 @@ class HeadlessGraph:
 
     # --- the hops between nodes: in memory here; a subclass may put each through its message ---
 
-    def deliver_frame(self, frame: MocapFrame) -> PoseFrame:
-        """A mocap frame as the bridge receives it: its visible bodies, stamped in whole
-        nanoseconds as a message carries the stamp."""
-        return replace(frame.shown(self.swarm.bodies), stamp=wire_time(frame.stamp))
+    def deliver_frames(self, frames: list[MocapFrame]) -> PoseBlock:
+        """A step's mocap frames as the bridge receives them: their visible bodies, stamped in
+        whole nanoseconds as a message carries the stamp."""
+        return PoseBlock(
+            np.array([wire_time(f.stamp) for f in frames]),
+            self.swarm.bodies,
+            np.stack([f.position for f in frames]),
+            np.stack([f.orientation for f in frames]),
+            np.stack([f.visible for f in frames]),
+        )
 
     def deliver_state(self, state: SwarmArrays) -> SwarmArrays:
-        """A published swarm state as its subscribers receive it."""
+        """A published swarm state as the planners and the tracker receive it."""
         return state
+
+    def deliver_states(self, states: FrameStates) -> FrameStates:
+        """Published swarm states as the recorder receives them (the columns it keeps)."""
+        return states
 
     def deliver_round(self, plans: PlanRound) -> PlanRound:
         """A planner's round as the tracker and the followers receive it."""
@@ -315,8 +372,10 @@ class HeadlessGraph:
     def arrived(self) -> bool:
         """The monitor's stop rule, on the newest recorded /swarm/state (the positions the
         metrics read, so a trial it ends has arrived by them too)."""
-        r = self.record
-        return bool(r.times) and arrived(r.x[-1], r.y[-1], self.goal, self.leader_mask)
+        if not self.record.states:
+            return False
+        newest = self.record.states[-1]
+        return arrived(newest.x[-1], newest.y[-1], self.goal, self.leader_mask)
 
     def run(self, duration: float, stop_when_arrived: bool = True) -> RunData:
         """Step until ``duration`` s of simulated time or, if asked, until the swarm has arrived
@@ -324,24 +383,24 @@ class HeadlessGraph:
         recorded = 0
         while self.engine.t < duration - EPS:
             self.step()
-            if stop_when_arrived and len(self.record.times) > recorded:
-                recorded = len(self.record.times)
+            if stop_when_arrived and self.record.count > recorded:
+                recorded = self.record.count
                 if self.arrived():
                     break
         return self.run_data()
 
     def run_data(self) -> RunData:
         """The recording so far, as the metrics take it."""
-        r = self.record
+        r, n = self.record, self.swarm.size
         return RunData(
             self.algorithm,
             self.seed,
             np.array(list(self.swarm.ids)),
             self.swarm.leader_id,
-            np.array(r.times),
-            np.array(r.x),
-            np.array(r.y),
-            np.array(r.tracked),
+            r.column("stamp", n),
+            r.column("x", n),
+            r.column("y", n),
+            r.column("tracked", n).astype(bool),
             self.goal,
             list(r.applied),
             list(r.events),

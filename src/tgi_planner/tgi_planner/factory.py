@@ -155,10 +155,14 @@ class PlanningRound:
         self.period = period
         self._planned_stamp = -math.inf
 
+    def due(self, stamp: float) -> bool:
+        """Whether a state stamped ``stamp`` (s) is planned on: a period newer than the last."""
+        return stamp >= self._planned_stamp + self.period - STAMP_TOLERANCE
+
     def plan(self, state: SwarmArrays | None) -> list[Plan]:
         """The plans for ``state``, or none when it is less than a period newer than the last
         state planned on."""
-        if state is None or state.stamp < self._planned_stamp + self.period - STAMP_TOLERANCE:
+        if state is None or not self.due(state.stamp):
             return []
         self._planned_stamp = state.stamp
         return self.planners.plan(state)
