@@ -248,6 +248,8 @@ def _insertion_slots(
     m = int(np.argmax(full)) if full.any() else k
     if m == 0:
         return slots[:1], 1, True
+    if rounds == 1:
+        return slots[:m], m, False
     count = keep[:m].sum(axis=0)
     several = count >= 2
     if several.any():
@@ -437,13 +439,11 @@ class SwarmEstimator:
         with a dropped pose (after it, a predecessor may be one that was dropped)."""
         p = self.params
         present = piece.present
-        code = np.full(present.shape, _ACCEPTED)
+        failed: list[tuple[np.ndarray, Rejection]] = []  # each check's mask, in order
 
         def drop(mask: np.ndarray, reason: Rejection) -> None:
-            code[(code == _ACCEPTED) & mask] = _CODE[reason]  # the first failed check names it
+            failed.append((mask, reason))
 
-        if frame_id is not None and frame_id != self.frame_id:
-            code[:] = _CODE[Rejection.WRONG_FRAME]
         stamp, receive = piece.stamp[:, None], piece.receive[:, None]
         x, y = piece.x, piece.y
         with np.errstate(all="ignore"):  # NaN and inf are dropped here, not warned about
@@ -472,6 +472,11 @@ class SwarmEstimator:
             )
             seen = (previous >= 0) | (self.accepted[rows] > 0)
             drop(tracked & seen & (moved > allowed), Rejection.JUMP)
+        code = np.full(present.shape, _ACCEPTED)
+        for mask, reason in reversed(failed):  # the first failed check names it
+            np.copyto(code, _CODE[reason], where=mask)
+        if frame_id is not None and frame_id != self.frame_id:
+            code[:] = _CODE[Rejection.WRONG_FRAME]
         code[~present] = _ABSENT
         return code
 
@@ -506,11 +511,12 @@ class SwarmEstimator:
         previous = _previous(keep)
         prior = _preceding(previous, self.last_receive[rows], piece.receive)
         reacquired = keep & (piece.receive[:k, None] - prior > p.tracking_timeout)
-        late = (reacquired & (previous >= 0)).any(axis=1)
-        if k > 1 and late.any():
-            k = int(np.argmax(late))  # >= 1: a late re-acquisition has an earlier pose here
-        # re-acquired: old samples would fake a velocity
-        self._window_t[rows[reacquired[:k].any(axis=0)]] = -math.inf
+        if reacquired.any():
+            late = (reacquired & (previous >= 0)).any(axis=1)
+            if late.any():
+                k = int(np.argmax(late))  # >= 1: a late re-acquisition has an earlier pose here
+            # re-acquired: old samples would fake a velocity
+            self._window_t[rows[reacquired[:k].any(axis=0)]] = -math.inf
         stamp, receive = piece.stamp[:k], piece.receive[:k]
         window, k_window, grow_window = _insertion_slots(
             self._window_t[rows], keep[:k], stamp, lambda old, new: old >= new - p.velocity_window
