@@ -13,10 +13,12 @@ from swarm_experiment.metrics import (
     GoalShares,
     Metrics,
     RunData,
+    arrived_by,
     autonomy,
     closest_pairs,
     compute_metrics,
     measure,
+    path_of,
     time_to_gathered,
     within_key,
 )
@@ -96,6 +98,22 @@ def test_arrived_needs_the_leader_in_the_goal_region_and_90_percent_in_the_goal_
     assert arrived(x, y, GOAL, leader)
     assert not arrived(x - np.array([0.2] + [0.0] * 9), y, GOAL, leader)  # leader 0.5 m out
     assert not arrived(x - np.array([0.0] * 8 + [0.1, 0.0]), y, GOAL, leader)  # 8 of 10
+
+
+def test_a_runs_metrics_say_it_arrived_when_the_leader_and_the_swarm_did():
+    assert not arrived_by(compute_metrics(run()))  # 7 of 10 end in the goal area
+    assert arrived_by(compute_metrics(run(final_distances=(0.1,) * 10)))
+    late_leader = (3.0,) + (0.1,) * 9  # the leader never within the goal region
+    assert not arrived_by(compute_metrics(run(final_distances=late_leader)))
+
+
+def test_a_runs_paths_keep_its_first_state_each_period_and_its_last():
+    whole = run(applied=[(1.0, 2, 0.5, 0)])
+    path = path_of(whole, period=3.0)
+    assert path.times.tolist() == [0.0, 3.0, 6.0, 9.0, 10.0]
+    assert np.array_equal(path.x, whole.x[[0, 3, 6, 9, 10]]) and path.tracked.shape == (5, 10)
+    assert path.applied == [] and path.events == [] and path.ids is whole.ids
+    assert path_of(path, period=3.0).times.tolist() == path.times.tolist()  # once is enough
 
 
 def test_the_leaders_approach_autonomy_ends_when_it_first_is_in_the_goal_region():

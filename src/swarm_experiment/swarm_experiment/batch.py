@@ -36,9 +36,9 @@ from tqdm import tqdm
 
 from .execution import graph_trial, run_headless
 from .graph import SENSING, SimExperiment, sim_graph
-from .metrics import RunData
+from .metrics import RunData, arrived_by, path_of
 from .provenance import commit
-from .rendering import render_again, write_batch_page, write_sweep_page
+from .rendering import PathKey, render_again, write_batch_page, write_sweep_page
 from .summary import BatchSummary, Outcomes, summarise, sweep_measures, sweep_summary
 from .trials import parse_arenas, parse_sweep, plan_trials, with_overrides
 
@@ -121,7 +121,8 @@ def main(argv: list[str] | None = None) -> None:
     trials = plan_trials(algorithms, sensings, arenas, seeds, args.duration, sweeps)
     labels = [label(a, s) for a in algorithms for s in sensings]
     outcomes = Outcomes(arenas)
-    runs: dict[str, RunData] = {}
+    runs: dict[str, RunData] = {}  # each column's first trial, whole
+    paths: dict[PathKey, RunData] = {}  # the paths of the trials that did not arrive
     with tqdm(total=len(trials), desc="trials", unit="trial") as bar:
         done = (
             ((t, *graph_trial(t, Path(args.out))) for t in trials)
@@ -131,8 +132,10 @@ def main(argv: list[str] | None = None) -> None:
         for trial, metrics, run in done:
             column = label(trial.algorithm, trial.sensing)
             outcomes.add(trial, column, metrics)
-            if run is not None:
+            if trial.keep_run and run is not None:
                 runs[column] = run
+            if run is not None and not arrived_by(metrics):
+                paths[(column, trial.arena, trial.seed)] = path_of(run)
             bar.update()
 
     out = Path(args.out)
@@ -152,7 +155,7 @@ def main(argv: list[str] | None = None) -> None:
         summary["arenas"] = arenas
         summary["sensing"] = sensings
         summary["made_by"] = made_by
-        markdown = write_batch_page(summary, runs, args.duration, out, args.jobs, args.scheduler)
+        markdown = write_batch_page(summary, runs, paths, out)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     (out / "summary.md").write_text(markdown)
     print(markdown)

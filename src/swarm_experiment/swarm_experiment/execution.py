@@ -18,7 +18,7 @@ from cyborg_common.ros2_run import command
 
 from .graph import SimExperiment, sim_graph
 from .headless import HeadlessGraph
-from .metrics import Metrics, RunData, compute_metrics
+from .metrics import Metrics, RunData, arrived_by, compute_metrics, path_of
 from .trials import Trial, with_overrides
 
 __all__ = ["graph_trial", "headless_trial", "run_headless", "run_trial"]
@@ -51,8 +51,17 @@ def run_trial(
     return HeadlessGraph(nodes, algorithm, seed).run(duration, stop_when_arrived)
 
 
+def kept_record(trial: Trial, metrics: Metrics, run: RunData) -> RunData | None:
+    """What a batch keeps of a finished trial's record for its figures: all of it when the trial
+    is to be kept (the first paths figure), its paths when it did not arrive (the sheet of
+    those), else nothing."""
+    if trial.keep_run:
+        return run
+    return None if arrived_by(metrics) else path_of(run)
+
+
 def headless_trial(trial: Trial) -> tuple[Metrics, RunData | None]:
-    """A trial's metrics (and its record, when it is to be kept): the task a worker runs."""
+    """A trial's metrics and what the batch keeps of its record: the task a worker runs."""
     run = run_trial(
         trial.algorithm,
         trial.seed,
@@ -61,10 +70,11 @@ def headless_trial(trial: Trial) -> tuple[Metrics, RunData | None]:
         overrides=trial.overrides,
         sensing=trial.sensing,
     )
-    return compute_metrics(run), run if trial.keep_run else None
+    metrics = compute_metrics(run)
+    return metrics, kept_record(trial, metrics, run)
 
 
-def graph_trial(trial: Trial, out: Path) -> tuple[Metrics, None]:
+def graph_trial(trial: Trial, out: Path) -> tuple[Metrics, RunData | None]:
     """A trial through the ``sim_run`` executable (real node processes over DDS)."""
     run_dir = out / "graph" / f"{trial.algorithm}_{trial.seed:03d}"
     argv = [
@@ -84,14 +94,21 @@ def graph_trial(trial: Trial, out: Path) -> tuple[Metrics, None]:
     ]
     subprocess.run(command("swarm_experiment", "sim_run", argv), check=True)
     metrics: Metrics = json.loads((run_dir / "report" / "metrics.json").read_text())
-    return metrics, None
+    # here, not at the top: the report loads matplotlib, which a headless worker does not need
+    from swarm_bag.bag import Bag
+
+    from .report import run_from_bag
+
+    run = run_from_bag(Bag(run_dir / "bag"), None, None, None)  # what the nodes recorded
+    return metrics, kept_record(trial, metrics, run)
 
 
 def run_headless(
     trials: Sequence[Trial], jobs: int, scheduler: str | None
 ) -> Iterator[tuple[Trial, Metrics, RunData | None]]:
-    """Each trial with its outcome, as it finishes: on the cluster at ``scheduler``, on a local
-    cluster of ``jobs`` workers, or (``jobs`` 0) in this process. A cluster left without any
+    """Each trial with its metrics and kept record (:func:`kept_record`), as it finishes: on the
+    cluster at ``scheduler``, on a local cluster of ``jobs`` workers, or (``jobs`` 0) in this
+    process. A cluster left without any
     worker for ``NO_WORKER_TIMEOUT`` s is a RuntimeError, not a wait without end."""
     if jobs <= 0 and not scheduler:
         for trial in trials:

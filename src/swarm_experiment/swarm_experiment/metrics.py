@@ -12,7 +12,7 @@ followers in once the leader is there (gather) are compared with paper TGI on eq
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TypedDict, cast
 
 import numpy as np
@@ -347,6 +347,37 @@ def entanglement_episodes(run: RunData) -> list[Episode]:
     """The run's entanglements as the paper counts them (:mod:`.entanglement`)."""
     pulses = [(p.time, p.cyborg_id) for p in run.applied]
     return overlap_episodes(run.times, run.x, run.y, run.tracked, run.ids, pulses)
+
+
+PATH_PERIOD_S = 1.0  # s between the states a drawing of a trial's paths keeps (2-5 cm walked)
+
+
+def path_of(run: RunData, period: float = PATH_PERIOD_S) -> RunData:
+    """What a drawing of a run's paths and final positions needs: its first state in each
+    ``period`` s and its last, no pulses or events."""
+    if len(run.times) == 0:
+        return replace(run, applied=[], events=[], estimates=None)
+    bins = np.floor((run.times - run.times[0]) / period)
+    keep = np.union1d(np.unique(bins, return_index=True)[1], [len(run.times) - 1])
+    return replace(
+        run,
+        times=run.times[keep],
+        x=run.x[keep],
+        y=run.y[keep],
+        tracked=run.tracked[keep],
+        applied=[],
+        events=[],
+        estimates=None,
+    )
+
+
+def arrived_by(metrics: Metrics) -> bool:
+    """Whether a run arrived by its metrics: the leader reached the goal region and enough of
+    the swarm ended in the goal area."""
+    share = measure(metrics, IN_GOAL_AREA)
+    return metrics["leader_time_to_goal_s"] is not None and bool(
+        share is not None and enough_in_area(share)
+    )
 
 
 def compute_metrics(run: RunData) -> Metrics:

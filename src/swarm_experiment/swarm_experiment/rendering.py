@@ -10,16 +10,14 @@ from pathlib import Path
 from typing import Any
 
 from . import figures
-from .arrival import enough_in_area
 from .comparison import comparison_markdown
-from .execution import run_headless
 from .graph import SimExperiment
-from .metrics import IN_GOAL_AREA, MEASURES, RunData, measure
+from .metrics import IN_GOAL_AREA, MEASURES, RunData, arrived_by, measure
 from .summary import SHARES, SWEEP_MEASURES, BatchSummary, sweep_measures
-from .trials import Trial
 
 __all__ = [
     "FAILURES",
+    "PathKey",
     "cell",
     "failures_markdown",
     "render_again",
@@ -127,23 +125,23 @@ def render_again(out: Path) -> None:
     print(f"summary: {out / 'summary.md'}")
 
 
-def failures_markdown(
-    summary: BatchSummary, duration: float, out: Path, jobs: int = 0, scheduler: str | None = None
-) -> str:
+PathKey = tuple[str, str, int]
+"""A trial's column of the summary, arena and seed: what its kept paths are filed under."""
+
+
+def failures_markdown(summary: BatchSummary, paths: dict[PathKey, RunData], out: Path) -> str:
     """The trials whose leader never reached the goal region or whose swarm did not end in the
     goal area, per algorithm, listed and drawn, every one, on one sheet of paths per algorithm
-    (``failed_<algorithm>.png``; rerun here, on ``jobs`` workers or at ``scheduler`` as the
-    batch ran: a seed gives the same trial)."""
+    (``failed_<algorithm>.png``), from the ``paths`` each trial kept as it ran."""
     lines = [FAILURES, ""]
-    sheets: dict[str, figures.PathsSheet] = {}
-    panels: dict[Trial, tuple[str, int, str]] = {}
     for algorithm, data in summary["algorithms"].items():
-        failed = [
-            r
-            for r in data["runs"]
-            if r["leader_time_to_goal_s"] is None or not enough_in_area(measure(r, IN_GOAL_AREA))
-        ]
+        failed = [r for r in data["runs"] if not arrived_by(r)]
         lines.append(f"- {algorithm}: {len(failed)} of {len(data['runs'])}")
+        if not failed:
+            continue
+        sheet = figures.PathsSheet(
+            len(failed), f"{algorithm}: the trials that did not arrive (paths, final positions)"
+        )
         for k, r in enumerate(failed):
             seed = r["seed"]
             assert seed is not None  # a batch's trials have seeds; only a bag's run may not
@@ -154,44 +152,35 @@ def failures_markdown(
                 else (f"{share:.0%} in", f"{share:.0%} of the swarm in the goal area at the end")
             )
             lines.append(f"  - {r['arena']} seed {seed}: {why}")
-            trial = Trial(
-                r["algorithm"], seed, r["arena"], duration, sensing=r["sensing"], keep_run=True
+            arena = SimExperiment(arena=r["arena"]).loaded_arena
+            sheet.draw(
+                k,
+                paths[(algorithm, r["arena"], seed)],
+                f"{r['arena']} s{seed}: {short}",
+                arena.rocks,
+                (arena.width, arena.height),
             )
-            panels[trial] = (algorithm, k, f"{r['arena']} s{seed}: {short}")
-        if failed:
-            name = f"failed_{algorithm}.png"
-            sheets[algorithm] = figures.PathsSheet(
-                len(failed), f"{algorithm}: the trials that did not arrive (paths, final positions)"
-            )
-            lines.append(f"  ![{name}]({name})")
-    for trial, _, run in run_headless(list(panels), jobs, scheduler):
-        assert run is not None  # keep_run asks for it
-        algorithm, k, caption = panels[trial]
-        arena = SimExperiment(arena=trial.arena).loaded_arena
-        sheets[algorithm].draw(k, run, caption, arena.rocks, (arena.width, arena.height))
-    for algorithm, sheet in sheets.items():
-        sheet.save(out / f"failed_{algorithm}.png")
+        name = f"failed_{algorithm}.png"
+        sheet.save(out / name)
+        lines.append(f"  ![{name}]({name})")
     return "\n".join(lines) + "\n"
 
 
 def write_batch_page(
     summary: BatchSummary,
     runs: dict[str, RunData],
-    duration: float,
+    paths: dict[PathKey, RunData],
     out: Path,
-    jobs: int = 0,
-    scheduler: str | None = None,
 ) -> str:
     """A batch's figures into ``out`` and its page (returned): the summary table, and over
-    several arenas the trials that did not arrive (drawn; ``duration`` s, as they ran, on
-    ``jobs`` workers or at ``scheduler``)."""
+    several arenas the trials that did not arrive (drawn from their kept ``paths``)."""
     for stale in out.glob("failed_*.png"):  # an earlier batch's, into the same directory
         stale.unlink()
     arenas = summary["arenas"]
     write_comparison_figures(summary, runs, arenas[0], out)
     markdown = summary_markdown(summary)
     if len(arenas) > 1:
-        markdown += failures_markdown(summary, duration, out, jobs, scheduler)
+        markdown += failures_markdown(summary, paths, out)
     return markdown
 
 
