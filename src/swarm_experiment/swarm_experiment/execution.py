@@ -108,8 +108,8 @@ def run_headless(
 ) -> Iterator[tuple[Trial, Metrics, RunData | None]]:
     """Each trial with its metrics and kept record (:func:`kept_record`), as it finishes: on the
     cluster at ``scheduler``, on a local cluster of ``jobs`` workers, or (``jobs`` 0) in this
-    process. A cluster left without any
-    worker for ``NO_WORKER_TIMEOUT`` s is a RuntimeError, not a wait without end."""
+    process. A cluster left without any worker for ``NO_WORKER_TIMEOUT`` s is a RuntimeError,
+    not a wait without end."""
     if jobs <= 0 and not scheduler:
         for trial in trials:
             yield trial, *headless_trial(trial)
