@@ -145,6 +145,16 @@ class FrameStates(NamedTuple):
     seen_any: np.ndarray  # (k,) bool: some body had a valid pose by then (there is a state)
 
 
+class _Columns(NamedTuple):
+    """A list of body names as the estimator reads a frame of it."""
+
+    rows: np.ndarray  # (b,) each named body's row, -1 for one the swarm does not define
+    unique: bool  # no body named twice
+    known: np.ndarray  # the columns of bodies the swarm defines
+    unknown: list[int]  # the others
+    take: np.ndarray | slice  # the known columns, a slice when all are (views, not copies)
+
+
 class _Before(NamedTuple):
     """The estimator's columns a block's states start from."""
 
@@ -176,7 +186,7 @@ class _Poses:
         """(k, b) m, arena frame."""
         return self.position[..., 1]
 
-    def piece(self, f0: int, f1: int, cols: np.ndarray) -> "_Poses":
+    def piece(self, f0: int, f1: int, cols: np.ndarray | slice) -> "_Poses":
         """Frames f0 to f1 of the columns ``cols``."""
         return _Poses(
             self.stamp[f0:f1],
@@ -301,7 +311,7 @@ class SwarmEstimator:
         # s, bridge clock: each body's receive times of valid poses, its oldest overwritten first
         # once more than a second old (the frame rate's window)
         self._receive_times = np.full((n, _INITIAL_WINDOW), -math.inf)
-        self._frame_rows: dict[tuple[str, ...], tuple[np.ndarray, bool]] = {}
+        self._frame_columns: dict[tuple[str, ...], _Columns] = {}
         self.unknown: Counter[str] = Counter()
         self.newest_receive = 0.0  # s, bridge time of the newest accepted pose
 
@@ -357,11 +367,14 @@ class SwarmEstimator:
         dropped pose, a body re-acquired after its first pose of the block, or a window that
         must grow; that frame is then taken alone."""
         k, b = block.present.shape
-        receive = np.broadcast_to(np.asarray(receive_times, dtype=np.float64), (k,))
-        rows, unique = self._rows_of(block.body_names)
+        receive = np.asarray(receive_times, dtype=np.float64)
+        if receive.ndim == 0:
+            receive = np.full(k, receive)
+        columns = self._columns_of(block.body_names)
+        rows = columns.rows
         present = block.present
         codes = np.where(present, _CODE[Rejection.UNKNOWN_BODY], _ABSENT)
-        for c in np.flatnonzero(rows < 0).tolist():
+        for c in columns.unknown:
             if shown := int(np.count_nonzero(present[:, c])):
                 self.unknown[block.body_names[c]] += shown
         before = None  # what the states after each frame start from
@@ -377,35 +390,41 @@ class SwarmEstimator:
         poses = _Poses(
             block.stamps, receive, block.position, block.orientation, position, orientation, present
         )
-        known = np.flatnonzero(rows >= 0)
-        if unique:
-            self._take(rows, known, 0, k, poses, frame_id, codes)
+        known = columns.known
+        if columns.unique:
+            self._take(rows, columns.take, 0, k, poses, frame_id, codes)
         else:  # a body named twice in a frame: its poses one after another, as they would arrive
             for f in range(k):
                 for c in known[present[f, known]].tolist():
                     self._take(rows, np.array([c]), f, f + 1, poses, frame_id, codes)
         if now is None or before is None:
             return codes, None
-        return codes, self._states(rows, unique, codes == _ACCEPTED, poses, before, now)
+        return codes, self._states(columns, codes == _ACCEPTED, poses, before, now)
 
-    def _rows_of(self, names: tuple[str, ...]) -> tuple[np.ndarray, bool]:
-        """Each named body's row (-1 for one the swarm does not define), and whether no body is
-        named twice. Kept per list of names, since a mocap system names the same bodies frame
-        after frame."""
-        known = self._frame_rows.get(names)
-        if known is not None:
-            return known
+    def _columns_of(self, names: tuple[str, ...]) -> _Columns:
+        """How a frame naming ``names`` is read. Kept per list of names, since a mocap system
+        names the same bodies frame after frame."""
+        columns = self._frame_columns.get(names)
+        if columns is not None:
+            return columns
         rows = np.array([self._row.get(b, -1) for b in names], dtype=np.intp)
-        taken = rows[rows >= 0]
-        if len(self._frame_rows) >= _NAME_LISTS_KEPT:  # bodies flickering in and out of view
-            self._frame_rows.clear()
-        self._frame_rows[names] = rows, len(np.unique(taken)) == len(taken)
-        return self._frame_rows[names]
+        known = np.flatnonzero(rows >= 0)
+        if len(self._frame_columns) >= _NAME_LISTS_KEPT:  # bodies flickering in and out of view
+            self._frame_columns.clear()
+        columns = _Columns(
+            rows,
+            len(np.unique(rows[known])) == len(known),
+            known,
+            np.flatnonzero(rows < 0).tolist(),
+            slice(None) if len(known) == len(rows) else known,
+        )
+        self._frame_columns[names] = columns
+        return columns
 
     def _take(
         self,
         rows: np.ndarray,
-        cols: np.ndarray,
+        cols: np.ndarray | slice,
         f0: int,
         f1: int,
         poses: _Poses,
@@ -560,8 +579,7 @@ class SwarmEstimator:
 
     def _states(
         self,
-        rows: np.ndarray,
-        unique: bool,
+        columns: _Columns,
         kept: np.ndarray,
         poses: _Poses,
         before: _Before,
@@ -574,8 +592,8 @@ class SwarmEstimator:
         position, last_receive, seen, newest_before = before
         latest = np.full((k, self.swarm.size), -1)  # each body's latest kept pose: f * b + column
         key = np.where(kept, np.arange(k)[:, None] * b + np.arange(b), -1)
-        known = np.flatnonzero(rows >= 0)
-        if unique:
+        rows, known = columns.rows, columns.known
+        if columns.unique:
             latest[:, rows[known]] = key[:, known]
         else:  # a body named twice: its later pose
             for c in known.tolist():
