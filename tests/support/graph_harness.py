@@ -32,15 +32,17 @@ ROS2_RUN = ROOT / "scripts" / "ros2_run.sh"
 STOP_TIMEOUT = 10.0  # s a test's node may take to exit on SIGINT
 
 
-def dry_run_radio(directory: Path, **safety: float) -> Path:
-    """A radio parameter file, as real_run takes one, for no backpacks (``transport: dry_run``)
-    and the ``safety`` limits given."""
-    params: dict[str, Any] = {"transport": "dry_run"}
-    if safety:
-        params["safety"] = safety
+def radio_params(directory: Path, **params: Any) -> Path:
+    """A radio parameter file, as real_run takes one, with ``params`` (nested as in config/)."""
     path = directory / "radio.yaml"
     path.write_text(yaml.safe_dump({"backpack_radio": {"ros__parameters": params}}))
     return path
+
+
+def dry_run_radio(directory: Path, **safety: float) -> Path:
+    """A radio parameter file for no backpacks (``transport: dry_run``) and the ``safety``
+    limits given."""
+    return radio_params(directory, transport="dry_run", **({"safety": safety} if safety else {}))
 
 
 class Graph(ProcessGraph):

@@ -11,9 +11,10 @@ import subprocess
 import pytest
 import yaml
 
-from graph_harness import ROOT, dry_run_radio
+from graph_harness import ROOT, dry_run_radio, radio_params
 from mocap_feed import MocapFeed
 from swarm_bag.bag import Bag
+from swarm_experiment.sim_run import free_udp_port
 
 pytestmark = pytest.mark.graph
 
@@ -46,6 +47,30 @@ def test_refuses_radio_limits_above_2_5_volts_even_with_a_live_feed(tmp_path, pr
     assert "OK   /vrpn_mocap/cyborg00/pose: the leader's poses accepted" in r.stdout
     assert "never raised above 2.5 V" in r.stderr and "radio refused to start" in r.stderr
     assert not (tmp_path / "run" / "logs" / "mocap_bridge.log").exists()  # nothing else was started
+
+
+@pytest.mark.parametrize("transport", ["serial", "udp"])
+def test_no_run_starts_without_its_radio_even_with_a_live_feed(tmp_path, probe, transport):
+    if transport == "serial":  # no dongle plugged in
+        radio = radio_params(tmp_path, transport="serial", serial={"port": str(tmp_path / "tty")})
+        why = f"cannot open {tmp_path / 'tty'}"
+    else:  # the transport opens, but no base station answers
+        udp = {"remote_port": free_udp_port(), "local_port": 0}
+        radio = radio_params(tmp_path, transport="udp", udp=udp)
+        why = "no radio link within 2 s"
+    feed = MocapFeed(probe, "/vrpn_mocap/{body}/pose")
+    try:
+        r = real_run(
+            tmp_path, "--radio-params", str(radio), "--radio-timeout", "2", "--duration", "5"
+        )
+    finally:
+        feed.close()
+    assert r.returncode == 1, r.stdout[-2000:] + r.stderr[-2000:]
+    assert "no radio link within 2 s" in r.stderr and why in r.stderr
+    assert "running" not in r.stdout  # nothing else was started, nothing recorded or reported
+    run = tmp_path / "run"
+    assert not (run / "logs" / "mocap_bridge.log").exists() and not (run / "bag").exists()
+    assert not (run / "report").exists()
 
 
 def test_a_feed_in_another_frame_is_refused_naming_it_until_the_frame_is_configured(

@@ -52,6 +52,9 @@ from cyborg_common.radio_protocol import (
 from .safety import Admitted, SafetyConfig, SafetyLayer
 
 DEFAULTS = Defaults("backpack_radio.yaml", "backpack_radio")
+# what the node logs when the base station answers (launchers wait for it: no run without its
+# radio) and before a transport error
+LINK_UP_LOG, TRANSPORT_ERROR_LOG = "radio link up", "radio transport:"
 
 
 class LinkError(OSError):

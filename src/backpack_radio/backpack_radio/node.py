@@ -30,7 +30,14 @@ from cyborg_common.qos import RELIABLE
 from cyborg_common.topics import APPLIED, DIAGNOSTICS, ESTOP, RADIO_STATUS, STIMULUS, UNACKNOWLEDGED
 from cyborg_msgs.msg import BackpackStatus, Stimulus, StimulusRound
 
-from .driver import DEFAULTS, DriverConfig, Sent, driver_from_values
+from .driver import (
+    DEFAULTS,
+    LINK_UP_LOG,
+    TRANSPORT_ERROR_LOG,
+    DriverConfig,
+    Sent,
+    driver_from_values,
+)
 from .safety import Refusal, SafetyConfig
 from .transports import DryRunTransport, SerialTransport, UdpTransport
 
@@ -123,11 +130,11 @@ class BackpackRadio(Node):
         self.driver.tick(time.monotonic())
         # (rclpy fixes a log call's severity at its first use: one call per severity)
         if was_up != self.driver.link_up and self.driver.link_up:
-            self.get_logger().info("radio link up")
+            self.get_logger().info(LINK_UP_LOG)
         elif was_up != self.driver.link_up:
             self.get_logger().warning("radio link down")
         if self.driver.last_error not in (None, error):
-            self.get_logger().error(f"radio transport: {self.driver.last_error}")
+            self.get_logger().error(f"{TRANSPORT_ERROR_LOG} {self.driver.last_error}")
         self._publish_outcomes()
 
     def _publish_outcomes(self) -> None:

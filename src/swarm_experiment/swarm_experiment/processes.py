@@ -27,16 +27,19 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
+from backpack_radio.driver import LINK_UP_LOG, TRANSPORT_ERROR_LOG
 from cyborg_common.ros2_run import command
 
 from .graph import NodeSpec
 
 __all__ = [
+    "RADIO_TIMEOUT",
     "GraphError",
     "NodeProcess",
     "ProcessGraph",
     "default_run_dir",
     "stop_on_signals",
+    "wait_for_radio_link",
     "wait_until",
 ]
 
@@ -318,6 +321,28 @@ class ProcessGraph:
 
     def __exit__(self, *exc: object) -> None:
         self.stop()
+
+
+RADIO_TIMEOUT = 5.0  # s the base station has to answer the radio before a run goes on
+
+
+def wait_for_radio_link(radio: NodeProcess, timeout: float = RADIO_TIMEOUT) -> None:
+    """Return once the radio node says its base station answered; GraphError saying why not
+    (its last transport error, or none answering) when it has not within ``timeout`` s, or it
+    exited: no run goes on without its radio."""
+    try:
+        radio.wait_for_output(LINK_UP_LOG, timeout)
+    except GraphError:
+        errors = [
+            line.split(TRANSPORT_ERROR_LOG, 1)[1].strip()
+            for line in radio.output().splitlines()
+            if TRANSPORT_ERROR_LOG in line
+        ]
+        why = errors[-1] if errors else "its transport opened, but no base station answered"
+        raise GraphError(
+            f"{radio.label}: no radio link within {timeout:g} s: {why}"
+            + ("" if radio.running else f" (it exited, {radio.popen.returncode})")
+        ) from None
 
 
 def default_run_dir(label: str) -> Path:

@@ -1,12 +1,13 @@
 """real_run: the same graph against the lab: mocap from its driver, radio to real backpacks.
 
     real_run [--mocap-params FILE] [--radio-params FILE] [--algorithm A] [--duration S]
-             [--max-bag-duration S] [--out DIR] [--live [PORT]]
+             [--max-bag-duration S] [--radio-timeout S] [--out DIR] [--live [PORT]]
 
 Defaults: config/mocap_vrpn.yaml (vrpn_mocap topics) and config/radio_serial.yaml (a dongle on
 /dev/ttyACM0). Refuses to start unless the bridge, with the mocap parameter file as rcl applies
 it, accepts the leader's poses at 50 Hz or more (``mocap_check``: right frame, on the field once
-placed, not just arriving) and the radio's safety limits load.
+placed, not just arriving), the radio's safety limits load and its base station answers within
+--radio-timeout s (nothing else is started before; a link lost later is reconnected).
 Runs until --duration (wall s) passes or Ctrl-C; then stops the graph and reports the bag.
 --max-bag-duration S starts a new bag file every S s (a crash then loses at most the file in
 progress). Start the mocap driver yourself; e-stop at any time: ``scripts/ros2_run.sh
@@ -39,7 +40,14 @@ from .graph import (
     live_view_node,
     real_graph,
 )
-from .processes import GraphError, ProcessGraph, default_run_dir, stop_on_signals
+from .processes import (
+    RADIO_TIMEOUT,
+    GraphError,
+    ProcessGraph,
+    default_run_dir,
+    stop_on_signals,
+    wait_for_radio_link,
+)
 from .provenance import provenance
 from .report import run_from_bag, write_report
 
@@ -67,6 +75,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument(
         "--max-bag-duration", type=float, default=0.0, help="s per bag file (default 0: one file)"
+    )
+    ap.add_argument(
+        "--radio-timeout",
+        type=float,
+        default=RADIO_TIMEOUT,
+        help=f"s the base station has to answer the radio (default {RADIO_TIMEOUT:g})",
     )
     ap.add_argument("--out", type=Path)
     add_live_option(ap)
@@ -116,7 +130,8 @@ def run_in_the_lab(args: argparse.Namespace, argv: list[str] | None) -> int:
     try:
         with ProcessGraph(out / "logs") as graph:
             try:
-                graph.start_all([by_name[RADIO]])
+                (radio,) = graph.start_all([by_name[RADIO]])
+                wait_for_radio_link(radio, args.radio_timeout)
             except GraphError as exc:
                 raise CliError(f"the radio refused to start: {exc}") from exc
             graph.start_all([n for n in nodes if n.name != RADIO])

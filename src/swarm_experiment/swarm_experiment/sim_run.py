@@ -33,6 +33,7 @@ from swarm_bag.bag import Bag, BagError
 from .errors import ERRORS
 from .graph import (
     ARENA_SIM,
+    RADIO,
     SENSING,
     SimExperiment,
     add_live_option,
@@ -43,7 +44,7 @@ from .graph import (
     sim_swarm,
 )
 from .metrics import IN_GOAL_AREA, measure
-from .processes import ProcessGraph, default_run_dir, stop_on_signals
+from .processes import ProcessGraph, default_run_dir, stop_on_signals, wait_for_radio_link
 from .provenance import provenance
 from .report import run_from_bag, write_report
 
@@ -165,8 +166,10 @@ def run_experiment(args: argparse.Namespace, argv: list[str] | None) -> int:
         raise UsageError(f"--namespace: {exc}") from exc
     logs = out / "logs"
     with ProcessGraph(logs) as graph:  # stopped however this ends, Ctrl-C included
-        graph.start_all([n for n in nodes if n.name != ARENA_SIM])
+        others = [n for n in nodes if n.name != ARENA_SIM]
+        started = graph.start_all(others)
         graph.start_all([n for n in nodes if n.name == ARENA_SIM])
+        wait_for_radio_link(next(p for p, n in zip(started, others) if n.name == RADIO))
         if not monitor(exp, logs / "monitor.log", args.quiet, graph, args.namespace):
             return EXIT_FAILED
     arena = exp.loaded_arena
