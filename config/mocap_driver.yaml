@@ -13,3 +13,4 @@ mocap_driver:
     rigid_bodies: "cyborg00(0.5,1.0,0.02,1,0,0,0);cyborg01(0.8,1.0,0.02,1,0,0,0);cyborg02(1.1,1.0,0.02,1,0,0,0)"
     frame_topic: mocap/frame
     frame_id: world
+    frame_timeout: 5.0           # s for the first frame with a rigid body (else exit 1, naming the system), and without one before the feed is reported stopped

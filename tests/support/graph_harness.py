@@ -25,7 +25,16 @@ from rclpy.qos import QoSProfile
 
 from swarm_experiment.processes import NodeProcess, ProcessGraph, wait_until
 
-__all__ = ["ROOT", "ROS2_RUN", "Graph", "NodeProcess", "Probe", "dry_run_radio", "wait_until"]
+__all__ = [
+    "ROOT",
+    "ROS2_RUN",
+    "Graph",
+    "NodeProcess",
+    "Probe",
+    "dry_run_radio",
+    "radio_params",
+    "wait_until",
+]
 
 ROOT = Path(__file__).resolve().parents[2]
 ROS2_RUN = ROOT / "scripts" / "ros2_run.sh"

@@ -6,7 +6,8 @@ RuntimeError when the signal lands during a message take).
 Every executable of the project goes through :func:`run_nodes`, so that shutdown is handled in
 one place: nodes are destroyed (their ``destroy_node`` releases sockets, files and ports), the
 context is shut down, and a start-up configuration error (:class:`ParameterError`) becomes one
-clear line and exit code 2 instead of a traceback. Every node it runs beats a heartbeat on
+clear line and exit code 2 instead of a traceback, a system that cannot be reached
+(ConnectionError) one line and exit code 1. Every node it runs beats a heartbeat on
 /diagnostics (:mod:`cyborg_common.heartbeat`).
 """
 
@@ -20,7 +21,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
 
-from .cli import EXIT_OK, EXIT_USAGE
+from .cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE
 from .config import ConfigError
 from .heartbeat import start_heartbeat
 
@@ -49,6 +50,9 @@ def run_nodes(
     except ConfigError as exc:  # ParameterError and the cores' ConfigError
         print(f"[{_exe_name()}] bad parameters: {exc}", file=sys.stderr)
         code = EXIT_USAGE
+    except ConnectionError as exc:  # a system it serves cannot be reached, or went away
+        print(f"[{_exe_name()}] {exc}", file=sys.stderr)
+        code = EXIT_FAILED
     except Exception:
         # A signal that shuts the context down while the executor takes a message makes rclpy
         # raise a RuntimeError from the take instead of ExternalShutdownException (seen under
