@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from mocap_bridge.check import verdict
+from mocap_bridge.check import unseen_leader, verdict
 from mocap_bridge.estimator import Rejection
 
 TOPIC = "/vrpn_mocap/cyborg00/pose"
 
 
 def judge(accepted: int, rejected=None, frame_ids=None):
-    return verdict(TOPIC, accepted, rejected or {}, frame_ids or {}, "world", 2.0, 50.0)
+    return verdict(TOPIC, accepted, rejected or {}, frame_ids or {}, "world", 2.0, 50.0, 10.0)
 
 
 def test_accepted_fast_enough_is_live():
@@ -17,8 +17,25 @@ def test_accepted_fast_enough_is_live():
     assert judge(60) == (False, f"SLOW {TOPIC}: the leader's poses at 30.0 Hz (need >= 50 Hz)")
 
 
-def test_nothing_is_dead():
-    assert judge(0) == (False, f"DEAD {TOPIC}: no pose of the leader in 2 s")
+def test_nothing_is_dead_after_the_time_it_waited():
+    assert judge(0) == (False, f"DEAD {TOPIC}: no pose of the leader in 10 s")
+    unseen = "the bodies on /mocap/frame: RigidBody1"
+    live, message = verdict(TOPIC, 0, {}, {}, "world", 2.0, 50.0, 10.0, unseen)
+    assert not live and message == f"DEAD {TOPIC}: no pose of the leader in 10 s; {unseen}"
+
+
+EXPECTED = [f"cyborg{k:02d}" for k in range(20)]
+
+
+def test_a_missing_leader_is_told_with_the_bodies_seen_the_names_expected_and_the_closest():
+    seen = ["roach00", "roach01", "RigidBody1"]
+    text = unseen_leader("cyborg00", EXPECTED, "cyborg{id:02d}", seen, "in /mocap/frame")
+    assert text.startswith("the bodies in /mocap/frame: RigidBody1, roach00, roach01; ")
+    assert "expected cyborg00, cyborg01" in text and "and 12 more" in text  # 8 of 20 shown
+    assert "(swarm.body_name_format 'cyborg{id:02d}')" in text
+    assert text.endswith("; closest to cyborg00: roach00")
+    nothing = unseen_leader("cyborg00", EXPECTED, "cyborg{id:02d}", [], "in /mocap/frame")
+    assert nothing.startswith("no body at all in /mocap/frame; expected cyborg00")
 
 
 def test_another_frame_is_named_with_where_to_set_it():

@@ -24,10 +24,16 @@ class MocapFeed:
     """Publishes PoseStamped for every body at 100 Hz (stamps on the test's clock) on its own
     thread."""
 
-    def __init__(self, probe, pattern: str = "/mocap/{body}/pose", frame_id: str = "world"):
+    def __init__(
+        self,
+        probe,
+        pattern: str = "/mocap/{body}/pose",
+        frame_id: str = "world",
+        body_name_format: str = "cyborg{id:02d}",
+    ):
         self.frame_id = frame_id
         self.pubs = [
-            probe.publisher(pattern.format(body=f"cyborg{k:02d}"), PoseStamped, MOCAP)
+            probe.publisher(pattern.format(body=body_name_format.format(id=k)), PoseStamped, MOCAP)
             for k in range(N)
         ]
         self.silent: set[int] = set()

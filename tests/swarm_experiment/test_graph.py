@@ -10,6 +10,7 @@ import pytest
 from rcl_interfaces.srv import GetParameters
 
 from cyborg_common.arena_frame import arena_frame_from_values
+from cyborg_common.config import config_dir
 from graph_harness import wait_until
 from swarm_experiment.graph import (
     ARENA_SIM,
@@ -95,10 +96,16 @@ def test_an_unknown_arena_or_algorithm_is_refused_with_the_choices():
 @pytest.mark.parametrize("section", ["mocap_bridge", "/mocap_bridge", "/**"])
 def test_a_params_file_applies_as_rcl_applies_it(tmp_path, section):
     mocap = tmp_path / "mocap.yaml"
-    mocap.write_text(f'{section}:\n  ros__parameters:\n    topic_pattern: "/lab/{{body}}/pose"\n')
+    mocap.write_text(
+        f"{section}:\n  ros__parameters:\n    input: poses\n"
+        '    topic_pattern: "/lab/{body}/pose"\n'
+    )
     nodes = real_graph("tgi", tmp_path / "bag", mocap, tmp_path / "radio.yaml")
     bridge = next(n for n in nodes if n.name == BRIDGE)
     assert leader_mocap_topic(bridge) == "/lab/cyborg00/pose"
+    optitrack = config_dir() / "mocap_optitrack.yaml"  # MocapFrame input, the bridge's default
+    frames = real_graph("tgi", tmp_path / "bag", optitrack, tmp_path / "radio.yaml")
+    assert leader_mocap_topic(next(n for n in frames if n.name == BRIDGE)) == "/mocap/frame"
     assert [n.name for n in nodes][
         0
     ] == RADIO  # its limits load before anything can ask for a pulse

@@ -36,6 +36,22 @@ def test_refuses_without_a_live_mocap_feed(tmp_path):
     assert not (tmp_path / "run" / "logs" / "radio.log").exists()  # nothing was started
 
 
+def test_bodies_named_otherwise_are_named_with_what_the_swarm_expects(tmp_path, probe):
+    feed = MocapFeed(probe, "/vrpn_mocap/{body}/pose", body_name_format="roach{id:02d}")
+    try:
+        r = real_run(tmp_path, "--duration", "1")
+    finally:
+        feed.close()
+    assert r.returncode == 1
+    first = r.stdout.splitlines()[0]
+    assert "/vrpn_mocap/cyborg00/pose" in first and "up to 10 s" in first and "2 s" in first
+    dead = next(line for line in r.stdout.splitlines() if line.startswith("DEAD"))
+    assert "no pose of the leader in 10" in dead
+    assert "on PoseStamped topics /vrpn_mocap/{body}/pose: roach00, roach01" in dead
+    assert "expected cyborg00" in dead and "swarm.body_name_format 'cyborg{id:02d}'" in dead
+    assert dead.endswith("closest to cyborg00: roach00")
+
+
 def test_refuses_radio_limits_above_2_5_volts_even_with_a_live_feed(tmp_path, probe):
     radio = dry_run_radio(tmp_path, max_amplitude=3.0)
     feed = MocapFeed(probe, "/vrpn_mocap/{body}/pose")

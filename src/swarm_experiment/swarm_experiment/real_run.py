@@ -25,6 +25,7 @@ from pathlib import Path
 
 from cyborg_common.cli import EXIT_FAILED, EXIT_OK, CliError, run_cli
 from cyborg_common.config import ConfigError, config_dir
+from cyborg_common.mocap_frame import MocapLayout
 from cyborg_common.ros2_run import command
 from cyborg_common.swarm import swarm_from_values
 from swarm_bag.bag import Bag, BagError
@@ -54,14 +55,21 @@ from .report import run_from_bag, write_report
 __all__ = ["leader_mocap_topic", "main"]
 
 MIN_MOCAP_RATE = 50.0  # Hz the leader's mocap topic must reach before anything starts
-FEED_TIMEOUT = 10.0  # s to wait for it
+FEED_TIMEOUT = 10.0  # s to wait for its first pose
+FEED_WINDOW = 2.0  # s of its poses judged from the first
 
 
 def leader_mocap_topic(bridge: NodeSpec) -> str:
-    """The topic the bridge will read the leader's poses from, with its parameter files applied."""
+    """The topic the bridge will read the leader's poses from, with its parameter files applied:
+    its MocapFrame topic, or the leader's PoseStamped topic (as given: relative to the
+    bridge's namespace, the root here)."""
     values = bridge.values()
-    swarm = swarm_from_values(values)
-    return values["topic_pattern"].format(body=swarm.body_name(swarm.leader_id))
+    if MocapLayout(values["input"]) is MocapLayout.FRAME:
+        topic = values["frame_topic"]
+    else:
+        swarm = swarm_from_values(values)
+        topic = values["topic_pattern"].format(body=swarm.body_name(swarm.leader_id))
+    return topic if topic.startswith("/") else f"/{topic}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -111,12 +119,17 @@ def run_in_the_lab(args: argparse.Namespace, argv: list[str] | None) -> int:
         topic = leader_mocap_topic(by_name[BRIDGE])
     except (ConfigError, KeyError, ValueError, OSError) as exc:
         raise CliError(f"cannot read the mocap parameters {args.mocap_params}: {exc}") from exc
-    print(f"real_run: checking the mocap feed on {topic} as the bridge takes it", flush=True)
+    print(
+        f"real_run: checking the mocap feed on {topic} as the bridge takes it (up to "
+        f"{FEED_TIMEOUT:g} s for the leader's first pose, then {FEED_WINDOW:g} s of them)",
+        flush=True,
+    )
     check = command(
         "mocap_bridge",
         "mocap_check",
         [
-            *("--timeout", f"{FEED_TIMEOUT:g}", "--min-rate", f"{MIN_MOCAP_RATE:g}"),
+            *("--timeout", f"{FEED_TIMEOUT:g}", "--window", f"{FEED_WINDOW:g}"),
+            *("--min-rate", f"{MIN_MOCAP_RATE:g}"),
             *by_name[BRIDGE].argv(),  # the bridge's own parameter files and values
         ],
     )
