@@ -19,6 +19,7 @@ from mcap_ros2.decoder import DecoderFactory
 
 from graph_harness import ROOT
 from swarm_experiment.entanglement import overlap_episodes
+from swarm_experiment.graph import SimExperiment, sim_graph
 
 pytestmark = pytest.mark.graph
 
@@ -87,6 +88,7 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     frame_numbers: list[int] = []
     states: list[tuple[float, list[float], list[float], list[bool]]] = []
     applied: list[tuple[float, int]] = []
+    reporting: set[str] = set()  # the nodes whose statuses are on /diagnostics
     with mcap_path.open("rb") as f:
         reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         for _, channel, _, decoded in reader.iter_decoded_messages():
@@ -100,12 +102,17 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
                 states.append(
                     (stamp.sec + stamp.nanosec * 1e-9, decoded.x, decoded.y, decoded.tracked)
                 )
+            elif channel.topic == "/diagnostics":
+                reporting.update(status.name.split(": ")[0] for status in decoded.status)
             elif channel.topic == "/radio/applied":
                 applied.append((stamp.sec + stamp.nanosec * 1e-9, decoded.cyborg_id))
             elif channel.topic == "/swarm/stimulus":
                 ns = stamp.sec * 10**9 + stamp.nanosec
                 stimulus_stamps.append(ns)
                 newer_before.append(sum(1 for t in state_stamps[-20:] if t > ns))
+    # each node calls itself what the graph (and so each launch file) calls it
+    graph = sim_graph(SimExperiment(duration=45.0, seed=2, arena="dense_obstacles"))
+    assert {n.name for n in graph} <= reporting, reporting
     missing = [t for t in CONTRACT if counts[t] == 0]
     assert not missing, f"empty or absent: {missing}; counts: {dict(counts)}"
     # one MocapFrame per 10 ms frame for 45 s: every frame recorded, numbered without a gap

@@ -81,6 +81,8 @@ class BackpackRadio(Node):
             raise ParameterError(str(exc)) from None
         self.safety = safety = self.driver.safety
         self.malformed = 0
+        self._reported_link_up = False  # the link's state and transport error as last logged
+        self._reported_error: str | None = None
 
         self.applied_pub = self.create_publisher(Stimulus, APPLIED, RELIABLE)
         self.unacked_pub = self.create_publisher(Stimulus, UNACKNOWLEDGED, RELIABLE)
@@ -122,20 +124,27 @@ class BackpackRadio(Node):
         now = time.monotonic()
         for pulse in pulses:
             self.driver.submit(pulse, now)
-        self.driver.send_pending(now)
+        self.driver.send_pending(now)  # it reads the link too: an ack may bring it up here
+        self._report_link()
         self._publish_outcomes()
 
     def _tick(self) -> None:
-        was_up, error = self.driver.link_up, self.driver.last_error
         self.driver.tick(time.monotonic())
-        # (rclpy fixes a log call's severity at its first use: one call per severity)
-        if was_up != self.driver.link_up and self.driver.link_up:
-            self.get_logger().info(LINK_UP_LOG)
-        elif was_up != self.driver.link_up:
-            self.get_logger().warning("radio link down")
-        if self.driver.last_error not in (None, error):
-            self.get_logger().error(f"{TRANSPORT_ERROR_LOG} {self.driver.last_error}")
+        self._report_link()
         self._publish_outcomes()
+
+    def _report_link(self) -> None:
+        """Log the link's changes and new transport errors since the last report, whichever call
+        of the driver brought them (launchers wait for LINK_UP_LOG)."""
+        link_up, error = self.driver.link_up, self.driver.last_error
+        # (rclpy fixes a log call's severity at its first use: one call per severity)
+        if link_up != self._reported_link_up and link_up:
+            self.get_logger().info(LINK_UP_LOG)
+        elif link_up != self._reported_link_up:
+            self.get_logger().warning("radio link down")
+        if error not in (None, self._reported_error):
+            self.get_logger().error(f"{TRANSPORT_ERROR_LOG} {error}")
+        self._reported_link_up, self._reported_error = link_up, error
 
     def _publish_outcomes(self) -> None:
         """Applied (acknowledged) and unacknowledged pulses, each once."""

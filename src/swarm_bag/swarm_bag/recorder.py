@@ -105,7 +105,7 @@ class Recorder(Node):
     """Records topics raw into a rosbag2 MCAP bag."""
 
     def __init__(self, args: argparse.Namespace):
-        super().__init__("swarm_bag_recorder")
+        super().__init__("recorder")  # the graph's name for it, with or without a launch file
         try:
             self.writer = BagWriter(
                 Path(args.output),
