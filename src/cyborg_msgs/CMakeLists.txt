@@ -11,6 +11,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SwarmState.msg"
   "msg/PlanRound.msg"
   "msg/Stimulus.msg"
+  "msg/RefusedStimulus.msg"
   "msg/StimulusRound.msg"
   "msg/BackpackStatus.msg"
   "msg/ArenaEvent.msg"

@@ -270,9 +270,12 @@ def test_estop_stops_at_once_refuses_everything_and_repeats_stop_all():
     d.submit(req(1), 0.06)
     d.set_estop(True, 0.07)
     assert base.stops() == 1  # immediately, not at the next tick
-    assert d.tick(0.1) == []  # the pending request was dropped
+    assert d.take_refused() == [(req(1), Refusal.ESTOP)]  # the queued request, refused by it
+    assert d.safety.counters[1].refused[Refusal.ESTOP] == 1
+    assert d.tick(0.1) == [] and d.take_refused() == []  # refused once, not sent later
     d.submit(req(2), 0.11)
     assert d.tick(0.15) == [] and d.safety.counters[2].refused[Refusal.ESTOP] == 1
+    assert d.take_refused() == [(req(2), Refusal.ESTOP)]
     for t in (0.3, 0.5, 0.7):
         d.tick(t)
     assert base.stops() >= 3 and not base.commands()
@@ -304,6 +307,7 @@ def test_no_acks_means_link_down_stop_all_and_refusals_not_queued():
     assert d.stops_sent[StopReason.WATCHDOG_ACKS] == 1
     d.submit(req(1), t)
     assert d.tick(t + 0.05) == [] and d.safety.counters[1].refused[Refusal.LINK_DOWN] == 1
+    assert d.take_refused() == [(req(1), Refusal.LINK_DOWN)]
     base.acking = True
     d.tick(t + 0.3)  # heartbeat acked
     d.tick(t + 0.35)

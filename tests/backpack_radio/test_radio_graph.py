@@ -1,6 +1,6 @@
 """backpack_radio as a process over UDP: stimulus rounds in, a frame a round out, acks back,
 applied and status right, 10 V leaves as 2.5 V, a non-finite pulse refused and counted, e-stop
-within a tick, watchdog, foreign datagrams dropped.
+within a tick, refusals published with their reasons, watchdog, foreign datagrams dropped.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from std_srvs.srv import SetBool
 from cyborg_common.contract import StimulusKind
 from cyborg_common.qos import RELIABLE
 from cyborg_common.radio_protocol import Ack, Frame, StimulusBatch, encode
-from cyborg_msgs.msg import BackpackStatus, Stimulus, StimulusRound
+from cyborg_msgs.msg import BackpackStatus, RefusedStimulus, Stimulus, StimulusRound
 from graph_harness import wait_until
 from swarm_experiment.sim_run import free_udp_port
 from udp_peer import UdpBaseStation, pulse, stimulus
@@ -28,6 +28,7 @@ def test_radio_node_over_udp(graph, probe):
     base = UdpBaseStation()
     local_port = free_udp_port()
     applied = probe.subscribe("/radio/applied", Stimulus, RELIABLE)
+    refused = probe.subscribe("/radio/refused", RefusedStimulus, RELIABLE)
     status = probe.subscribe("/radio/status", BackpackStatus, RELIABLE)
     diags = probe.subscribe("/diagnostics", DiagnosticArray, RELIABLE)
     pub = probe.publisher("/swarm/stimulus", StimulusRound, RELIABLE)
@@ -110,6 +111,8 @@ def test_radio_node_over_udp(graph, probe):
             lambda: counted("refused_unknown_backpack", "1"), 10, "the unknown backpack refused"
         )
         assert all(c.backpack_id != 99 for c in base.commands())
+        wait_until(lambda: refused, 10, "the refusal published")
+        assert (refused[0].stimulus.cyborg_id, refused[0].reason) == (99, "unknown_backpack")
 
         # e-stop: the service sends stop-all before it answers, so the stop-all is at the base
         # station
@@ -133,6 +136,14 @@ def test_radio_node_over_udp(graph, probe):
             "refused in e-stop",
         )
         assert len(base.commands()) == n_cmds and len(applied) == n_applied
+        # each refused request is published with why: what the e-stop held back is visible
+        wait_until(lambda: len(refused) >= 4, 10, "the e-stop's refusals published")
+        assert [(r.stimulus.cyborg_id, r.reason) for r in refused[1:4]] == [
+            (1, "estop"),
+            (2, "estop"),
+            (3, "estop"),
+        ]
+        assert refused[2].stimulus.amplitude == pytest.approx(2.0)
         wait_until(
             lambda: len(base.stops_after(t_call)) >= 3,
             5,

@@ -49,7 +49,7 @@ from cyborg_common.radio_protocol import (
     wire_units,
 )
 
-from .safety import Admitted, SafetyConfig, SafetyLayer
+from .safety import Admitted, Refusal, SafetyConfig, SafetyLayer
 
 DEFAULTS = Defaults("backpack_radio.yaml", "backpack_radio")
 # what the node logs when the base station answers (launchers wait for it: no run without its
@@ -167,6 +167,7 @@ class RadioDriver:
         self._awaiting: dict[int, tuple[float, list[Sent]]] = {}
         self._applied: list[Sent] = []
         self._unacknowledged: list[Sent] = []
+        self._refused: list[tuple[Pulse, Refusal]] = []
         self.last_error: str | None = None  # the transport's last error (cleared when it opens)
         self._last_ack = -math.inf
         self._last_sent = -math.inf
@@ -185,10 +186,11 @@ class RadioDriver:
         self._watchdog_fired = False
 
     def set_estop(self, on: bool, now: float) -> None:
-        """Set or clear the e-stop; setting it drops what is queued and sends STOP_ALL at once."""
+        """Set or clear the e-stop; setting it refuses what is queued and sends STOP_ALL at
+        once."""
         self.estop = on
         if on:
-            self._pending.clear()
+            self._flush(now)  # each queued pulse refused by the e-stop, and counted
             self._send_stop(StopReason.ESTOP, now)
             self._last_estop_stop = now
 
@@ -204,6 +206,12 @@ class RadioDriver:
     def take_applied(self) -> list[Sent]:
         """The pulses whose frames the base station acked since the last call, in ack order."""
         out, self._applied = self._applied, []
+        return out
+
+    def take_refused(self) -> list[tuple[Pulse, Refusal]]:
+        """The pulses refused before sending since the last call (e-stop, safety limits, link
+        down), each with why."""
+        out, self._refused = self._refused, []
         return out
 
     def take_unacknowledged(self) -> list[Sent]:
@@ -287,6 +295,8 @@ class RadioDriver:
             )
             if isinstance(decision, Admitted):
                 admitted.append((r, decision))
+            else:
+                self._refused.append((r, decision))
         sent: list[Sent] = []
         for k in range(0, len(admitted), StimulusBatch.MAX_COMMANDS):
             chunk = [Sent(r, a, now) for r, a in admitted[k : k + StimulusBatch.MAX_COMMANDS]]

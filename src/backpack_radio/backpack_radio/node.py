@@ -27,8 +27,16 @@ from cyborg_common.node_main import main_for
 from cyborg_common.node_parameters import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.parameter import POSITIVE, ParamSpec, in_range, one_of, specs_of
 from cyborg_common.qos import RELIABLE
-from cyborg_common.topics import APPLIED, DIAGNOSTICS, ESTOP, RADIO_STATUS, STIMULUS, UNACKNOWLEDGED
-from cyborg_msgs.msg import BackpackStatus, Stimulus, StimulusRound
+from cyborg_common.topics import (
+    APPLIED,
+    DIAGNOSTICS,
+    ESTOP,
+    RADIO_STATUS,
+    REFUSED,
+    STIMULUS,
+    UNACKNOWLEDGED,
+)
+from cyborg_msgs.msg import BackpackStatus, RefusedStimulus, Stimulus, StimulusRound
 
 from .driver import (
     DEFAULTS,
@@ -86,6 +94,7 @@ class BackpackRadio(Node):
 
         self.applied_pub = self.create_publisher(Stimulus, APPLIED, RELIABLE)
         self.unacked_pub = self.create_publisher(Stimulus, UNACKNOWLEDGED, RELIABLE)
+        self.refused_pub = self.create_publisher(RefusedStimulus, REFUSED, RELIABLE)
         self.status_pub = self.create_publisher(BackpackStatus, RADIO_STATUS, RELIABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, RELIABLE)
         self.create_subscription(StimulusRound, STIMULUS, self._on_round, RELIABLE)
@@ -147,7 +156,7 @@ class BackpackRadio(Node):
         self._reported_link_up, self._reported_error = link_up, error
 
     def _publish_outcomes(self) -> None:
-        """Applied (acknowledged) and unacknowledged pulses, each once."""
+        """Applied (acknowledged), unacknowledged and refused pulses, each once."""
         stamp = self.get_clock().now().to_msg()
         for pub, outcomes in (
             (self.applied_pub, self.driver.take_applied()),
@@ -155,6 +164,11 @@ class BackpackRadio(Node):
         ):
             for sent in outcomes:
                 pub.publish(self._outcome(sent, stamp))
+        for pulse, reason in self.driver.take_refused():
+            refused = RefusedStimulus(reason=reason.value)
+            refused.header.stamp = stamp
+            pulse_msg.fill_msg(refused.stimulus, pulse)
+            self.refused_pub.publish(refused)
 
     @staticmethod
     def _outcome(sent: Sent, stamp) -> Stimulus:
@@ -164,6 +178,7 @@ class BackpackRadio(Node):
 
     def _on_estop(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
         self.driver.set_estop(request.data, time.monotonic())
+        self._publish_outcomes()  # what was queued, refused by it
         response.success = True
         response.message = (
             "e-stop set: every command refused, stop-all sent" if request.data else "e-stop cleared"

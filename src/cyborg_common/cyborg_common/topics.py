@@ -23,6 +23,7 @@ __all__ = [
     "ONBOARD_STATE",
     "PLANS",
     "RADIO_STATUS",
+    "REFUSED",
     "STATE",
     "STEP_SPEEDS",
     "STIMULUS",
@@ -42,6 +43,7 @@ LIVE_SCENE = (
 )
 APPLIED = "radio/applied"  # cyborg_msgs/Stimulus: pulses the base station acknowledged
 UNACKNOWLEDGED = "radio/unacknowledged"  # cyborg_msgs/Stimulus: sent, never acknowledged
+REFUSED = "radio/refused"  # cyborg_msgs/RefusedStimulus: refused before sending, and why
 RADIO_STATUS = "radio/status"  # cyborg_msgs/BackpackStatus
 ESTOP = "radio/estop"  # std_srvs/SetBool service
 ARENA_TRUTH = "arena/truth"  # cyborg_msgs/SwarmState: the simulator's ground truth

@@ -337,6 +337,7 @@ class HeadlessGraph:
             AppliedPulse(t, s.pulse.cyborg_id, s.pulse.duration, int(s.pulse.kind))
             for s in self.driver.take_applied()
         ]
+        self.driver.take_refused()  # /radio/refused: no metric reads it, so no record keeps it
 
     # --- the hops between nodes: in memory here; a subclass may put each through its message ---
 
