@@ -63,3 +63,31 @@ def test_a_run_is_measured_over_its_declared_duration_not_the_shutdown_tail():
     assert declared.times[-1] == 10.5 and [p.time for p in declared.applied] == [3.0, 10.4]
     undeclared = run_from_bag(ListedBag(messages), goal, "tgi", 1)
     assert undeclared.times[-1] == 15.0 and len(undeclared.applied) == 3
+
+
+def test_a_run_whose_radio_never_connected_says_so_at_the_top_of_its_report(tmp_path):
+    from swarm_experiment.report import run_from_bag, write_report
+
+    def state(t: float) -> SimpleNamespace:
+        return SimpleNamespace(
+            header=stamped(t), id=[0, 1], role=[0, 1], tracked=[True, True], x=[0.2, 0.4],
+            y=[0.2, 0.2],
+        )  # fmt: skip
+
+    def status(link: int) -> SimpleNamespace:
+        return SimpleNamespace(header=stamped(1.0), cyborg_id=1, link_state=link)
+
+    states = [("/swarm/state", state(0.5 * k)) for k in range(1, 20)]
+    goal = (3.0, 1.0, 0.4)
+    for links, warned in (([0, 2, 2], "the radio never connected"), ([0, 1, 2], None)):
+        messages = states + [("/radio/status", status(link)) for link in links]
+        run = run_from_bag(ListedBag(messages), goal, "tgi", 1)
+        assert run.radio_linked is (warned is None)
+        write_report(run, tmp_path / str(links))
+        head = (tmp_path / str(links) / "report.md").read_text().split("| metric")[0]
+        assert (warned in head) if warned else "Warning" not in head
+    unrecorded = run_from_bag(ListedBag(states), goal, "tgi", 1)  # no /radio/status at all
+    assert unrecorded.radio_linked is None
+    write_report(unrecorded, tmp_path / "none")
+    head = (tmp_path / "none" / "report.md").read_text().split("| metric")[0]
+    assert "no /radio/status and no applied pulse were recorded" in head

@@ -194,6 +194,8 @@ class RunData:
     applied: list[AppliedPulse] = field(default_factory=list)
     events: list[RecordedEvent] = field(default_factory=list)
     estimates: Estimates | None = None  # the onboard localisers', with onboard sensing
+    # whether /radio/status ever had a backpack's link up (None: no radio status recorded)
+    radio_linked: bool | None = None
 
     @property
     def duration(self) -> float:

@@ -19,6 +19,7 @@ import numpy as np
 
 from arena_sim.arena import Arena, load_arena
 from cyborg_common.cli import InputError, run_cli
+from cyborg_common.contract import LinkState
 from cyborg_common.stamps import seconds
 from cyborg_common.topics import (
     APPLIED,
@@ -26,6 +27,7 @@ from cyborg_common.topics import (
     ARENA_TRUTH,
     ONBOARD_STATE,
     PLANS,
+    RADIO_STATUS,
     STATE,
     namespace_of,
     resolved,
@@ -66,8 +68,9 @@ def run_from_bag(
         ns = namespace_of({name: t.msgtype for name, t in bag.topics.items()})
     except ValueError as err:
         raise BagError(f"{bag.path}: {err}") from err
-    state, applied_topic, events_topic, plans, onboard, truth = (
-        resolved(t, ns) for t in (STATE, APPLIED, ARENA_EVENTS, PLANS, ONBOARD_STATE, ARENA_TRUTH)
+    state, applied_topic, events_topic, plans, onboard, truth, radio = (
+        resolved(t, ns)
+        for t in (STATE, APPLIED, ARENA_EVENTS, PLANS, ONBOARD_STATE, ARENA_TRUTH, RADIO_STATUS)
     )
     bag.require([state])
     times, xs, ys, tracked, ids, leader = [], [], [], [], None, 0
@@ -76,9 +79,13 @@ def run_from_bag(
     algorithms: Counter[str] = Counter()
     estimates: list[OnboardEstimate] = []
     true_xy: np.ndarray | None = None  # the newest /arena/truth, for the onboard estimates
-    for rec in bag.records([state, applied_topic, events_topic, plans, onboard, truth]):
+    radio_linked: bool | None = None  # a backpack's link up on /radio/status (None: none recorded)
+    topics = [state, applied_topic, events_topic, plans, onboard, truth, radio]
+    for rec in bag.records(topics):
         msg = bag.deserialize(rec)
-        if rec.topic == truth:
+        if rec.topic == radio:
+            radio_linked = bool(radio_linked) or msg.link_state == LinkState.UP
+        elif rec.topic == truth:
             true_xy = np.column_stack((msg.x, msg.y))
         elif rec.topic == onboard:
             if true_xy is not None and len(msg.x) == len(true_xy):
@@ -144,6 +151,7 @@ def run_from_bag(
         applied,
         events,
         Estimates.of(estimates),
+        radio_linked,
     )
 
 
@@ -177,7 +185,7 @@ def write_report(
     rows = "\n".join(f"| {k} | {shown(k, metrics.get(k))} |" for k in KEYS)
     seed = "seed not recorded" if run.seed is None else f"seed {run.seed}"
     (out / "report.md").write_text(f"""# Run report: {run.algorithm}, {seed}
-
+{radio_warning(run)}
 | metric | value |
 |---|---|
 {rows}
@@ -191,6 +199,20 @@ Degree of autonomy: share of the run without stimulation (union of the pulses on
 ![minimum pair distance](min_distance.png)
 """)
     return metrics
+
+
+def radio_warning(run: RunData) -> str:
+    """What the report says first of a run whose pulses never reached a backpack ('' else)."""
+    if run.radio_linked is False:
+        why = "the radio never connected: no backpack's link was up on /radio/status"
+    elif run.radio_linked is None and not run.applied:
+        why = "no /radio/status and no applied pulse were recorded: the radio may not have run"
+    else:
+        return ""
+    return (
+        f"\n**Warning: {why}, so no pulse reached an insect; the degrees of autonomy below "
+        "(1.0: never stimulated) say nothing of the control.**\n"
+    )
 
 
 def recorded_arena(bag: Bag) -> Arena | None:
