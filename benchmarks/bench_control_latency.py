@@ -42,8 +42,8 @@ from geometry_msgs.msg import PoseStamped  # noqa: E402
 from arena_sim.base_station import BaseStation, BaseStationParams, UdpBaseStation  # noqa: E402
 from cyborg_common import mocap_frame  # noqa: E402
 from cyborg_common.mocap_frame import MocapLayout  # noqa: E402
-from cyborg_common.qos import MOCAP, RELIABLE  # noqa: E402
 from cyborg_common.radio_protocol import StimulusCommand  # noqa: E402
+from cyborg_common.ros.qos import MOCAP, RELIABLE  # noqa: E402
 from cyborg_common.stamps import seconds  # noqa: E402
 from cyborg_msgs.msg import MocapFrame, PlanRound, StimulusRound, SwarmState  # noqa: E402
 from graph_harness import Probe, wait_until  # noqa: E402

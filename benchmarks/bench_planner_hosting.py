@@ -24,7 +24,7 @@ os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
 from proc_stats import cpu_seconds, proc_tree, rss_mb  # noqa: E402
 
-from cyborg_common.qos import RELIABLE  # noqa: E402
+from cyborg_common.ros.qos import RELIABLE  # noqa: E402
 from cyborg_common.swarm_state import fill_msg  # noqa: E402
 from cyborg_msgs.msg import PlanRound, SwarmState  # noqa: E402
 from graph_harness import Graph, Probe, wait_until  # noqa: E402

@@ -15,7 +15,6 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from cyborg_common import mocap_frame
-from cyborg_common.qos import RELIABLE
 from cyborg_common.radio_protocol import (
     Ack,
     Channel,
@@ -25,6 +24,7 @@ from cyborg_common.radio_protocol import (
     StimulusCommand,
     encode,
 )
+from cyborg_common.ros.qos import RELIABLE
 from cyborg_common.swarm_state import from_msg
 from cyborg_msgs.msg import ArenaEvent, MocapFrame, SwarmState
 from graph_harness import wait_until

@@ -14,8 +14,8 @@ from rounds import stimulus_round_msg
 from std_srvs.srv import SetBool
 
 from cyborg_common.contract import StimulusKind
-from cyborg_common.qos import RELIABLE
 from cyborg_common.radio_protocol import Ack, Frame, StimulusBatch, encode
+from cyborg_common.ros.qos import RELIABLE
 from cyborg_msgs.msg import BackpackStatus, RefusedStimulus, Stimulus, StimulusRound
 from graph_harness import wait_until
 from swarm_experiment.sim_run import free_udp_port

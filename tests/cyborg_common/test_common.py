@@ -11,7 +11,6 @@ import pytest
 from cyborg_common.arena_frame import ArenaFrame
 from cyborg_common.config import load_defaults, params_file_values
 from cyborg_common.contract import Role
-from cyborg_common.node_parameters import ParameterError, conform
 from cyborg_common.parameter import (
     POSITIVE,
     ParamSpec,
@@ -21,6 +20,7 @@ from cyborg_common.parameter import (
     param,
     specs_of,
 )
+from cyborg_common.ros.node_parameters import ParameterError, conform
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.topic_check import measured_rate
 

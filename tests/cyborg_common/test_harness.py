@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cyborg_common.qos import RELIABLE
+from cyborg_common.ros.qos import RELIABLE
 from cyborg_common.swarm_state import from_msg
 from cyborg_msgs.msg import SwarmState
 from graph_harness import wait_until

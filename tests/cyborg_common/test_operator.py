@@ -11,7 +11,7 @@ import pytest
 from geometry_msgs.msg import PointStamped
 from rounds import plans_of
 
-from cyborg_common.qos import LATCHED, RELIABLE
+from cyborg_common.ros.qos import LATCHED, RELIABLE
 from cyborg_msgs.msg import BackpackStatus, PlanRound
 from graph_harness import ROS2_RUN, wait_until
 

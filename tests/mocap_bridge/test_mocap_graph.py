@@ -12,7 +12,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 
 from cyborg_common import mocap_frame
-from cyborg_common.qos import MOCAP, RELIABLE
+from cyborg_common.ros.qos import MOCAP, RELIABLE
 from cyborg_common.swarm_state import from_msg
 from cyborg_msgs.msg import MocapFrame, SwarmState
 from graph_harness import wait_until

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
-from cyborg_common.qos import RELIABLE
+from cyborg_common.ros.qos import RELIABLE
 from cyborg_msgs.msg import SwarmState
 from graph_harness import ROS2_RUN, wait_until
 from mocap_driver.source import (

@@ -135,3 +135,32 @@ def test_tests_sit_with_their_package_and_import_no_other_test_module():
         imported = imported_modules_of(module)
         assert not {m for m in imported if m.startswith("test_")}, f"{module} imports a test module"
     assert [p.name for p in tests.glob("*.py")] == ["conftest.py"]  # helpers: tests/support/
+
+
+# The executables that talk to a ROS graph without being a node module: each one's entry point.
+ROS_EXECUTABLES = {
+    "cyborg_common/cyborg_common/operator_tools.py",  # estop, goal
+    "cyborg_common/cyborg_common/topic_check.py",
+    "mocap_bridge/mocap_bridge/check.py",  # mocap_check
+    "swarm_bag/swarm_bag/live_view.py",
+    "swarm_bag/swarm_bag/player.py",  # play
+    "swarm_bag/swarm_bag/recorder.py",  # record
+    "swarm_experiment/swarm_experiment/monitor.py",
+}
+
+
+def test_rclpy_is_imported_only_by_nodes_ros_helpers_and_named_executables():
+    """The cores stay pure: rclpy only in node modules (node.py, nodes.py), a package's ``ros``
+    subpackage (cyborg_common.ros, swarm_bag.ros) and the executables named above."""
+    importing = {
+        str(path.relative_to(SRC))
+        for path in SRC.glob("*/*/**/*.py")
+        if "rclpy" in imported_modules_of(path)
+    }
+    allowed = {
+        name
+        for name in importing
+        if Path(name).name in ("node.py", "nodes.py") or "/ros/" in name or name in ROS_EXECUTABLES
+    }
+    assert importing - allowed == set()
+    assert ROS_EXECUTABLES <= importing  # each named one still needs the exception

@@ -11,7 +11,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rounds import plan_round_msg, pulses_of
 
 from cyborg_common.contract import PlanMode, StimulusKind
-from cyborg_common.qos import RELIABLE
+from cyborg_common.ros.qos import RELIABLE
 from cyborg_common.swarm_state import fill_msg
 from cyborg_msgs.msg import PlanRound, StimulusRound, SwarmState
 from graph_harness import wait_until

@@ -9,7 +9,7 @@ import time
 
 from geometry_msgs.msg import PoseStamped
 
-from cyborg_common.qos import MOCAP
+from cyborg_common.ros.qos import MOCAP
 from cyborg_common.stamps import to_parts
 
 N = 20  # bodies, cyborg00 .. cyborg19

@@ -17,7 +17,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 
-from cyborg_common.qos import RELIABLE
+from cyborg_common.ros.qos import RELIABLE
 from cyborg_msgs.msg import SwarmState
 from graph_harness import ROS2_RUN, wait_until
 from mcap_reading import complete_messages

@@ -21,8 +21,8 @@ from rclpy.serialization import deserialize_message, serialize_message
 from std_srvs.srv import SetBool
 from websockets.sync.client import connect
 
-from cyborg_common.qos import LATCHED, RELIABLE
 from cyborg_common.radio_protocol import StimulusBatch
+from cyborg_common.ros.qos import LATCHED, RELIABLE
 from cyborg_msgs.msg import BackpackStatus, Stimulus
 from graph_harness import wait_until
 from mocap_feed import MocapFeed

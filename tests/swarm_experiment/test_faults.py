@@ -17,8 +17,8 @@ from geometry_msgs.msg import PoseStamped
 from rounds import plan_round_msg, pulses_of, stimulus_round_msg
 
 from cyborg_common.contract import PlanMode
-from cyborg_common.heartbeat import HEARTBEAT, status_name
-from cyborg_common.qos import RELIABLE
+from cyborg_common.ros.heartbeat import HEARTBEAT, status_name
+from cyborg_common.ros.qos import RELIABLE
 from cyborg_common.swarm_state import from_msg
 from cyborg_msgs.msg import BackpackStatus, PlanRound, Stimulus, StimulusRound, SwarmState
 from graph_harness import wait_until

@@ -10,8 +10,8 @@ import subprocess
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 
-from cyborg_common.heartbeat import HEARTBEAT, status_name
-from cyborg_common.qos import RELIABLE
+from cyborg_common.ros.heartbeat import HEARTBEAT, status_name
+from cyborg_common.ros.qos import RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.topics import APPLIED, DIAGNOSTICS, STATE, STIMULUS, resolved
 from cyborg_msgs.msg import Stimulus, SwarmState

@@ -10,7 +10,7 @@ import subprocess
 
 import pytest
 
-from cyborg_common.qos import RELIABLE
+from cyborg_common.ros.qos import RELIABLE
 from cyborg_common.topics import APPLIED, ONBOARD_STATE, STATE, resolved
 from cyborg_msgs.msg import Stimulus, SwarmState
 from graph_harness import ROOT, wait_until

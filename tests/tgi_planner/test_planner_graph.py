@@ -11,7 +11,7 @@ from rounds import PlanRow, plans_of
 
 from cyborg_common.config import load_defaults
 from cyborg_common.contract import PlanMode
-from cyborg_common.qos import RELIABLE
+from cyborg_common.ros.qos import RELIABLE
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import fill_msg
 from cyborg_msgs.msg import PlanRound, SwarmState
@@ -161,7 +161,7 @@ def test_bad_parameters_stop_the_planner_with_a_clear_error(graph, args, message
 def test_leader_takes_a_new_goal_from_the_topic(graph, probe):
     from geometry_msgs.msg import PointStamped
 
-    from cyborg_common.qos import LATCHED
+    from cyborg_common.ros.qos import LATCHED
 
     plans = probe.subscribe("/swarm/plans", PlanRound, RELIABLE)
     state_pub = probe.publisher("/swarm/state", SwarmState, RELIABLE)

@@ -35,8 +35,6 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from cyborg_common.mocap_frame import MocapLayout
 from cyborg_common.mocap_frame import fill_msg as fill_frame_msg
-from cyborg_common.node_main import main_for
-from cyborg_common.node_parameters import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.parameter import (
     NON_NEGATIVE,
     POSITIVE,
@@ -46,7 +44,9 @@ from cyborg_common.parameter import (
     one_of,
     specs_of,
 )
-from cyborg_common.qos import LATCHED, MOCAP, RELIABLE
+from cyborg_common.ros.node_main import main_for
+from cyborg_common.ros.node_parameters import ParameterError, declare_parameters, declare_swarm
+from cyborg_common.ros.qos import LATCHED, MOCAP, RELIABLE
 from cyborg_common.sensing import ImuSample, fill_imu_msg, fill_ranges_msg, fill_speeds_msg
 from cyborg_common.stamps import to_parts
 from cyborg_common.swarm_state import fill_msg

@@ -22,11 +22,11 @@ from std_srvs.srv import SetBool
 
 from cyborg_common import pulse as pulse_msg
 from cyborg_common.contract import LinkState
-from cyborg_common.heartbeat import diagnostic_name
-from cyborg_common.node_main import main_for
-from cyborg_common.node_parameters import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.parameter import POSITIVE, ParamSpec, in_range, one_of, specs_of
-from cyborg_common.qos import RELIABLE
+from cyborg_common.ros.heartbeat import diagnostic_name
+from cyborg_common.ros.node_main import main_for
+from cyborg_common.ros.node_parameters import ParameterError, declare_parameters, declare_swarm
+from cyborg_common.ros.qos import RELIABLE
 from cyborg_common.topics import (
     APPLIED,
     DIAGNOSTICS,

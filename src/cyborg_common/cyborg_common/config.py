@@ -1,6 +1,6 @@
 """The defaults in ``config/`` (ROS 2 parameter-file layout), read without rclpy.
 
-Nodes declare parameters from these (cyborg_common.node_parameters); batch runs and tests read
+Nodes declare parameters from these (cyborg_common.ros.node_parameters); batch runs and tests read
 them directly, so both use the same values.
 """
 

@@ -26,8 +26,8 @@ from std_srvs.srv import SetBool
 
 from .arena_frame import goal_refusal
 from .cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE
-from .node_parameters import ParameterError, declare_arena_frame
-from .qos import LATCHED
+from .ros.node_parameters import ParameterError, declare_arena_frame
+from .ros.qos import LATCHED
 from .topics import ESTOP, GOAL
 
 __all__ = ["estop_main", "goal_main"]

@@ -32,7 +32,7 @@ from cyborg_common.cli import EXIT_FAILED, EXIT_OK, run_cli
 from cyborg_common.config import CONFIG_ERRORS, ConfigError
 from cyborg_common.mocap_frame import MocapLayout
 from cyborg_common.mocap_frame import from_msg as frame_from_msg
-from cyborg_common.qos import MOCAP
+from cyborg_common.ros.qos import MOCAP
 from cyborg_msgs.msg import MocapFrame
 
 from .estimator import Rejection

@@ -22,18 +22,18 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 
-from cyborg_common.heartbeat import diagnostic_name
 from cyborg_common.mocap_frame import MocapLayout
 from cyborg_common.mocap_frame import from_msg as frame_from_msg
-from cyborg_common.node_main import main_for
-from cyborg_common.node_parameters import (
+from cyborg_common.parameter import POSITIVE, Check, ParamSpec, one_of, specs_of
+from cyborg_common.ros.heartbeat import diagnostic_name
+from cyborg_common.ros.node_main import main_for
+from cyborg_common.ros.node_parameters import (
     ParameterError,
     declare_arena_frame,
     declare_parameters,
     declare_swarm,
 )
-from cyborg_common.parameter import POSITIVE, Check, ParamSpec, one_of, specs_of
-from cyborg_common.qos import MOCAP, RELIABLE
+from cyborg_common.ros.qos import MOCAP, RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import fill_msg

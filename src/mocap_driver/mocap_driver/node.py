@@ -25,12 +25,12 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from cyborg_common.config import ConfigError, Defaults
-from cyborg_common.heartbeat import diagnostic_name
 from cyborg_common.mocap_frame import PoseFrame, fill_msg
-from cyborg_common.node_main import main_for
-from cyborg_common.node_parameters import declare_parameters
 from cyborg_common.parameter import POSITIVE, ParamSpec, one_of
-from cyborg_common.qos import MOCAP, RELIABLE
+from cyborg_common.ros.heartbeat import diagnostic_name
+from cyborg_common.ros.node_main import main_for
+from cyborg_common.ros.node_parameters import declare_parameters
+from cyborg_common.ros.qos import MOCAP, RELIABLE
 from cyborg_common.topics import DIAGNOSTICS
 from cyborg_msgs.msg import MocapFrame
 

@@ -17,11 +17,11 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
-from cyborg_common.heartbeat import diagnostic_name
-from cyborg_common.node_main import main_for
-from cyborg_common.node_parameters import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.parameter import POSITIVE, ParamSpec, specs_of
-from cyborg_common.qos import MOCAP, RELIABLE
+from cyborg_common.ros.heartbeat import diagnostic_name
+from cyborg_common.ros.node_main import main_for
+from cyborg_common.ros.node_parameters import ParameterError, declare_parameters, declare_swarm
+from cyborg_common.ros.qos import MOCAP, RELIABLE
 from cyborg_common.sensing import imu_from_msg, ranges_from_msg, speeds_from_msg
 from cyborg_common.swarm_state import fill_msg
 from cyborg_common.topics import DIAGNOSTICS, IMU, ONBOARD_STATE, STEP_SPEEDS, UWB_RANGES

@@ -16,11 +16,11 @@ from rclpy.node import Node
 from cyborg_common import plan_round
 from cyborg_common import pulse as pulse_msg
 from cyborg_common.contract import StimulusKind
-from cyborg_common.heartbeat import diagnostic_name
-from cyborg_common.node_main import main_for
-from cyborg_common.node_parameters import ParameterError, declare_parameters, declare_swarm
 from cyborg_common.parameter import POSITIVE, ParamSpec, specs_of
-from cyborg_common.qos import RELIABLE
+from cyborg_common.ros.heartbeat import diagnostic_name
+from cyborg_common.ros.node_main import main_for
+from cyborg_common.ros.node_parameters import ParameterError, declare_parameters, declare_swarm
+from cyborg_common.ros.qos import RELIABLE
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_common.topics import DIAGNOSTICS, PLANS, STATE, STIMULUS
 from cyborg_msgs.msg import PlanRound, StimulusRound, SwarmState

@@ -42,23 +42,23 @@ from cyborg_common import plan_round
 from cyborg_common.arena_frame import goal_refusal
 from cyborg_common.config import LEADER_DEFAULTS
 from cyborg_common.contract import STEERED_MODES, PlanMode
-from cyborg_common.node_main import main_for
-from cyborg_common.node_parameters import (
+from cyborg_common.parameter import POSITIVE, ParamSpec, in_range
+from cyborg_common.ros.node_main import main_for
+from cyborg_common.ros.node_parameters import (
     ParameterError,
     declare_arena_frame,
     declare_parameters,
     declare_swarm,
 )
-from cyborg_common.parameter import POSITIVE, ParamSpec, in_range
-from cyborg_common.qos import GOAL_SUBSCRIPTIONS, LATCHED, RELIABLE
+from cyborg_common.ros.qos import GOAL_SUBSCRIPTIONS, LATCHED, RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import SwarmArrays
 from cyborg_common.swarm_state import from_msg as state_from_msg
 from cyborg_common.topics import APPLIED, CLOCK, ESTOP, GOAL, LIVE_METRICS, LIVE_SCENE, PLANS, STATE
 from cyborg_msgs.msg import PlanRound, Stimulus, SwarmMetrics, SwarmState
 
-from .discovery import TopicDiscovery, subscription_qos
 from .live_metrics import LIVE_VIEW_DEFAULTS, LiveMetrics
+from .ros.discovery import TopicDiscovery, subscription_qos
 from .scene import SceneFactory
 from .types import typestore
 

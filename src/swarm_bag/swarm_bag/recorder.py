@@ -35,10 +35,10 @@ from rosbags.interfaces import (
     QosTime,
 )
 
-from cyborg_common.node_main import main_for
-from cyborg_common.node_parameters import ParameterError
+from cyborg_common.ros.node_main import main_for
+from cyborg_common.ros.node_parameters import ParameterError
 
-from .discovery import TopicDiscovery, subscription_qos
+from .ros.discovery import TopicDiscovery, subscription_qos
 from .types import typestore
 from .writer import BagWriter, WriterError
 

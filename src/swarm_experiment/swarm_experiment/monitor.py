@@ -24,7 +24,7 @@ from rosgraph_msgs.msg import Clock
 from tqdm import tqdm
 
 from cyborg_common.contract import Role
-from cyborg_common.qos import LATCHED, RELIABLE
+from cyborg_common.ros.qos import LATCHED, RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.topics import CLOCK, GOAL, STATE
 from cyborg_msgs.msg import SwarmState

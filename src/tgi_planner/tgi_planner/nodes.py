@@ -24,15 +24,15 @@ from rclpy.publisher import Publisher
 
 from cyborg_common import plan_round
 from cyborg_common.arena_frame import goal_refusal
-from cyborg_common.node_main import main_for
-from cyborg_common.node_parameters import (
+from cyborg_common.parameter import POSITIVE, Check, ParamSpec, one_of, specs_of
+from cyborg_common.ros.node_main import main_for
+from cyborg_common.ros.node_parameters import (
     ParameterError,
     declare_arena_frame,
     declare_parameters,
     declare_swarm,
 )
-from cyborg_common.parameter import POSITIVE, Check, ParamSpec, one_of, specs_of
-from cyborg_common.qos import GOAL_SUBSCRIPTIONS, RELIABLE
+from cyborg_common.ros.qos import GOAL_SUBSCRIPTIONS, RELIABLE
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_common.topics import GOAL, PLANS, STATE
 from cyborg_msgs.msg import PlanRound, SwarmState

@@ -15,10 +15,10 @@ from typing import Any
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 
-from .arena_frame import ArenaFrame, arena_frame_from_values
-from .config import ConfigError, load_defaults
-from .parameter import ParamSpec, at_least, invalid, specs_of
-from .swarm import DEFAULTS, SwarmDefinition, swarm_from_values
+from ..arena_frame import ArenaFrame, arena_frame_from_values
+from ..config import ConfigError, load_defaults
+from ..parameter import ParamSpec, at_least, invalid, specs_of
+from ..swarm import DEFAULTS, SwarmDefinition, swarm_from_values
 
 WRONG_TYPE = "has the wrong type"
 

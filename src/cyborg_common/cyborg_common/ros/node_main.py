@@ -8,7 +8,7 @@ one place: nodes are destroyed (their ``destroy_node`` releases sockets, files a
 context is shut down, and a start-up configuration error (:class:`ParameterError`) becomes one
 clear line and exit code 2 instead of a traceback, a system that cannot be reached
 (ConnectionError) one line and exit code 1. Every node it runs beats a heartbeat on
-/diagnostics (:mod:`cyborg_common.heartbeat`).
+/diagnostics (:mod:`cyborg_common.ros.heartbeat`).
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
 
-from .cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE
-from .config import ConfigError
+from ..cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE
+from ..config import ConfigError
 from .heartbeat import start_heartbeat
 
 SHUTDOWN_GRACE = 1.0  # s a signal's shutdown may trail an error it caused

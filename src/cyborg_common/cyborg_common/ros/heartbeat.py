@@ -1,6 +1,6 @@
 """Every node's heartbeat on /diagnostics: one status a second, on the steady clock, so a node
 that is alive says so even while simulated time stands still, and one that hangs or dies falls
-silent. :func:`cyborg_common.node_main.run_nodes` starts it for every node it runs.
+silent. :func:`cyborg_common.ros.node_main.run_nodes` starts it for every node it runs.
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
+from ..topics import DIAGNOSTICS
 from .qos import RELIABLE
-from .topics import DIAGNOSTICS
 
 __all__ = ["HEARTBEAT", "HEARTBEAT_PERIOD", "diagnostic_name", "start_heartbeat", "status_name"]
 
