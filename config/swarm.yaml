@@ -12,6 +12,7 @@
     # The arena frame (cyborg_common/arena_frame.py): the field in arena coordinates, and where
     # the arena lies in the mocap system's coordinates (mocap_bridge maps poses into it once)
     arena_frame:
+      name: arena                      # frame_id of everything in arena coordinates (/swarm/state, plans, goals)
       bounds: [0.0, 3.5, 0.0, 3.5]     # m, x_min x_max y_min y_max: the paper's 3.5 m x 3.5 m field
       origin: [0.0, 0.0, 0.0]          # m, the field's corner (arena origin) in the mocap's coordinates
       yaw: 0.0                         # rad, from the mocap's x axis to the arena's, counter-clockwise from above

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from cyborg_common.arena_frame import ArenaFrame, arena_frame_from_values
+from cyborg_common.arena_frame import ArenaFrame, arena_frame_from_values, goal_refusal
 from cyborg_common.swarm import DEFAULTS as SWARM_DEFAULTS
 
 FIELD = (0.0, 3.5, 0.0, 3.5)
@@ -31,7 +31,7 @@ def test_the_default_frame_is_the_mocaps_and_maps_nothing():
 
 def test_an_offset_and_a_quarter_turn_map_known_poses():
     # the arena's corner at (10, 5) in the mocap's floor plan, its x axis along the mocap's y
-    frame = ArenaFrame(FIELD, (10.0, 5.0, 0.1), math.pi / 2, "z")
+    frame = ArenaFrame(FIELD, (10.0, 5.0, 0.1), math.pi / 2, "z", "arena")
     mocap = np.array([[10.0, 5.0, 0.1], [10.0, 6.0, 0.12], [8.0, 5.5, 0.1]])
     headings = np.array([z_up(math.pi / 2), z_up(math.pi), z_up(0.0)])
     position, orientation = frame.from_mocap(mocap, headings)
@@ -43,7 +43,7 @@ def test_an_offset_and_a_quarter_turn_map_known_poses():
 
 def test_a_y_up_system_is_levelled_then_placed():
     # OptiTrack: y up, the floor plan in x and z (z toward the viewer: arena y is mocap -z)
-    frame = ArenaFrame(FIELD, (1.0, 0.0, 2.0), 0.0, "y")
+    frame = ArenaFrame(FIELD, (1.0, 0.0, 2.0), 0.0, "y", "arena")
     mocap = np.array([[2.0, 0.05, 1.0], [1.0, 0.0, -1.0]])
     # a body turned by a about the mocap's up (y) axis: a quaternion about y
     a = 0.3
@@ -56,7 +56,7 @@ def test_a_y_up_system_is_levelled_then_placed():
 
 
 def test_contains_the_field_and_a_margin():
-    frame = ArenaFrame(FIELD, (0.0, 0.0, 0.0), 0.0, "z")
+    frame = ArenaFrame(FIELD, (0.0, 0.0, 0.0), 0.0, "z", "arena")
     x, y = np.array([0.0, 3.5, 3.55, -0.2, 1e308]), np.array([0.0, 3.5, 1.0, 1.0, 1.0])
     assert frame.contains(x, y).tolist() == [True, True, False, False, False]
     assert frame.contains(x, y, margin=0.1).tolist() == [True, True, True, False, False]
@@ -75,3 +75,15 @@ def test_contains_the_field_and_a_margin():
 def test_bad_values_are_refused_by_name(change, name):
     with pytest.raises(ValueError, match=name):
         arena_frame_from_values({**SWARM_DEFAULTS.load(), **change})
+
+
+def test_a_goal_is_taken_on_the_field_in_the_arena_frame_only():
+    frame = ArenaFrame(FIELD, (1.0, 0.0, 0.0), 0.0, "z", "lab_field")
+    assert goal_refusal(frame, 1.0, 2.0) is None  # no frame named: the arena's
+    assert goal_refusal(frame, 1.0, 2.0, "lab_field") is None
+    refusal = goal_refusal(frame, 1.0, 2.0, "world")  # the mocap's: 1 m off once placed
+    assert refusal is not None and "arena frame 'lab_field'" in refusal
+    assert "outside the field" in (goal_refusal(frame, 1.0, 3.6, "lab_field") or "")
+    assert "not finite" in (goal_refusal(frame, math.nan, 1.0) or "")
+    with pytest.raises(ValueError, match="arena_frame.name"):
+        arena_frame_from_values({**SWARM_DEFAULTS.load(), "arena_frame.name": "/arena"})

@@ -84,7 +84,7 @@ def test_a_boolean_where_a_string_belongs_is_refused_with_the_quoting_hint():
     with pytest.raises(ParameterError, match=r"must be a string .*unquoted y, n.*quote it"):
         conform("arena_frame.up", True, "z")
     with pytest.raises(ValueError, match="must be one of .*quote it"):
-        ArenaFrame(bounds=(0, 1, 0, 1), origin=(0, 0, 0), yaw=0.0, up=True)  # type: ignore[arg-type]
+        ArenaFrame(bounds=(0, 1, 0, 1), origin=(0, 0, 0), yaw=0.0, up=True, name="arena")  # type: ignore[arg-type]
 
 
 def test_parameter_facts_declare_build_and_check_a_core_from_one_declaration():

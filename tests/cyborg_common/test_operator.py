@@ -9,11 +9,14 @@ from pathlib import Path
 
 import pytest
 from geometry_msgs.msg import PointStamped
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
 from rounds import plans_of
 
 from cyborg_common.ros.qos import LATCHED, RELIABLE
 from cyborg_msgs.msg import BackpackStatus, PlanRound
 from graph_harness import ROS2_RUN, wait_until
+from swarm_experiment.graph import LEADER, node
 
 pytestmark = pytest.mark.graph
 TALKER = Path(__file__).resolve().parents[1] / "fixtures" / "talker.py"
@@ -25,17 +28,29 @@ def operator(*args: str) -> subprocess.CompletedProcess:
     )
 
 
+def goals_in(bag: Path) -> dict[str, list[tuple[str, float, float]]]:
+    """The goals a bag holds, by topic, as Foxglove's reader decodes them."""
+    out: dict[str, list[tuple[str, float, float]]] = {"/swarm/goal": [], "/swarm/goal_in_force": []}
+    with next(bag.glob("*.mcap")).open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for _, channel, _, msg in reader.iter_decoded_messages(topics=list(out)):
+            out[channel.topic].append((msg.header.frame_id, msg.point.x, msg.point.y))
+    return out
+
+
 def leader_target(plans) -> tuple[float, float] | None:
     mine = [p for p in plans_of(plans) if p.cyborg_id == 0]
     return mine[-1].target if mine else None
 
 
-def test_estop_goal_and_topics_from_the_shell(graph, probe):
+def test_estop_goal_and_topics_from_the_shell(graph, probe, tmp_path):
     status = probe.subscribe("/radio/status", BackpackStatus, RELIABLE)
     plans = probe.subscribe("/swarm/plans", PlanRound, RELIABLE)
+    recorder = graph.run("swarm_bag", "record", "-a", "-o", str(tmp_path / "bag"))
     graph.run(
         "backpack_radio", "backpack_radio", "--ros-args", "-p", "transport:=dry_run"
     ).wait_for_output("radio over", 60)
+    recorder.wait_for_output("recording", 60)
     leader = graph.run("tgi_planner", "leader_planner")
     leader.wait_for_output("leading to", 60)
     # the swarm state the leader plans on
@@ -49,17 +64,23 @@ def test_estop_goal_and_topics_from_the_shell(graph, probe):
     wait_until(lambda: status and not status[-1].estop, 20, "the e-stop cleared")
 
     sent = operator("goal", "2.5", "0.5")
-    assert sent.returncode == 0 and "acknowledged by" in sent.stdout, sent.stdout + sent.stderr
+    assert sent.returncode == 0 and "in force at the leader" in sent.stdout, sent.stderr
     wait_until(lambda: leader_target(plans) == pytest.approx((2.5, 0.5)), 20, "the new goal")
 
     # ros2cli's `ros2 topic pub` default: reliable, volatile, keep last 10
     pub = probe.publisher("/swarm/goal", PointStamped, 10)
     wait_until(lambda: pub.get_subscription_count() > 0, 20, "the leader matched a volatile pub")
     goal = PointStamped()
-    goal.header.frame_id = "world"
+    goal.header.frame_id = "arena"
     goal.point.x, goal.point.y = 1.0, 3.0
     pub.publish(goal)
     wait_until(lambda: leader_target(plans) == pytest.approx((1.0, 3.0)), 20, "the volatile goal")
+    # in the mocap's frame: refused (it would be misplaced by the arena's placement)
+    goal.header.frame_id = "world"
+    goal.point.x = 2.0
+    pub.publish(goal)
+    leader.wait_for_output("goals are in the arena frame 'arena'", 20)
+    goal.header.frame_id = "arena"
 
     # off the field: the command refuses it, and the leader refuses one published anyway
     off = operator("goal", "2.0", "999")
@@ -67,10 +88,23 @@ def test_estop_goal_and_topics_from_the_shell(graph, probe):
     latched = probe.publisher("/swarm/goal", PointStamped, LATCHED)
     goal.point.x, goal.point.y = -50.0, 2.0
     latched.publish(goal)
-    leader.wait_for_output("refused a /swarm/goal", 20)
+    leader.wait_for_output("outside the field", 20)
     assert leader_target(plans) == pytest.approx((1.0, 3.0))
 
+    # the goals are part of the record: the command's (it waited for the recorder) and each the
+    # leader took, from its start-up goal on, in the arena frame
     listed = operator("topic_check", "--all", "--window", "1.0")
+    assert "/swarm/goal_in_force" in listed.stdout, listed.stdout
+    assert recorder.stop() == 0
+    recorded = goals_in(tmp_path / "bag")
+    assert ("arena", 2.5, 0.5) in recorded["/swarm/goal"], recorded
+    start = tuple(node(LEADER).values()["goal.position"])
+    assert recorded["/swarm/goal_in_force"] == [
+        ("arena", *start),
+        ("arena", 2.5, 0.5),
+        ("arena", 1.0, 3.0),
+    ]
+
     assert listed.returncode == 0, listed.stderr
     line = next((x for x in listed.stdout.splitlines() if x.split()[0] == "/swarm/state"), None)
     assert line and "cyborg_msgs/msg/SwarmState" in line, listed.stdout

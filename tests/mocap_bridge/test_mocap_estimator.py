@@ -26,7 +26,7 @@ P = BridgeParams(
     clock_step_confirmation=0.2,
 )
 SWARM = SwarmDefinition(size=3)
-ARENA = ArenaFrame((0.0, 3.5, 0.0, 3.5), (0.0, 0.0, 0.0), 0.0, "z")
+ARENA = ArenaFrame((0.0, 3.5, 0.0, 3.5), (0.0, 0.0, 0.0), 0.0, "z", "arena")
 
 
 def quat(yaw: float) -> tuple[float, float, float, float]:
@@ -412,7 +412,7 @@ def test_the_frame_rate_counts_the_last_second_of_valid_poses_at_any_rate():
 def test_poses_are_placed_in_the_arena_frame_before_they_are_checked():
     # OptiTrack-style: y up; the field's corner at (5, 0, 2) in the mocap's coordinates, the
     # arena's x axis a quarter turn from the mocap's
-    placed = ArenaFrame((0.0, 3.5, 0.0, 3.5), (5.0, 0.0, 2.0), math.pi / 2, "y")
+    placed = ArenaFrame((0.0, 3.5, 0.0, 3.5), (5.0, 0.0, 2.0), math.pi / 2, "y", "arena")
     est = SwarmEstimator(SWARM, P, placed)
     facing_mocap_x = (0.0, 0.0, 0.0, 1.0)
     # 1 m from the corner along the arena's x: the mocap's -z after levelling, turned by 90 deg

@@ -224,12 +224,19 @@ def test_the_estop_and_the_goal_go_through_the_live_view(graph, probe):
                 }
             )
         )
-        # goals off the field (the paper's 3.5 m square) are refused, then a good one is taken
-        for x, y in ((1e308, 1e308), (-50.0, 2.0), (2.0, 999.0), (2.5, 1.25)):
-            goal = json.dumps({"header": {"frame_id": "world"}, "point": {"x": x, "y": y}})
+        # goals off the field (the paper's 3.5 m square) or in the mocap's frame are refused,
+        # then a good one is taken (in the arena frame, as a goal without a header is)
+        for x, y, frame in (
+            (1e308, 1e308, "arena"),
+            (-50.0, 2.0, "arena"),
+            (2.0, 999.0, "arena"),
+            (2.0, 2.0, "world"),
+            (2.5, 1.25, "arena"),
+        ):
+            goal = json.dumps({"header": {"frame_id": frame}, "point": {"x": x, "y": y}})
             client.ws.send(struct.pack("<BI", CLIENT_MESSAGE_DATA, 7) + goal.encode())
         wait_until(lambda: goals, 20, "the goal on /swarm/goal")
-        assert [(g.point.x, g.point.y) for g in goals] == [(2.5, 1.25)]
+        assert [(g.point.x, g.point.y, g.header.frame_id) for g in goals] == [(2.5, 1.25, "arena")]
         view.wait_for_output("outside the field", 10)
     finally:
         client.close()
@@ -376,6 +383,8 @@ def test_real_run_live_serves_the_lab_run_until_ctrl_c(graph, probe, tmp_path):
             by_ns = scene(frame)
             assert by_ns is not None and set(by_ns) == {"field", "goal", "cyborgs", "targets"}
             assert len(by_ns["cyborgs"]) == 20 and by_ns["goal"][0].scale.x > 0
+            # in the arena frame, named as /swarm/state names it
+            assert {m.header.frame_id for ms in by_ns.values() for m in ms} == {"arena"}
         finally:
             client.close()
         # a pulse acknowledged over the serial line before the run is stopped (on a loaded

@@ -185,6 +185,7 @@ def test_a_run_records_its_swarm_and_goal_and_its_replan_takes_them(tmp_path):
         "arena_frame.origin": [0.0, 0.0, 0.0],
         "arena_frame.yaw": 0.0,
         "arena_frame.up": "z",
+        "arena_frame.name": "arena",
     }
     assert goal == {"goal.position": list(exp.goal[:2]), "goal.radius": 0.4}
     nodes = replan_graph("tgi", tmp_path / "replan", {}, (), swarm, goal)
@@ -196,6 +197,7 @@ def test_a_run_records_its_swarm_and_goal_and_its_replan_takes_them(tmp_path):
     mocap.write_text(
         "/**:\n  ros__parameters:\n    swarm:\n      size: 7\n    arena_frame:\n"
         '      origin: [2.0, 0.0, -1.5]\n      yaw: 1.5707963267948966\n      up: "y"\n'
+        "      name: lab_field\n"
     )
     lab_swarm, lab_goal = recorded_values(
         custom_data(real_graph("tgi", tmp_path / "b2", mocap, radio))
@@ -207,13 +209,18 @@ def test_a_run_records_its_swarm_and_goal_and_its_replan_takes_them(tmp_path):
     replanned = replan_graph("tgi", tmp_path / "r2", {}, (), lab_swarm, lab_goal)
     bridge = next(n for n in replanned if n.name == BRIDGE).values()
     placed = arena_frame_from_values(bridge)
-    assert (placed.origin, placed.up) == ((2.0, 0.0, -1.5), "y")
+    assert (placed.origin, placed.up, placed.name) == ((2.0, 0.0, -1.5), "y", "lab_field")
     assert lab_goal["goal.position"] == list(goal_of(node(LEADER))[:2])
     assert recorded_values({"algorithm": "tgi"}) == ({}, {})  # a bag that does not say
     with pytest.raises(ValueError, match="cannot be read"):
         recorded_values({"goal": "3 1.75"})
     with pytest.raises(ValueError, match="cannot be read"):
         recorded_values({"arena_frame": "0 3.5 0 3.5 0 0 0 0 x"})  # no such up axis
+    with pytest.raises(ValueError, match="cannot be read"):
+        recorded_values({"arena_frame": "0 3.5 0 3.5 0 0 0 0 z /arena"})  # no tf2 frame name
+    # a bag from before frames were named: its placement, and the reader's own name kept
+    older, _ = recorded_values({"arena_frame": "0 3.5 0 3.5 1 0 0 0 z"})
+    assert older["arena_frame.origin"] == [1.0, 0.0, 0.0] and "arena_frame.name" not in older
 
 
 def _swarm_and_frame(spec) -> tuple[int, object]:

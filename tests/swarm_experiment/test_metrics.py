@@ -8,6 +8,7 @@ import pytest
 from swarm_experiment.arrival import arrived
 from swarm_experiment.metrics import (
     GOAL_DISTANCES,
+    IN_GOAL_AREA,
     MEASURES,
     RUN_KEYS,
     GoalShares,
@@ -17,12 +18,14 @@ from swarm_experiment.metrics import (
     autonomy,
     closest_pairs,
     compute_metrics,
+    goal_points,
+    goal_stretches,
     measure,
     path_of,
     time_to_gathered,
     within_key,
 )
-from swarm_experiment.records import AppliedPulse
+from swarm_experiment.records import AppliedPulse, GoalChange
 
 GOAL = (3.0, 1.0, 0.4)
 
@@ -212,3 +215,43 @@ def test_all_states_at_once_give_each_states_groups_and_closest_pair(seed):
         j = int(np.argmin(d))
         assert distance[k] == pytest.approx(d[j], rel=1e-12)
         assert list(pair[k]) == list(r.ids[seen[[a[j], b[j]]]])
+
+
+def moving_goal_run(changes) -> RunData:
+    """Ten cyborgs walking along y = 1 m from x = 0 to 2 m over 0-5 s, resting, then on to 3 m
+    over 6-10 s (the leader first), with the goal changes ``changes``."""
+    times = np.linspace(0.0, 10.0, 101)
+    front = np.interp(times, [0.0, 5.0, 6.0, 10.0], [0.0, 2.0, 2.0, 3.0])
+    x = front[:, None] - np.linspace(0.0, 0.3, 10)[None, :]
+    y = np.ones_like(x)
+    start = (2.0, 1.0, 0.4)
+    return RunData(
+        "tgi", 1, np.arange(10), 0, times, x, y, np.ones_like(x, bool), start,
+        goal_changes=[GoalChange(*c) for c in changes],
+    )  # fmt: skip
+
+
+def test_each_stretch_of_a_run_is_judged_against_the_goal_in_force_then():
+    still = compute_metrics(moving_goal_run([]))  # the goal at 2 m all along: reached by 5 s
+    assert still["leader_time_to_goal_s"] == pytest.approx(4.0)  # within 0.4 m at 1.6 m
+    # moved to 3 m at 7 s: the arrival is the leader's at 3 m (2.6 m, at 8.4 s), and the end is
+    # judged against 3 m: where the swarm is at 10 s, all of it within 0.6 m of 3 m
+    moved = moving_goal_run([(7.0, 3.0, 1.0)])
+    m = compute_metrics(moved)
+    assert m["goal_region_m"] == [3.0, 1.0, 0.4]
+    assert m["leader_time_to_goal_s"] == pytest.approx(8.4)
+    assert m["arrived_fraction"] == 1.0 and m[IN_GOAL_AREA] == 1.0
+    # nine of ten within 0.6 m of 3 m (the ninth, 0.27 m behind the front, at 2.4 m), not at 2 m
+    assert m["time_to_gathered_s"] == pytest.approx(8.7)
+    stretches = goal_stretches(moved)
+    assert [(s.start_s, s.goal) for s in stretches] == [(0.0, (2.0, 1.0)), (7.0, (3.0, 1.0))]
+    assert stretches[0].leader_reached_s == pytest.approx(4.0)
+    assert stretches[1].leader_reached_s == pytest.approx(8.4)
+    # moved where the swarm never went: it did not arrive, though it had at the first goal
+    away = compute_metrics(moving_goal_run([(7.0, 0.5, 3.0)]))
+    assert away["leader_time_to_goal_s"] is None and away["time_to_gathered_s"] is None
+    assert not arrived_by(away) and arrived_by(m)
+    # the state-by-state goal: the start's before the change, the new one from it on
+    points = goal_points(moved)
+    assert (points[moved.times < 7.0] == (2.0, 1.0)).all()
+    assert (points[moved.times >= 7.0] == (3.0, 1.0)).all()

@@ -44,6 +44,14 @@ def stamped(t: float) -> SimpleNamespace:
     return SimpleNamespace(stamp=SimpleNamespace(sec=int(t), nanosec=round((t % 1) * 1e9)))
 
 
+def resting_pair(t: float) -> SimpleNamespace:
+    """The state at ``t`` s of a leader and a follower resting near the field's corner."""
+    return SimpleNamespace(
+        header=stamped(t), id=[0, 1], role=[0, 1], tracked=[True, True], x=[0.2, 0.4],
+        y=[0.2, 0.2],
+    )  # fmt: skip
+
+
 def test_a_run_is_measured_over_its_declared_duration_not_the_shutdown_tail():
     from swarm_experiment.report import run_from_bag
 
@@ -68,16 +76,10 @@ def test_a_run_is_measured_over_its_declared_duration_not_the_shutdown_tail():
 def test_a_run_whose_radio_never_connected_says_so_at_the_top_of_its_report(tmp_path):
     from swarm_experiment.report import run_from_bag, write_report
 
-    def state(t: float) -> SimpleNamespace:
-        return SimpleNamespace(
-            header=stamped(t), id=[0, 1], role=[0, 1], tracked=[True, True], x=[0.2, 0.4],
-            y=[0.2, 0.2],
-        )  # fmt: skip
-
     def status(link: int) -> SimpleNamespace:
         return SimpleNamespace(header=stamped(1.0), cyborg_id=1, link_state=link)
 
-    states = [("/swarm/state", state(0.5 * k)) for k in range(1, 20)]
+    states = [("/swarm/state", resting_pair(0.5 * k)) for k in range(1, 20)]
     goal = (3.0, 1.0, 0.4)
     for links, warned in (([0, 2, 2], "the radio never connected"), ([0, 1, 2], None)):
         messages = states + [("/radio/status", status(link)) for link in links]
@@ -91,3 +93,36 @@ def test_a_run_whose_radio_never_connected_says_so_at_the_top_of_its_report(tmp_
     write_report(unrecorded, tmp_path / "none")
     head = (tmp_path / "none" / "report.md").read_text().split("| metric")[0]
     assert "no /radio/status and no applied pulse were recorded" in head
+
+
+def test_the_goals_the_leader_took_are_read_from_the_bag_and_listed_in_the_report(tmp_path):
+    from swarm_experiment.report import run_from_bag, write_report
+
+    def in_force(t: float, x: float, y: float) -> SimpleNamespace:
+        return SimpleNamespace(header=stamped(t), point=SimpleNamespace(x=x, y=y))
+
+    states = [("/swarm/state", resting_pair(0.5 * k)) for k in range(1, 21)]  # 0.5 ... 10 s
+    goals = [
+        ("/swarm/goal_in_force", g)
+        for g in (
+            in_force(0.0, 1.0, 1.0),  # the leader's start-up goal, before the first state
+            in_force(4.0, 2.8, 2.8),  # an operator's
+            in_force(5.0, 2.8, 2.8),  # the same again (a restarted leader's): no change
+            in_force(12.0, 0.5, 0.5),  # after the run
+        )
+    ]
+    # a late recorder gets the leader's history at once, out of stamp order among the states
+    run = run_from_bag(ListedBag(goals[1:] + states + goals[:1]), (3.0, 3.0, 0.3), "tgi", 1)
+    assert run.goal == (1.0, 1.0, 0.3)  # the start's from the leader, its radius the region's
+    bag_said = run_from_bag(ListedBag(goals + states, goal="3 3 0.3"), None, "tgi", 1)
+    assert (bag_said.goal, bag_said.goal_changes) == (run.goal, run.goal_changes)
+    assert [tuple(c) for c in run.goal_changes] == [(4.0, 2.8, 2.8)]
+    metrics = write_report(run, tmp_path)
+    assert metrics["goal_region_m"] == [2.8, 2.8, 0.3]
+    report = (tmp_path / "report.md").read_text()
+    assert "| 0.0 | (1.00, 1.00) |" in report and "| 3.5 | (2.80, 2.80) |" in report
+    # a goal given to the report is the only one it judges against
+    given = run_from_bag(ListedBag(goals + states), (3.0, 3.0, 0.3), "tgi", 1, fixed_goal=True)
+    assert given.goal == (3.0, 3.0, 0.3) and given.goal_changes == []
+    # a bag without the leader's record: the run's own goal region, no change
+    assert run_from_bag(ListedBag(states, goal="3 3 0.3"), None, "tgi", 1).goal == (3.0, 3.0, 0.3)

@@ -17,7 +17,7 @@ import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
-from graph_harness import ROOT
+from graph_harness import ROOT, wait_until
 from swarm_experiment.entanglement import overlap_episodes
 from swarm_experiment.graph import SimExperiment, sim_graph
 
@@ -26,6 +26,7 @@ pytestmark = pytest.mark.graph
 CONTRACT = [
     "/swarm/state",
     "/swarm/goal",
+    "/swarm/goal_in_force",
     "/swarm/plans",
     "/swarm/stimulus",
     "/radio/applied",
@@ -35,6 +36,8 @@ CONTRACT = [
     "/arena/markers",
     "/clock",
 ]
+GOAL_TOPICS = ("/swarm/goal", "/swarm/goal_in_force")
+MOVED = (1.0, 2.5)  # m, the goal the operator moves the leader to during the run
 KEYS = [
     "algorithm",
     "seed",
@@ -58,7 +61,7 @@ KEYS = [
 def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     out = tmp_path / "run"
     # dense_obstacles and 45 s: enough contact for /arena/events to have something in it
-    r = subprocess.run(
+    run = subprocess.Popen(
         [
             "bash",
             str(ROOT / "scripts/sim_run.sh"),
@@ -72,12 +75,30 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
             str(out),
             "--quiet",
         ],
-        capture_output=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
         text=True,
-        timeout=220,
         env=os.environ.copy(),
     )
-    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    try:
+        # an operator moves the goal during the run, once the recorder has states of it
+        wait_until(
+            lambda: any(f.stat().st_size > 300_000 for f in out.glob("bag/*.mcap")),
+            150,
+            "the run's bag growing",
+        )
+        moved = subprocess.run(
+            ["bash", str(ROOT / "scripts/ros2_run.sh"), "cyborg_common", "goal", *map(str, MOVED)],
+            capture_output=True,
+            text=True,
+            timeout=60,
+            env=os.environ.copy(),
+        )
+        assert moved.returncode == 0 and "in force at the leader" in moved.stdout, moved.stdout
+        stdout, stderr = run.communicate(timeout=220)
+    finally:
+        run.kill()
+    assert run.returncode == 0, stdout[-2000:] + stderr[-2000:]
 
     mcap_path = next((out / "bag").glob("*.mcap"))
     counts: Counter[str] = Counter()
@@ -89,6 +110,8 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     states: list[tuple[float, list[float], list[float], list[bool]]] = []
     applied: list[tuple[float, int]] = []
     reporting: set[str] = set()  # the nodes whose statuses are on /diagnostics
+    goals: dict[str, list[tuple[str, float, float]]] = {t: [] for t in GOAL_TOPICS}
+    frames: set[str] = set()  # of /swarm/state
     with mcap_path.open("rb") as f:
         reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
         for _, channel, _, decoded in reader.iter_decoded_messages():
@@ -96,8 +119,12 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
             stamp = getattr(getattr(decoded, "header", None), "stamp", None)
             if channel.topic == "/mocap/frame":
                 frame_numbers.append(decoded.frame_number)
+            elif channel.topic in goals:
+                point = decoded.point
+                goals[channel.topic].append((decoded.header.frame_id, point.x, point.y))
             elif channel.topic == "/swarm/state":
                 state = decoded
+                frames.add(decoded.header.frame_id)
                 state_stamps.append(stamp.sec * 10**9 + stamp.nanosec)
                 states.append(
                     (stamp.sec + stamp.nanosec * 1e-9, decoded.x, decoded.y, decoded.tracked)
@@ -121,6 +148,10 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     )
     assert not [t for t in counts if t.endswith("/pose")]  # no per-body topics besides
     assert len(state.id) == 20 and len(state.x) == 20 and sum(state.tracked) >= 18
+    assert frames == {"arena"}  # the arena frame's name, not the mocap's "world"
+    # the operator's goal is in the bag, and the leader's record of both goals it led to
+    assert ("arena", *MOVED) in goals["/swarm/goal"], goals
+    assert goals["/swarm/goal_in_force"] == [("arena", 3.0, 1.75), ("arena", *MOVED)], goals
     # each stimulus is decided on a state the bridge published, and on the newest the tracker
     # had: typically no more than one newer state (in flight to the tracker) reached the recorder
     # before it, and on a loaded machine a few (a round of 19 decisions takes a few frames); a
@@ -132,6 +163,10 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     assert set(KEYS) <= set(metrics)
     assert metrics["algorithm"] == "tgi" and metrics["cyborgs"] == 20 and metrics["seed"] == 2
     assert 40 <= metrics["duration_s"] <= 45.0
+    # judged against the goal in force at the end, and each goal listed with how the run did
+    assert metrics["goal_region_m"] == [*MOVED, 0.4]
+    table = (out / "report" / "report.md").read_text().split("## Goals")[1]
+    assert "| 0.0 | (3.00, 1.75) |" in table and f"| ({MOVED[0]:.2f}, {MOVED[1]:.2f}) |" in table
     # the report counts entanglements as the batch does, from the run's positions alone, over
     # the run's 45 s (what was recorded while the graph stopped is not of the run)
     end = states[0][0] + 45.0 + 1e-9

@@ -45,7 +45,12 @@ from cyborg_common.parameter import (
     specs_of,
 )
 from cyborg_common.ros.node_main import main_for
-from cyborg_common.ros.node_parameters import ParameterError, declare_parameters, declare_swarm
+from cyborg_common.ros.node_parameters import (
+    ParameterError,
+    declare_arena_frame,
+    declare_parameters,
+    declare_swarm,
+)
 from cyborg_common.ros.qos import LATCHED, MOCAP, RELIABLE
 from cyborg_common.sensing import ImuSample, fill_imu_msg, fill_ranges_msg, fill_speeds_msg
 from cyborg_common.stamps import to_parts
@@ -141,7 +146,8 @@ class ArenaSim(Node):
             raise ParameterError(str(exc)) from None
         self.arena, self.engine = world.arena, world.engine
         self.rtf = values["real_time_factor"]
-        self.frame_id = values["mocap.frame_id"]
+        self.frame_id = values["mocap.frame_id"]  # of the emulated mocap
+        self.arena_frame = declare_arena_frame(self).name  # of the truth, events and markers
         self.truth_period = 1.0 / values["truth_rate"]
         self._next_truth = 0.0
 
@@ -171,7 +177,7 @@ class ArenaSim(Node):
             self.speeds_pub = self.create_publisher(StepSpeeds, STEP_SPEEDS, MOCAP)
             self.ranges_pub = self.create_publisher(UwbRanges, UWB_RANGES, MOCAP)
         self.world = world
-        self.marker_factory = MarkerFactory(Marker, MarkerArray, Point, self.frame_id)
+        self.marker_factory = MarkerFactory(Marker, MarkerArray, Point, self.arena_frame)
         self._static = self.marker_factory.static(self.arena)
         self.start_subscribers = values["start.mocap_subscribers"]
         self._wall_start: float | None = (
@@ -271,7 +277,7 @@ class ArenaSim(Node):
 
     def _truth_msg(self) -> SwarmState:
         msg = fill_msg(SwarmState(), self.engine.truth())
-        msg.header.frame_id = self.frame_id
+        msg.header.frame_id = self.arena_frame
         msg.responsiveness = self.engine.responsiveness.astype(np.float32).tolist()
         msg.condition = self.engine.mode.astype(np.uint8).tolist()
         return msg
@@ -279,7 +285,7 @@ class ArenaSim(Node):
     def _event_msg(self, event: Event) -> ArenaEvent:
         msg = ArenaEvent(kind=int(event.kind), cyborg_ids=list(event.ids))
         msg.header.stamp.sec, msg.header.stamp.nanosec = to_parts(event.time)
-        msg.header.frame_id = self.frame_id
+        msg.header.frame_id = self.arena_frame
         msg.position.x, msg.position.y = event.position
         return msg
 

@@ -27,6 +27,11 @@ BOUNDS = Check(
     lambda v: len(v) == 4 and all(map(math.isfinite, v)) and v[0] < v[1] and v[2] < v[3],
     "finite [x_min, x_max, y_min, y_max] with x_min < x_max and y_min < y_max",
 )
+# tf2's rule for frame names: no leading slash (and none empty)
+FRAME_NAME = Check(
+    lambda v: isinstance(v, str) and v != "" and not v.startswith("/"),
+    "a non-empty frame name without a leading /",
+)
 POINT = Check(
     lambda v: len(v) == 3 and all(map(math.isfinite, v)), "three finite numbers [x, y, z]"
 )
@@ -68,6 +73,11 @@ class ArenaFrame:
     )
     up: str = param(
         "the mocap's up axis: z (Vicon, Qualisys, VRPN) or y (OptiTrack)", one_of(*UP_AXES)
+    )
+    name: str = param(
+        "the arena frame's name: the frame_id of what the graph publishes in arena coordinates "
+        "(/swarm/state, plans, goals, the simulator's truth, the live view's scene)",
+        FRAME_NAME,
     )
     # the rotation from mocap to arena axes (a matrix), as its levelling and its turn about up
     # (quaternions x, y, z, w)
@@ -124,9 +134,13 @@ class ArenaFrame:
         return (x0 - margin <= x) & (x <= x1 + margin) & (y0 - margin <= y) & (y <= y1 + margin)
 
 
-def goal_refusal(frame: ArenaFrame, x: float, y: float) -> str | None:
-    """Why an operator's goal (m, arena frame) cannot be taken, or None: it must be finite and
-    on the field (a leader sent beyond it would walk into the wall)."""
+def goal_refusal(frame: ArenaFrame, x: float, y: float, frame_id: str = "") -> str | None:
+    """Why an operator's goal (m, in the frame ``frame_id``; '' for the arena frame) cannot be
+    taken, or None: it must be in the arena frame (no transform is looked up: a goal in the
+    mocap's frame would be misplaced by the arena's placement), finite and on the field (a leader
+    sent beyond it would walk into the wall)."""
+    if frame_id not in ("", frame.name):
+        return f"it is in frame {frame_id!r}; goals are in the arena frame {frame.name!r}"
     if not (math.isfinite(x) and math.isfinite(y)):
         return f"({x:g}, {y:g}) is not finite"
     if not frame.contains(x, y):

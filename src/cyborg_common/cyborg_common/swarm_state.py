@@ -58,8 +58,9 @@ class SwarmArrays:
         return int(hits[0]) if len(hits) else None
 
     @classmethod
-    def empty(cls, n: int, stamp: float = 0.0, frame_id: str = "world") -> "SwarmArrays":
-        """A state of ``n`` cyborgs, untracked, at the origin."""
+    def empty(cls, n: int, stamp: float = 0.0, frame_id: str = "") -> "SwarmArrays":
+        """A state of ``n`` cyborgs, untracked, at the origin (in no named frame unless given:
+        the node that publishes it names its frame)."""
         cols = {f: np.zeros(n) for f in _FLOAT_FIELDS}
         return cls(
             stamp=stamp,

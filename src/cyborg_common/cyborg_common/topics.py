@@ -17,12 +17,14 @@ __all__ = [
     "DIAGNOSTICS",
     "ESTOP",
     "GOAL",
+    "GOAL_IN_FORCE",
     "IMU",
     "LIVE_METRICS",
     "LIVE_SCENE",
     "ONBOARD_STATE",
     "PLANS",
     "RADIO_STATUS",
+    "RECORDER_NODE",
     "REFUSED",
     "STATE",
     "STEP_SPEEDS",
@@ -35,7 +37,10 @@ __all__ = [
 
 STATE = "swarm/state"  # cyborg_msgs/SwarmState: the bridge's estimate of every cyborg
 PLANS = "swarm/plans"  # cyborg_msgs/PlanRound: the planners' desired motions, a round a message
-GOAL = "swarm/goal"  # geometry_msgs/PointStamped: the leader's goal (latched)
+GOAL = "swarm/goal"  # geometry_msgs/PointStamped: an operator's goal for the leader (latched)
+# geometry_msgs/PointStamped: the goal the leader leads to, at start-up and at each change it
+# took, stamped with the time it took effect (latched, with its history)
+GOAL_IN_FORCE = "swarm/goal_in_force"
 STIMULUS = "swarm/stimulus"  # cyborg_msgs/StimulusRound: the tracker's requests to the radio
 LIVE_METRICS = "swarm/live_metrics"  # cyborg_msgs/SwarmMetrics: the live view's running figures
 LIVE_SCENE = (
@@ -59,6 +64,9 @@ DIAGNOSTICS = "/diagnostics"
 # rosgraph_msgs/Clock: simulated time; rclpy's time source takes /clock, so a namespaced graph
 # remaps /clock onto its own
 CLOCK = "clock"
+# the recorder's node name (swarm_bag record): the operator's goal command waits for it, so that
+# the goal it sends is in the bag
+RECORDER_NODE = "recorder"
 
 
 def resolved(name: str, namespace: str = "/") -> str:

@@ -656,9 +656,9 @@ class SwarmEstimator:
         return vx, vy
 
     def snapshot(self, now: float) -> SwarmArrays:
-        """The swarm state at bridge time ``now``, stamped with the bridge time of the newest
-        accepted pose."""
-        s = SwarmArrays.empty(self.swarm.size, stamp=self.newest_receive, frame_id=self.frame_id)
+        """The swarm state at bridge time ``now`` in the arena frame (named ``arena.name``),
+        stamped with the bridge time of the newest accepted pose."""
+        s = SwarmArrays.empty(self.swarm.size, stamp=self.newest_receive, frame_id=self.arena.name)
         s.role[:] = self._role
         seen = self.accepted > 0
         s.tracked[:] = seen & (now - self.last_receive <= self.params.tracking_timeout)

@@ -54,7 +54,11 @@ SPECS = (
         "pose topic of each rigid body (input 'poses'); {body} is replaced by the body name",
         Check(lambda v: "{body}" in v, "a string containing {body}"),
     ),
-    ParamSpec("frame_id", "frame of the published swarm state (the mocap's world frame)"),
+    ParamSpec(
+        "frame_id",
+        "frame_id the mocap poses carry (the mocap's world frame; poses in another are refused); "
+        "/swarm/state is in the arena frame, arena_frame.name",
+    ),
     ParamSpec("publish_rate", "Hz, swarm state rate when publish_on_frame is false", POSITIVE),
     ParamSpec("publish_on_frame", "publish once per mocap frame instead of at publish_rate"),
     *specs_of(BridgeParams),

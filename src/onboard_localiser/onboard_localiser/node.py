@@ -20,7 +20,12 @@ from sensor_msgs.msg import Imu
 from cyborg_common.parameter import POSITIVE, ParamSpec, specs_of
 from cyborg_common.ros.heartbeat import diagnostic_name
 from cyborg_common.ros.node_main import main_for
-from cyborg_common.ros.node_parameters import ParameterError, declare_parameters, declare_swarm
+from cyborg_common.ros.node_parameters import (
+    ParameterError,
+    declare_arena_frame,
+    declare_parameters,
+    declare_swarm,
+)
 from cyborg_common.ros.qos import MOCAP, RELIABLE
 from cyborg_common.sensing import imu_from_msg, ranges_from_msg, speeds_from_msg
 from cyborg_common.swarm_state import fill_msg
@@ -42,13 +47,14 @@ class OnboardLocaliserNode(Node):
     def __init__(self) -> None:
         super().__init__("onboard_localiser")
         self.swarm = declare_swarm(self)
+        # the anchors and the estimates are in the arena frame
+        self.frame_id = declare_arena_frame(self).name
         values = declare_parameters(self, SPECS, DEFAULTS.load())
         try:
             self.localiser = localiser_from_values(values, self.swarm)
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
         self.malformed = 0
-        self.frame_id = "world"  # the arena frame, as the ranging rounds name it
         self.state_pub = self.create_publisher(SwarmState, ONBOARD_STATE, RELIABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, RELIABLE)
         for i, body in enumerate(self.swarm.bodies):
@@ -88,7 +94,6 @@ class OnboardLocaliserNode(Node):
         except ValueError as exc:
             self._dropped("a ranging round", exc)
             return
-        self.frame_id = msg.header.frame_id or self.frame_id
 
     def _publish(self) -> None:
         now = self.get_clock().now()

@@ -98,9 +98,9 @@ def ros2msg_schema(msgtype: str) -> foxglove.Schema:
     return foxglove.Schema(name=msgtype, encoding="ros2msg", data=definition.encode())
 
 
-def goal_from_client(encoding: str, data: bytes) -> PointStamped:
-    """A client's goal message (CDR or JSON PointStamped, or JSON {x, y}); ValueError if it is
-    not one with a finite point."""
+def goal_from_client(encoding: str, data: bytes, arena_frame: str) -> PointStamped:
+    """A client's goal message (CDR or JSON PointStamped, or JSON {x, y}: in ``arena_frame``);
+    ValueError if it is not one with a finite point."""
     if encoding == "cdr":
         try:
             goal = deserialize_message(data, PointStamped)
@@ -111,7 +111,7 @@ def goal_from_client(encoding: str, data: bytes) -> PointStamped:
             obj = json.loads(data)
             point = obj.get("point", obj)
             goal = PointStamped()
-            goal.header.frame_id = str(obj.get("header", {}).get("frame_id", "world"))
+            goal.header.frame_id = str(obj.get("header", {}).get("frame_id", arena_frame))
             goal.point.x, goal.point.y = float(point["x"]), float(point["y"])
         except (ValueError, TypeError, KeyError, AttributeError) as exc:
             raise ValueError(f"not a JSON goal: {exc}") from exc
@@ -144,7 +144,7 @@ class LiveView(Node):
         self.goal_pub = self.create_publisher(PointStamped, GOAL, LATCHED)
         self.metrics_pub = self.create_publisher(SwarmMetrics, LIVE_METRICS, RELIABLE)
         self.scene_pub = self.create_publisher(MarkerArray, LIVE_SCENE, RELIABLE)
-        self.scene = SceneFactory(Marker, MarkerArray, Point, "world")
+        self.scene = SceneFactory(Marker, MarkerArray, Point, self.arena.name)
         self.state: SwarmArrays | None = None  # the newest, as the scene draws it
         self.targets: dict[int, tuple[float, float]] = {}  # steered cyborgs' plans' targets
         self.goal: tuple[float, float, float] | None = None  # m, x y radius
@@ -230,7 +230,7 @@ class LiveView(Node):
                 self.goal = (*target, self.goal_radius)
 
     def _on_goal(self, msg: PointStamped) -> None:
-        if goal_refusal(self.arena, msg.point.x, msg.point.y) is None:
+        if goal_refusal(self.arena, msg.point.x, msg.point.y, msg.header.frame_id) is None:
             self.goal = (msg.point.x, msg.point.y, self.goal_radius)
 
     def _on_applied(self, msg: Stimulus) -> None:
@@ -309,8 +309,8 @@ class LiveView(Node):
                     "goals from clients need allow_remote_control on a live view "
                     "that listens beyond loopback"
                 )
-            goal = goal_from_client(channel.encoding, data)
-            refusal = goal_refusal(self.arena, goal.point.x, goal.point.y)
+            goal = goal_from_client(channel.encoding, data, self.arena.name)
+            refusal = goal_refusal(self.arena, goal.point.x, goal.point.y, goal.header.frame_id)
             if refusal is not None:
                 raise ValueError(f"a goal {refusal}")
         except ValueError as exc:

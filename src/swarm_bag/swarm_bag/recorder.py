@@ -37,6 +37,7 @@ from rosbags.interfaces import (
 
 from cyborg_common.ros.node_main import main_for
 from cyborg_common.ros.node_parameters import ParameterError
+from cyborg_common.topics import RECORDER_NODE
 
 from .ros.discovery import TopicDiscovery, subscription_qos
 from .types import typestore
@@ -105,7 +106,7 @@ class Recorder(Node):
     """Records topics raw into a rosbag2 MCAP bag."""
 
     def __init__(self, args: argparse.Namespace):
-        super().__init__("recorder")  # the graph's name for it, with or without a launch file
+        super().__init__(RECORDER_NODE)  # the graph's name for it, with or without a launch file
         try:
             self.writer = BagWriter(
                 Path(args.output),

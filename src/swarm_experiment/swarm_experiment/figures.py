@@ -18,6 +18,7 @@ from .metrics import (  # noqa: E402
     Metrics,
     RunData,
     closest_pairs,
+    final_goal,
     final_groups,
     measure,
     within_key,
@@ -94,8 +95,10 @@ def draw_paths(
     coloured by group of the sensing graph, onto ``ax``."""
     for rock in rocks or []:
         ax.fill(*np.array(rock).T, color="0.6", zorder=1)
-    gx, gy, r = run.goal
+    gx, gy, r = final_goal(run)
     ax.add_patch(plt.Circle((gx, gy), r, color="green", alpha=0.15, zorder=0))
+    for x, y in [run.goal[:2], *((c.x, c.y) for c in run.goal_changes)][:-1]:  # earlier goals
+        ax.add_patch(plt.Circle((x, y), r, color="green", fill=False, ls="--", zorder=0))
     ids = [int(i) for i in run.ids]
     for col, cid in enumerate(ids):
         leader = cid == run.leader_id

@@ -24,9 +24,17 @@ from arena_sim.world import DEFAULTS as ARENA_DEFAULTS
 from backpack_radio.driver import DEFAULTS as RADIO_DEFAULTS
 from cyborg_common.arena_frame import ArenaFrame, arena_frame_from_values
 from cyborg_common.config import LEADER_DEFAULTS, Defaults, params_file_values
-from cyborg_common.parameter import to_values
 from cyborg_common.swarm import DEFAULTS as SWARM_DEFAULTS
-from cyborg_common.topics import APPLIED, CLOCK, ONBOARD_STATE, PLANS, STATE, STIMULUS, resolved
+from cyborg_common.topics import (
+    APPLIED,
+    CLOCK,
+    ONBOARD_STATE,
+    PLANS,
+    RECORDER_NODE,
+    STATE,
+    STIMULUS,
+    resolved,
+)
 from mocap_bridge.estimator import DEFAULTS as BRIDGE_DEFAULTS
 from onboard_localiser.localiser import DEFAULTS as LOCALISER_DEFAULTS
 from stim_tracker.tracker import DEFAULTS as TRACKER_DEFAULTS
@@ -65,7 +73,7 @@ __all__ = [
 
 # node names: each is the node's own name, the label of its process and the stem of its log
 RECORDER, BRIDGE, PLANNERS, LEADER, TRACKER, RADIO, ARENA_SIM, LIVE_VIEW, LOCALISER = (
-    "recorder",
+    RECORDER_NODE,
     "mocap_bridge",
     "swarm_planners",
     "leader_planner",
@@ -269,8 +277,26 @@ def swarm_run_data(
     return {
         CYBORGS: str(cyborgs),
         GOAL_REGION: " ".join(repr(float(v)) for v in goal),
-        ARENA_FRAME: " ".join([*(repr(float(v)) for v in numbers), arena.up]),
+        ARENA_FRAME: " ".join([*(repr(float(v)) for v in numbers), arena.up, arena.name]),
     }
+
+
+def recorded_arena_frame(text: str) -> dict[str, Any]:
+    """The ``arena_frame.*`` values of a bag's :data:`ARENA_FRAME` (its name only where the bag
+    says it: older bags end with the up axis); ValueError if they are no arena frame."""
+    words = text.split()
+    if len(words) not in (9, 10):
+        raise ValueError(f"8 numbers, an axis and a frame name, got {text!r}")
+    v = [float(w) for w in words[:8]]
+    values: dict[str, Any] = {
+        "arena_frame.bounds": v[0:4],
+        "arena_frame.origin": v[4:7],
+        "arena_frame.yaw": v[7],
+        "arena_frame.up": words[8],
+    }
+    named = {"arena_frame.name": words[9]} if len(words) == 10 else {}
+    arena_frame_from_values({"arena_frame.name": "unnamed", **values, **named})  # checks them
+    return {**values, **named}
 
 
 def recorded_values(custom_data: Mapping[str, str]) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -287,17 +313,7 @@ def recorded_values(custom_data: Mapping[str, str]) -> tuple[dict[str, Any], dic
             x, y, radius = (float(v) for v in custom_data[GOAL_REGION].split())
             goal = {"goal.position": [x, y], "goal.radius": radius}
         if ARENA_FRAME in custom_data:
-            *numbers, up = custom_data[ARENA_FRAME].split()
-            values = [float(v) for v in numbers]
-            if len(values) != 8:
-                raise ValueError(f"8 numbers and an axis, got {custom_data[ARENA_FRAME]!r}")
-            frame = ArenaFrame(
-                bounds=(values[0], values[1], values[2], values[3]),
-                origin=(values[4], values[5], values[6]),
-                yaw=values[7],
-                up=up,
-            )
-            swarm.update(to_values(frame))
+            swarm.update(recorded_arena_frame(custom_data[ARENA_FRAME]))
     except ValueError as err:
         raise ValueError(
             f"its run's cyborgs, goal or arena frame cannot be read: {dict(custom_data)}"
@@ -313,8 +329,13 @@ def custom_data_args(values: Mapping[str, Any]) -> tuple[str, ...]:
 def sim_swarm(exp: SimExperiment) -> dict[str, Any]:
     """The swarm parameters of a simulated experiment, for every node: its size, and its arena's
     field as the arena frame (arena_sim publishes in the arena frame: nothing to place)."""
-    field = ArenaFrame(bounds=exp.loaded_arena.bounds, origin=(0.0, 0.0, 0.0), yaw=0.0, up="z")
-    return {"swarm.size": exp.cyborgs, **to_values(field)}
+    return {
+        "swarm.size": exp.cyborgs,
+        "arena_frame.bounds": list(exp.loaded_arena.bounds),
+        "arena_frame.origin": [0.0, 0.0, 0.0],
+        "arena_frame.yaw": 0.0,
+        "arena_frame.up": "z",
+    }
 
 
 def sim_graph(
@@ -351,7 +372,9 @@ def sim_graph(
         "algorithm": exp.algorithm,
         "seed": exp.seed,
         "arena": exp.arena,
-        **swarm_run_data(exp.cyborgs, exp.goal, arena_frame_from_values(swarm)),
+        **swarm_run_data(
+            exp.cyborgs, exp.goal, arena_frame_from_values(node(BRIDGE, swarm).values())
+        ),
         "duration_s": exp.duration,
         "real_time_factor": exp.real_time_factor,
         "sensing": exp.sensing,

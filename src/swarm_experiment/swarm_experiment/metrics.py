@@ -13,7 +13,7 @@ followers in once the leader is there (gather) are compared with paper TGI on eq
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import TypedDict, cast
+from typing import NamedTuple, TypedDict, cast
 
 import numpy as np
 
@@ -24,7 +24,7 @@ from tgi_planner.neighbourhood import sensing_groups
 
 from .arrival import enough_in_area, in_goal
 from .entanglement import Episode, overlap_episodes
-from .records import AppliedPulse, OnboardEstimate, RecordedEvent
+from .records import AppliedPulse, GoalChange, OnboardEstimate, RecordedEvent
 
 SPLIT_RANGE_M = float(FOLLOWER_DEFAULTS.load()["tgi.sensing_range"])
 """m: two cyborgs this close are in one group of the sensing graph (TGI's sensing range, for
@@ -79,7 +79,7 @@ class RunKeys(TypedDict):
     algorithm: str
     seed: int | None
     cyborgs: int
-    goal_region_m: list[float]  # [x m, y m, radius m]
+    goal_region_m: list[float]  # [x m, y m, radius m] of the goal in force at the end
 
 
 class ControlMeasures(TypedDict):
@@ -190,12 +190,15 @@ class RunData:
     x: np.ndarray  # (k, n) m
     y: np.ndarray  # (k, n) m
     tracked: np.ndarray  # (k, n) bool
-    goal: tuple[float, float, float]  # x m, y m, radius m
+    goal: tuple[float, float, float]  # x m, y m, radius m: the goal region at the start
     applied: list[AppliedPulse] = field(default_factory=list)
     events: list[RecordedEvent] = field(default_factory=list)
     estimates: Estimates | None = None  # the onboard localisers', with onboard sensing
     # whether /radio/status ever had a backpack's link up (None: no radio status recorded)
     radio_linked: bool | None = None
+    # the goals the leader took after the start, in time order (same radius): each stretch of
+    # the run is judged against the goal in force then
+    goal_changes: list[GoalChange] = field(default_factory=list)
 
     @property
     def duration(self) -> float:
@@ -314,9 +317,74 @@ def split_measures(run: RunData) -> SplitMeasures:
     }
 
 
+def goal_points(run: RunData) -> np.ndarray:
+    """(k, 2) m: the goal point in force at each state."""
+    points = np.tile(np.asarray(run.goal[:2], dtype=float), (len(run.times), 1))
+    for change in run.goal_changes:
+        points[run.times >= change.time] = (change.x, change.y)
+    return points
+
+
+def final_goal(run: RunData) -> tuple[float, float, float]:
+    """m: the goal region (x, y, radius) in force at the end of the run."""
+    if not run.goal_changes:
+        return run.goal
+    last = run.goal_changes[-1]
+    return (last.x, last.y, run.goal[2])
+
+
 def goal_distances(run: RunData) -> np.ndarray:
-    """(k, n) m: each cyborg's distance from the goal point at each state."""
-    return np.hypot(run.x - run.goal[0], run.y - run.goal[1])
+    """(k, n) m: each cyborg's distance from the goal point in force at each state."""
+    points = goal_points(run)
+    return np.hypot(run.x - points[:, :1], run.y - points[:, 1:])
+
+
+class GoalStretch(NamedTuple):
+    """A stretch of a run under one goal, as the run did under it."""
+
+    start_s: float  # s from the run's start, when the goal took effect (0: the start's goal)
+    goal: tuple[float, float]  # m
+    leader_reached_s: float | None  # s from the run's start: the leader first in its region
+    gathered_s: float | None  # s from the run's start: 90 % first within 0.6 m of it
+
+
+def goal_stretches(run: RunData) -> list[GoalStretch]:
+    """Each goal of the run over the states it was in force (a goal taken before the first
+    state, or after the last, has no stretch of its own)."""
+    t0 = float(run.times[0])
+    starts = [t0, *(c.time for c in run.goal_changes)]
+    ends = [*starts[1:], np.inf]
+    points = [run.goal[:2], *((c.x, c.y) for c in run.goal_changes)]
+    leader_col = [int(i) for i in run.ids].index(run.leader_id)
+    reach = leader_in_region(run, leader_col)
+    gathered = enough_in_area(np.mean(goal_distances(run) <= GOAL_AREA_RADIUS, axis=1))
+    out = []
+    for start, end, point in zip(starts, ends, points):
+        under = (run.times >= start) & (run.times < end)
+        if not under.any():
+            continue
+
+        def first(hit: np.ndarray) -> float | None:
+            k = np.flatnonzero(hit & under)
+            return float(run.times[k[0]] - t0) if len(k) else None
+
+        goal = (float(point[0]), float(point[1]))
+        out.append(GoalStretch(max(0.0, start - t0), goal, first(reach), first(gathered)))
+    return out
+
+
+def leader_in_region(run: RunData, leader_col: int) -> np.ndarray:
+    """(k,) bool: the leader tracked and in the region of the goal in force, at each state."""
+    points = goal_points(run)
+    inside = np.hypot(run.x[:, leader_col] - points[:, 0], run.y[:, leader_col] - points[:, 1])
+    return run.tracked[:, leader_col] & (inside <= run.goal[2])
+
+
+def under_final_goal(run: RunData) -> np.ndarray:
+    """(k,) bool: the states under the goal in force at the end (all, when it never changed)."""
+    if not run.goal_changes:
+        return np.ones(len(run.times), dtype=bool)
+    return run.times >= run.goal_changes[-1].time
 
 
 def measure(metrics: Metrics, key: str) -> float | None:
@@ -338,10 +406,10 @@ def goal_shares(run: RunData) -> GoalShares:
 
 
 def time_to_gathered(run: RunData) -> float | None:
-    """S from the start until 90 % of the swarm first was within 0.6 m of the goal point (None
-    if never)."""
+    """S from the start until 90 % of the swarm first was within 0.6 m of the goal point in force
+    at the end, under it (None if never)."""
     share = np.mean(goal_distances(run) <= GOAL_AREA_RADIUS, axis=1)
-    hits = np.flatnonzero(enough_in_area(share))
+    hits = np.flatnonzero(enough_in_area(share) & under_final_goal(run))
     return float(run.times[hits[0]] - run.times[0]) if len(hits) else None
 
 
@@ -389,14 +457,11 @@ def compute_metrics(run: RunData) -> Metrics:
     ids = [int(i) for i in run.ids]
     followers = [i for i in ids if i != run.leader_id]
     leader_col = ids.index(run.leader_id)
-    reached = [
-        k
-        for k in range(len(run.times))
-        if run.tracked[k, leader_col] and in_goal(run.x[k], run.y[k], run.goal)[leader_col]
-    ]
+    # the leader's arrival: in the region of the goal in force at the end, under it
+    reached = np.flatnonzero(leader_in_region(run, leader_col) & under_final_goal(run))
     untracked_s = float(np.sum(~run.tracked[:-1] * np.diff(run.times)[:, None]))
     stim_followers = [stimulated_time(run, i) for i in followers]
-    approach_end = float(run.times[reached[0]]) if reached else None
+    approach_end = float(run.times[reached[0]]) if len(reached) else None
 
     def followers_autonomy(until: float | None = None) -> float | None:
         """The followers' mean degree of autonomy up to ``until`` (s); None without followers."""
@@ -410,7 +475,7 @@ def compute_metrics(run: RunData) -> Metrics:
         "algorithm": run.algorithm,
         "seed": run.seed,
         "cyborgs": len(ids),
-        "goal_region_m": [float(v) for v in run.goal],
+        "goal_region_m": [float(v) for v in final_goal(run)],
         "duration_s": round(run.duration, 3),
         "autonomy_leader": round(autonomy_leader, 4),
         "autonomy_leader_approach": round(autonomy(run, run.leader_id, approach_end), 4),
@@ -437,11 +502,13 @@ def compute_metrics(run: RunData) -> Metrics:
         "climbing_events": sum(
             1 for e in run.events if e.kind == ArenaEventKind.ENTANGLEMENT_START
         ),
-        "arrived_fraction": round(float(np.mean(in_goal(run.x[-1], run.y[-1], run.goal))), 4),
+        "arrived_fraction": round(
+            float(np.mean(in_goal(run.x[-1], run.y[-1], final_goal(run)))), 4
+        ),
         **goal_shares(run),
         "time_to_gathered_s": None if (t90 := time_to_gathered(run)) is None else round(t90, 3),
         "leader_time_to_goal_s": round(float(run.times[reached[0]] - run.times[0]), 3)
-        if reached
+        if len(reached)
         else None,
         "min_pair_distance_m": round(float(np.min(closest_pairs(run)[0])), 4),
         **split_measures(run),

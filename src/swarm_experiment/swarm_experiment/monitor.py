@@ -5,7 +5,8 @@
 Follows /clock and /swarm/state (the state the bag records and the metrics read, so a run it
 ends has arrived by them too); exits 0 when the simulated duration has passed or when the
 leader is in the goal region and ``--arrived`` of the swarm in the goal area
-(:mod:`swarm_experiment.arrival`, the batch's rule too), printing why. With
+(:mod:`swarm_experiment.arrival`, the batch's rule too), printing why; the goal point follows the
+leader's /swarm/goal_in_force (an operator may move it during the run), the radius stays. With
 ``--publish-goal`` it is also the operator: it publishes the goal on /swarm/goal (latched), so
 the run's goal is in its bag. sim_run waits on it, then stops the graph.
 """
@@ -24,9 +25,10 @@ from rosgraph_msgs.msg import Clock
 from tqdm import tqdm
 
 from cyborg_common.contract import Role
-from cyborg_common.ros.qos import LATCHED, RELIABLE
+from cyborg_common.ros.node_parameters import declare_arena_frame
+from cyborg_common.ros.qos import GOAL_HISTORY, LATCHED, RELIABLE
 from cyborg_common.stamps import seconds
-from cyborg_common.topics import CLOCK, GOAL, STATE
+from cyborg_common.topics import CLOCK, GOAL, GOAL_IN_FORCE, STATE
 from cyborg_msgs.msg import SwarmState
 
 from .arrival import ARRIVED_FRACTION, arrived, in_goal_area
@@ -40,11 +42,13 @@ class Monitor(Node):
         self.args = args
         self.sim_time = 0.0
         self.at_goal, self.n, self.arrived = 0, 0, False
+        self.goal = tuple(args.goal)  # m, x y radius: the region in force
         self.create_subscription(Clock, CLOCK, self._on_clock, 10)
+        self.create_subscription(PointStamped, GOAL_IN_FORCE, self._on_goal, GOAL_HISTORY)
         self.create_subscription(SwarmState, STATE, self._on_state, RELIABLE)
         if args.publish_goal:
             goal = PointStamped()
-            goal.header.frame_id = "world"
+            goal.header.frame_id = declare_arena_frame(self).name
             goal.point.x, goal.point.y = args.goal[0], args.goal[1]
             self.goal_pub = self.create_publisher(PointStamped, GOAL, LATCHED)
             self.goal_pub.publish(goal)
@@ -52,8 +56,11 @@ class Monitor(Node):
     def _on_clock(self, msg: Clock) -> None:
         self.sim_time = seconds(msg.clock)
 
+    def _on_goal(self, msg: PointStamped) -> None:
+        self.goal = (msg.point.x, msg.point.y, self.goal[2])
+
     def _on_state(self, msg: SwarmState) -> None:
-        goal = tuple(self.args.goal)
+        goal = self.goal
         area = in_goal_area(msg.x, msg.y, goal)
         self.n, self.at_goal = len(area), int(area.sum())
         leader = np.asarray(msg.role) == Role.LEADER

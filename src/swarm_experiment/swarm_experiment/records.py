@@ -7,7 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["AppliedPulse", "OnboardEstimate", "RecordedEvent"]
+__all__ = ["AppliedPulse", "GoalChange", "OnboardEstimate", "RecordedEvent"]
 
 
 class AppliedPulse(NamedTuple):
@@ -17,6 +17,14 @@ class AppliedPulse(NamedTuple):
     cyborg_id: int
     duration: float  # s
     kind: int  # cyborg_common.contract.StimulusKind
+
+
+class GoalChange(NamedTuple):
+    """A goal the leader took during a run (a /swarm/goal_in_force message after the start)."""
+
+    time: float  # s, when it took effect
+    x: float  # m, arena frame
+    y: float  # m
 
 
 class RecordedEvent(NamedTuple):

@@ -4,7 +4,9 @@
 
 Computed from the bag alone: positions from /swarm/state, stimulation from /radio/applied,
 events from /arena/events when present (a real run has none: entanglements and overturns are
-then 0 unless a detector published them). Writes DIR/metrics.json, DIR/*.png and DIR/report.md.
+then 0 unless a detector published them), the goals the leader took from /swarm/goal_in_force
+(each stretch of the run judged against the goal in force then). Writes DIR/metrics.json,
+DIR/*.png and DIR/report.md.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from cyborg_common.topics import (
     APPLIED,
     ARENA_EVENTS,
     ARENA_TRUTH,
+    GOAL_IN_FORCE,
     ONBOARD_STATE,
     PLANS,
     RADIO_STATUS,
@@ -37,8 +40,17 @@ from swarm_bag.bag import Bag, BagError
 from . import figures
 from .errors import ERRORS
 from .graph import LEADER, goal_of, node, recorded_values
-from .metrics import MEASURES, RUN_KEYS, Estimates, Metrics, RunData, autonomy, compute_metrics
-from .records import AppliedPulse, OnboardEstimate, RecordedEvent
+from .metrics import (
+    MEASURES,
+    RUN_KEYS,
+    Estimates,
+    Metrics,
+    RunData,
+    autonomy,
+    compute_metrics,
+    goal_stretches,
+)
+from .records import AppliedPulse, GoalChange, OnboardEstimate, RecordedEvent
 
 KEYS = RUN_KEYS + MEASURES
 
@@ -48,14 +60,19 @@ def run_from_bag(
     goal: tuple[float, float, float] | None,
     algorithm: str | None,
     seed: int | None,
+    fixed_goal: bool = False,
 ) -> RunData:
     """A run read back from a bag: positions from /swarm/state, stimulation from /radio/applied
     (under the experiment's namespace if it ran in one); the goal region (m), algorithm and seed,
     unless given, from what the bag says of its run (its custom_data), else the leader planner's
-    goal and the algorithm from its plans; with onboard sensing the localisers' error, each
-    onboard/state against the /arena/truth before it (20 Hz: at most 50 ms older). A run that
-    declares its duration (custom_data ``duration_s``) is measured over that span from its first
-    state: what the recorder kept while the graph was being stopped is left out."""
+    goal and the algorithm from its plans; the goals in force from the leader's
+    /swarm/goal_in_force when recorded (unless ``fixed_goal``: then ``goal`` is the only one):
+    the last one taken by the first state is the start's (the radius stays the region's), later
+    ones that move it are the run's goal changes; with onboard
+    sensing the localisers' error, each onboard/state against the /arena/truth before it (20 Hz:
+    at most 50 ms older). A run that declares its duration (custom_data ``duration_s``) is
+    measured over that span from its first state: what the recorder kept while the graph was
+    being stopped is left out."""
     algorithm = algorithm or bag.custom_data.get("algorithm")
     if goal is None:
         try:
@@ -68,9 +85,18 @@ def run_from_bag(
         ns = namespace_of({name: t.msgtype for name, t in bag.topics.items()})
     except ValueError as err:
         raise BagError(f"{bag.path}: {err}") from err
-    state, applied_topic, events_topic, plans, onboard, truth, radio = (
+    state, applied_topic, events_topic, plans, onboard, truth, radio, in_force = (
         resolved(t, ns)
-        for t in (STATE, APPLIED, ARENA_EVENTS, PLANS, ONBOARD_STATE, ARENA_TRUTH, RADIO_STATUS)
+        for t in (
+            STATE,
+            APPLIED,
+            ARENA_EVENTS,
+            PLANS,
+            ONBOARD_STATE,
+            ARENA_TRUTH,
+            RADIO_STATUS,
+            GOAL_IN_FORCE,
+        )
     )
     bag.require([state])
     times, xs, ys, tracked, ids, leader = [], [], [], [], None, 0
@@ -80,10 +106,13 @@ def run_from_bag(
     estimates: list[OnboardEstimate] = []
     true_xy: np.ndarray | None = None  # the newest /arena/truth, for the onboard estimates
     radio_linked: bool | None = None  # a backpack's link up on /radio/status (None: none recorded)
-    topics = [state, applied_topic, events_topic, plans, onboard, truth, radio]
+    goals: list[GoalChange] = []  # the leader's goals in force, as recorded
+    topics = [state, applied_topic, events_topic, plans, onboard, truth, radio, in_force]
     for rec in bag.records(topics):
         msg = bag.deserialize(rec)
-        if rec.topic == radio:
+        if rec.topic == in_force:
+            goals.append(GoalChange(seconds(msg.header.stamp), msg.point.x, msg.point.y))
+        elif rec.topic == radio:
             radio_linked = bool(radio_linked) or msg.link_state == LinkState.UP
         elif rec.topic == truth:
             true_xy = np.column_stack((msg.x, msg.y))
@@ -138,6 +167,18 @@ def run_from_bag(
         applied = [p for p in applied if p.time <= end]
         events = [e for e in events if e.time <= end]
         estimates = [e for e in estimates if e.time <= end]
+    changes: list[GoalChange] = []
+    if goals and times and not fixed_goal:
+        # stamp order: a late-joining recorder receives the leader's history all at once
+        goals.sort(key=lambda g: g.time)
+        before = [g for g in goals if g.time <= times[0]]
+        start = before[-1] if before else goals[0]
+        goal = (start.x, start.y, goal[2])
+        point = (start.x, start.y)
+        for g in goals[len(before) or 1 :]:
+            if g.time <= times[-1] and (g.x, g.y) != point:
+                changes.append(g)
+                point = (g.x, g.y)
     return RunData(
         name,
         seed,
@@ -152,6 +193,7 @@ def run_from_bag(
         events,
         Estimates.of(estimates),
         radio_linked,
+        changes,
     )
 
 
@@ -183,6 +225,11 @@ def write_report(
     )
     figures.min_distance(run, out / "min_distance.png")
     rows = "\n".join(f"| {k} | {shown(k, metrics.get(k))} |" for k in KEYS)
+    goals = "\n".join(
+        f"| {g.start_s:.1f} | ({g.goal[0]:.2f}, {g.goal[1]:.2f}) | "
+        f"{shown('_s', g.leader_reached_s)} | {shown('_s', g.gathered_s)} |"
+        for g in goal_stretches(run)
+    )
     seed = "seed not recorded" if run.seed is None else f"seed {run.seed}"
     (out / "report.md").write_text(f"""# Run report: {run.algorithm}, {seed}
 {radio_warning(run)}
@@ -191,6 +238,15 @@ def write_report(
 {rows}
 
 Degree of autonomy: share of the run without stimulation (union of the pulses on /radio/applied).
+
+## Goals
+
+Each goal the leader led to (/swarm/goal_in_force), from when it took effect; the arrival
+measures above are against the last one, under it (goal radius {run.goal[2]:g} m).
+
+| from (s) | goal (m) | leader in its region (s) | 90 % within 0.6 m (s) |
+|---|---|---|---|
+{goals}
 
 ![paths](paths.png)
 
@@ -238,7 +294,8 @@ def main(argv: list[str] | None = None) -> int:
         nargs=3,
         type=float,
         metavar=("X", "Y", "R"),
-        help="goal region (m; default: the run's, as its bag says, else the leader planner's)",
+        help="goal region (m) to judge the whole run against (default: each goal the leader "
+        "took, as its bag says, else the run's, else the leader planner's)",
     )
     ap.add_argument("--algorithm")
     ap.add_argument("--seed", type=int)
@@ -261,7 +318,8 @@ def report_bag(args: argparse.Namespace) -> None:
         if arena is not None:
             rocks, size = arena.rocks, (arena.width, arena.height)
         goal = tuple(args.goal) if args.goal else None
-        metrics = write_report(run_from_bag(bag, goal, args.algorithm, args.seed), out, rocks, size)
+        run = run_from_bag(bag, goal, args.algorithm, args.seed, fixed_goal=goal is not None)
+        metrics = write_report(run, out, rocks, size)
     except ValueError as exc:  # a bag this report cannot be made of
         raise InputError(str(exc)) from exc
     print(f"report: {out / 'report.md'}")

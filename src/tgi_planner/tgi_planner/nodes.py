@@ -7,7 +7,8 @@ Executables:
   the same plans as one ``follower_planner`` each, at a fraction of the cost (a node per follower
   would put each one's parameter services in the executor's wait set, rebuilt at every wake-up).
 - ``leader_planner``: the leader's go-to-goal planner; the goal from ``goal.position`` or the
-  latest ``/swarm/goal``.
+  latest ``/swarm/goal`` on the field, in the arena frame; each goal it takes (the first at
+  start-up) on ``/swarm/goal_in_force``, the run's record of its goals.
 
 A planner plans as each swarm state arrives, at most at ``control_rate`` (by the states'
 stamps): a plan is made on the newest state at once, never on an older one.
@@ -32,9 +33,9 @@ from cyborg_common.ros.node_parameters import (
     declare_parameters,
     declare_swarm,
 )
-from cyborg_common.ros.qos import GOAL_SUBSCRIPTIONS, RELIABLE
+from cyborg_common.ros.qos import GOAL_HISTORY, GOAL_SUBSCRIPTIONS, RELIABLE
 from cyborg_common.swarm_state import SwarmArrays, from_msg
-from cyborg_common.topics import GOAL, PLANS, STATE
+from cyborg_common.topics import GOAL, GOAL_IN_FORCE, PLANS, STATE
 from cyborg_msgs.msg import PlanRound, SwarmState
 
 from .boids import BoidsParams
@@ -196,14 +197,24 @@ class SwarmPlannersNode(Node):
 
 
 class LeaderPlannerNode(PlanningNode):
-    """The leader's planner as a node; the goal also from /swarm/goal."""
+    """The leader's planner as a node; the goal also from /swarm/goal, each one in force on
+    /swarm/goal_in_force."""
 
     def __init__(self) -> None:
         super().__init__("leader_planner", self._configure)
+        self.in_force_pub = self.create_publisher(PointStamped, GOAL_IN_FORCE, GOAL_HISTORY)
+        self._publish_in_force()
         for qos in GOAL_SUBSCRIPTIONS:
             self.create_subscription(PointStamped, GOAL, self._on_goal, qos)
         goal = self.leader.goal
         self.get_logger().info(f"leading to ({goal[0]:.2f}, {goal[1]:.2f}) m")
+
+    def _publish_in_force(self) -> None:
+        msg = PointStamped()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = self.arena.name
+        msg.point.x, msg.point.y = (float(v) for v in self.leader.goal)
+        self.in_force_pub.publish(msg)
 
     def _configure(self, node: Node) -> tuple[RoundPlanner, float]:
         swarm = declare_swarm(node)
@@ -216,7 +227,7 @@ class LeaderPlannerNode(PlanningNode):
         return OneByOne([self.leader]), values["control_rate"]
 
     def _on_goal(self, msg: PointStamped) -> None:
-        refusal = goal_refusal(self.arena, msg.point.x, msg.point.y)
+        refusal = goal_refusal(self.arena, msg.point.x, msg.point.y, msg.header.frame_id)
         if refusal is not None:
             self.refused_goals += 1
             kept = self.leader.goal
@@ -225,7 +236,10 @@ class LeaderPlannerNode(PlanningNode):
                 f"{kept[1]:.2f}) m ({self.refused_goals} refused so far)"
             )
             return
+        if (msg.point.x, msg.point.y) == tuple(self.leader.goal):
+            return  # the goal in force, again (one that came both latched and volatile)
         self.leader.set_goal((msg.point.x, msg.point.y))
+        self._publish_in_force()
         self.get_logger().info(f"new goal ({msg.point.x:.2f}, {msg.point.y:.2f}) m")
 
 

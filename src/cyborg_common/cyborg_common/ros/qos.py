@@ -29,6 +29,15 @@ LATCHED = QoSProfile(
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
 
+# The goals in force, each as it takes effect: latched with its history, so a recorder or a
+# report that joins late still gets every goal of the run (up to the depth).
+GOAL_HISTORY = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=100,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+
 # The goal's subscribers (the leader, the live view) take it both ways: transient local, the
 # latched goal of a publisher that came first (the live view, the operator's goal command);
 # volatile, ros2cli's default QoS (`ros2 topic pub`), which a transient-local subscription does
