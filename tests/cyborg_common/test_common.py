@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 from typing import ClassVar
@@ -88,20 +89,24 @@ def test_a_boolean_where_a_string_belongs_is_refused_with_the_quoting_hint():
 
 
 def test_parameter_facts_declare_build_and_check_a_core_from_one_declaration():
+    LIMIT = in_range(0, 2.5, closed_low=False)
+
     @dataclass(frozen=True)
     class Core:
         SECTION: ClassVar[str] = "core."
-        rate: float = param("Hz, how often", POSITIVE)
-        limit: float = param("V, how much", in_range(0, 2.5, closed_low=False), name="safety.limit")
+        rate: float = param("Hz, how often", POSITIVE, live=True)
+        limit: float = param("V, how much", LIMIT, name="safety.limit")
         dt: float = 0.1  # derived, no parameter
 
         def __post_init__(self) -> None:
             check_fields(self)
 
     assert specs_of(Core) == (
-        ParamSpec("core.rate", "Hz, how often"),
-        ParamSpec("safety.limit", "V, how much"),
+        ParamSpec("core.rate", "Hz, how often", POSITIVE, live=True),
+        ParamSpec("safety.limit", "V, how much", LIMIT),
     )
+    # the closed range each check lies in, as ROS tools show it (the open end is the check's)
+    assert (POSITIVE.bounds, LIMIT.bounds) == ((0.0, math.inf), (0, 2.5))
     values = {"core.rate": 20, "safety.limit": 0.5, "core.unrelated": 1, "rate": 99}
     assert from_values(Core, values, dt=0.05) == Core(20, 0.5, 0.05)
     with pytest.raises(ValueError, match="parameters missing: safety.limit"):

@@ -115,3 +115,21 @@ def test_a_follower_absent_from_the_state_holds_and_an_empty_state_is_planned():
     assert plans[0] == TGIFollower(1, 0, PARAMS).plan(state) and plans[1].mode is PlanMode.HOLD
     plans = TGIFollowers([1, 7], 0, PARAMS).plan(SwarmArrays.empty(0))
     assert [(p.cyborg_id, p.mode) for p in plans] == [(1, PlanMode.HOLD), (7, PlanMode.HOLD)]
+
+
+def test_a_retuned_round_plans_as_one_built_with_its_values_and_keeps_its_rule():
+    rng = np.random.default_rng(3)
+    states = [random_swarm(rng, 12, 0.1 * k, 1.0) for k in range(1, 6)]
+    live = TGIFollowers(list(range(1, 12)), 0, PARAMS)
+    for state in states[:2]:
+        live.plan(state)
+    retuned = replace(PARAMS, free_threshold=1, sectors=8, free_range=0.5)
+    live.retune(retuned)
+    fresh = TGIFollowers(list(range(1, 12)), 0, retuned)
+    for state in states[:2]:  # the same memory of the leader
+        fresh.plan(state)
+    assert [live.plan(s) for s in states[2:]] == [fresh.plan(s) for s in states[2:]]
+    with pytest.raises(ValueError, match="tgi.cohesion cannot change while running"):
+        live.retune(replace(retuned, cohesion="relay"))
+    with pytest.raises(ValueError, match="dt cannot change"):
+        live.retune(replace(retuned, dt=0.5))

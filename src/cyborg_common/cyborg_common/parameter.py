@@ -27,6 +27,7 @@ __all__ = [
     "at_least",
     "check_fields",
     "config_name",
+    "fixed_changes",
     "from_values",
     "in_range",
     "invalid",
@@ -41,10 +42,13 @@ T = TypeVar("T")
 
 @dataclass(frozen=True)
 class Check:
-    """A condition on a value and what it demands, for the error message (e.g. "> 0")."""
+    """A condition on a value and what it demands, for the error message (e.g. "> 0"), and the
+    closed range of numbers it lies in, where it has one (what ``ros2 param describe`` shows; an
+    open end, as of "> 0", is left to the test)."""
 
     test: Callable[[Any], bool]
     requirement: str
+    bounds: tuple[float, float] | None = None
 
     def passes(self, value: Any) -> bool:
         """Whether ``value`` meets it (a value of the wrong type does not)."""
@@ -58,13 +62,15 @@ def _number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-POSITIVE = Check(lambda v: _number(v) and v > 0, "> 0")
+POSITIVE = Check(lambda v: _number(v) and v > 0, "> 0", (0.0, math.inf))
 POSITIVE_OR_INFINITE = Check(
-    lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0, "> 0 (or .inf)"
+    lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0,
+    "> 0 (or .inf)",
+    (0.0, math.inf),
 )
-NON_NEGATIVE = Check(lambda v: _number(v) and v >= 0, ">= 0")
+NON_NEGATIVE = Check(lambda v: _number(v) and v >= 0, ">= 0", (0.0, math.inf))
 FINITE = Check(_number, "finite")
-UNIT_INTERVAL = Check(lambda v: _number(v) and 0 < v <= 1, "in (0, 1]")
+UNIT_INTERVAL = Check(lambda v: _number(v) and 0 < v <= 1, "in (0, 1]", (0.0, 1.0))
 
 
 def in_range(lo: float, hi: float, closed_low: bool = True, closed_high: bool = True) -> Check:
@@ -78,13 +84,19 @@ def in_range(lo: float, hi: float, closed_low: bool = True, closed_high: bool = 
         )
 
     return Check(
-        test, f"in {'[' if closed_low else '('}{lo:g}, {hi:g}{']' if closed_high else ')'}"
+        test,
+        f"in {'[' if closed_low else '('}{lo:g}, {hi:g}{']' if closed_high else ')'}",
+        (lo, hi),
     )
 
 
 def at_least(lo: int) -> Check:
     """An integer (a whole number) >= ``lo``."""
-    return Check(lambda v: _number(v) and float(v).is_integer() and v >= lo, f"an integer >= {lo}")
+    return Check(
+        lambda v: _number(v) and float(v).is_integer() and v >= lo,
+        f"an integer >= {lo}",
+        (lo, math.inf),
+    )
 
 
 def one_of(*choices: Any) -> Check:
@@ -94,20 +106,28 @@ def one_of(*choices: Any) -> Check:
 
 @dataclass(frozen=True)
 class ParamSpec:
-    """One ROS parameter a node declares: its name, description and (optional) check."""
+    """One ROS parameter a node declares: its name, description, (optional) check, and whether
+    an operator may set it while the node runs (``live``; the others are read-only)."""
 
     name: str
     description: str
     check: Check | None = None
+    live: bool = False
 
 
 def param(
-    description: str, check: Check | None = None, *, name: str | None = None, default: Any = MISSING
+    description: str,
+    check: Check | None = None,
+    *,
+    name: str | None = None,
+    default: Any = MISSING,
+    live: bool = False,
 ) -> Any:
     """A dataclass field that is a parameter: ``description`` (unit first, as 'm/s: ...'), its
-    ``check``, and its ``name`` in config/ when that is not the section prefix plus the field name.
+    ``check``, its ``name`` in config/ when that is not the section prefix plus the field name,
+    and whether it may be set while the node runs (``live``: the core can be retuned with it).
     """
-    metadata = {"description": description, "check": check, "name": name}
+    metadata = {"description": description, "check": check, "name": name, "live": live}
     return (
         field(metadata=metadata)
         if default is MISSING
@@ -125,9 +145,13 @@ def config_name(cls: type, f: Field) -> str:
 
 
 def specs_of(cls: type) -> tuple[ParamSpec, ...]:
-    """The node's declarations of ``cls``'s parameters (checked by ``cls`` itself when built)."""
+    """The node's declarations of ``cls``'s parameters, with their checks (which ``cls`` applies
+    itself when built)."""
     return tuple(
-        ParamSpec(config_name(cls, f), f.metadata["description"]) for f in _parameters(cls)
+        ParamSpec(
+            config_name(cls, f), f.metadata["description"], f.metadata["check"], f.metadata["live"]
+        )
+        for f in _parameters(cls)
     )
 
 
@@ -157,6 +181,16 @@ def to_values(obj: Any) -> dict[str, Any]:
         value = getattr(obj, f.name)
         values[config_name(cls, f)] = list(value) if isinstance(value, tuple) else value
     return values
+
+
+def fixed_changes(old: Any, new: Any) -> list[str]:
+    """The fields of a core's parameters that differ between ``old`` and ``new`` but may not
+    change while it runs (all but the ``live`` parameters, derived fields too)."""
+    return [
+        config_name(type(old), f) if "description" in f.metadata else f.name
+        for f in fields(old)
+        if not f.metadata.get("live") and getattr(old, f.name) != getattr(new, f.name)
+    ]
 
 
 def invalid(name: str, value: Any, requirement: str, why: str = "is invalid") -> str:

@@ -9,6 +9,7 @@ untracked cyborgs get nothing. Times are the node clock (simulated time with ``u
 from __future__ import annotations
 
 import math
+from functools import partial
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
@@ -16,10 +17,15 @@ from rclpy.node import Node
 from cyborg_common import plan_round
 from cyborg_common import pulse as pulse_msg
 from cyborg_common.contract import StimulusKind
-from cyborg_common.parameter import POSITIVE, ParamSpec, specs_of
+from cyborg_common.parameter import POSITIVE, ParamSpec, from_values, specs_of
 from cyborg_common.ros.heartbeat import diagnostic_name
 from cyborg_common.ros.node_main import main_for
-from cyborg_common.ros.node_parameters import ParameterError, declare_parameters, declare_swarm
+from cyborg_common.ros.node_parameters import (
+    LiveParameters,
+    ParameterError,
+    declare_parameters,
+    declare_swarm,
+)
 from cyborg_common.ros.qos import RELIABLE
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_common.topics import DIAGNOSTICS, PLANS, STATE, STIMULUS
@@ -45,6 +51,10 @@ class StimTracker(Node):
             self.tracker = tracker_from_values(values, list(swarm.ids))
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
+        # the thresholds and amplitudes, settable with `ros2 param set` from the next round on
+        LiveParameters(
+            self, SPECS, values, partial(from_values, TrackerParams), self.tracker.retune
+        )
         self._state: SwarmArrays | None = None
         self._state_received = -math.inf
         self.bad_states = 0

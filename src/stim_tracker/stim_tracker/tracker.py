@@ -19,6 +19,7 @@ from cyborg_common.parameter import (
     POSITIVE,
     UNIT_INTERVAL,
     check_fields,
+    fixed_changes,
     from_values,
     in_range,
     param,
@@ -37,18 +38,23 @@ class TrackerParams:
     SECTION: ClassVar[str] = "tracker."
 
     theta_threshold: float = param(
-        "rad: steer (left/right) when |theta_i| >= it", in_range(0, math.pi, False, False)
+        "rad: steer (left/right) when |theta_i| >= it",
+        in_range(0, math.pi, False, False),
+        live=True,
     )
     v_threshold: float = param(
-        "m/s: accelerate when v_i <= it and no steering is needed", NON_NEGATIVE
+        "m/s: accelerate when v_i <= it and no steering is needed", NON_NEGATIVE, live=True
     )
-    steer_amplitude: float = param("V of a steering pulse (capped at max_amplitude)", POSITIVE)
+    steer_amplitude: float = param(
+        "V of a steering pulse (capped at max_amplitude)", POSITIVE, live=True
+    )
     accel_gain: float = param(
-        "V/m: accelerate amplitude per m of distance to the target", NON_NEGATIVE
+        "V/m: accelerate amplitude per m of distance to the target", NON_NEGATIVE, live=True
     )
     min_accel_amplitude: float = param(
         "V: an accelerate pulse weaker than it is not sent (the insect would not feel it)",
         NON_NEGATIVE,
+        live=True,
     )
     max_amplitude: float = param(
         f"V, highest amplitude of any pulse (at most {MAX_AMPLITUDE_V})",
@@ -135,6 +141,14 @@ class Tracker:
         self._busy_until = {i: -math.inf for i in cyborg_ids}  # s: pulse end (+ refractory)
         self.duty = {i: DutyWindow(params.duty_window) for i in cyborg_ids}
         self.started: float | None = None  # s, first step: the start of the autonomy accounting
+
+    def retune(self, params: TrackerParams) -> None:
+        """Decide with ``params`` from the next round on: the thresholds and amplitudes (within
+        max_amplitude, and the radio's safety limits after it); the rest cannot change."""
+        fixed = fixed_changes(self.params, params)
+        if fixed:
+            raise ValueError(f"{', '.join(fixed)} cannot change while running")
+        self.params = params
 
     def update_plan(self, plan: PlanInput) -> bool:
         """Keep the newest plan of a cyborg of the swarm (others are ignored); False for a plan

@@ -45,6 +45,7 @@ from cyborg_common.contract import STEERED_MODES, PlanMode
 from cyborg_common.parameter import POSITIVE, ParamSpec, in_range
 from cyborg_common.ros.node_main import main_for
 from cyborg_common.ros.node_parameters import (
+    LiveParameters,
     ParameterError,
     declare_arena_frame,
     declare_parameters,
@@ -68,7 +69,9 @@ __all__ = ["LiveView", "goal_from_client", "main", "ros2msg_schema"]
 SPECS = (
     ParamSpec("host", "address the WebSocket server binds (loopback unless told otherwise)"),
     ParamSpec("port", "TCP port of the WebSocket server", in_range(1, 65535)),
-    ParamSpec("metrics_rate", "Hz of /swarm/live_metrics and /swarm/live_scene", POSITIVE),
+    ParamSpec(
+        "metrics_rate", "Hz of /swarm/live_metrics and /swarm/live_scene", POSITIVE, live=True
+    ),
     ParamSpec("discovery_period", "s between looks for new topics", POSITIVE),
     ParamSpec("service_timeout", "s a forwarded e-stop call may take", POSITIVE),
     ParamSpec(
@@ -174,7 +177,8 @@ class LiveView(Node):
             self.create_subscription(PointStamped, GOAL, self._on_goal, qos)
         wall = Clock(clock_type=ClockType.STEADY_TIME)  # discovery must not wait for /clock
         self.create_timer(values["discovery_period"], self._discover, clock=wall)
-        self.create_timer(1.0 / values["metrics_rate"], self._publish_metrics)
+        self.metrics_timer = self.create_timer(1.0 / values["metrics_rate"], self._publish_metrics)
+        LiveParameters(self, SPECS, values, lambda v: v["metrics_rate"], self._retime_metrics)
         self._discover()
         self.get_logger().info(
             f"serving the graph to Foxglove on ws://{values['host']}:{values['port']}"
@@ -228,6 +232,11 @@ class LiveView(Node):
                 self.targets.pop(cid, None)
             if cid == self.leader_id and mode == PlanMode.GO_TO_GOAL:  # its goal
                 self.goal = (*target, self.goal_radius)
+
+    def _retime_metrics(self, rate: float) -> None:
+        """Publish the metrics and the scene at ``rate`` Hz from now on (``ros2 param set``)."""
+        self.destroy_timer(self.metrics_timer)
+        self.metrics_timer = self.create_timer(1.0 / rate, self._publish_metrics)
 
     def _on_goal(self, msg: PointStamped) -> None:
         if goal_refusal(self.arena, msg.point.x, msg.point.y, msg.header.frame_id) is None:

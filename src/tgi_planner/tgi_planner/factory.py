@@ -77,6 +77,15 @@ def _dt(values: dict[str, Any]) -> float:
     return 1.0 / values["control_rate"]
 
 
+def tgi_params_of(algorithm: str, swarm: SwarmDefinition, values: dict[str, Any]) -> TGIParams:
+    """The TGI rule's parameters from declared parameter values (ValueError names a bad one)."""
+    # the paper counts the leader as N followers: tgi.leader_weight 0 says so
+    weight = values["tgi.leader_weight"] or float(len(swarm.follower_ids))
+    tgi_values = {**values, "algorithm": algorithm, "tgi.leader_weight": weight}
+    tgi_values["tgi.cohesion"] = cohesion_of(tgi_values)
+    return from_values(TGIParams, tgi_values, dt=_dt(values))
+
+
 def build_followers(
     algorithm: str,
     follower_ids: list[int],
@@ -88,11 +97,7 @@ def build_followers(
     (TGI: all the followers' decisions together; they share the leader's ``announcement``)."""
     try:
         if algorithm in TGI_RULES:
-            # the paper counts the leader as N followers: tgi.leader_weight 0 says so
-            weight = values["tgi.leader_weight"] or float(len(swarm.follower_ids))
-            tgi_values = {**values, "algorithm": algorithm, "tgi.leader_weight": weight}
-            tgi_values["tgi.cohesion"] = cohesion_of(tgi_values)
-            params = from_values(TGIParams, tgi_values, dt=_dt(values))
+            params = tgi_params_of(algorithm, swarm, values)
             goal = from_values(GoalParams, values, dt=_dt(values)) if hears_leader(values) else None
             return TGIFollowers(follower_ids, swarm.leader_id, params, announcement, goal)
         if algorithm == "boids":

@@ -28,12 +28,14 @@ from cyborg_common.arena_frame import goal_refusal
 from cyborg_common.parameter import POSITIVE, Check, ParamSpec, one_of, specs_of
 from cyborg_common.ros.node_main import main_for
 from cyborg_common.ros.node_parameters import (
+    LiveParameters,
     ParameterError,
     declare_arena_frame,
     declare_parameters,
     declare_swarm,
 )
 from cyborg_common.ros.qos import GOAL_HISTORY, GOAL_SUBSCRIPTIONS, RELIABLE
+from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays, from_msg
 from cyborg_common.topics import GOAL, GOAL_IN_FORCE, PLANS, STATE
 from cyborg_msgs.msg import PlanRound, SwarmState
@@ -53,9 +55,10 @@ from .factory import (
     build_leader,
     hears_leader,
     hosted_followers,
+    tgi_params_of,
 )
 from .plan import Plan, round_of
-from .tgi import LeaderAnnouncement, TGIParams
+from .tgi import LeaderAnnouncement, TGIFollowers, TGIParams
 
 ALGORITHM_SPEC = ParamSpec(
     "algorithm", f"follower algorithm: {', '.join(ALGORITHMS)}", one_of(*ALGORITHMS)
@@ -164,6 +167,21 @@ def declare_follower(node: Node, defaults: dict) -> dict:
     return values | declare_parameters(node, specs_for(values["algorithm"]), defaults)
 
 
+def retune_live(node: Node, values: dict, swarm: SwarmDefinition, planners: RoundPlanner) -> None:
+    """Let an operator set TGI's ranges, threshold, sectors, leader weight and gains while
+    ``node`` runs (``ros2 param set``): checked as at start-up, taken from the next round."""
+    if not isinstance(planners, TGIFollowers):
+        return  # boids and individual control: every parameter read-only
+    algorithm = values["algorithm"]
+    LiveParameters(
+        node,
+        specs_for(algorithm),
+        values,
+        lambda new: tgi_params_of(algorithm, swarm, new),
+        planners.retune,
+    )
+
+
 def configure_follower(node: Node) -> tuple[RoundPlanner, float]:
     """A ``follower_planner`` node's parameters: its ``follower_id`` and the follower ones."""
     swarm = declare_swarm(node)
@@ -177,6 +195,7 @@ def configure_follower(node: Node) -> tuple[RoundPlanner, float]:
     values = declare_follower(node, FOLLOWER_DEFAULTS.load())
     announcement = announcement_for(node, values, swarm.leader_id)
     planner = build_followers(values["algorithm"], [cyborg_id], swarm, values, announcement)
+    retune_live(node, values, swarm, planner)
     return planner, values["control_rate"]
 
 
@@ -191,6 +210,7 @@ class SwarmPlannersNode(Node):
             self, defaults
         )
         planners = hosted_followers(values, swarm, announcement_for(self, values, swarm.leader_id))
+        retune_live(self, values, swarm, planners)
         publisher = self.create_publisher(PlanRound, PLANS, RELIABLE)
         self.feed = StateFeed(self, planners, publisher, values["control_rate"])
         self.get_logger().info(f"planning followers {values['followers']} ({values['algorithm']})")

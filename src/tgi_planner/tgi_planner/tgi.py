@@ -66,6 +66,7 @@ from cyborg_common.parameter import (
     Check,
     at_least,
     check_fields,
+    fixed_changes,
     one_of,
     param,
 )
@@ -87,17 +88,20 @@ class TGIParams:
 
     SECTION: ClassVar[str] = "tgi."
 
-    sensing_range: float = param("m, r_s: a follower senses cyborgs within it", POSITIVE)
-    free_range: float = param("m, r_free < r_s: neighbours within it count toward m_i", POSITIVE)
-    free_threshold: int = param("M: free motion when m_i > M", at_least(0))
-    sectors: int = param("s: sectors the sensing range is divided into", at_least(2))
+    sensing_range: float = param("m, r_s: a follower senses cyborgs within it", POSITIVE, live=True)
+    free_range: float = param(
+        "m, r_free < r_s: neighbours within it count toward m_i", POSITIVE, live=True
+    )
+    free_threshold: int = param("M: free motion when m_i > M", at_least(0), live=True)
+    sectors: int = param("s: sectors the sensing range is divided into", at_least(2), live=True)
     leader_weight: float = param(
         "followers the leader counts as in m_i and in sectors; 0 means N, the number of "
         "followers, as the paper counts it",
-        Check(lambda v: v >= 1, ">= 1 (or 0 for N)"),
+        Check(lambda v: v >= 1 or v == 0, ">= 1 (or 0 for N)"),
+        live=True,
     )
-    k_m: float = param("1/s, weight k_m of the attraction f_m = p_target - q_i", FINITE)
-    k_r: float = param("m^2/s, weight k_r of the repulsion f_r (0 disables it)", FINITE)
+    k_m: float = param("1/s, weight k_m of the attraction f_m = p_target - q_i", FINITE, live=True)
+    k_r: float = param("m^2/s, weight k_r of the repulsion f_r (0 disables it)", FINITE, live=True)
     cohesion: str = param(
         "paper: the paper's rule; relay (our extension): free motion only while connected to "
         "the leader through the sensing graph; gather: relay, and once the leader is in the goal "
@@ -228,6 +232,15 @@ class TGIFollowers:
         # started afresh at each new call (its stall history is only of the approach)
         self._drivers: dict[int, GoalPlanner] = {}
         self._called = np.zeros(k, dtype=bool)
+
+    def retune(self, params: TGIParams) -> None:
+        """Plan with ``params`` from the next round on (what each follower remembers of the
+        leader stays); the rule itself (cohesion) and the control period cannot change."""
+        fixed = fixed_changes(self.params, params)
+        if fixed:
+            raise ValueError(f"{', '.join(fixed)} cannot change while running")
+        self.params = params
+        self._sector_rank = sector_preference(params.sectors)
 
     def plan(self, state: SwarmArrays) -> list[Plan]:
         """Each follower's plan on ``state`` (in ``follower_ids`` order): free motion, move toward
