@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 from collections import Counter
 from statistics import median
@@ -79,6 +80,7 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
         stderr=subprocess.PIPE,
         text=True,
         env=os.environ.copy(),
+        start_new_session=True,  # its nodes in its process group, all stopped with it
     )
     try:
         # an operator moves the goal during the run, once the recorder has states of it
@@ -97,7 +99,16 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
         assert moved.returncode == 0 and "in force at the leader" in moved.stdout, moved.stdout
         stdout, stderr = run.communicate(timeout=220)
     finally:
-        run.kill()
+        if run.poll() is None:  # a failed wait: Ctrl-C the whole graph, then kill what is left
+            os.killpg(run.pid, signal.SIGINT)
+            try:
+                run.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                pass
+        try:
+            os.killpg(run.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
     assert run.returncode == 0, stdout[-2000:] + stderr[-2000:]
 
     mcap_path = next((out / "bag").glob("*.mcap"))
