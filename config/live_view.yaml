@@ -7,5 +7,7 @@ live_view:
     port: 8765                # Foxglove's default: open ws://localhost:8765 in Foxglove
     metrics_rate: 10.0        # Hz, /swarm/live_metrics
     discovery_period: 0.5     # s between looks for new topics
+    goal_rate: 2.0            # Hz, the most client goals forwarded (the latest of a burst wins)
+    diagnostics_rate: 1.0     # Hz, the live view's counters on /diagnostics
     service_timeout: 5.0      # s a forwarded e-stop call may take
     allow_remote_control: false  # beyond loopback, clients may engage the e-stop only (true: release it, set goals)

@@ -8,12 +8,15 @@ import json
 import signal
 import socket
 import struct
+import threading
 import time
 from contextlib import ExitStack
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from mcap.records import Schema
 from mcap_ros2.decoder import DecoderFactory
@@ -22,7 +25,7 @@ from std_srvs.srv import SetBool
 from websockets.sync.client import connect
 
 from cyborg_common.radio_protocol import StimulusBatch
-from cyborg_common.ros.qos import LATCHED, RELIABLE
+from cyborg_common.ros.qos import GOAL_HISTORY, LATCHED, RELIABLE
 from cyborg_msgs.msg import BackpackStatus, Stimulus
 from graph_harness import wait_until
 from mocap_feed import MocapFeed
@@ -209,21 +212,7 @@ def test_the_estop_and_the_goal_go_through_the_live_view(graph, probe):
         wait_until(lambda: status and status[-1].estop, 20, "the radio in e-stop")
 
         # a goal published by the client reaches ROS, latched
-        client.ws.send(
-            json.dumps(
-                {
-                    "op": "advertise",
-                    "channels": [
-                        {
-                            "id": 7,
-                            "topic": "/swarm/goal",
-                            "encoding": "json",
-                            "schemaName": "geometry_msgs/msg/PointStamped",
-                        }
-                    ],
-                }
-            )
-        )
+        advertise_goal_channel(client)
         # goals off the field (the paper's 3.5 m square) or in the mocap's frame are refused,
         # then a good one is taken (in the arena frame, as a goal without a header is)
         for x, y, frame in (
@@ -234,12 +223,107 @@ def test_the_estop_and_the_goal_go_through_the_live_view(graph, probe):
             (2.5, 1.25, "arena"),
         ):
             goal = json.dumps({"header": {"frame_id": frame}, "point": {"x": x, "y": y}})
-            client.ws.send(struct.pack("<BI", CLIENT_MESSAGE_DATA, 7) + goal.encode())
+            client.ws.send(struct.pack("<BI", CLIENT_MESSAGE_DATA, GOAL_CHANNEL) + goal.encode())
         wait_until(lambda: goals, 20, "the goal on /swarm/goal")
         assert [(g.point.x, g.point.y, g.header.frame_id) for g in goals] == [(2.5, 1.25, "arena")]
         view.wait_for_output("outside the field", 10)
     finally:
         client.close()
+
+
+GOAL_CHANNEL = 7  # the id a client advertises its /swarm/goal channel under
+
+
+def advertise_goal_channel(client: FoxgloveClient) -> None:
+    """The client advertises a JSON /swarm/goal channel, as Foxglove's publish panel does."""
+    channel = {
+        "id": GOAL_CHANNEL,
+        "topic": "/swarm/goal",
+        "encoding": "json",
+        "schemaName": "geometry_msgs/msg/PointStamped",
+    }
+    client.ws.send(json.dumps({"op": "advertise", "channels": [channel]}))
+
+
+def send_goal(client: FoxgloveClient, x: float, y: float) -> None:
+    goal = json.dumps({"point": {"x": x, "y": y}})
+    client.ws.send(struct.pack("<BI", CLIENT_MESSAGE_DATA, GOAL_CHANNEL) + goal.encode())
+
+
+def counters_of(diagnostics: list, status: str) -> dict[str, int] | None:
+    """The newest counters the status ``status`` reported on /diagnostics, if any."""
+    for arr in reversed(list(diagnostics)):
+        for st in arr.status:
+            if st.name == status:
+                return {kv.key: int(kv.value) for kv in st.values}
+    return None
+
+
+def test_a_goal_flood_and_40_more_connections_stall_neither_the_view_nor_the_leader(graph, probe):
+    port = free_tcp_port()
+    diagnostics = probe.subscribe("/diagnostics", DiagnosticArray, RELIABLE)
+    in_force = probe.subscribe("/swarm/goal_in_force", PointStamped, GOAL_HISTORY)
+    graph.run_python(TALKER, "--ros-args", "-p", "rate:=20.0")
+    leader = graph.run("tgi_planner", "leader_planner")
+    graph.run("swarm_bag", "live_view", "--ros-args", "-p", f"port:={port}")
+    watcher, flooder = FoxgloveClient(port), FoxgloveClient(port)
+    extra: list[FoxgloveClient] = []
+    arrivals: list[float] = []  # monotonic s of each /swarm/state the watcher received
+    watching = threading.Event()
+    try:
+        watcher.advertised(("/swarm/state",), 30)
+        watcher.subscribe(1, watcher.channels["/swarm/state"]["id"])
+
+        def watch() -> None:
+            while not watching.is_set():
+                f = watcher._next()
+                if isinstance(f, bytes) and f[0] == MESSAGE_DATA:
+                    arrivals.append(time.monotonic())
+
+        thread = threading.Thread(target=watch, daemon=True)
+        thread.start()
+        wait_until(lambda: len(arrivals) >= 10, 30, "the watcher's first states")
+        advertise_goal_channel(flooder)
+        leader.wait_for_output("leading to", 60)
+        start = time.monotonic()
+        sent = [(0.5 + 2.5 * k / 4000, 0.5 + (k % 50) * 0.05) for k in range(4000)]
+        for k, (x, y) in enumerate(sent):
+            send_goal(flooder, x, y)
+            if k % 4 == 0:
+                send_goal(flooder, x, 99.0)  # off the field: refused
+            if k % 100 == 0:
+                extra.append(FoxgloveClient(port))
+        flooded = time.monotonic() - start
+        # the latest goal wins, and the leader took it
+        wait_until(
+            lambda: in_force and (in_force[-1].point.x, in_force[-1].point.y) == sent[-1],
+            30,
+            "the flood's last goal in force",
+        )
+        status = "live_view: clients"
+        counted = wait_until(
+            lambda: (
+                (c := counters_of(diagnostics, status))
+                and c["client_goals_forwarded"] + c["client_goals_replaced"] == len(sent)
+                and c
+            ),
+            30,
+            "every client goal counted on /diagnostics",
+        )
+        assert counted["client_messages_refused"] == 1000
+        elapsed = time.monotonic() - start
+        # the leader re-planned for a few goals a second (goal_rate 2 Hz), not for each
+        assert 1 <= leader.output().count("new goal") <= 2.0 * elapsed + 3
+        # the watcher kept receiving the graph's topics throughout (the talker's 20 Hz)
+        watching.set()
+        thread.join(timeout=5)
+        during = [t for t in arrivals if start <= t <= start + flooded + 1.0]
+        gaps = np.diff([start, *during, start + flooded + 1.0])
+        assert len(extra) == 40 and gaps.max() < 1.5, (flooded, gaps.max())
+    finally:
+        watching.set()
+        for client in (watcher, flooder, *extra):
+            client.close()
 
 
 def call_estop(client: FoxgloveClient, on: bool, call_id: int):

@@ -7,9 +7,11 @@ Every topic of the graph (but /rosout and /parameter_events) is served as it app
 (taken without deserialising), its message definition as a ``ros2msg`` schema. ``/clock`` is the
 server's time. The e-stop is a Foxglove service (``/radio/estop``, std_srvs/SetBool, forwarded to
 the radio), and ``/swarm/goal`` is a channel a client may publish (CDR or JSON
-geometry_msgs/PointStamped; forwarded latched, so the leader and any late joiner get it). The node
-also publishes ``/swarm/live_metrics`` (cyborg_msgs/SwarmMetrics: degree of autonomy and smallest
-pair distance so far, :mod:`swarm_bag.live_metrics`) for the layout's plots.
+geometry_msgs/PointStamped; forwarded latched, so the leader and any late joiner get it, at most
+``goal_rate`` a second: the latest of a burst wins, the ones it replaced are counted). Refused and
+replaced client goals are counted on /diagnostics. The node also publishes
+``/swarm/live_metrics`` (cyborg_msgs/SwarmMetrics: degree of autonomy and smallest pair distance
+so far, :mod:`swarm_bag.live_metrics`) for the layout's plots.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import threading
 from functools import partial
 
 import foxglove
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from foxglove.websocket import (
     Capability,
     ClientChannel,
@@ -43,6 +46,7 @@ from cyborg_common.arena_frame import goal_refusal
 from cyborg_common.config import LEADER_DEFAULTS
 from cyborg_common.contract import STEERED_MODES, PlanMode
 from cyborg_common.parameter import POSITIVE, ParamSpec, in_range
+from cyborg_common.ros.heartbeat import diagnostic_name
 from cyborg_common.ros.node_main import main_for
 from cyborg_common.ros.node_parameters import (
     LiveParameters,
@@ -55,7 +59,17 @@ from cyborg_common.ros.qos import GOAL_SUBSCRIPTIONS, LATCHED, RELIABLE
 from cyborg_common.stamps import seconds
 from cyborg_common.swarm_state import SwarmArrays
 from cyborg_common.swarm_state import from_msg as state_from_msg
-from cyborg_common.topics import APPLIED, CLOCK, ESTOP, GOAL, LIVE_METRICS, LIVE_SCENE, PLANS, STATE
+from cyborg_common.topics import (
+    APPLIED,
+    CLOCK,
+    DIAGNOSTICS,
+    ESTOP,
+    GOAL,
+    LIVE_METRICS,
+    LIVE_SCENE,
+    PLANS,
+    STATE,
+)
 from cyborg_msgs.msg import PlanRound, Stimulus, SwarmMetrics, SwarmState
 
 from .live_metrics import LIVE_VIEW_DEFAULTS, LiveMetrics
@@ -73,6 +87,13 @@ SPECS = (
         "metrics_rate", "Hz of /swarm/live_metrics and /swarm/live_scene", POSITIVE, live=True
     ),
     ParamSpec("discovery_period", "s between looks for new topics", POSITIVE),
+    ParamSpec(
+        "goal_rate",
+        "Hz, the most client goals forwarded a second (the latest of a burst wins), so a flood "
+        "neither stalls the live view nor makes the leader re-plan for each",
+        POSITIVE,
+    ),
+    ParamSpec("diagnostics_rate", "Hz of the live view's counters on /diagnostics", POSITIVE),
     ParamSpec("service_timeout", "s a forwarded e-stop call may take", POSITIVE),
     ParamSpec(
         "allow_remote_control",
@@ -140,6 +161,9 @@ class LiveView(Node):
         self.channels: dict[str, foxglove.Channel] = {}
         self.client_channels: dict[tuple[int, int], ClientChannel] = {}
         self.refused_client_messages = 0
+        self.forwarded_goals = 0
+        self.replaced_goals = 0  # client goals a later one replaced before they were forwarded
+        self._pending_goal: PointStamped | None = None  # the latest client goal, not yet sent
         self._lock = threading.Lock()
         # absolute, as clients see them (the live view's namespace is the experiment's)
         self.goal_topic = self.resolve_topic_name(GOAL)
@@ -178,6 +202,9 @@ class LiveView(Node):
         wall = Clock(clock_type=ClockType.STEADY_TIME)  # discovery must not wait for /clock
         self.create_timer(values["discovery_period"], self._discover, clock=wall)
         self.metrics_timer = self.create_timer(1.0 / values["metrics_rate"], self._publish_metrics)
+        self.create_timer(1.0 / values["goal_rate"], self._forward_goal, clock=wall)
+        self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, RELIABLE)
+        self.create_timer(1.0 / values["diagnostics_rate"], self._publish_diagnostics, clock=wall)
         LiveParameters(self, SPECS, values, lambda v: v["metrics_rate"], self._retime_metrics)
         self._discover()
         self.get_logger().info(
@@ -323,15 +350,46 @@ class LiveView(Node):
             if refusal is not None:
                 raise ValueError(f"a goal {refusal}")
         except ValueError as exc:
-            self.refused_client_messages += 1
+            with self._lock:
+                self.refused_client_messages += 1
+                refused = self.refused_client_messages
             self.get_logger().warning(
-                f"refused a client message: {exc} ({self.refused_client_messages} so far)",
-                throttle_duration_sec=5.0,
+                f"refused a client message: {exc} ({refused} so far)", throttle_duration_sec=5.0
             )
             return
+        with self._lock:  # forwarded by the goal timer: the websocket thread only keeps it
+            self.replaced_goals += self._pending_goal is not None
+            self._pending_goal = goal
+
+    def _forward_goal(self) -> None:
+        with self._lock:
+            goal, self._pending_goal = self._pending_goal, None
+        if goal is None:
+            return
+        self.forwarded_goals += 1
         goal.header.stamp = self.get_clock().now().to_msg()
         self.goal_pub.publish(goal)
         self.get_logger().info(f"goal ({goal.point.x:.2f}, {goal.point.y:.2f}) m from Foxglove")
+
+    def _publish_diagnostics(self) -> None:
+        with self._lock:
+            values = {
+                "client_goals_forwarded": self.forwarded_goals,
+                "client_goals_replaced": self.replaced_goals,
+                "client_messages_refused": self.refused_client_messages,
+            }
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        arr.status.append(
+            DiagnosticStatus(
+                level=DiagnosticStatus.OK,
+                name=diagnostic_name(self, "clients"),
+                message=f"{len(self.channels)} topics served",
+                hardware_id=self.get_fully_qualified_name(),
+                values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
+            )
+        )
+        self.diag_pub.publish(arr)
 
     def destroy_node(self) -> None:
         """Stop the server, then the node."""
