@@ -9,6 +9,7 @@ launch:
     name: recorder
     args: -a -o $(var out)/bag
     param:
+    - from: $(find-pkg-share swarm_experiment)/launch/sim.shared.yaml
     - name: use_sim_time
       value: true
 - node:
@@ -16,49 +17,17 @@ launch:
     exec: mocap_bridge
     name: mocap_bridge
     param:
+    - from: $(find-pkg-share swarm_experiment)/launch/sim.shared.yaml
     - name: use_sim_time
       value: true
-    - name: swarm.size
-      value: 20
-    - name: arena_frame.bounds
-      value:
-      - 0.0
-      - 3.5
-      - 0.0
-      - 3.5
-    - name: arena_frame.origin
-      value:
-      - 0.0
-      - 0.0
-      - 0.0
-    - name: arena_frame.yaw
-      value: 0.0
-    - name: arena_frame.up
-      value: z
 - node:
     pkg: tgi_planner
     exec: swarm_planners
     name: swarm_planners
     param:
+    - from: $(find-pkg-share swarm_experiment)/launch/sim.shared.yaml
     - name: use_sim_time
       value: true
-    - name: swarm.size
-      value: 20
-    - name: arena_frame.bounds
-      value:
-      - 0.0
-      - 3.5
-      - 0.0
-      - 3.5
-    - name: arena_frame.origin
-      value:
-      - 0.0
-      - 0.0
-      - 0.0
-    - name: arena_frame.yaw
-      value: 0.0
-    - name: arena_frame.up
-      value: z
     - name: algorithm
       value: tgi
     - name: goal.position
@@ -72,25 +41,9 @@ launch:
     exec: leader_planner
     name: leader_planner
     param:
+    - from: $(find-pkg-share swarm_experiment)/launch/sim.shared.yaml
     - name: use_sim_time
       value: true
-    - name: swarm.size
-      value: 20
-    - name: arena_frame.bounds
-      value:
-      - 0.0
-      - 3.5
-      - 0.0
-      - 3.5
-    - name: arena_frame.origin
-      value:
-      - 0.0
-      - 0.0
-      - 0.0
-    - name: arena_frame.yaw
-      value: 0.0
-    - name: arena_frame.up
-      value: z
     - name: goal.position
       value:
       - 3.0
@@ -102,49 +55,17 @@ launch:
     exec: stim_tracker
     name: stim_tracker
     param:
+    - from: $(find-pkg-share swarm_experiment)/launch/sim.shared.yaml
     - name: use_sim_time
       value: true
-    - name: swarm.size
-      value: 20
-    - name: arena_frame.bounds
-      value:
-      - 0.0
-      - 3.5
-      - 0.0
-      - 3.5
-    - name: arena_frame.origin
-      value:
-      - 0.0
-      - 0.0
-      - 0.0
-    - name: arena_frame.yaw
-      value: 0.0
-    - name: arena_frame.up
-      value: z
 - node:
     pkg: backpack_radio
     exec: backpack_radio
     name: backpack_radio
     param:
+    - from: $(find-pkg-share swarm_experiment)/launch/sim.shared.yaml
     - name: use_sim_time
       value: true
-    - name: swarm.size
-      value: 20
-    - name: arena_frame.bounds
-      value:
-      - 0.0
-      - 3.5
-      - 0.0
-      - 3.5
-    - name: arena_frame.origin
-      value:
-      - 0.0
-      - 0.0
-      - 0.0
-    - name: arena_frame.yaw
-      value: 0.0
-    - name: arena_frame.up
-      value: z
     - name: transport
       value: udp
     - name: udp.remote_port
@@ -156,23 +77,7 @@ launch:
     exec: arena_sim
     name: arena_sim
     param:
-    - name: swarm.size
-      value: 20
-    - name: arena_frame.bounds
-      value:
-      - 0.0
-      - 3.5
-      - 0.0
-      - 3.5
-    - name: arena_frame.origin
-      value:
-      - 0.0
-      - 0.0
-      - 0.0
-    - name: arena_frame.yaw
-      value: 0.0
-    - name: arena_frame.up
-      value: z
+    - from: $(find-pkg-share swarm_experiment)/launch/sim.shared.yaml
     - name: arena
       value: $(find-pkg-share cyborg_common)/config/arenas/paper.yaml
     - name: seed

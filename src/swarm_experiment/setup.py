@@ -12,7 +12,7 @@ setup(
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         # the repository's launch/ (a symlink here), written from graph.py
-        (f"share/{PACKAGE}/launch", glob("launch/*.launch.yaml")),
+        (f"share/{PACKAGE}/launch", glob("launch/*.yaml")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

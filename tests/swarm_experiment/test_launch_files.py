@@ -6,8 +6,8 @@ from __future__ import annotations
 import yaml
 
 from graph_harness import ROOT
-from swarm_experiment.graph import SimExperiment, real_graph, sim_graph
-from swarm_experiment.launch_files import LAUNCH_FILES, launch_files
+from swarm_experiment.graph import RECORDER, SimExperiment, real_graph, sim_graph, sim_swarm
+from swarm_experiment.launch_files import LAUNCH_FILES, SIM_SHARED, launch_files
 
 
 def test_the_committed_launch_files_are_what_the_graph_description_writes():
@@ -34,13 +34,23 @@ def test_each_graph_node_has_its_launch_entry():
             "tgi", ROOT / "out" / "bag", config / "mocap_vrpn.yaml", config / "radio_serial.yaml"
         ),
     }
+    shared = yaml.safe_load((ROOT / "launch" / SIM_SHARED).read_text())["/**"]["ros__parameters"]
+    assert shared == sim_swarm(SimExperiment())  # the swarm and its arena frame, once
     for name, graph in graphs.items():
+        common = shared if name == "sim.launch.yaml" else {}
         entries = nodes_of(name)
         assert [(e["pkg"], e["exec"], e["name"]) for e in entries] == [
             (n.package, n.executable, n.name) for n in graph
         ], name
         for entry, spec in zip(entries, graph):
-            assert len([p for p in entry.get("param", []) if "from" in p]) == len(spec.params_files)
+            files = [p["from"] for p in entry.get("param", []) if "from" in p]
+            assert len(files) == len(spec.params_files) + bool(common)
+            assert not common or files[0].endswith(f"/launch/{SIM_SHARED}")
             assert [(r["from"], r["to"]) for r in entry.get("remap", [])] == list(spec.remaps)
-            names = [p["name"] for p in entry.get("param", []) if "name" in p]
-            assert names == list(spec.parameters), (name, spec.name)
+            # its own values and the shared ones: every parameter the graph gives it, once
+            own = {p["name"]: p["value"] for p in entry.get("param", []) if "name" in p}
+            assert not set(own) & set(common), (name, spec.name)
+            given = {k: v for k, v in spec.parameters.items() if k not in own}
+            # each node but the recorder (which reads none of them) is given them alike: the
+            # shared file gives no node a value the graph does not
+            assert given == ({} if spec.name == RECORDER else common), (name, spec.name)

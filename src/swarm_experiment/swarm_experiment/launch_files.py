@@ -8,6 +8,10 @@ description (:mod:`swarm_experiment.graph`), never by hand.
 - ``launch/real.launch.yaml``: the graph against the lab (``real_graph``), with the arguments
   ``mocap_params``, ``radio_params``, ``algorithm`` and ``out``.
 
+The simulated graph's swarm size and arena frame, which every node reads, are written once, in a
+shared ``/**:`` parameter file beside its launch file (``launch/sim.shared.yaml``), which every
+node of the file reads first.
+
 ``ros2 launch swarm_experiment real.launch.yaml mocap_params:=...`` composes the graph with a
 mocap driver, foxglove_bridge or ``ros2 bag`` in a lab's own launch files. What the launchers add
 is not in them: ``real_run``'s pre-flight (mocap_check, the radio first), the restart of a node
@@ -30,24 +34,52 @@ import yaml
 
 from cyborg_common.config import config_dir
 
-from .graph import ARENA_DEFAULTS, PLANNERS, NodeSpec, SimExperiment, real_graph, sim_graph
+from .graph import (
+    ARENA_DEFAULTS,
+    PLANNERS,
+    NodeSpec,
+    SimExperiment,
+    real_graph,
+    sim_graph,
+    sim_swarm,
+)
 
-__all__ = ["LAUNCH_FILES", "launch_files", "main"]
+__all__ = ["LAUNCH_FILES", "SIM_SHARED", "launch_files", "main", "shared_values"]
 
 SHARE_CONFIG = "$(find-pkg-share cyborg_common)/config"
+SHARE_LAUNCH = "$(find-pkg-share swarm_experiment)/launch"
+SIM_SHARED = "sim.shared.yaml"  # the simulated graph's shared parameters
+LAUNCH_FILES = ("sim.launch.yaml", SIM_SHARED, "real.launch.yaml")
 OUT = Path("/launch-out")  # a placeholder for $(var out), replaced in the text
 HEADER = "# Written by `python -m swarm_experiment.launch_files` from graph.py: do not edit.\n"
 
 
-def _launch(nodes: list[NodeSpec], args: dict[str, str], subst: Callable[[str], str]) -> dict:
+def shared_values(nodes: list[NodeSpec], values: dict[str, Any]) -> dict[str, Any]:
+    """Those of ``values`` that each of ``nodes`` given one of them is given alike: what a shared
+    ``/**:`` file may hold for them all (ValueError if a node is given another value)."""
+    for spec in nodes:
+        for k, v in spec.parameters.items():
+            if k in values and v != values[k]:
+                raise ValueError(f"{spec.name} is given {k}={v!r}, not the shared {values[k]!r}")
+    return values
+
+
+def _launch(
+    nodes: list[NodeSpec],
+    args: dict[str, str],
+    subst: Callable[[str], str],
+    shared: tuple[str, dict[str, Any]] | None = None,
+) -> dict:
     """A launch description (launch_yaml's layout) of ``nodes`` with launch arguments ``args``
-    (name: default); ``subst`` turns the graph's concrete values into substitutions."""
+    (name: default); ``subst`` turns the graph's concrete values into substitutions. With a
+    ``shared`` parameter file (its path and values), those values are left to it."""
 
     def value(v: Any) -> Any:
         return (
             subst(v) if isinstance(v, str) else [value(x) for x in v] if isinstance(v, list) else v
         )
 
+    path, common = shared if shared else ("", {})
     entries: list[dict[str, Any]] = [{"arg": {"name": k, "default": d}} for k, d in args.items()]
     for spec in nodes:
         arguments = list(spec.arguments)
@@ -56,14 +88,22 @@ def _launch(nodes: list[NodeSpec], args: dict[str, str], subst: Callable[[str], 
         entry: dict[str, Any] = {"pkg": spec.package, "exec": spec.executable, "name": spec.name}
         if arguments:
             entry["args"] = " ".join(value(a) for a in arguments)
-        params = [{"from": value(str(f))} for f in spec.params_files]
-        params += [{"name": k, "value": value(v)} for k, v in spec.parameters.items()]
+        params = [{"from": path}] if shared else []
+        params += [{"from": value(str(f))} for f in spec.params_files]
+        params += [
+            {"name": k, "value": value(v)} for k, v in spec.parameters.items() if k not in common
+        ]
         if params:
             entry["param"] = params
         if spec.remaps:
             entry["remap"] = [{"from": a, "to": b} for a, b in spec.remaps]
         entries.append({"node": entry})
     return {"launch": entries}
+
+
+def _shared_file(values: dict[str, Any]) -> dict:
+    """A shared ``/**:`` parameter file of ``values``."""
+    return {"/**": {"ros__parameters": values}}
 
 
 def launch_files() -> dict[str, str]:
@@ -79,6 +119,8 @@ def launch_files() -> dict[str, str]:
     world = ARENA_DEFAULTS.load()  # the simulated base station's ports, as configured
     ports = (world["base_station.port"], world["base_station.driver_port"])
     sim = sim_graph(SimExperiment(), OUT / "bag", *ports)
+    # the swarm and its arena frame, which every node of the simulated graph reads
+    swarm = shared_values(sim, sim_swarm(SimExperiment()))
     mocap, radio = (
         (config_dir() / "mocap_vrpn.yaml").resolve(),
         (config_dir() / "radio_serial.yaml").resolve(),
@@ -95,7 +137,10 @@ def launch_files() -> dict[str, str]:
         return paths(real_paths.get(text, text))
 
     described = {
-        "sim.launch.yaml": _launch(sim, {"out": "sim_run"}, paths),
+        "sim.launch.yaml": _launch(
+            sim, {"out": "sim_run"}, paths, (f"{SHARE_LAUNCH}/{SIM_SHARED}", swarm)
+        ),
+        SIM_SHARED: _shared_file(swarm),
         "real.launch.yaml": _launch(
             real,
             {
@@ -111,9 +156,6 @@ def launch_files() -> dict[str, str]:
         name: HEADER + yaml.safe_dump(text, sort_keys=False, width=100)
         for name, text in described.items()
     }
-
-
-LAUNCH_FILES = ("sim.launch.yaml", "real.launch.yaml")
 
 
 def main(argv: list[str] | None = None) -> None:
