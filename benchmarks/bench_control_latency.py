@@ -25,7 +25,6 @@ import argparse
 import json
 import math
 import os
-import sys
 import threading
 import time
 from collections import defaultdict
@@ -33,7 +32,6 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "support"))
 os.environ.setdefault("ROS_DOMAIN_ID", "158")
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
@@ -46,7 +44,7 @@ from cyborg_common.radio_protocol import StimulusCommand  # noqa: E402
 from cyborg_common.ros.qos import MOCAP, RELIABLE  # noqa: E402
 from cyborg_common.stamps import seconds  # noqa: E402
 from cyborg_msgs.msg import MocapFrame, PlanRound, StimulusRound, SwarmState  # noqa: E402
-from graph_harness import Probe, wait_until  # noqa: E402
+from cyborg_test_common.graph_harness import Probe, wait_until  # noqa: E402
 from swarm_experiment.graph import BRIDGE, LEADER, PLANNERS, RADIO, TRACKER, node  # noqa: E402
 from swarm_experiment.processes import ProcessGraph  # noqa: E402
 from swarm_experiment.sim_run import free_udp_port  # noqa: E402

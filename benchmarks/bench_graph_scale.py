@@ -26,22 +26,19 @@ import json
 import math
 import os
 import re
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "support"))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 os.environ.setdefault("ROS_DOMAIN_ID", "159")
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
-from proc_stats import cpu_seconds, rss_mb  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 
 from arena_sim.arena import load_arena  # noqa: E402
 from cyborg_common.stamps import seconds  # noqa: E402
-from graph_harness import Probe, wait_until  # noqa: E402
+from cyborg_test_common.graph_harness import Probe, wait_until  # noqa: E402
+from cyborg_test_common.proc_stats import cpu_seconds, rss_mb  # noqa: E402
 from swarm_bag.bag import Bag  # noqa: E402
 from swarm_experiment.graph import ARENA_SIM, BRIDGE, SimExperiment, sim_graph  # noqa: E402
 from swarm_experiment.processes import ProcessGraph  # noqa: E402

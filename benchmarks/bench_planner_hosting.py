@@ -13,22 +13,18 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "support"))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 os.environ.setdefault("ROS_DOMAIN_ID", "157")
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-
-from proc_stats import cpu_seconds, proc_tree, rss_mb  # noqa: E402
 
 from cyborg_common.ros.qos import RELIABLE  # noqa: E402
 from cyborg_common.swarm_state import fill_msg  # noqa: E402
 from cyborg_msgs.msg import PlanRound, SwarmState  # noqa: E402
-from graph_harness import Graph, Probe, wait_until  # noqa: E402
-from swarm_factory import swarm  # noqa: E402
+from cyborg_test_common.graph_harness import Graph, Probe, wait_until  # noqa: E402
+from cyborg_test_common.proc_stats import cpu_seconds, proc_tree, rss_mb  # noqa: E402
+from cyborg_test_common.swarm_factory import swarm  # noqa: E402
 
 
 def plan_count(rounds: list[PlanRound]) -> int:

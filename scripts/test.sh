@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The test command: set up when needed (seconds when nothing changed), then pytest over tests/ in
-# two lanes:
+# The test command: set up when needed (seconds when nothing changed), then pytest over every
+# package's src/<package>/test/ and the repository's tests/ (pytest.ini's testpaths) in two lanes:
 #   scripts/test.sh [--fast] [pytest args...]     e.g. scripts/test.sh --fast -k radio -x
 # --fast: the lane without DDS node processes (unit, core and headless tests), for development, in
 # two processes (pytest-xdist; CYBORG_TEST_WORKERS to change). Without it (what CI runs): the fast
@@ -14,9 +14,9 @@ bash "$ROOT/scripts/setup.sh"
 source "$ROOT/scripts/env.sh"
 cd "$ROOT"
 # pytest.ini sets the per-test timeout, so a hung node fails its test instead of stalling CI;
-# the tests marked `long` start first (tests/conftest.py) and an idle process takes tests from
+# the tests marked `long` start first (cyborg_test_common/plugin.py) and an idle process takes tests from
 # the other (worksteal), so both end together.
-PYTEST=(python -m pytest tests --dist worksteal)
+PYTEST=(python -m pytest --dist worksteal)
 GRAPH=true
 if [[ "${1:-}" == "--fast" ]]; then
   shift

@@ -12,7 +12,7 @@ import sys
 
 import pytest
 
-from graph_harness import ROOT
+from cyborg_test_common.graph_harness import ROOT
 
 BENCH = ROOT / "benchmarks"
 
@@ -122,8 +122,7 @@ def test_bench_graph_scale():
 
 
 def test_proc_stats_reads_cpu_memory_and_children_of_real_processes():
-    sys.path.insert(0, str(BENCH))
-    from proc_stats import cpu_seconds, proc_tree, rss_mb
+    from cyborg_test_common.proc_stats import cpu_seconds, proc_tree, rss_mb
 
     child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
     try:

@@ -4,11 +4,11 @@ docs/ points at nothing."""
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from cyborg_test_common import ROOT
+
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 LINK = re.compile(r"\]\((?![a-z]+:|#)([^)\s]+)\)")
 

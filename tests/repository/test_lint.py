@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import ast
 import os
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -14,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from graph_harness import ROOT
+from cyborg_test_common.graph_harness import ROOT
 
 SRC = ROOT / "src"
 PACKAGES = sorted(p.parent for p in SRC.glob("*/package.xml"))
@@ -29,6 +30,7 @@ ROSDEP_KEY: dict[str, str | None] = {
     "matplotlib": "python3-matplotlib",
     "serial": "python3-serial",
     "tqdm": "python3-tqdm",
+    "pytest": "python3-pytest",  # the test-only package's plugin (every ament_python test_depend)
     "rosbags": "python3-rosbags-pip",
     "dask": None,
     "pymunk": None,
@@ -127,14 +129,27 @@ def test_every_system_key_is_one_rosdep_resolves(package: Path):
 
 
 def test_tests_sit_with_their_package_and_import_no_other_test_module():
-    tests = ROOT / "tests"
-    packages = {p.name for p in (ROOT / "src").iterdir() if (p / "package.xml").exists()}
-    for module in tests.rglob("test_*.py"):
-        folder = module.parent.relative_to(tests).as_posix()
-        assert folder in packages | {"repository"}, f"{module}: not in a package's folder"
+    """As colcon test runs them: a package's tests in src/<package>/test/, the repository's own
+    in tests/repository/, shared helpers in the test-only cyborg_test_common package (imported,
+    never put on sys.path), and no test module importing another."""
+    test_modules = [*ROOT.glob("src/*/test/test_*.py"), *ROOT.glob("tests/**/test_*.py")]
+    for module in test_modules:
+        place = module.parent.relative_to(ROOT).as_posix()
+        assert place == "tests/repository" or (
+            place.startswith("src/") and place.endswith("/test")
+        ), f"{module}: not in a package's test/"
         imported = imported_modules_of(module)
         assert not {m for m in imported if m.startswith("test_")}, f"{module} imports a test module"
-    assert [p.name for p in tests.glob("*.py")] == ["conftest.py"]  # helpers: tests/support/
+    inside = [m for p in PACKAGES if (p / p.name).is_dir() for m in (p / p.name).rglob("test_*.py")]
+    assert inside == [], "a test inside a package's modules"
+    python = [*ROOT.glob("src/**/*.py"), *ROOT.glob("tests/**/*.py"), *ROOT.glob("benchmarks/*.py")]
+    conftests = [p for p in python if p.name == "conftest.py"]
+    assert conftests == [], "helpers: cyborg_test_common and its plugin"
+    inserting = [p for p in python if re.search(r"^\s*sys\.path\.insert\(", p.read_text(), re.M)]
+    assert inserting == [], "import installed packages instead"
+    # each package with Python tests: `colcon test --packages-select <package>` runs them
+    tested = {m.parent.parent.name for m in ROOT.glob("src/*/test/test_*.py")}
+    assert tested >= {p.name for p in PACKAGES if (p / p.name).is_dir()} - {"cyborg_test_common"}
 
 
 # The executables that talk to a ROS graph without being a node module: each one's entry point.
@@ -154,7 +169,9 @@ def test_rclpy_is_imported_only_by_nodes_ros_helpers_and_named_executables():
     subpackage (cyborg_common.ros, swarm_bag.ros) and the executables named above."""
     importing = {
         str(path.relative_to(SRC))
-        for path in SRC.glob("*/*/**/*.py")
+        for package in PACKAGES
+        if package.name != "cyborg_test_common" and (package / package.name).is_dir()
+        for path in (package / package.name).rglob("*.py")  # its modules, not its test/
         if "rclpy" in imported_modules_of(path)
     }
     allowed = {

@@ -6,7 +6,7 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
-from graph_harness import ROOT
+from cyborg_test_common.graph_harness import ROOT
 
 SETUP = ROOT / "scripts" / "setup.sh"
 

@@ -1,7 +1,7 @@
 """The interface contract's constants, defined once for every core (pure: no rclpy).
 
 Each enum mirrors the constants of one ``cyborg_msgs`` message (named in its docstring);
-``tests/cyborg_common/test_contract.py`` checks every member against the generated message class,
+``src/cyborg_common/test/test_contract.py`` checks every member against the generated message class,
 so a ``.msg`` change cannot silently disagree with the cores.
 """
 

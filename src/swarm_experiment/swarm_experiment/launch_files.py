@@ -16,7 +16,7 @@ node of the file reads first.
 mocap driver, foxglove_bridge or ``ros2 bag`` in a lab's own launch files. What the launchers add
 is not in them: ``real_run``'s pre-flight (mocap_check, the radio first), the restart of a node
 that exits, the run's custom data in the bag, and the report (``scripts/report.sh`` reports any
-bag). ``tests/swarm_experiment/test_launch_files.py`` checks that the committed files are what
+bag). ``src/swarm_experiment/test/test_launch_files.py`` checks that the committed files are what
 this writes, so a
 node added to graph.py without its launch entry fails the suite. ``launch`` is not on PyPI:
 these files are not launched on machines without a Jazzy install.

@@ -402,7 +402,7 @@ def goal_shares(run: RunData) -> GoalShares:
     shares = {within_key(d): round(float(np.mean(final <= d)), 4) for d in GOAL_DISTANCES}
     return cast(
         GoalShares, shares
-    )  # its keys, one per distance (tests/swarm_experiment/test_metrics.py)
+    )  # its keys, one per distance (src/swarm_experiment/test/test_metrics.py)
 
 
 def time_to_gathered(run: RunData) -> float | None:

@@ -7,7 +7,7 @@ includes each directory's summary as it was generated, with the hand-written rea
 ``docs/notes/NAME.md`` (prose that says why, no retyped figures), so no figure is typed twice.
 The cohesion issue's aims, checked on those summaries (:data:`AIMS`), go into this page and
 into the README's aims block. ``--run`` first reruns the named results' commands
-(``scripts/reproduce.sh`` is this with ``--run all``). ``tests/swarm_experiment/test_results.py``
+(``scripts/reproduce.sh`` is this with ``--run all``). ``src/swarm_experiment/test/test_results.py``
 checks that the page and the README's block are what this writes and that each summary's
 tables are what its ``summary.json`` gives.
 """
