@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>cyborg_common</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>Shared node-side helpers of the cyborg swarm graph: the swarm definition, parameter declaration from the config YAML, QoS profiles, and the node runner that shuts down cleanly on SIGINT and SIGTERM.</description>
   <maintainer email="maintainers@cyborg-swarm.org">Cyborg swarm maintainers</maintainer>
   <license>Apache-2.0</license>

@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>cyborg_test_common</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>Test-only helpers shared by the packages' tests (as rosbag2_test_common): the graph harness and probe, the pytest plugin that isolates a test run's ROS domain, test fixtures.</description>
   <maintainer email="maintainers@cyborg-swarm.org">Cyborg swarm maintainers</maintainer>
   <license>Apache-2.0</license>

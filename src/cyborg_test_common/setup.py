@@ -4,7 +4,7 @@ PACKAGE = "cyborg_test_common"
 
 setup(
     name=PACKAGE,
-    version="0.1.0",
+    version="0.2.0",
     packages=find_packages(exclude=["test"]),
     # the fixtures (a talker, slow and SIGINT-deaf processes, bags rosbag2 itself wrote)
     package_data={PACKAGE: ["fixtures/*.py", "fixtures/rosbag2/*", "fixtures/rosbag2/*/*"]},

@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>mocap_bridge</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>Turns a motion-capture feed (PoseStamped per rigid body) into the swarm state.</description>
   <maintainer email="maintainers@cyborg-swarm.org">Cyborg swarm maintainers</maintainer>
   <license>Apache-2.0</license>

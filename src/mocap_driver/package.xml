@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>mocap_driver</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>A motion-capture system (VICON, OptiTrack, Qualisys, VRPN, NOKOV, ... through libmotioncapture) to cyborg_msgs/MocapFrame.</description>
   <maintainer email="maintainers@cyborg-swarm.org">Cyborg swarm maintainers</maintainer>
   <license>Apache-2.0</license>

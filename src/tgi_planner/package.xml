@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>tgi_planner</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>Tour Group Inspired (TGI) follower planners, the leader's goal planner, and the BOIDS and individual-control baselines.</description>
   <maintainer email="maintainers@cyborg-swarm.org">Cyborg swarm maintainers</maintainer>
   <license>Apache-2.0</license>

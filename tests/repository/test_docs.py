@@ -32,3 +32,17 @@ def test_every_relative_link_resolves(page):
         if not (page.parent / link.split("#")[0]).exists()
     ]
     assert not missing, f"{page.name} links to what is not there: {missing}"
+
+
+def test_every_package_has_the_changelogs_newest_version_and_a_readme():
+    releases = re.findall(
+        r"^## \[(\d+\.\d+\.\d+)\] - \d{4}-\d\d-\d\d$", (ROOT / "CHANGELOG.md").read_text(), re.M
+    )
+    assert releases, "CHANGELOG.md names no release"
+    newest = releases[0]
+    for package in sorted((ROOT / "src").glob("*/package.xml")):
+        folder = package.parent
+        assert f"<version>{newest}</version>" in package.read_text(), folder.name
+        setup = folder / "setup.py"
+        assert not setup.exists() or f'version="{newest}"' in setup.read_text(), folder.name
+        assert (folder / "README.md").exists(), folder.name
