@@ -135,3 +135,16 @@ def test_proc_stats_reads_cpu_memory_and_children_of_real_processes():
     finally:
         child.kill()
         child.wait()
+
+
+def test_the_benchmark_table_is_what_the_kept_figures_give():
+    r = subprocess.run(
+        [sys.executable, str(BENCH / "record.py"), "--check"], capture_output=True, text=True
+    )
+    assert r.returncode == 0, r.stdout + r.stderr
+    kept = sorted(p.stem for p in (ROOT / "docs" / "benchmarks").glob("*.json"))
+    assert kept, "no benchmark figures kept in docs/benchmarks/"
+    for name in kept:
+        record = json.loads((ROOT / "docs" / "benchmarks" / f"{name}.json").read_text())
+        assert {"command", "commit", "date", "machine", "figures"} <= set(record), name
+        assert positive_numbers(record["figures"]), name

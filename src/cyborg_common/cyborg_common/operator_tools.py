@@ -130,13 +130,12 @@ def _goal(node: Node, args: argparse.Namespace) -> int:
         return (x, y) == (args.x, args.y) and time.monotonic() - received >= HISTORY_SETTLE_S
 
     def recorder_matched() -> bool:
-        """No recorder runs, or its subscription is among the matched ones (it subscribes once
-        its discovery sees this publisher)."""
-        if (RECORDER_NODE, node.get_namespace()) not in node.get_node_names_and_namespaces():
-            return True
+        """Every subscription this command knows of is matched, the recorder's among them when
+        it runs (it subscribes to the goal's topic as soon as it sees it)."""
         infos = node.get_subscriptions_info_by_topic(pub.topic_name)
+        recording = (RECORDER_NODE, node.get_namespace()) in node.get_node_names_and_namespaces()
         seen = any(info.node_name == RECORDER_NODE for info in infos)
-        return seen and pub.get_subscription_count() >= len(infos)
+        return pub.get_subscription_count() >= len(infos) and (seen or not recording)
 
     # a recorder this command has not yet discovered: it takes the latched goal if it matches
     # within the first second

@@ -6,8 +6,10 @@
 
 Messages are taken raw (CDR bytes, no deserialisation on the recording path) and stamped with
 the receive time on the node clock (simulated time with ``use_sim_time``). Topics are
-discovered as they appear; each is subscribed with QoS compatible with its publishers (best
-effort if any publisher is, transient local if any is latched), and the publishers' offered QoS
+discovered as they appear, with a publisher or a subscription that takes it latched; each is
+subscribed with QoS compatible with its publishers (best effort if any publisher is, transient
+local if any is latched), or, before it has any, transient local (so an operator's latched goal,
+whose publisher comes and goes, is recorded), and the publishers' offered QoS
 and the message definitions go into the bag, so Jazzy's ``ros2 bag info/play`` and Foxglove
 read it. Chunks are zstd-compressed in the MCAP (storage compression, as Jazzy's plugin wants)
 and closed and flushed every ``--flush`` seconds, so after a SIGKILL the file is readable up to
@@ -116,7 +118,9 @@ class Recorder(Node):
             )
         except (WriterError, OSError) as exc:
             raise ParameterError(str(exc)) from None
-        self.discovery = TopicDiscovery(self, None if args.all else set(args.topics))
+        self.discovery = TopicDiscovery(
+            self, None if args.all else set(args.topics), subscribed_too=True
+        )
         # wall-time timers: with use_sim_time a held or not yet started /clock must not stop
         # discovery (arena_sim waits for the recorder's subscriptions before it starts the clock)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -140,7 +144,7 @@ class Recorder(Node):
                 found.msg_class,
                 found.topic,
                 partial(self._write, found.topic),
-                subscription_qos(found.offered),
+                subscription_qos(found.offered, found.requested),
                 raw=True,
             )
 

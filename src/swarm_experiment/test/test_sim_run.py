@@ -167,7 +167,9 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     # had: typically no more than one newer state (in flight to the tracker) reached the recorder
     # before it, and on a loaded machine a few (a round of 19 decisions takes a few frames); a
     # tracker on a timer or on an older state than its newest lags 10 or more frames behind
-    assert stimulus_stamps and set(stimulus_stamps) <= set(state_stamps)
+    # (those decided on states from before the recorder took /swarm/state are left out)
+    decided = [t for t in stimulus_stamps if t >= state_stamps[0]]
+    assert decided and set(decided) <= set(state_stamps)
     assert median(newer_before) <= 1, Counter(newer_before)
     assert sum(n <= 3 for n in newer_before) >= 0.9 * len(newer_before), Counter(newer_before)
     metrics = json.loads((out / "report" / "metrics.json").read_text())

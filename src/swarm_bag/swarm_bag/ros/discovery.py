@@ -4,7 +4,7 @@ appeared, their types, and a subscription QoS that receives from every publisher
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 from rclpy.node import Node
@@ -27,12 +27,17 @@ class Found:
     msgtype: str  # e.g. cyborg_msgs/msg/SwarmState
     msg_class: type  # the installed message class
     offered: list[QoSProfile]  # its publishers' QoS
+    requested: list[QoSProfile]  # its subscriptions' QoS (what matters when it has no publisher)
 
 
-def subscription_qos(offered: list[QoSProfile]) -> QoSProfile:
-    """The QoS that receives from every offering publisher."""
+def subscription_qos(
+    offered: Sequence[QoSProfile], requested: Sequence[QoSProfile] = ()
+) -> QoSProfile:
+    """The QoS that receives from every offering publisher; for a topic with none yet, the
+    durability its subscriptions request (transient local if any does: the graph's subscribers
+    take that topic latched, so its publishers will offer it)."""
     best_effort = any(p.reliability == ReliabilityPolicy.BEST_EFFORT for p in offered)
-    latched = any(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
+    latched = any(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered or requested)
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST,
         depth=1000,
@@ -48,8 +53,11 @@ class TopicDiscovery:
     that namespace's topics only (its experiment's, not another's in the same domain), and the
     :data:`SHARED` ones."""
 
-    def __init__(self, node: Node, wanted: set[str] | None = None):
+    def __init__(self, node: Node, wanted: set[str] | None = None, subscribed_too: bool = False):
         self.node = node
+        # also topics with no publisher yet that a subscription takes latched (the recorder: a
+        # latched request whose publisher comes and goes, an operator's goal, is then in the bag)
+        self.subscribed_too = subscribed_too
         self.wanted = None if wanted is None else {node.resolve_topic_name(t) for t in wanted}
         ns = node.get_namespace()
         self.scope = "/" if ns == "/" else ns + "/"  # the prefix a topic must have
@@ -59,7 +67,8 @@ class TopicDiscovery:
         return topic.startswith(self.scope) or topic in SHARED
 
     def new_topics(self) -> Iterator[Found]:
-        """Topics that appeared since the last call and have a publisher."""
+        """Topics that appeared since the last call and have a publisher (or, subscribed_too, a
+        subscription asking for transient local)."""
         for topic, types in self.node.get_topic_names_and_types():
             if (
                 topic in self.seen
@@ -69,8 +78,14 @@ class TopicDiscovery:
             ):
                 continue
             publishers = self.node.get_publishers_info_by_topic(topic)
-            if not publishers:
-                continue
+            subscriptions = (
+                self.node.get_subscriptions_info_by_topic(topic) if self.subscribed_too else []
+            )
+            latched = any(
+                s.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for s in subscriptions
+            )
+            if not publishers and not latched:
+                continue  # nothing to take yet (a latched one: its sample may come and go)
             self.seen.add(topic)
             try:
                 msg_class = message_class(types[0])
@@ -79,4 +94,10 @@ class TopicDiscovery:
                     f"cannot take {topic}: its type {types[0]} is not installed here"
                 )
                 continue
-            yield Found(topic, types[0], msg_class, [p.qos_profile for p in publishers])
+            yield Found(
+                topic,
+                types[0],
+                msg_class,
+                [p.qos_profile for p in publishers],
+                [s.qos_profile for s in subscriptions],
+            )
