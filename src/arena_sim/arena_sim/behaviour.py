@@ -185,12 +185,11 @@ class InsectBehaviour:
             tangent = np.column_stack((-normal[:, 1], normal[:, 0]))
             flip = np.sum(tangent * direction[felt], axis=1) < 0
             tangent[flip] *= -1
-            target = np.arctan2(
-                tangent[:, 1] + 0.3 * normal[:, 1], tangent[:, 0] + 0.3 * normal[:, 0]
-            )
+            w = m.wall_inward_weight
+            target = np.arctan2(tangent[:, 1] + w * normal[:, 1], tangent[:, 0] + w * normal[:, 0])
             omega[felt] = m.wall_follow_gain * wrap(target - self.heading[felt])
         # neighbours ahead, felt by the antennae: a free walker stops or turns away and slows;
-        # while responding to a stimulus the avoidance is masked
+        # while responding to a stimulus only respond_avoidance of it is kept
         slow = np.ones(self.n)
         meeting = np.zeros(self.n, dtype=bool)
         if len(pairs):
@@ -204,9 +203,9 @@ class InsectBehaviour:
                 np.add.at(avoid, a, push)
                 np.minimum.at(slow, a[ahead], m.avoid_slowdown)
                 meeting[a[ahead]] = True
-            free = self.mode != RESPOND
-            omega += np.where(free, m.avoid_gain * avoid, 0.0)
-            slow = np.where(free, slow, 1.0)
+            kept = np.where(self.mode != RESPOND, 1.0, m.respond_avoidance)
+            omega += m.avoid_gain * avoid * kept
+            slow = 1.0 - (1.0 - slow) * kept
         # a meeting's onset: the walker stops there with contact_stop_probability
         onset = meeting & ~self.meeting & (self.mode == WALK)
         stops = onset & (rng.random(self.n) < m.contact_stop_probability)
@@ -224,7 +223,7 @@ class InsectBehaviour:
             slip
             * (np.where(responding, self.resp_speed, self.ind.walk_speed) * ground_speed)[:, None]
         )
-        omega = np.where(responding, self.resp_turn + 0.2 * omega, omega)
+        omega = np.where(responding, self.resp_turn + m.respond_turn_share * omega, omega)
         entangled = mode == ENTANGLED
         speed = np.where(entangled, speed * m.entangled_speed_factor, speed)
         still = (mode == REST) | (mode == WEDGED) | (mode == OVERTURNED)
@@ -235,7 +234,7 @@ class InsectBehaviour:
         climbing = np.flatnonzero(entangled & (self.partner >= 0))
         if len(climbing):
             to_partner = self.pos[self.partner[climbing]] - self.pos[climbing]
-            drift[climbing] += 0.5 * to_partner
+            drift[climbing] += m.climb_drift_rate * to_partner
         return speed, omega, drift
 
     def _hazards(self, events: list[Event]) -> None:

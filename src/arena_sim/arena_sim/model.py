@@ -14,7 +14,7 @@ from typing import ClassVar
 import numpy as np
 
 from cyborg_common.contract import MAX_AMPLITUDE_V
-from cyborg_common.parameter import FINITE, check_fields, in_range, param
+from cyborg_common.parameter import FINITE, NON_NEGATIVE, POSITIVE, check_fields, in_range, param
 
 
 @dataclass(frozen=True)
@@ -48,6 +48,30 @@ class InsectModel:
     avoid_cone: float = param('rad, half-angle of "ahead"', FINITE)
     avoid_gain: float = param("rad/s at contact", FINITE)
     avoid_slowdown: float = param("speed factor while avoiding a neighbour ahead", FINITE)
+    respond_avoidance: float = param(
+        "share of a free walker's neighbour avoidance (its turn away and slowing) kept while "
+        "responding to a stimulus (0: masked)",
+        in_range(0, 1),
+    )
+    respond_turn_share: float = param(
+        "share of the free walker's turning (its noise, walls, neighbours) kept on top of the "
+        "evoked turn while responding",
+        in_range(0, 1),
+    )
+    wall_inward_weight: float = param(
+        "weight of a felt obstacle's normal beside its tangent in the heading a wall follower "
+        "takes (0: along the surface)",
+        NON_NEGATIVE,
+    )
+    climb_drift_rate: float = param(
+        "1/s: an entangled climber drifts toward its partner at this rate times their distance",
+        NON_NEGATIVE,
+    )
+    response_concentration: float = param(
+        "concentration k of each insect's response probability, drawn from Beta(p k, (1 - p) k) "
+        "around response_probability p: how much individuals differ (large: alike)",
+        POSITIVE,
+    )
     contact_stop_probability: float = param(
         "a free walker whose antennae meet a neighbour ahead stops with this probability "
         "(else it turns away)",
@@ -173,7 +197,7 @@ class Individuals:
             m.walk_speed_min,
             m.walk_speed_max,
         )
-        k = 20.0  # Beta concentration: individuals differ, most respond most of the time
+        k = m.response_concentration
         p = rng.beta(m.response_probability * k, (1 - m.response_probability) * k, n)
         return cls(
             length=rng.uniform(m.body_length_min, m.body_length_max, n),
