@@ -150,7 +150,8 @@ def replay_bag(args: argparse.Namespace) -> int:
         ns = namespace_of(topics)  # a run in a namespace replans in it: its goal, its clock
     except (ValueError, ConfigError, OSError) as exc:
         raise UsageError(f"{bag_path}: {exc}") from exc
-    played += [t for t in (resolved(GOAL, ns),) if t in topics]
+    # the goal when the run had one sent (the recorder lists the latched topic from the start)
+    played += [t for t in (resolved(GOAL, ns),) if t in topics and bag.topics[t].count > 0]
     files = () if params_file is None else (params_file.resolve(),)
     print(f"replay: replanning {bag_path} with {algorithm} on {len(played)} topics", flush=True)
     nodes = in_namespace(replan_graph(algorithm, out / "bag", mocap, files, swarm, goal), ns)
