@@ -66,33 +66,32 @@ def _sizes(figures: Figures, key: str) -> str:
 
 def _latency(f: Figures) -> str:
     """bench_control_latency's figures: p99 and p50 per size."""
-    runs = f["control_latency"]
+    runs = "control_latency"
     return (
-        f"{_sizes(f, 'control_latency')} cyborgs, {f['layout']}: p99 "
-        + " / ".join(f"{r['p99_ms']:g}" for r in runs.values())
+        f"{_sizes(f, runs)} cyborgs, {f['layout']}: p99 "
+        + _per_size(f, runs, lambda r: f"{r['p99_ms']:g}")
         + " ms (p50 "
-        + " / ".join(f"{r['p50_ms']:g}" for r in runs.values())
+        + _per_size(f, runs, lambda r: f"{r['p50_ms']:g}")
         + " ms)"
     )
 
 
 def _graph_scale(f: Figures) -> str:
     """bench_graph_scale's: real time, load, the busiest node, what was kept and taken."""
-    runs = f["graph_scale"]
+    runs = "graph_scale"
     return (
-        f"{_sizes(f, 'graph_scale')} cyborgs: real-time factor "
-        + " / ".join(f"{r['real_time_factor']:g}" for r in runs.values())
+        f"{_sizes(f, runs)} cyborgs: real-time factor "
+        + _per_size(f, runs, lambda r: f"{r['real_time_factor']:g}")
         + "; cores "
-        + " / ".join(f"{r['cores_total']:g}" for r in runs.values())
+        + _per_size(f, runs, lambda r: f"{r['cores_total']:g}")
         + "; busiest "
-        + " / ".join(
-            "{0} {1:g}".format(*max(r["cores"].items(), key=lambda kv: kv[1]))
-            for r in runs.values()
+        + _per_size(
+            f, runs, lambda r: "{0} {1:g}".format(*max(r["cores"].items(), key=lambda kv: kv[1]))
         )
         + "; recorder kept "
-        + " / ".join(f"{r['recorder_kept']:.0%}" for r in runs.values())
+        + _per_size(f, runs, lambda r: f"{r['recorder_kept']:.0%}")
         + ", bridge took "
-        + " / ".join(f"{r['bridge_took']:.0%}" for r in runs.values())
+        + _per_size(f, runs, lambda r: f"{r['bridge_took']:.0%}")
     )
 
 

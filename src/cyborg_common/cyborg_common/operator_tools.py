@@ -10,8 +10,7 @@ time. ``goal`` publishes latched (transient local: a planner that starts later s
 the command runs) and waits until the leader confirms it on /swarm/goal_in_force and, when the
 graph's recorder runs, until the recorder has subscribed (so the goal is in the bag) and every
 subscriber acknowledged it; it exits 0 once the leader took it, 1 if it did not in time.
-``--hold`` keeps it latched until Ctrl-C. ``topic_check --all`` lists the
-live topics.
+``--hold`` keeps it latched until Ctrl-C. ``topic_check --all`` lists the live topics.
 """
 
 from __future__ import annotations
