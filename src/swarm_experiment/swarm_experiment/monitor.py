@@ -1,14 +1,14 @@
 """monitor: a run's progress (simulated time, cyborgs at the goal) until it is over.
 
-    monitor --duration S --goal X Y R [--arrived F] [--publish-goal] [--quiet]
+    monitor --duration S --goal X Y R [--arrived F] [--quiet]
 
 Follows /clock and /swarm/state (the state the bag records and the metrics read, so a run it
 ends has arrived by them too); exits 0 when the simulated duration has passed or when the
 leader is in the goal region and ``--arrived`` of the swarm in the goal area
 (:mod:`swarm_experiment.arrival`, the batch's rule too), printing why; the goal point follows the
-leader's /swarm/goal_in_force (an operator may move it during the run), the radius stays. With
-``--publish-goal`` it is also the operator: it publishes the goal on /swarm/goal (latched), so
-the run's goal is in its bag. sim_run waits on it, then stops the graph.
+leader's /swarm/goal_in_force (an operator may move it during the run; the leader records every
+goal it takes there, so no one need publish the start's), the radius stays. sim_run waits on
+it, then stops the graph.
 """
 
 from __future__ import annotations
@@ -25,10 +25,9 @@ from rosgraph_msgs.msg import Clock
 from tqdm import tqdm
 
 from cyborg_common.contract import Role
-from cyborg_common.ros.node_parameters import declare_arena_frame
-from cyborg_common.ros.qos import GOAL_HISTORY, LATCHED, RELIABLE
+from cyborg_common.ros.qos import GOAL_HISTORY, RELIABLE
 from cyborg_common.stamps import seconds
-from cyborg_common.topics import CLOCK, GOAL, GOAL_IN_FORCE, STATE
+from cyborg_common.topics import CLOCK, GOAL_IN_FORCE, STATE
 from cyborg_msgs.msg import SwarmState
 
 from .arrival import ARRIVED_FRACTION, arrived, in_goal_area
@@ -46,12 +45,6 @@ class Monitor(Node):
         self.create_subscription(Clock, CLOCK, self._on_clock, 10)
         self.create_subscription(PointStamped, GOAL_IN_FORCE, self._on_goal, GOAL_HISTORY)
         self.create_subscription(SwarmState, STATE, self._on_state, RELIABLE)
-        if args.publish_goal:
-            goal = PointStamped()
-            goal.header.frame_id = declare_arena_frame(self).name
-            goal.point.x, goal.point.y = args.goal[0], args.goal[1]
-            self.goal_pub = self.create_publisher(PointStamped, GOAL, LATCHED)
-            self.goal_pub.publish(goal)
 
     def _on_clock(self, msg: Clock) -> None:
         self.sim_time = seconds(msg.clock)
@@ -80,9 +73,6 @@ def main() -> None:
         "the run",
     )
     ap.add_argument("--quiet", action="store_true")
-    ap.add_argument(
-        "--publish-goal", action="store_true", help="publish the goal on /swarm/goal (latched)"
-    )
     ap.add_argument(
         "--startup-timeout", type=float, default=60.0, help="s of wall time to wait for /clock"
     )

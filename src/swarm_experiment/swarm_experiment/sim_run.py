@@ -215,7 +215,6 @@ def monitor(
             str(gx),
             str(gy),
             str(radius),
-            "--publish-goal",
             *(["--quiet"] if quiet else []),
             "--ros-args",
             "-p",
