@@ -74,6 +74,8 @@ def measure(n: int, frames: int, block_size: int) -> dict[str, float]:
                 e.snapshot(frame.stamp)
         return (time.perf_counter() - t0) / frames * 1e6
 
+    # the first call loads the compiled rule from numba's cache (a node pays that at start-up)
+    estimator().add_frame(shown[0], shown[0].stamp)
     e = estimator()
     t0 = time.perf_counter()
     for start in range(0, frames, block_size):

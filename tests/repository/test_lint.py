@@ -34,6 +34,7 @@ ROSDEP_KEY: dict[str, str | None] = {
     "rosbags": "python3-rosbags-pip",
     "dask": None,
     "pymunk": None,
+    "numba": None,  # python3-numba: bionic and focal only, none for noble
     "mcap": None,
     "foxglove": None,
     "motioncapture": None,

@@ -36,9 +36,8 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from enum import Enum
 from typing import NamedTuple
 
 import numpy as np
@@ -58,21 +57,20 @@ from cyborg_common.parameter import (
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays
 
+from .kernel import (
+    ACCEPTED,
+    DONE,
+    GROW_RING,
+    GROW_WINDOWS,
+    REASONS,
+    BlockStates,
+    BodyColumns,
+    Limits,
+    Rejection,
+    take_block,
+)
+
 DEFAULTS = Defaults("mocap_bridge.yaml", "mocap_bridge")
-
-
-class Rejection(str, Enum):
-    """Why a pose was dropped."""
-
-    NON_FINITE = "non_finite"  # NaN or infinite position or orientation
-    ZERO_POSE = "zero_pose"  # all-zero position: how some Vicon drivers report occlusion
-    BAD_QUATERNION = "bad_quaternion"  # zero, or norm off 1 by more than quaternion_tolerance
-    OUTSIDE_ARENA = "outside_arena"  # beyond the field (arena_frame.bounds) plus margin
-    STAMP_NOT_NEWER = "stamp_not_newer"  # stamp going backwards or repeated
-    FUTURE_STAMP = "future_stamp"  # more than max_stamp_lead ahead of the bridge's clock
-    WRONG_FRAME = "wrong_frame"  # header frame_id other than the configured frame_id
-    JUMP = "jump"  # faster than max_speed since the last valid pose
-    UNKNOWN_BODY = "unknown_body"  # not in the swarm definition
 
 
 @dataclass(frozen=True)
@@ -116,10 +114,6 @@ def yaw_of(qx, qy, qz, qw):
     return np.arctan2(2.0 * (qw * qz + qx * qy), qw * qw + qx * qx - qy * qy - qz * qz)
 
 
-REASONS = tuple(Rejection)
-_ACCEPTED = -1  # the code of a kept pose; a dropped one's is its index in REASONS
-_ABSENT = -2  # the code of a body a frame of a block does not show
-_CODE = {reason: code for code, reason in enumerate(REASONS)}
 _INITIAL_WINDOW = 64  # samples a body's window holds before it grows (0.5 s at 100 Hz is 50)
 _NAME_LISTS_KEPT = 256  # lists of body names whose rows are kept (a frame's, see _rows_of)
 
@@ -149,75 +143,7 @@ class _Columns(NamedTuple):
     """A list of body names as the estimator reads a frame of it."""
 
     rows: np.ndarray  # (b,) each named body's row, -1 for one the swarm does not define
-    unique: bool  # no body named twice
-    known: np.ndarray  # the columns of bodies the swarm defines
-    unknown: list[int]  # the others
-    take: np.ndarray | slice  # the known columns, a slice when all are (views, not copies)
-
-
-class _Before(NamedTuple):
-    """The estimator's columns a block's states start from."""
-
-    position: np.ndarray  # (n, 2) m, each body's last valid position
-    last_receive: np.ndarray  # (n,) s, bridge clock
-    seen: np.ndarray  # (n,) bool: a valid pose so far
-    newest_receive: float  # s, bridge clock
-
-
-@dataclass(frozen=True)
-class _Poses:
-    """A block's poses as the checks read them: as received and in the arena frame."""
-
-    stamp: np.ndarray  # (k,) s, mocap clock
-    receive: np.ndarray  # (k,) s, bridge clock
-    raw_position: np.ndarray  # (k, b, 3) m, the mocap's coordinates
-    raw_orientation: np.ndarray  # (k, b, 4)
-    position: np.ndarray  # (k, b, 3) m, arena frame
-    orientation: np.ndarray  # (k, b, 4)
-    present: np.ndarray  # (k, b) bool
-
-    @property
-    def x(self) -> np.ndarray:
-        """(k, b) m, arena frame."""
-        return self.position[..., 0]
-
-    @property
-    def y(self) -> np.ndarray:
-        """(k, b) m, arena frame."""
-        return self.position[..., 1]
-
-    def piece(self, f0: int, f1: int, cols: np.ndarray | slice) -> "_Poses":
-        """Frames f0 to f1 of the columns ``cols``."""
-        return _Poses(
-            self.stamp[f0:f1],
-            self.receive[f0:f1],
-            self.raw_position[f0:f1, cols],
-            self.raw_orientation[f0:f1, cols],
-            self.position[f0:f1, cols],
-            self.orientation[f0:f1, cols],
-            self.present[f0:f1, cols],
-        )
-
-
-def _previous(mask: np.ndarray) -> np.ndarray:
-    """(k, c) the frame of each column's previous true entry before each frame, -1 for none."""
-    if len(mask) == 1:
-        return np.full(mask.shape, -1)
-    latest = np.maximum.accumulate(np.where(mask, np.arange(len(mask))[:, None], -1), axis=0)
-    previous = np.empty_like(latest)
-    previous[0] = -1
-    previous[1:] = latest[:-1]
-    return previous
-
-
-def _preceding(previous: np.ndarray, own: np.ndarray, in_piece: np.ndarray) -> np.ndarray:
-    """(k, c) each pose's predecessor's value: of the pose frame ``previous`` of its column
-    (``in_piece``, (k,) per frame or (k, c)), or for none the body's own (``own``, (c,))."""
-    if len(previous) == 1:
-        return own[None, :]
-    at = np.maximum(previous, 0)
-    values = in_piece[at] if in_piece.ndim == 1 else np.take_along_axis(in_piece, at, axis=0)
-    return np.where(previous >= 0, values, own)
+    unknown: list[int]  # the columns of the others
 
 
 def _grown(a: np.ndarray, fill: float) -> np.ndarray:
@@ -225,49 +151,11 @@ def _grown(a: np.ndarray, fill: float) -> np.ndarray:
     return np.hstack((a, np.full(a.shape, fill)))
 
 
-def _insertion_slots(
-    times: np.ndarray,
-    keep: np.ndarray,
-    new: np.ndarray,
-    in_use: Callable[[np.ndarray, np.ndarray], np.ndarray],
-) -> tuple[np.ndarray, int, bool]:
-    """Where the samples ``keep`` marks ((k, c): frame f's sample of column c, at time new[f])
-    go, inserted one after another into rows of sample times ``times`` (c, slots), each into
-    its row's oldest slot (np.argmin: the first of equal ones): the (m, c) slots of the first
-    m frames, m, and whether the first frame finds a slot still ``in_use`` (old, new) -> bool, so
-    that the rows must grow first (then m is 1 and its slots are to be found again).
-
-    One by one, the j-th sample of a row takes the row's j-th oldest slot (the argmin once the
-    j - 1 before it are marked taken), as long as every new time exceeds the old times of the
-    slots to be taken (kept poses are newer than the row's samples, unless a mocap clock stepped
-    back and left newer ones in it): where that is not certain, m is 1. At most as many frames as
-    a row has slots."""
-    k, c = keep.shape
-    cols = np.arange(c)
-    rounds = int(keep.sum(axis=0).max()) if k > 1 else 1
-    marked = times.copy() if rounds > 1 else times
-    order = np.empty((max(rounds, 1), c), dtype=np.intp)  # (j, c): each row's j-th oldest slot
-    for j in range(len(order)):
-        order[j] = np.argmin(marked, axis=1)
-        if j + 1 < rounds:
-            marked[cols, order[j]] = math.inf
-    rank = np.maximum(np.cumsum(keep, axis=0) - 1, 0) if k > 1 else np.zeros((1, c), np.intp)
-    slots = order[rank, cols]
-    old = times[cols, slots]
-    full = (keep & in_use(old, new[:, None])).any(axis=1)
-    m = int(np.argmax(full)) if full.any() else k
-    if m == 0:
-        return slots[:1], 1, True
-    if rounds == 1:
-        return slots[:m], m, False
-    count = keep[:m].sum(axis=0)
-    several = count >= 2
-    if several.any():
-        least_new = np.where(keep[:m], new[:m, None], math.inf).min(axis=0)
-        last_old = times[cols, order[np.maximum(count - 1, 0), cols]]
-        if not (least_new[several] > last_old[several]).all():
-            m = 1
-    return slots[:m], m, False
+def _no_states(n: int) -> BlockStates:
+    """What the compiled rule writes the states into when none are asked for."""
+    return BlockStates(
+        np.zeros(0), np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n), bool), np.zeros(0, bool)
+    )
 
 
 class SwarmEstimator:
@@ -294,26 +182,55 @@ class SwarmEstimator:
         n = swarm.size
         self._row = {name: k for k, name in enumerate(swarm.bodies)}
         self._role = np.array([int(swarm.role(k)) for k in range(n)], dtype=np.uint8)
-        self.last_stamp = np.full(n, -math.inf)  # s, mocap clock, of each body's last valid pose
-        self.last_receive = np.full(n, -math.inf)  # s, bridge clock, when it was received
-        self.position = np.zeros((n, 2))  # m, the last valid position
-        self.heading = np.zeros(n)  # rad, the last valid yaw
-        self.accepted = np.zeros(n, dtype=np.int64)
-        self.rejected = np.zeros((n, len(REASONS)), dtype=np.int64)  # column: REASONS' index
-        self.clock_steps = np.zeros(n, dtype=np.int64)
-        # a run of rising stamps older than the body's last: when it began (bridge s) and its
-        # last stamp (mocap s); NaN for none
-        self._step_since = np.full(n, math.nan)
-        self._step_stamp = np.full(n, math.nan)
-        self._window_t = np.full((n, _INITIAL_WINDOW), -math.inf)  # s
-        self._window_x = np.zeros((n, _INITIAL_WINDOW))  # m
-        self._window_y = np.zeros((n, _INITIAL_WINDOW))  # m
-        # s, bridge clock: each body's receive times of valid poses, its oldest overwritten first
-        # once more than a second old (the frame rate's window)
-        self._receive_times = np.full((n, _INITIAL_WINDOW), -math.inf)
+        self._body = BodyColumns(
+            last_stamp=np.full(n, -math.inf),
+            last_receive=np.full(n, -math.inf),
+            position=np.zeros((n, 2)),
+            accepted=np.zeros(n, dtype=np.int64),
+            rejected=np.zeros((n, len(REASONS)), dtype=np.int64),  # column: REASONS' index
+            clock_steps=np.zeros(n, dtype=np.int64),
+            step_since=np.full(n, math.nan),
+            step_stamp=np.full(n, math.nan),
+            window_t=np.full((n, _INITIAL_WINDOW), -math.inf),
+            window_x=np.zeros((n, _INITIAL_WINDOW)),
+            window_y=np.zeros((n, _INITIAL_WINDOW)),
+            # its oldest overwritten first once more than a second old (the frame rate's window)
+            receive_times=np.full((n, _INITIAL_WINDOW), -math.inf),
+            ring_next=np.zeros(n, dtype=np.int64),
+            newest_receive=np.zeros(1),
+            yaw_y=np.zeros(n),
+            yaw_x=np.zeros(n),  # atan2(0, 0): a body never seen heads 0 rad
+        )
+        x0, x1, y0, y1 = arena.bounds
+        m = params.arena_margin
+        self._limits = tuple(
+            Limits(
+                params.tracking_timeout,
+                params.max_speed,
+                params.jump_tolerance,
+                params.velocity_window,
+                params.quaternion_tolerance,
+                params.max_stamp_lead,
+                params.clock_step_confirmation,
+                x0 - m,
+                x1 + m,
+                y0 - m,
+                y1 + m,
+            )
+        )
+        self._no_states = tuple(_no_states(n))
+        self._identity = arena.identity
+        body = self._body  # the arrays the compiled rule changes in place, by their names
+        self.last_stamp, self.last_receive = body.last_stamp, body.last_receive  # s
+        self.position = body.position  # m
+        self.accepted, self.rejected, self.clock_steps = (
+            body.accepted,
+            body.rejected,
+            body.clock_steps,
+        )
         self._frame_columns: dict[tuple[str, ...], _Columns] = {}
+        self._all_present: dict[int, np.ndarray] = {}  # (1, b) all true, by b
         self.unknown: Counter[str] = Counter()
-        self.newest_receive = 0.0  # s, bridge time of the newest accepted pose
 
     def add_pose(
         self,
@@ -335,18 +252,33 @@ class SwarmEstimator:
             np.ones((1, 1), dtype=bool),
         )
         code = int(self.add_block(block, (receive_time,), frame_id)[0][0, 0])
-        return None if code == _ACCEPTED else REASONS[code]
+        return None if code == ACCEPTED else REASONS[code]
 
     def add_frame(
         self, frame: PoseFrame, receive_time: float, frame_id: str | None = None
     ) -> list[tuple[str, Rejection]]:
         """Every body of one multi-body frame, checked and kept together as :meth:`add_pose`
         would take them one by one; the (body, reason) of each dropped pose, in frame order."""
-        codes, _ = self.add_block(PoseBlock.of(frame), (receive_time,), frame_id)
+        b = len(frame)
+        present = self._all_present.get(b)
+        if present is None:
+            present = self._all_present[b] = np.ones((1, b), dtype=bool)
+        codes, _ = self._take(
+            np.array([frame.stamp], dtype=np.float64),
+            frame.body_names,
+            np.asarray(frame.position, dtype=np.float64).reshape(1, b, 3),
+            np.asarray(frame.orientation, dtype=np.float64).reshape(1, b, 4),
+            present,
+            np.array([receive_time], dtype=np.float64),
+            frame_id,
+            None,
+        )
+        if not (codes >= 0).any():
+            return []
         return [
             (body, REASONS[code])
             for body, code in zip(frame.body_names, codes[0].tolist())
-            if code != _ACCEPTED
+            if code != ACCEPTED
         ]
 
     def add_block(
@@ -357,49 +289,96 @@ class SwarmEstimator:
         now: float | None = None,
     ) -> tuple[np.ndarray, FrameStates | None]:
         """The frames of ``block``, received at ``receive_times`` (s, bridge clock, one per frame,
-        or one for all),
-        each checked and kept exactly as :meth:`add_frame` would take them one after another
-        (the same codes, the same state, to the bit); the (k, b) code of each pose (its
-        rejection's index in REASONS, -1 kept, -2 absent) and, with ``now`` (s, bridge clock),
-        the state published after each frame at that time.
-
-        Frames are taken together while doing so provably changes nothing: up to a frame with a
-        dropped pose, a body re-acquired after its first pose of the block, or a window that
-        must grow; that frame is then taken alone."""
-        k, b = block.present.shape
+        or one for all), each checked and kept exactly as :meth:`add_frame` would take them one
+        after another, by the same compiled rule (:func:`mocap_bridge.kernel.take_block`); the
+        (k, b) code of each pose (its rejection's index in REASONS, -1 kept, -2 absent) and, with
+        ``now`` (s, bridge clock), the state published after each frame at that time."""
         receive = np.asarray(receive_times, dtype=np.float64)
         if receive.ndim == 0:
-            receive = np.full(k, receive)
-        columns = self._columns_of(block.body_names)
-        rows = columns.rows
-        present = block.present
-        codes = np.where(present, _CODE[Rejection.UNKNOWN_BODY], _ABSENT)
+            receive = np.full(len(block), receive)
+        return self._take(
+            np.asarray(block.stamps, dtype=np.float64),
+            block.body_names,
+            block.position,
+            block.orientation,
+            block.present,
+            receive,
+            frame_id,
+            now,
+        )
+
+    def _take(
+        self,
+        stamps: np.ndarray,
+        names: tuple[str, ...],
+        raw_position: np.ndarray,
+        raw_orientation: np.ndarray,
+        present: np.ndarray,
+        receive: np.ndarray,
+        frame_id: str | None,
+        now: float | None,
+    ) -> tuple[np.ndarray, FrameStates | None]:
+        """:meth:`add_block` of a block's arrays (stamps and receive times (k,) s, poses (k, b,
+        3) m and (k, b, 4), present (k, b))."""
+        k, b = present.shape
+        columns = self._columns_of(names)
         for c in columns.unknown:
             if shown := int(np.count_nonzero(present[:, c])):
-                self.unknown[block.body_names[c]] += shown
-        before = None  # what the states after each frame start from
-        if now is not None:
-            before = _Before(
-                self.position.copy(),
-                self.last_receive.copy(),
-                self.accepted > 0,
-                self.newest_receive,
+                self.unknown[names[c]] += shown
+        position, orientation = raw_position, raw_orientation
+        if not self._identity:
+            with np.errstate(all="ignore"):  # where mocap enters: into the arena frame, once
+                position, orientation = self.arena.from_mocap(position, orientation)
+        n = self.swarm.size
+        codes = np.empty((k, b), dtype=np.int64)
+        record = now is not None
+        states = (
+            (
+                np.empty(k),
+                np.empty((k, n)),
+                np.empty((k, n)),
+                np.empty((k, n), bool),
+                np.empty(k, bool),
             )
-        with np.errstate(all="ignore"):  # where mocap enters: into the arena frame, once
-            position, orientation = self.arena.from_mocap(block.position, block.orientation)
-        poses = _Poses(
-            block.stamps, receive, block.position, block.orientation, position, orientation, present
+            if record
+            else self._no_states
         )
-        known = columns.known
-        if columns.unique:
-            self._take(rows, columns.take, 0, k, poses, frame_id, codes)
-        else:  # a body named twice in a frame: its poses one after another, as they would arrive
-            for f in range(k):
-                for c in known[present[f, known]].tolist():
-                    self._take(rows, np.array([c]), f, f + 1, poses, frame_id, codes)
-        if now is None or before is None:
-            return codes, None
-        return codes, self._states(columns, codes == _ACCEPTED, poses, before, now)
+        status, f, c = DONE, 0, 0
+        while True:
+            status, f, c = take_block(
+                f,
+                c,
+                columns.rows,
+                present,
+                stamps,
+                receive,
+                raw_position,
+                raw_orientation,
+                position,
+                orientation,
+                frame_id is not None and frame_id != self.frame_id,
+                self._limits,
+                tuple(self._body),
+                codes,
+                record,
+                math.nan if now is None else now,
+                states,
+            )
+            if status == GROW_WINDOWS:
+                self._body = self._body._replace(
+                    window_t=_grown(self._body.window_t, -math.inf),
+                    window_x=_grown(self._body.window_x, 0.0),
+                    window_y=_grown(self._body.window_y, 0.0),
+                )
+            elif status == GROW_RING:  # each ring from its oldest slot on, then the new slots
+                ring, slots = self._body.ring_next, self._body.receive_times.shape[1]
+                oldest_first = (np.arange(slots) + ring[:, None]) % slots
+                times = np.take_along_axis(self._body.receive_times, oldest_first, axis=1)
+                self._body = self._body._replace(receive_times=_grown(times, -math.inf))
+                ring[:] = slots
+            else:
+                break
+        return codes, FrameStates(*states) if record else None
 
     def _columns_of(self, names: tuple[str, ...]) -> _Columns:
         """How a frame naming ``names`` is read. Kept per list of names, since a mocap system
@@ -408,209 +387,21 @@ class SwarmEstimator:
         if columns is not None:
             return columns
         rows = np.array([self._row.get(b, -1) for b in names], dtype=np.intp)
-        known = np.flatnonzero(rows >= 0)
         if len(self._frame_columns) >= _NAME_LISTS_KEPT:  # bodies flickering in and out of view
             self._frame_columns.clear()
-        columns = _Columns(
-            rows,
-            len(np.unique(rows[known])) == len(known),
-            known,
-            np.flatnonzero(rows < 0).tolist(),
-            slice(None) if len(known) == len(rows) else known,
-        )
+        columns = _Columns(rows, np.flatnonzero(rows < 0).tolist())
         self._frame_columns[names] = columns
         return columns
 
-    def _take(
-        self,
-        rows: np.ndarray,
-        cols: np.ndarray | slice,
-        f0: int,
-        f1: int,
-        poses: _Poses,
-        frame_id: str | None,
-        codes: np.ndarray,
-    ) -> None:
-        """Frames f0 to f1 of the block's columns ``cols`` (distinct bodies), as many at once as
-        give what one by one would; each pose's code into ``codes``."""
-        r = rows[cols]
-        f = f0
-        while f < f1:
-            piece = poses.piece(f, min(f1, f + _INITIAL_WINDOW), cols)
-            code = self._check(r, piece, frame_id)
-            dropped = piece.present & (code != _ACCEPTED)
-            clean = f1 - f if not dropped.any() else int(np.argmax(dropped.any(axis=1)))
-            if clean == 0:  # a frame with dropped poses, alone: its predecessors were all kept
-                self._confirm_clock_steps(r, piece.stamp[0], piece.receive[0], code[0])
-                dropped = piece.present[0] & (code[0] != _ACCEPTED)
-                np.add.at(self.rejected, (r[dropped], code[0, dropped]), 1)
-                keep = (piece.present[0] & (code[0] == _ACCEPTED))[None, :]
-                taken = self._keep(r, keep, piece)
-            else:
-                taken = self._keep(r, piece.present[:clean], piece)
-            codes[f : f + taken, cols] = code[:taken]
-            f += taken
+    @property
+    def heading(self) -> np.ndarray:
+        """(n,) rad, each body's last valid yaw (0 for one never seen)."""
+        return np.arctan2(self._body.yaw_y, self._body.yaw_x)
 
-    def _check(self, rows: np.ndarray, piece: _Poses, frame_id: str | None) -> np.ndarray:
-        """The (k, c) code of each pose of ``piece`` (frames one after another, one body per
-        column), _ACCEPTED or its rejection's index, each checked against the body's previous
-        pose in the piece, or else its last kept one: exact up to and including the first frame
-        with a dropped pose (after it, a predecessor may be one that was dropped)."""
-        p = self.params
-        present = piece.present
-        failed: list[tuple[np.ndarray, Rejection]] = []  # each check's mask, in order
-
-        def drop(mask: np.ndarray, reason: Rejection) -> None:
-            failed.append((mask, reason))
-
-        stamp, receive = piece.stamp[:, None], piece.receive[:, None]
-        x, y = piece.x, piece.y
-        with np.errstate(all="ignore"):  # NaN and inf are dropped here, not warned about
-            drop(
-                ~(
-                    np.isfinite(stamp)
-                    & np.isfinite(piece.raw_position).all(axis=2)
-                    & np.isfinite(piece.raw_orientation).all(axis=2)
-                ),
-                Rejection.NON_FINITE,
-            )
-            drop((piece.raw_position == 0.0).all(axis=2), Rejection.ZERO_POSE)
-            norm = np.sqrt(np.sum(piece.raw_orientation * piece.raw_orientation, axis=2))
-            drop(np.abs(norm - 1.0) > p.quaternion_tolerance, Rejection.BAD_QUATERNION)
-            drop(~self.arena.contains(x, y, p.arena_margin), Rejection.OUTSIDE_ARENA)
-            drop(stamp - receive > p.max_stamp_lead, Rejection.FUTURE_STAMP)
-            previous = _previous(present)
-            last_stamp = _preceding(previous, self.last_stamp[rows], piece.stamp)
-            drop(stamp <= last_stamp, Rejection.STAMP_NOT_NEWER)
-            last_receive = _preceding(previous, self.last_receive[rows], piece.receive)
-            tracked = receive - last_receive <= p.tracking_timeout
-            allowed = p.max_speed * (stamp - last_stamp) + p.jump_tolerance
-            moved = np.hypot(
-                x - _preceding(previous, self.position[rows, 0], x),
-                y - _preceding(previous, self.position[rows, 1], y),
-            )
-            seen = (previous >= 0) | (self.accepted[rows] > 0)
-            drop(tracked & seen & (moved > allowed), Rejection.JUMP)
-        code = np.full(present.shape, _ACCEPTED)
-        for mask, reason in reversed(failed):  # the first failed check names it
-            np.copyto(code, _CODE[reason], where=mask)
-        if frame_id is not None and frame_id != self.frame_id:
-            code[:] = _CODE[Rejection.WRONG_FRAME]
-        code[~present] = _ABSENT
-        return code
-
-    def _confirm_clock_steps(
-        self, rows: np.ndarray, stamp: float, receive_time: float, code: np.ndarray
-    ) -> None:
-        """A not-newer stamp that extends a run of rising stamps (a repeated old frame does not)
-        lasting ``clock_step_confirmation`` s: the mocap clock stepped back, and the body is
-        re-acquired on the new clock (its pose kept)."""
-        old = np.flatnonzero(code == _CODE[Rejection.STAMP_NOT_NEWER])
-        if len(old) == 0:
-            return
-        r = rows[old]
-        starts = np.isnan(self._step_since[r]) | (stamp <= self._step_stamp[r])
-        self._step_since[r[starts]] = receive_time
-        self._step_stamp[r] = stamp
-        stepped = ~starts & (
-            receive_time - self._step_since[r] >= self.params.clock_step_confirmation
-        )
-        r = r[stepped]
-        self.last_stamp[r] = self.last_receive[r] = -math.inf
-        self.clock_steps[r] += 1
-        code[old[stepped]] = _ACCEPTED  # every other check had passed, and no jump is checked
-
-    def _keep(self, rows: np.ndarray, keep: np.ndarray, piece: _Poses) -> int:
-        """Keep the poses ``keep`` marks ((k, c), of frames one after another, one body per
-        column) as one by one would; returns how many leading frames were kept: all, or up to
-        the first where doing so at once could differ (a body re-acquired after its first pose
-        here, a window that must grow, a slot order not provably argmin's). At least one."""
-        p = self.params
-        k = len(keep)
-        previous = _previous(keep)
-        prior = _preceding(previous, self.last_receive[rows], piece.receive)
-        reacquired = keep & (piece.receive[:k, None] - prior > p.tracking_timeout)
-        if reacquired.any():
-            late = (reacquired & (previous >= 0)).any(axis=1)
-            if late.any():
-                k = int(np.argmax(late))  # >= 1: a late re-acquisition has an earlier pose here
-            # re-acquired: old samples would fake a velocity
-            self._window_t[rows[reacquired[:k].any(axis=0)]] = -math.inf
-        stamp, receive = piece.stamp[:k], piece.receive[:k]
-        window, k_window, grow_window = _insertion_slots(
-            self._window_t[rows], keep[:k], stamp, lambda old, new: old >= new - p.velocity_window
-        )
-        ring, k_ring, grow_ring = _insertion_slots(
-            self._receive_times[rows], keep[:k], receive, lambda old, new: old > new - 1.0
-        )
-        k = min(k_window, k_ring)
-        if grow_window:
-            self._grow_windows()
-            window = np.argmin(self._window_t[rows], axis=1)[None, :]
-        if grow_ring:
-            self._receive_times = _grown(self._receive_times, -math.inf)
-            ring = np.argmin(self._receive_times[rows], axis=1)[None, :]
-        keep = keep[:k]
-        f, c = np.nonzero(keep)
-        if len(f) == 0:
-            return k
-        r = rows[c]
-        self._window_t[r, window[f, c]] = stamp[f]
-        self._window_x[r, window[f, c]] = piece.x[f, c]
-        self._window_y[r, window[f, c]] = piece.y[f, c]
-        self._receive_times[r, ring[f, c]] = receive[f]
-        cols = np.flatnonzero(keep.any(axis=0))
-        last = k - 1 - np.argmax(keep[::-1, cols], axis=0)  # each body's last pose kept here
-        r = rows[cols]
-        self._step_since[r] = self._step_stamp[r] = math.nan
-        self.position[r, 0] = piece.x[last, cols]
-        self.position[r, 1] = piece.y[last, cols]
-        self.heading[r] = yaw_of(*piece.orientation[last, cols].T)
-        self.last_stamp[r] = stamp[last]
-        self.last_receive[r] = receive[last]
-        self.accepted[rows] += keep.sum(axis=0)
-        self.newest_receive = max(self.newest_receive, float(receive[f].max()))
-        return k
-
-    def _grow_windows(self) -> None:
-        self._window_t = _grown(self._window_t, -math.inf)
-        self._window_x = _grown(self._window_x, 0.0)
-        self._window_y = _grown(self._window_y, 0.0)
-
-    def _states(
-        self,
-        columns: _Columns,
-        kept: np.ndarray,
-        poses: _Poses,
-        before: _Before,
-        now: float,
-    ) -> FrameStates:
-        """The state after each frame of a block whose poses ``kept`` marks (k, b), from the
-        estimator ``before`` it and each body's latest kept pose: what :meth:`snapshot` would
-        publish after each frame, but its velocities."""
-        k, b = kept.shape
-        position, last_receive, seen, newest_before = before
-        latest = np.full((k, self.swarm.size), -1)  # each body's latest kept pose: f * b + column
-        key = np.where(kept, np.arange(k)[:, None] * b + np.arange(b), -1)
-        rows, known = columns.rows, columns.known
-        if columns.unique:
-            latest[:, rows[known]] = key[:, known]
-        else:  # a body named twice: its later pose
-            for c in known.tolist():
-                np.maximum(latest[:, rows[c]], key[:, c], out=latest[:, rows[c]])
-        latest = np.maximum.accumulate(latest, axis=0)
-        has = latest >= 0
-        f, c = np.divmod(np.maximum(latest, 0), b)
-        receive = np.where(has, poses.receive[f], last_receive)
-        seen = has | seen
-        stamp = np.maximum.accumulate(np.where(kept.any(axis=1), poses.receive, newest_before))
-        return FrameStates(
-            np.maximum(stamp, newest_before),
-            np.where(has, poses.x[f, c], position[:, 0]),
-            np.where(has, poses.y[f, c], position[:, 1]),
-            seen & (now - receive <= self.params.tracking_timeout),
-            np.asarray(seen.any(axis=1)),
-        )
+    @property
+    def newest_receive(self) -> float:
+        """s, bridge time of the newest accepted pose (0 before one)."""
+        return float(self._body.newest_receive[0])
 
     def stats(self, body: str) -> BodyStats | None:
         """A body's counters; None for a body the swarm does not define."""
@@ -631,7 +422,7 @@ class SwarmEstimator:
 
     def frame_rate(self, body: str, now: float) -> float:
         """Valid poses per second over the last second (Hz)."""
-        return float(np.count_nonzero(self._receive_times[self._row[body]] > now - 1.0))
+        return float(np.count_nonzero(self._body.receive_times[self._row[body]] > now - 1.0))
 
     @property
     def seen_any(self) -> bool:
@@ -642,11 +433,11 @@ class SwarmEstimator:
         """m/s, each row's least-squares slope of its window's positions against their stamps
         (0 with fewer than 3 samples)."""
         newest = self.last_stamp[rows][:, None]
-        inside = self._window_t[rows] >= newest - self.params.velocity_window
+        inside = self._body.window_t[rows] >= newest - self.params.velocity_window
         count = inside.sum(axis=1)
-        t = np.where(inside, self._window_t[rows] - newest, 0.0)
-        x = np.where(inside, self._window_x[rows] - self.position[rows, :1], 0.0)
-        y = np.where(inside, self._window_y[rows] - self.position[rows, 1:], 0.0)
+        t = np.where(inside, self._body.window_t[rows] - newest, 0.0)
+        x = np.where(inside, self._body.window_x[rows] - self.position[rows, :1], 0.0)
+        y = np.where(inside, self._body.window_y[rows] - self.position[rows, 1:], 0.0)
         st, stt = t.sum(axis=1), (t * t).sum(axis=1)
         denom = count * stt - st * st
         fit = (count >= 3) & (denom > 1e-12 * np.maximum(count * stt, 1e-300))

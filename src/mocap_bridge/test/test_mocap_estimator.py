@@ -13,6 +13,7 @@ from cyborg_common.mocap_frame import PoseBlock, PoseFrame
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_test_common.estimator_reference import PerBodyEstimator
 from mocap_bridge.estimator import REASONS, BridgeParams, Rejection, SwarmEstimator, yaw_of
+from mocap_bridge.kernel import BodyColumns
 
 P = BridgeParams(
     tracking_timeout=0.5,
@@ -425,32 +426,10 @@ def test_poses_are_placed_in_the_arena_frame_before_they_are_checked():
     )
 
 
-ESTIMATOR_STATE = (
-    "last_stamp",
-    "last_receive",
-    "position",
-    "heading",
-    "accepted",
-    "rejected",
-    "clock_steps",
-    "_step_since",
-    "_step_stamp",
-    "_window_t",
-    "_window_x",
-    "_window_y",
-    "_receive_times",
-    "newest_receive",
-    "unknown",
-)
-
-
 def assert_identical(a: SwarmEstimator, b: SwarmEstimator) -> None:
-    for name in ESTIMATOR_STATE:
-        x, y = getattr(a, name), getattr(b, name)
-        if isinstance(x, np.ndarray):
-            assert x.shape == y.shape and np.array_equal(x, y, equal_nan=True), name
-        else:
-            assert x == y, name
+    for name, x, y in zip(BodyColumns._fields, a._body, b._body):
+        assert x.shape == y.shape and np.array_equal(x, y, equal_nan=True), name
+    assert np.array_equal(a.heading, b.heading) and a.unknown == b.unknown
 
 
 def blocks_of(stream, rng):
@@ -514,6 +493,6 @@ def test_a_block_of_frames_gives_what_its_frames_one_by_one_give_to_the_bit(seed
         for name in ("vx", "vy", "speed", "moving_direction"):
             assert np.array_equal(getattr(a, name), getattr(b, name)), name
     assert sizes[1] and sum(sizes.values()) < 1000  # blocks of one and of several
-    assert one.clock_steps.sum() > 0 and one._window_t.shape[1] >= 64
+    assert one.clock_steps.sum() > 0 and one._body.window_t.shape[1] >= 64
     if period < 0.005:
-        assert one._window_t.shape[1] > 64  # the windows grew
+        assert one._body.window_t.shape[1] > 64  # the windows grew

@@ -19,7 +19,7 @@ A step's frames all reach the bridge at the step's time, so the planners take at
 states published on them: the first stamped with that time, when a round is due then (the states
 before it are stamped no newer than one they were offered already, the ones after it with the
 same time). The bridge takes the frames up to that one and the rest each as one block
-(:meth:`SwarmEstimator.add_block`: the same states, to the bit, as frame by frame), and only the
+(:meth:`SwarmEstimator.add_block`: the same rule as frame by frame), and only the
 state the planners take is a full snapshot with velocities; of the others the recorder keeps
 what it keeps of every state (stamp, positions, tracked).
 
