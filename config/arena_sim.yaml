@@ -97,6 +97,8 @@ arena_sim:
       habituation_floor: 0.3
       contact_margin: 0.003      # m
       entangle_rate_stimulated: 1.0   # 1/s per responding insect in contact: ASSUMPTION
+      free_climb_rate: 0.0       # 1/s per walking free insect in contact: none (ASSUMPTION; Baba et al. 2010: free insects avoid; Harley et al. 2009: they climb after antennal contact with an obstacle's top)
+      entangle_reach: 0.0        # m beyond contact within which a responder may entangle: contact only (ASSUMPTION)
       entangle_duration_median: 6.0   # s
       entangle_duration_sigma: 0.6
       entangled_speed_factor: 0.1

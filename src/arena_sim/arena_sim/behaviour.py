@@ -248,8 +248,15 @@ class InsectBehaviour:
             events.append(self._event(ArenaEventKind.ENTANGLEMENT_END, pair))
             for k in pair:
                 self.mode[k], self.partner[k], self.disentangled_at[k] = WALK, -1, self.t
-        # entanglements start: insects in contact, one driven into the other
-        for i, j in sorted(self.physics.contacts):
+        # entanglements start: insects in contact, one driven into the other, or a responding
+        # one within entangle_reach of a neighbour
+        contacts = self.physics.contacts
+        pairs = set(contacts)
+        if m.entangle_reach > 0:
+            near = cKDTree(self.pos).query_pairs(m.body_width + m.entangle_reach)
+            pairs |= {(i, j) for i, j in near if responding[i] or responding[j]}
+        walking = self.mode == WALK
+        for i, j in sorted(pairs):
             if self.mode[i] in (ENTANGLED, OVERTURNED) or self.mode[j] in (ENTANGLED, OVERTURNED):
                 continue
             if (
@@ -257,8 +264,10 @@ class InsectBehaviour:
                 < m.entangle_refractory
             ):
                 continue  # just separated: climbing off, not on
-            # a stimulated manoeuvre into or beside a neighbour (free insects stop or turn)
+            # a stimulated manoeuvre into or beside a neighbour, or a free walker climbing one
             rate = m.entangle_rate_stimulated * (int(responding[i]) + int(responding[j]))
+            if (i, j) in contacts:
+                rate += m.free_climb_rate * (int(walking[i]) + int(walking[j]))
             if rng.random() < 1 - math.exp(-rate * dt):
                 until = self.t + m.entangle_duration_median * math.exp(
                     rng.normal(0, m.entangle_duration_sigma)
@@ -266,7 +275,7 @@ class InsectBehaviour:
                 for k, other in ((i, j), (j, i)):
                     self.mode[k], self.entangled_until[k], self.partner[k] = ENTANGLED, until, other
                 events.append(self._event(ArenaEventKind.ENTANGLEMENT_START, [i, j]))
-            elif responding[i] or responding[j]:
+            elif (i, j) in contacts and (responding[i] or responding[j]):
                 for k in (i, j):
                     if self.mode[k] != OVERTURNED and rng.random() < m.collision_overturn_rate * dt:
                         self._overturn(k, events)

@@ -125,6 +125,17 @@ class InsectModel:
     entangle_rate_stimulated: float = param(
         "1/s of entangling while a responding insect is in contact", FINITE
     )
+    free_climb_rate: float = param(
+        "1/s of entangling per walking, unstimulated insect in contact with another (a free "
+        "pair climbing; 0: free insects never climb)",
+        NON_NEGATIVE,
+    )
+    entangle_reach: float = param(
+        "m: a responding insect may entangle with a neighbour whose body is this far from its own "
+        "(centre distance under body_width + entangle_reach), not only one in contact (0: contact "
+        "only)",
+        NON_NEGATIVE,
+    )
     entangle_duration_median: float = param("s, median duration of an entanglement", FINITE)
     entangle_duration_sigma: float = param("log-normal sigma of the entanglement duration", FINITE)
     entangled_speed_factor: float = param("speed factor while entangled", FINITE)

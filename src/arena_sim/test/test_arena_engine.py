@@ -147,6 +147,46 @@ def test_a_stimulated_insect_pushed_into_a_neighbour_climbs_on_it_and_a_free_one
     assert stimulated > 0.4 and free == 0.0
 
 
+def entangled_side_by_side(seed: int, stimulate: bool, **model_changes) -> bool:
+    """Two insects side by side, a centimetre apart (not touching), both facing +x; the first
+    walks on (stimulated: a cercal run). Does one entangle with the other within 3 s?"""
+    e = engine(2, seed=seed, name="open_field", scale=3.0, walk_bout_mean=1e6, **model_changes)
+    e.place(0, 5.0, 5.0, 0.0)
+    e.place(1, 5.03, 5.0 + e.model.body_width + 0.01, 0.0, Condition.RESTING)
+    if stimulate:
+        e.apply_stimulus(0, Channel.CERCI, 2.5, 0.5, 50.0)
+    events: list = []
+    while e.t < 3.0 - 1e-9:
+        e.mode[1] = Condition.RESTING if e.mode[1] == Condition.WALKING else e.mode[1]
+        events += e.step().events
+    return any(ev.kind == ArenaEventKind.ENTANGLEMENT_START for ev in events)
+
+
+def test_a_responder_entangles_a_neighbour_within_entangle_reach_and_only_then():
+    seeds = range(40)
+    within = np.mean([entangled_side_by_side(s, True, entangle_reach=0.03) for s in seeds])
+    contact_only = np.mean([entangled_side_by_side(s, True) for s in seeds])
+    free = np.mean([entangled_side_by_side(s, False, entangle_reach=0.03) for s in seeds])
+    # 1/s for the 1.5 s the runner is within reach, of which about 0.85 respond
+    assert within > 0.4 and contact_only < 0.1 and free == 0.0
+
+
+def test_free_walkers_in_contact_climb_at_free_climb_rate():
+    def climbed(seed: int, rate: float) -> bool:
+        e = engine(
+            2, seed=seed, name="open_field", scale=3.0, walk_bout_mean=1e6, free_climb_rate=rate
+        )
+        e.place(0, 5.0, 5.0, 0.0)
+        e.place(1, 5.0, 5.0 + e.model.body_width, 0.0)  # side by side, touching
+        events: list = []
+        run(e, 0.5, events)
+        return any(ev.kind == ArenaEventKind.ENTANGLEMENT_START for ev in events)
+
+    seeds = range(30)
+    assert np.mean([climbed(s, 5.0) for s in seeds]) > 0.5  # 2 x 5 /s while touching
+    assert not any(climbed(s, 0.0) for s in seeds)  # the default: free insects never climb
+
+
 def meeting(seed: int) -> tuple[bool, bool]:
     """A free walker heading for a resting neighbour 15 cm ahead: did it stop on meeting it, and
     did their bodies touch?"""
