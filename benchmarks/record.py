@@ -44,6 +44,7 @@ class Benchmark:
     figure: str
     measured: Callable[[Figures], str]
     target: str = ""
+    bounds: Callable[[Figures], str] | None = None  # what bounds it, from its profile ('': none)
 
     @property
     def command(self) -> str:
@@ -125,6 +126,11 @@ BENCHMARKS: dict[str, Benchmark] = {
         "one headless 300 s trial, 20 cyborgs",
         lambda f: ", ".join(f"{a} {s:g} s" for a, s in f["wall_s"].items()),
         "3 s (#37)",
+        lambda f: (
+            "a TGI trial's time: " + ", ".join(f"{k} {v:.0%}" for k, v in f["tgi_profile"].items())
+            if "tgi_profile" in f
+            else ""
+        ),
     ),
     "estimator": Benchmark(
         (PYTHON, "benchmarks/bench_estimator.py"),
@@ -208,15 +214,16 @@ def table() -> str:
     ]
     for name, bench in BENCHMARKS.items():
         kept = KEPT / f"{name}.json"
+        target = bench.target
         if kept.exists():
             record = json.loads(kept.read_text())
             measured = bench.measured(record["figures"])
             run_at = f"{record['commit']}, {record['date']}, {record['machine']}"
+            if bench.bounds is not None and (bound := bench.bounds(record["figures"])):
+                target += f"; {bound}"
         else:
             measured, run_at = "not yet recorded", ""
-        rows.append(
-            f"| `{bench.command}` | {bench.figure} | {measured} | {run_at} | {bench.target} |"
-        )
+        rows.append(f"| `{bench.command}` | {bench.figure} | {measured} | {run_at} | {target} |")
     return "\n".join(rows)
 
 
