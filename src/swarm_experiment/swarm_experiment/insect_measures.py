@@ -1,0 +1,253 @@
+"""The insects' behaviours measured where a recorded run shows them (pure): what the insect model
+of arena_sim assumes, estimated from one lab's own tracks and pulses (#39).
+
+Each function takes one cyborg's track (``times`` (k,) s, ``x``, ``y`` (k,) m, ``tracked`` (k,)
+bool; a swarm state's columns) and returns one record per event, so an estimate can be
+bootstrapped over events (:func:`bootstrap_mean`).
+
+The criteria, stated once:
+
+- motion: the track's velocity over :data:`SMOOTHING_S` (a least-squares slope, as the bridge
+  estimates it), its direction the heading of motion, whose turn rate is fitted over
+  :data:`TURN_SMOOTHING_S`; walking from above :data:`MOVING_SPEED` until below half of it;
+- a response to a pulse: within :data:`RESPONSE_WINDOW_S` of its onset the walking insect starts
+  a turn (faster than :data:`TURNING_RATE`, through at least :data:`MIN_TURN`) or a speed-up (to
+  1.5 times its speed before the pulse, for :data:`MIN_FASTER_S`); its latency is the first;
+- the turn: from the first turning instant of that window on, while turning; its angle, its
+  rate (angle over time) and its radius of curvature (path over angle);
+- the run: from the turn's end (or the latency, without a turn) while moving faster than
+  :data:`MOVING_SPEED`, until the next pulse or :data:`RUN_LIMIT_S`; its distance and speed;
+- walking and resting bouts: stretches walking or not; the first and last of a track are cut
+  by its ends and are not counted, nor any a lost marker cuts.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = [
+    "Bout",
+    "Motion",
+    "PulseResponse",
+    "bootstrap_mean",
+    "bouts",
+    "motion_of",
+    "pulse_responses",
+]
+
+SMOOTHING_S = 0.5  # s of track the velocity is fitted over (1 mm noise: about 1 mm/s left)
+TURN_SMOOTHING_S = 1.0  # s of the direction of motion the turn rate is fitted over
+TURNING_RATE = math.radians(10.0)  # rad/s: turning faster than this is turning
+MIN_TURN = math.radians(20.0)  # rad: a turn turns at least this far
+MIN_FASTER_S = 0.3  # s a speed-up must last to be a response
+MOVING_SPEED = 0.008  # m/s: walking begins above this speed and ends below half of it
+RESPONSE_WINDOW_S = 1.0  # s after a pulse's onset within which a response begins
+RUN_LIMIT_S = 10.0  # s: a run is not followed beyond this
+
+
+class Motion(NamedTuple):
+    """A track's motion at each sample (NaN where it is not known)."""
+
+    speed: np.ndarray  # (k,) m/s
+    direction: np.ndarray  # (k,) rad, unwrapped: its differences are the turns
+    turn_rate: np.ndarray  # (k,) rad/s, signed (positive: counter-clockwise)
+
+
+class PulseResponse(NamedTuple):
+    """What a pulse did (NaN for what it did not)."""
+
+    time: float  # s, the pulse's onset
+    kind: int  # cyborg_common.contract.StimulusKind
+    amplitude: float  # V (NaN when the record does not say)
+    responded: bool
+    latency: float  # s
+    turn_angle: float  # rad, signed
+    turn_rate: float  # rad/s, unsigned
+    turn_radius: float  # m, radius of curvature of the turn's path
+    run_distance: float  # m
+    run_speed: float  # m/s
+
+
+class Bout(NamedTuple):
+    """One complete walking or resting bout."""
+
+    start: float  # s
+    duration: float  # s
+    walking: bool
+
+
+def _local_slopes(
+    t: np.ndarray, v: np.ndarray, valid: np.ndarray, lo: np.ndarray, hi: np.ndarray
+) -> np.ndarray:
+    """(k,) the least-squares slope of ``v`` against ``t`` over samples lo[i]:hi[i] of those
+    ``valid``, from running sums (NaN with fewer than 3)."""
+    w = valid.astype(float)
+    tv, vv = np.where(valid, t, 0.0), np.where(valid, v, 0.0)
+
+    def window_sum(a: np.ndarray) -> np.ndarray:
+        c = np.concatenate(([0.0], np.cumsum(a)))
+        return c[hi] - c[lo]
+
+    n, st, sv = window_sum(w), window_sum(tv), window_sum(vv)
+    stt, stv = window_sum(tv * tv), window_sum(tv * vv)
+    denom = n * stt - st * st
+    ok = (n >= 3) & (denom > 1e-12 * np.maximum(n * stt, 1e-300))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(ok, (n * stv - st * sv) / np.where(ok, denom, 1.0), np.nan)
+
+
+def motion_of(times: np.ndarray, x: np.ndarray, y: np.ndarray, tracked: np.ndarray) -> Motion:
+    """The track's speed, direction of motion and turn rate at each sample: each a least-squares
+    slope over the :data:`SMOOTHING_S` around it (untracked samples are not used; where fewer
+    than 3 remain, NaN)."""
+    t = times - times[0] if len(times) else times
+
+    def window(span: float) -> tuple[np.ndarray, np.ndarray]:
+        return (
+            np.searchsorted(times, times - span / 2, side="left"),
+            np.searchsorted(times, times + span / 2, side="right"),
+        )
+
+    vx, vy = (_local_slopes(t, c, tracked, *window(SMOOTHING_S)) for c in (x, y))
+    speed = np.hypot(vx, vy)
+    direction = np.arctan2(vy, vx)
+    known = np.isfinite(direction)
+    if known.any():
+        direction[known] = np.unwrap(direction[known])
+    turn_rate = _local_slopes(t, np.where(known, direction, 0.0), known, *window(TURN_SMOOTHING_S))
+    return Motion(speed, direction, turn_rate)
+
+
+def walking_of(speed: np.ndarray) -> np.ndarray:
+    """(k,) bool: walking, with hysteresis: from above MOVING_SPEED until below half of it (NaN
+    speeds keep the state before them)."""
+    up, down = speed > MOVING_SPEED, speed < MOVING_SPEED / 2
+    last = np.maximum.accumulate(np.where(up | down, np.arange(len(speed)), -1))
+    return np.where(last >= 0, up[np.maximum(last, 0)], False)
+
+
+def _path(times: np.ndarray, speed: np.ndarray, a: int, b: int) -> float:
+    """m walked from sample a to b: the smoothed speed integrated (summing the frame-to-frame
+    steps would add up the marker noise)."""
+    return float(np.sum(np.nan_to_num(speed[a:b]) * np.diff(times[a : b + 1])))
+
+
+def _stretch(flags: np.ndarray, start: int) -> int:
+    """The last index of the run of true ``flags`` that begins at ``start``."""
+    ends = np.flatnonzero(~flags[start:])
+    return start + (int(ends[0]) - 1 if len(ends) else len(flags) - start - 1)
+
+
+def pulse_responses(
+    times: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    tracked: np.ndarray,
+    pulses: Sequence[tuple[float, int, float]],
+) -> list[PulseResponse]:
+    """Each pulse's response (the module's criteria), in time order; ``pulses``: (onset s,
+    StimulusKind, amplitude V) of each pulse this cyborg received. A pulse without a tracked
+    second before it and a response window after it is not measured (it is not returned)."""
+    m = motion_of(times, x, y, tracked)
+    onsets = sorted(pulses)
+    out = []
+    for n, (onset, kind, amplitude) in enumerate(onsets):
+        nxt = onsets[n + 1][0] if n + 1 < len(onsets) else math.inf
+        before = (times >= onset - 1.0) & (times < onset)
+        after = np.flatnonzero((times >= onset) & (times <= onset + RESPONSE_WINDOW_S))
+        if before.sum() < 3 or not tracked[before].all() or len(after) < 3:
+            continue
+        if not tracked[after].all():
+            continue
+        speed_before = float(np.mean(m.speed[before]))
+        moving = walking_of(m.speed)
+        turning = moving & (np.abs(m.turn_rate) > TURNING_RATE)
+        faster = moving & (m.speed > 1.5 * speed_before)
+        turned = [i for i in after if turning[i] and _turned(m, turning, i) >= MIN_TURN]
+        sped = [i for i in after if faster[i] and _lasts(times, faster, i) >= MIN_FASTER_S]
+        start = np.array(sorted(turned[:1] + sped[:1]), dtype=int)
+        if not len(start):
+            out.append(PulseResponse(onset, kind, amplitude, False, *[math.nan] * 6))
+            continue
+        s = int(start[0])
+        limit = np.flatnonzero(times < min(nxt, onset + RUN_LIMIT_S))[-1]
+        angle = rate = radius = math.nan
+        run_start = s
+        if turned:
+            s = turned[0]
+            e = min(_stretch(turning, s), limit)
+            angle = float(m.direction[e] - m.direction[s])
+            span = times[e] - times[s]
+            rate = abs(angle) / span if span > 0 else math.nan
+            radius = _path(times, m.speed, s, e) / abs(angle) if angle else math.nan
+            run_start = e
+        e = min(_stretch(moving, run_start), limit) if moving[run_start] else run_start
+        run = _path(times, m.speed, run_start, e)
+        span = times[e] - times[run_start]
+        out.append(
+            PulseResponse(
+                onset,
+                kind,
+                amplitude,
+                True,
+                float(times[int(start[0])] - onset),
+                angle,
+                rate,
+                radius,
+                run,
+                run / span if span > 0 else math.nan,
+            )
+        )
+    return out
+
+
+def _turned(m: Motion, turning: np.ndarray, i: int) -> float:
+    """rad turned over the stretch of turning that sample i is in, from i on."""
+    return abs(float(m.direction[_stretch(turning, i)] - m.direction[i]))
+
+
+def _lasts(times: np.ndarray, flags: np.ndarray, i: int) -> float:
+    """s the stretch of true ``flags`` from sample i lasts."""
+    return float(times[_stretch(flags, i)] - times[i])
+
+
+def bouts(times: np.ndarray, x: np.ndarray, y: np.ndarray, tracked: np.ndarray) -> list[Bout]:
+    """The track's complete walking and resting bouts (the first and the last, cut by the
+    track's ends, and any that a lost marker cuts are left out)."""
+    m = motion_of(times, x, y, tracked)
+    known = np.isfinite(m.speed) & tracked
+    walking = walking_of(m.speed)
+    # a change of state, or of knowing it, ends a stretch
+    state = np.where(known, walking.astype(int), -1)
+    edges = np.flatnonzero(np.diff(state)) + 1
+    starts = np.concatenate(([0], edges))
+    ends = np.concatenate((edges, [len(times)])) - 1
+    out = []
+    for k, (a, b) in enumerate(zip(starts, ends)):
+        if k == 0 or k == len(starts) - 1 or state[a] < 0:
+            continue
+        if state[starts[k - 1]] < 0 or state[starts[k + 1]] < 0:
+            continue  # cut by a lost marker: its length is not known
+        out.append(Bout(float(times[a]), float(times[b + 1] - times[a]), bool(state[a])))
+    return out
+
+
+def bootstrap_mean(
+    values: Sequence[float],
+    statistic: Callable[[np.ndarray], float] = np.mean,
+    resamples: int = 2000,
+    seed: int = 1,
+) -> tuple[float, float, float]:
+    """The ``statistic`` of ``values`` (NaN ones left out) and its 95 % percentile bootstrap
+    interval: (estimate, low, high); NaN for no values."""
+    v = np.asarray([u for u in values if math.isfinite(u)], dtype=float)
+    if not len(v):
+        return (math.nan, math.nan, math.nan)
+    rng = np.random.default_rng(seed)
+    draws = [statistic(rng.choice(v, len(v))) for _ in range(resamples)]
+    low, high = np.percentile(draws, [2.5, 97.5])
+    return (float(statistic(v)), float(low), float(high))

@@ -1,0 +1,88 @@
+"""The insects' behaviours measured from tracks with known answers (#39)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from cyborg_common.contract import StimulusKind
+from swarm_experiment.insect_measures import bootstrap_mean, bouts, pulse_responses
+
+RATE = 100.0  # Hz, a mocap's
+
+
+def track(segments, noise: float = 0.001, seed: int = 1):
+    """A track from (duration s, speed m/s, turn rate rad/s) segments, starting at the origin
+    heading +x, sampled at RATE with ``noise`` m of marker noise."""
+    dt = 1 / RATE
+    speed = np.concatenate([np.full(round(d * RATE), v) for d, v, _ in segments])
+    rate = np.concatenate([np.full(round(d * RATE), w) for d, _, w in segments])
+    heading = np.concatenate(([0.0], np.cumsum(rate[:-1] * dt)))
+    x = np.concatenate(([0.0], np.cumsum(speed[:-1] * np.cos(heading[:-1]) * dt)))
+    y = np.concatenate(([0.0], np.cumsum(speed[:-1] * np.sin(heading[:-1]) * dt)))
+    rng = np.random.default_rng(seed)
+    times = np.arange(len(x)) * dt
+    x, y = x + rng.normal(0, noise, len(x)), y + rng.normal(0, noise, len(y))
+    return times, x, y, np.ones(len(x), bool)
+
+
+def test_a_90_degree_turn_of_radius_15_cm_then_a_20_cm_run_is_measured_as_such():
+    v, radius = 0.05, 0.15
+    turn_s = radius * (math.pi / 2) / v
+    segments = [(2.0, 0.02, 0.0), (0.1, 0.02, 0.0), (turn_s, v, v / radius), (4.0, v, 0.0)]
+    segments.append((3.0, 0.0, 0.0))
+    times, x, y, tracked = track(segments)
+    (r,) = pulse_responses(times, x, y, tracked, [(2.0, int(StimulusKind.LEFT), 2.0)])
+    assert r.responded and r.latency == pytest.approx(0.1, abs=0.1)
+    assert math.degrees(r.turn_angle) == pytest.approx(90.0, rel=0.1)  # left: positive
+    assert r.turn_radius == pytest.approx(radius, rel=0.1)
+    assert r.turn_rate == pytest.approx(v / radius, rel=0.15)
+    assert r.run_distance == pytest.approx(0.20, rel=0.1)
+    assert r.run_speed == pytest.approx(v, rel=0.1)
+
+
+def test_a_pulse_the_insect_walks_or_rests_through_is_no_response_whatever_the_noise():
+    for seed in range(20):
+        for speed in (0.0, 0.02):
+            times, x, y, tracked = track([(8.0, speed, 0.0)], seed=seed)
+            (r,) = pulse_responses(times, x, y, tracked, [(3.0, int(StimulusKind.RIGHT), 1.0)])
+            assert not r.responded and math.isnan(r.turn_angle) and math.isnan(r.latency)
+
+
+def test_a_pulse_without_a_tracked_second_before_it_is_not_measured():
+    times, x, y, tracked = track([(8.0, 0.02, 0.0)])
+    tracked[(times > 2.0) & (times < 3.0)] = False
+    assert pulse_responses(times, x, y, tracked, [(3.0, 0, 1.0)]) == []
+
+
+def test_bouts_drawn_from_known_exponentials_are_found_with_their_lengths():
+    rng = np.random.default_rng(4)
+    walks, rests = rng.exponential(20.0, 40), rng.exponential(10.0, 40)
+    walks, rests = np.maximum(walks, 1.0), np.maximum(rests, 1.0)  # a bout lasts a second at least
+    segments = [s for w, r in zip(walks, rests) for s in ((w, 0.03, 0.0), (r, 0.0, 0.0))]
+    found = bouts(*track(segments))
+    walking = [b.duration for b in found if b.walking]
+    resting = [b.duration for b in found if not b.walking]
+    # every bout but the first (cut by the start) and the last (by the end), each within the
+    # 0.3 s the smoothing and the hysteresis move its ends by
+    assert len(walking) == 39 and len(resting) == 39
+    np.testing.assert_allclose(walking, walks[1:], atol=0.35)
+    np.testing.assert_allclose(resting, rests[:-1], atol=0.35)
+    mean, low, high = bootstrap_mean(walking)
+    assert low < np.mean(walks[1:]) < high and mean == pytest.approx(np.mean(walks[1:]), abs=0.35)
+
+
+def test_a_lost_marker_cuts_a_bout_out_and_no_value_has_no_interval():
+    times, x, y, tracked = track([(5.0, 0.03, 0.0), (5.0, 0.0, 0.0)] * 4)
+    tracked[(times > 22.0) & (times < 23.0)] = False  # in the third walk
+    found = bouts(times, x, y, tracked)
+    assert [(round(b.start), b.walking) for b in found] == [
+        (5, False),
+        (10, True),
+        (15, False),
+        (25, False),
+        (30, True),
+    ]
+    assert all(math.isnan(v) for v in bootstrap_mean([math.nan]))
