@@ -18,7 +18,12 @@ The criteria, stated once:
 - the run: from the turn's end (or the latency, without a turn) while moving faster than
   :data:`MOVING_SPEED`, until the next pulse or :data:`RUN_LIMIT_S`; its distance and speed;
 - walking and resting bouts: stretches walking or not; the first and last of a track are cut
-  by its ends and are not counted, nor any a lost marker cuts.
+  by its ends and are not counted, nor any a lost marker cuts;
+- a meeting: two tracked insects' centres come within :data:`ANTENNAL_REACH_M` (after being
+  :data:`TOUCH_M` further apart); for each one
+  walking then, within :data:`MEETING_WINDOW_S`: it stopped (walking no more), it turned away
+  (its direction of motion :data:`AWAY_TURN` further from the other's bearing), and whether the
+  two touched (centres within :data:`TOUCH_M`).
 """
 
 from __future__ import annotations
@@ -31,10 +36,12 @@ import numpy as np
 
 __all__ = [
     "Bout",
+    "Meeting",
     "Motion",
     "PulseResponse",
     "bootstrap_mean",
     "bouts",
+    "meetings",
     "motion_of",
     "pulse_responses",
 ]
@@ -47,6 +54,12 @@ MIN_FASTER_S = 0.3  # s a speed-up must last to be a response
 MOVING_SPEED = 0.008  # m/s: walking begins above this speed and ends below half of it
 RESPONSE_WINDOW_S = 1.0  # s after a pulse's onset within which a response begins
 RUN_LIMIT_S = 10.0  # s: a run is not followed beyond this
+ANTENNAL_REACH_M = (
+    0.10  # m between centres: the antennae meet a neighbour (arena_sim's avoid_range)
+)
+TOUCH_M = 0.03  # m between centres: the bodies touch (a body's width)
+MEETING_WINDOW_S = 3.0  # s after a meeting begins in which its outcome is read (at 3 cm/s, 9 cm)
+AWAY_TURN = math.radians(30.0)  # rad turned away from the other: a turn away
 
 
 class Motion(NamedTuple):
@@ -70,6 +83,15 @@ class PulseResponse(NamedTuple):
     turn_radius: float  # m, radius of curvature of the turn's path
     run_distance: float  # m
     run_speed: float  # m/s
+
+
+class Meeting(NamedTuple):
+    """One insect's side of a meeting with another."""
+
+    time: float  # s, when their centres came within antennal reach
+    stopped: bool
+    turned_away: bool
+    touched: bool
 
 
 class Bout(NamedTuple):
@@ -122,12 +144,17 @@ def motion_of(times: np.ndarray, x: np.ndarray, y: np.ndarray, tracked: np.ndarr
     return Motion(speed, direction, turn_rate)
 
 
+def _latched(on: np.ndarray, off: np.ndarray) -> np.ndarray:
+    """(k,) bool: true from each sample ``on`` until the next ``off`` (hysteresis: noise about
+    one threshold does not flicker the state); false before the first of either."""
+    last = np.maximum.accumulate(np.where(on | off, np.arange(len(on)), -1))
+    return np.where(last >= 0, on[np.maximum(last, 0)], False)
+
+
 def walking_of(speed: np.ndarray) -> np.ndarray:
-    """(k,) bool: walking, with hysteresis: from above MOVING_SPEED until below half of it (NaN
-    speeds keep the state before them)."""
-    up, down = speed > MOVING_SPEED, speed < MOVING_SPEED / 2
-    last = np.maximum.accumulate(np.where(up | down, np.arange(len(speed)), -1))
-    return np.where(last >= 0, up[np.maximum(last, 0)], False)
+    """(k,) bool: walking, from above MOVING_SPEED until below half of it (NaN speeds keep the
+    state before them)."""
+    return _latched(speed > MOVING_SPEED, speed < MOVING_SPEED / 2)
 
 
 def _path(times: np.ndarray, speed: np.ndarray, a: int, b: int) -> float:
@@ -233,6 +260,40 @@ def bouts(times: np.ndarray, x: np.ndarray, y: np.ndarray, tracked: np.ndarray) 
         if state[starts[k - 1]] < 0 or state[starts[k + 1]] < 0:
             continue  # cut by a lost marker: its length is not known
         out.append(Bout(float(times[a]), float(times[b + 1] - times[a]), bool(state[a])))
+    return out
+
+
+def meetings(
+    times: np.ndarray,
+    track: tuple[np.ndarray, np.ndarray, np.ndarray],
+    other: tuple[np.ndarray, np.ndarray, np.ndarray],
+) -> list[Meeting]:
+    """Each meeting of an insect with another (the module's criteria), from its side, if it was
+    walking then: ``track`` and ``other`` are (x, y, tracked), each (k,), on the same ``times``."""
+    (x, y, tracked), (ox, oy, otracked) = track, other
+    m = motion_of(times, x, y, tracked)
+    walking = walking_of(m.speed)
+    both = tracked & otracked
+    distance = np.where(both, np.hypot(ox - x, oy - y), np.inf)
+    near = _latched(distance < ANTENNAL_REACH_M, distance > ANTENNAL_REACH_M + TOUCH_M)
+    onsets = np.flatnonzero(near[1:] & ~near[:-1] & both[:-1]) + 1
+    out = []
+    for i in onsets:
+        if not walking[i] or not np.isfinite(m.direction[i]):
+            continue
+        window = np.flatnonzero((times >= times[i]) & (times <= times[i] + MEETING_WINDOW_S))
+        bearing = np.arctan2(oy[window] - y[window], ox[window] - x[window])
+        # how far the direction of motion points from the other, at the onset and after it
+        off = np.abs(np.angle(np.exp(1j * (m.direction[window] - bearing))))
+        moving = walking[window] & np.isfinite(off)
+        out.append(
+            Meeting(
+                float(times[i]),
+                bool((~walking[window]).any()),
+                bool(moving.any() and np.max(off[moving]) >= off[0] + AWAY_TURN),
+                bool((distance[window] < TOUCH_M).any()),
+            )
+        )
     return out
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cyborg_common.contract import StimulusKind
-from swarm_experiment.insect_measures import bootstrap_mean, bouts, pulse_responses
+from swarm_experiment.insect_measures import bootstrap_mean, bouts, meetings, pulse_responses
 
 RATE = 100.0  # Hz, a mocap's
 
@@ -86,3 +86,23 @@ def test_a_lost_marker_cuts_a_bout_out_and_no_value_has_no_interval():
         (30, True),
     ]
     assert all(math.isnan(v) for v in bootstrap_mean([math.nan]))
+
+
+@pytest.mark.parametrize(
+    ("after_meeting", "outcome"),
+    [
+        ([(0.2, 0.03, 0.0), (4.0, 0.0, 0.0)], (True, False, False)),  # stops 9 cm short
+        ([(1.0, 0.03, math.pi / 2), (3.0, 0.03, 0.0)], (False, True, False)),  # turns away
+        # walks on into it, and is held there
+        ([(2.3, 0.03, 0.0), (2.0, 0.0, 0.0)], (True, False, True)),
+    ],
+)
+def test_two_insects_meeting_head_on_stop_turn_away_or_touch(after_meeting, outcome):
+    """One walks at 3 cm/s toward another resting 40 cm ahead; it meets it (10 cm) at 10 s."""
+    times, x, y, tracked = track([(10.0, 0.03, 0.0), *after_meeting])
+    times, x, y, tracked = (a[: len(times)] for a in (times, x, y, tracked))
+    other = (np.full(len(times), 0.4), np.zeros(len(times)), np.ones(len(times), bool))
+    (meeting,) = meetings(times, (x, y, tracked), other)
+    assert meeting.time == pytest.approx(10.0, abs=0.05)
+    assert (meeting.stopped, meeting.turned_away, meeting.touched) == outcome
+    assert meetings(times, other, (x, y, tracked)) == []  # the resting one was not walking
