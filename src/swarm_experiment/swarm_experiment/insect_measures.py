@@ -194,8 +194,9 @@ def pulse_responses(
         moving = walking_of(m.speed)
         turning = moving & (np.abs(m.turn_rate) > TURNING_RATE)
         faster = moving & (m.speed > 1.5 * speed_before)
-        turned = [i for i in after if turning[i] and _turned(m, turning, i) >= MIN_TURN]
-        sped = [i for i in after if faster[i] and _lasts(times, faster, i) >= MIN_FASTER_S]
+        window = after.tolist()
+        turned = [i for i in window if turning[i] and _turned(m, turning, i) >= MIN_TURN]
+        sped = [i for i in window if faster[i] and _lasts(times, faster, i) >= MIN_FASTER_S]
         start = np.array(sorted(turned[:1] + sped[:1]), dtype=int)
         if not len(start):
             out.append(PulseResponse(onset, kind, amplitude, False, *[math.nan] * 6))
