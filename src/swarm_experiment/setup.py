@@ -24,6 +24,7 @@ setup(
             "replay = swarm_experiment.replay:main",
             "batch = swarm_experiment.batch:main",
             "calibrate = swarm_experiment.calibrate:main",
+            "sensitivity = swarm_experiment.sensitivity:main",
             "report = swarm_experiment.report:main",
             "monitor = swarm_experiment.monitor:main",
             "launch_files = swarm_experiment.launch_files:main",

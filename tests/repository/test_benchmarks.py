@@ -52,6 +52,9 @@ def test_bench_headless():
     )
     assert result["duration_s"] == 5 and set(result["wall_s"]) == {"tgi", "individual"}
     assert all(0 < v < 60 for v in result["wall_s"].values())
+    profile = result["tgi_profile"]  # what bounds it: each core's share, and the rest
+    assert {"arena_sim: insects and physics", "planners", "mocap_bridge: poses in"} <= set(profile)
+    assert sum(profile.values()) == pytest.approx(1.0, abs=0.01) and min(profile.values()) >= 0
 
 
 def test_bench_estimator():

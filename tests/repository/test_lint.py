@@ -35,6 +35,7 @@ ROSDEP_KEY: dict[str, str | None] = {
     "dask": None,
     "pymunk": None,
     "numba": None,  # python3-numba: bionic and focal only, none for noble
+    "SALib": None,
     "mcap": None,
     "foxglove": None,
     "motioncapture": None,
@@ -84,7 +85,7 @@ def test_mypy_finds_nothing():
 
 
 def test_shellcheck_finds_nothing():
-    scripts = sorted(str(p) for p in (ROOT / "scripts").glob("*.sh")) + [str(ROOT / ".ci" / "run")]
+    scripts = [*sorted(str(p) for p in (ROOT / "scripts").glob("*.sh")), str(ROOT / ".ci" / "run")]
     r = subprocess.run(
         ["shellcheck", "-x", *scripts], capture_output=True, text=True, cwd=ROOT / "scripts"
     )
@@ -181,4 +182,4 @@ def test_rclpy_is_imported_only_by_nodes_ros_helpers_and_named_executables():
         if Path(name).name in ("node.py", "nodes.py") or "/ros/" in name or name in ROS_EXECUTABLES
     }
     assert importing - allowed == set()
-    assert ROS_EXECUTABLES <= importing  # each named one still needs the exception
+    assert importing >= ROS_EXECUTABLES  # each named one still needs the exception

@@ -137,6 +137,7 @@ class FrameStates(NamedTuple):
     y: np.ndarray  # (k, n) m
     tracked: np.ndarray  # (k, n) bool, at the time the block was taken
     seen_any: np.ndarray  # (k,) bool: some body had a valid pose by then (there is a state)
+    heading: np.ndarray  # (k, n) rad
 
 
 class _Columns(NamedTuple):
@@ -153,8 +154,9 @@ def _grown(a: np.ndarray, fill: float) -> np.ndarray:
 
 def _no_states(n: int) -> BlockStates:
     """What the compiled rule writes the states into when none are asked for."""
+    none = np.zeros((0, n))
     return BlockStates(
-        np.zeros(0), np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n), bool), np.zeros(0, bool)
+        np.zeros(0), none, none, np.zeros((0, n), bool), np.zeros(0, bool), none, none
     )
 
 
@@ -339,6 +341,8 @@ class SwarmEstimator:
                 np.empty((k, n)),
                 np.empty((k, n), bool),
                 np.empty(k, bool),
+                np.empty((k, n)),
+                np.empty((k, n)),
             )
             if record
             else self._no_states
@@ -378,7 +382,10 @@ class SwarmEstimator:
                 ring[:] = slots
             else:
                 break
-        return codes, FrameStates(*states) if record else None
+        if not record:
+            return codes, None
+        stamp, x, y, tracked, seen_any, yaw_y, yaw_x = states
+        return codes, FrameStates(stamp, x, y, tracked, seen_any, np.arctan2(yaw_y, yaw_x))
 
     def _columns_of(self, names: tuple[str, ...]) -> _Columns:
         """How a frame naming ``names`` is read. Kept per list of names, since a mocap system

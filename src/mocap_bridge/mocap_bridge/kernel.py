@@ -103,6 +103,8 @@ class BlockStates(NamedTuple):
     y: np.ndarray  # (k, n) m
     tracked: np.ndarray  # (k, n) bool, at bridge time ``now``
     seen_any: np.ndarray  # (k,) bool
+    yaw_y: np.ndarray  # (k, n) each body's heading's atan2 arguments (BodyColumns.yaw_y)
+    yaw_x: np.ndarray  # (k, n)
 
 
 @numba.njit(cache=True, inline="always")
@@ -193,7 +195,7 @@ def take_block(
     (last_stamp, last_receive, kept_position, accepted, rejected, clock_steps) = body[:6]
     (step_since, step_stamp, window_t, window_x, window_y, receive_times) = body[6:12]
     (ring_next, newest, yaw_y, yaw_x) = body[12:]
-    state_stamp, state_x, state_y, state_tracked, state_seen = states
+    state_stamp, state_x, state_y, state_tracked, state_seen, state_yaw_y, state_yaw_x = states
     n = accepted.shape[0]
     for f in range(frame0, k):
         stamp, at = stamps[f], receive[f]
@@ -278,6 +280,8 @@ def take_block(
                 state_x[f, r] = kept_position[r, 0]
                 state_y[f, r] = kept_position[r, 1]
                 state_tracked[f, r] = seen and now - last_receive[r] <= timeout
+                state_yaw_y[f, r] = yaw_y[r]
+                state_yaw_x[f, r] = yaw_x[r]
             state_stamp[f] = newest[0]
             state_seen[f] = seen_any
     return DONE, k, 0

@@ -80,13 +80,31 @@ ROWS = (
         True,
     ),
     Row(
-        "entanglements: TGI / BOIDS",
+        "entanglements, markers under 6 cm for a second (Fig. 4d): TGI / BOIDS",
         "under 0.15 (over 85 % fewer)",
         "tgi",
         "entanglements",
         "boids",
         "entanglements",
         True,
+    ),
+    Row(
+        "entanglements, bodies overlapping for a second (Fig. 4b): TGI / BOIDS",
+        "under 0.15 (over 85 % fewer)",
+        "tgi",
+        "entanglements_overlapping",
+        "boids",
+        "entanglements_overlapping",
+        True,
+    ),
+    Row(
+        "share of the trial the closest pair is under 6 cm (Fig. 4e): TGI vs BOIDS",
+        "TGI: mostly above 6 cm",
+        "tgi",
+        "closest_pair_close_share",
+        "boids",
+        "closest_pair_close_share",
+        False,
     ),
 )
 

@@ -149,6 +149,7 @@ def states_of(s: SwarmArrays) -> FrameStates:
         s.y[None].copy(),
         s.tracked[None].copy(),
         np.ones(1, bool),
+        s.heading[None].copy(),
     )
 
 
@@ -406,4 +407,5 @@ class HeadlessGraph:
             list(r.applied),
             list(r.events),
             Estimates.of(r.estimates),
+            heading=r.column("heading", n),
         )

@@ -23,7 +23,7 @@ from tgi_planner.factory import FOLLOWER_DEFAULTS
 from tgi_planner.neighbourhood import sensing_groups
 
 from .arrival import enough_in_area, in_goal
-from .entanglement import Episode, overlap_episodes
+from .entanglement import CLOSE_DISTANCE_M, Episode, close_episodes, overlap_episodes
 from .records import AppliedPulse, GoalChange, OnboardEstimate, RecordedEvent
 
 SPLIT_RANGE_M = float(FOLLOWER_DEFAULTS.load()["tgi.sensing_range"])
@@ -99,10 +99,12 @@ class ControlMeasures(TypedDict):
 
 
 class SafetyMeasures(TypedDict):
-    """Entanglements as the paper counts them, and the simulator's climbing events."""
+    """Entanglements both ways the paper shows them, and the simulator's climbing events."""
 
-    entanglements: int
-    entanglements_stimulated: int
+    entanglements: int  # markers under 6 cm for a second (Fig. 4d)
+    entanglements_stimulated: int  # of them, with a cyborg stimulated at the start
+    entanglements_overlapping: int | None  # bodies overlapping for a second (Fig. 4b)
+    closest_pair_close_share: float | None  # share of the trial the closest pair is under 6 cm
     climbing_events: int
 
 
@@ -199,6 +201,7 @@ class RunData:
     # the goals the leader took after the start, in time order (same radius): each stretch of
     # the run is judged against the goal in force then
     goal_changes: list[GoalChange] = field(default_factory=list)
+    heading: np.ndarray | None = None  # (k, n) rad, each state's headings (None: not recorded)
 
     @property
     def duration(self) -> float:
@@ -414,9 +417,29 @@ def time_to_gathered(run: RunData) -> float | None:
 
 
 def entanglement_episodes(run: RunData) -> list[Episode]:
-    """The run's entanglements as the paper counts them (:mod:`.entanglement`)."""
+    """The run's entanglements as markers under 6 cm (:mod:`.entanglement`)."""
     pulses = [(p.time, p.cyborg_id) for p in run.applied]
-    return overlap_episodes(run.times, run.x, run.y, run.tracked, run.ids, pulses)
+    return close_episodes(run.times, run.x, run.y, run.tracked, run.ids, pulses)
+
+
+def overlapping_episodes(run: RunData) -> list[Episode] | None:
+    """The run's entanglements as bodies overlapping (:mod:`.entanglement`); None without the
+    headings they are placed by."""
+    if run.heading is None or run.heading.shape != run.x.shape:
+        return None
+    pulses = [(p.time, p.cyborg_id) for p in run.applied]
+    return overlap_episodes(run.times, run.x, run.y, run.heading, run.tracked, run.ids, pulses)
+
+
+def closest_pair_close_share(run: RunData) -> float | None:
+    """The share of the run's time (each state held until the next) in which the closest two
+    tracked cyborgs' markers are under 6 cm (Fig. 4e); None when no state has two tracked."""
+    closest = closest_pairs(run)[0][:-1]
+    held = np.diff(run.times)
+    known = np.isfinite(closest)
+    if not held[known].sum() > 0:
+        return None
+    return float(held[known & (closest < CLOSE_DISTANCE_M)].sum() / held[known].sum())
 
 
 PATH_PERIOD_S = 1.0  # s between the states a drawing of a trial's paths keeps (2-5 cm walked)
@@ -435,6 +458,7 @@ def path_of(run: RunData, period: float = PATH_PERIOD_S) -> RunData:
         x=run.x[keep],
         y=run.y[keep],
         tracked=run.tracked[keep],
+        heading=None if run.heading is None else run.heading[keep],
         applied=[],
         events=[],
         estimates=None,
@@ -471,6 +495,8 @@ def compute_metrics(run: RunData) -> Metrics:
     autonomy_followers_approach = followers_autonomy(approach_end)
     autonomy_leader = autonomy(run, run.leader_id)
     episodes = entanglement_episodes(run)
+    overlapping = overlapping_episodes(run)
+    close_share = closest_pair_close_share(run)
     return {
         "algorithm": run.algorithm,
         "seed": run.seed,
@@ -498,6 +524,8 @@ def compute_metrics(run: RunData) -> Metrics:
         "pulses_total": len(run.applied),
         "entanglements": len(episodes),
         "entanglements_stimulated": sum(1 for e in episodes if any(e.stimulated)),
+        "entanglements_overlapping": None if overlapping is None else len(overlapping),
+        "closest_pair_close_share": None if close_share is None else round(close_share, 4),
         # the simulator's own climbing events (none in a real run): a diagnostic
         "climbing_events": sum(
             1 for e in run.events if e.kind == ArenaEventKind.ENTANGLEMENT_START

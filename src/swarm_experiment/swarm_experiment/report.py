@@ -99,7 +99,7 @@ def run_from_bag(
         )
     )
     bag.require([state])
-    times, xs, ys, tracked, ids, leader = [], [], [], [], None, 0
+    times, xs, ys, headings, tracked, ids, leader = [], [], [], [], [], None, 0
     applied: list[AppliedPulse] = []
     events: list[RecordedEvent] = []
     algorithms: Counter[str] = Counter()
@@ -136,6 +136,7 @@ def run_from_bag(
             times.append(seconds(msg.header.stamp))
             xs.append(np.asarray(msg.x))
             ys.append(np.asarray(msg.y))
+            headings.append(np.asarray(msg.heading))
             tracked.append(np.asarray(msg.tracked, dtype=bool))
         elif rec.topic == applied_topic:
             applied.append(
@@ -163,7 +164,9 @@ def run_from_bag(
         end = times[0] + float(declared) + 1e-9
         kept = [k for k, t in enumerate(times) if t <= end]
         times = [times[k] for k in kept]
-        xs, ys, tracked = ([column[k] for k in kept] for column in (xs, ys, tracked))
+        xs, ys, headings, tracked = (
+            [column[k] for k in kept] for column in (xs, ys, headings, tracked)
+        )
         applied = [p for p in applied if p.time <= end]
         events = [e for e in events if e.time <= end]
         estimates = [e for e in estimates if e.time <= end]
@@ -194,6 +197,7 @@ def run_from_bag(
         Estimates.of(estimates),
         radio_linked,
         changes,
+        np.array(headings),
     )
 
 

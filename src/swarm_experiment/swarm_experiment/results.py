@@ -105,6 +105,12 @@ RESULTS = (
         "--sweep uwb.range_noise=0.05,0.1,0.2,0.4,0.8 "
         "--sweep uwb.range_limit=1.5,2.0,2.5,3.5,5.0 --out docs/onboard_sweep",
     ),
+    Result(
+        "sensitivity",
+        "Which behaviours decide the findings: Morris screening of the insect model",
+        "scripts/sensitivity.sh --trajectories 4 --seeds 2 --out docs/sensitivity",
+        "morris.md",
+    ),
 )
 """Every result of docs/, in the order the page shows them."""
 

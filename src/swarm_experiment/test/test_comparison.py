@@ -34,9 +34,16 @@ def batch(gathered: float = 1.0) -> dict:
         "autonomy_leader_approach": [0.5 + 0.01 * k for k in range(10)],  # the same sample
         "stimulated_time_followers_s": [50.0 + k for k in TEN],
         "entanglements": [1.0 + k for k in TEN],
+        "entanglements_overlapping": [k for k in TEN],
+        "closest_pair_close_share": [0.1] * 10,
     }
     individual = {**tgi, "stimulated_time_followers_s": [100.0 + 2 * k for k in TEN]}
-    boids = {**tgi, "entanglements": [20.0 + 2 * k for k in TEN]}
+    boids = {
+        **tgi,
+        "entanglements": [20.0 + 2 * k for k in TEN],
+        "entanglements_overlapping": [10.0 + k for k in TEN],
+        "closest_pair_close_share": [0.6] * 10,
+    }
     return summary({"tgi": tgi, "boids": boids, "individual": individual}, gathered)
 
 
@@ -52,8 +59,12 @@ def test_each_comparison_gives_both_levels_the_ratio_and_the_p_value():
     assert float(approach[3]) == 1.0  # the same sample
     stimulated = table["stimulated time per follower (s): TGI / individual control"]
     assert stimulated[2] == "0.50"  # 54.5 / 109
-    entangled = table["entanglements: TGI / BOIDS"]
+    entangled = table["entanglements, markers under 6 cm for a second (Fig. 4d): TGI / BOIDS"]
     assert entangled[2] == "0.19" and float(entangled[3]) < 0.001  # 5.5 / 29
+    overlapping = table["entanglements, bodies overlapping for a second (Fig. 4b): TGI / BOIDS"]
+    assert overlapping[2] == "0.31"  # 4.5 / 14.5
+    close = table["share of the trial the closest pair is under 6 cm (Fig. 4e): TGI vs BOIDS"]
+    assert close[1].startswith("0.1 +- 0 vs 0.6 +- ") and close[2] == ""
 
 
 def test_the_gathered_trials_are_counted_and_a_partial_batch_has_no_table():

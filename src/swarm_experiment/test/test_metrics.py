@@ -144,6 +144,26 @@ def test_closest_pairs_name_the_two_nearest_cyborgs_at_each_state():
     assert pair[-1].tolist() == [0, 1]
 
 
+def test_the_closest_pairs_share_under_6_cm_is_of_the_trials_time():
+    r = run(final_distances=(0.1, 0.15, 1.0))  # 0 and 1 are 5 cm apart throughout
+    assert compute_metrics(r)["closest_pair_close_share"] == 1.0
+    r.x[:, 1] -= 0.05  # 10 cm apart, except from the 6th of the 10 intervals on
+    r.x[6:, 1] += 0.05
+    assert compute_metrics(r)["closest_pair_close_share"] == pytest.approx(0.4)
+    r.tracked[:, 2:] = r.tracked[:, 1:2] = False  # never two tracked
+    assert compute_metrics(r)["closest_pair_close_share"] is None
+
+
+def test_overlapping_bodies_are_counted_only_where_the_headings_were_recorded():
+    r = run(final_distances=(0.1, 0.11, 1.0))  # 1 cm apart, same heading: one on the other
+    assert compute_metrics(r)["entanglements_overlapping"] is None  # no headings
+    r.heading = np.zeros_like(r.x)
+    m = compute_metrics(r)
+    assert m["entanglements_overlapping"] == 1 and m["entanglements"] == 1
+    r.heading[:, 1] = np.pi / 2  # side by side, crossed: still on one another
+    assert compute_metrics(r)["entanglements_overlapping"] == 1
+
+
 def test_sensing_groups_are_the_components_of_the_sensing_graph():
     from tgi_planner.neighbourhood import sensing_groups
 

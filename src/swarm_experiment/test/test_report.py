@@ -48,7 +48,7 @@ def resting_pair(t: float) -> SimpleNamespace:
     """The state at ``t`` s of a leader and a follower resting near the field's corner."""
     return SimpleNamespace(
         header=stamped(t), id=[0, 1], role=[0, 1], tracked=[True, True], x=[0.2, 0.4],
-        y=[0.2, 0.2],
+        y=[0.2, 0.2], heading=[0.0, 0.0],
     )  # fmt: skip
 
 
@@ -58,7 +58,7 @@ def test_a_run_is_measured_over_its_declared_duration_not_the_shutdown_tail():
     def state(t: float) -> SimpleNamespace:
         return SimpleNamespace(
             header=stamped(t), id=[0, 1], role=[0, 1], tracked=[True, True], x=[0.0, 1.0],
-            y=[0.0, 0.0],
+            y=[0.0, 0.0], heading=[0.0, 0.0],
         )  # fmt: skip
 
     def pulse(t: float) -> SimpleNamespace:

@@ -5,6 +5,7 @@ then scripts/replay.sh --replan on that bag.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -19,7 +20,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from cyborg_test_common.graph_harness import ROOT, wait_until
-from swarm_experiment.entanglement import overlap_episodes
+from swarm_experiment.entanglement import close_episodes
 from swarm_experiment.graph import SimExperiment, sim_graph
 
 pytestmark = pytest.mark.graph
@@ -101,14 +102,10 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     finally:
         if run.poll() is None:  # a failed wait: Ctrl-C the whole graph, then kill what is left
             os.killpg(run.pid, signal.SIGINT)
-            try:
+            with contextlib.suppress(subprocess.TimeoutExpired):
                 run.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                pass
-        try:
+        with contextlib.suppress(ProcessLookupError):
             os.killpg(run.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
     assert run.returncode == 0, stdout[-2000:] + stderr[-2000:]
 
     mcap_path = next((out / "bag").glob("*.mcap"))
@@ -183,9 +180,11 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     # the report counts entanglements as the batch does, from the run's positions alone, over
     # the run's 45 s (what was recorded while the graph stopped is not of the run)
     end = states[0][0] + 45.0 + 1e-9
-    times, xs, ys, tracked = (np.array(v) for v in zip(*(s for s in states if s[0] <= end)))
+    times, xs, ys, tracked = (
+        np.array(v) for v in zip(*(s for s in states if s[0] <= end), strict=True)
+    )
     pulses = [(t, i) for t, i in applied if t <= end]
-    episodes = overlap_episodes(times, xs, ys, tracked.astype(bool), np.array(state.id), pulses)
+    episodes = close_episodes(times, xs, ys, tracked.astype(bool), np.array(state.id), pulses)
     assert metrics["pulses_total"] == len(pulses) and len(pulses) <= counts["/radio/applied"]
     assert metrics["entanglements"] == len(episodes)
     for png in ("paths.png", "autonomy.png", "min_distance.png"):

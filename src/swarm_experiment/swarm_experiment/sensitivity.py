@@ -1,0 +1,404 @@
+"""sensitivity: which of the insect model's behaviours decide the paper's findings.
+
+    sensitivity --trajectories R [--seeds S] [--parameters NAME,...] [--arena NAME]
+                [--duration S] [--jobs J] [--scheduler tcp://HOST:PORT] [--budget N] --out DIR
+
+Morris screening (SALib's elementary effects) over the ranges of ``config/model_space.yaml``:
+R trajectories through the space of every varied model parameter (or those named), each point
+a model profile on which TGI, BOIDS and individual control each run the same S seeds (common
+random numbers: a profile's effect is not lost in the seeds' noise). The trials are batch
+trials (:mod:`swarm_experiment.execution`: the local Dask cluster, or ``--scheduler``), and
+each finished one is appended to DIR/morris_samples.jsonl at once, so a killed run, or the next
+session on another machine, goes on from the stored ones; ``--budget N`` runs at most N trials
+this time. The analysis uses every complete trajectory: DIR/morris.json (mu*, its bootstrap
+95 % interval, sigma and mu of each parameter for each headline output), DIR/morris.md and a
+mu*-sigma figure per output, DIR/morris_<output>.png.
+
+The simulator does not know which algorithm drives it; a profile is the same for all three.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+from SALib.analyze import morris as morris_analysis
+from SALib.sample import morris as morris_sample
+from tqdm import tqdm
+
+from arena_sim.model import InsectModel
+from arena_sim.model_space import Dimension, load_model_space
+from arena_sim.world import DEFAULTS as ARENA_SIM_DEFAULTS
+from cyborg_common.parameter import from_values
+
+from .comparison import ALGORITHMS
+from .execution import run_headless
+from .provenance import commit
+from .trials import Trial
+
+__all__ = ["OUTPUTS", "Design", "SampleStore", "analyse", "main", "outputs", "run_design"]
+
+LEVELS = 4  # Morris grid levels (SALib's default; p = 4 with a jump of p / (2 (p - 1)))
+SAMPLES = "morris_samples.jsonl"
+KEPT = (  # the metrics a trial's record keeps: what the outputs are computed from
+    "entanglements",
+    "entanglements_overlapping",
+    "autonomy_followers",
+    "stimulated_fraction_followers",
+    "time_to_gathered_s",
+    "closest_pair_close_share",
+)
+
+
+class Output(NamedTuple):
+    """One headline output of a profile, in the paper's terms, and the paper's figure."""
+
+    name: str
+    label: str
+    paper: str
+
+
+OUTPUTS = (
+    Output(
+        "entanglement_share_close",
+        "TGI's share of TGI's and BOIDS' entanglements, markers under 6 cm (Fig. 4d)",
+        "under 0.13 (TGI / BOIDS under 0.15)",
+    ),
+    Output(
+        "entanglement_share_overlap",
+        "TGI's share of TGI's and BOIDS' entanglements, bodies overlapping (Fig. 4b)",
+        "under 0.13 (TGI / BOIDS under 0.15)",
+    ),
+    Output("autonomy_followers", "TGI followers' degree of autonomy (Fig. 3e)", "0.50"),
+    Output(
+        "stimulated_ratio",
+        "TGI followers' stimulated share / individual control's",
+        "about 0.5",
+    ),
+    Output("gathered_share", "share of TGI trials gathered in the goal area", "1.0 (10 of 10)"),
+    Output(
+        "closest_close_share",
+        "share of a TGI trial the closest pair is under 6 cm (Fig. 4e)",
+        "small: mostly above 6 cm",
+    ),
+)
+
+
+class Design(NamedTuple):
+    """A Morris design: the parameters, their ranges, the points and how each is run."""
+
+    names: list[str]  # InsectModel fields
+    bounds: list[list[float]]  # [low, high] of each
+    trajectories: int
+    seed: int  # of the design (SALib's sampler and the analysis' bootstrap)
+    seeds: list[int]  # trial seeds, the same for every profile
+    arena: str
+    duration: float  # s per trial at most
+
+    @property
+    def problem(self) -> dict[str, Any]:
+        """SALib's problem."""
+        return {"num_vars": len(self.names), "names": self.names, "bounds": self.bounds}
+
+    def points(self) -> np.ndarray:
+        """(trajectories * (d + 1), d) the profiles, trajectory by trajectory."""
+        return morris_sample.sample(
+            self.problem, N=self.trajectories, num_levels=LEVELS, seed=self.seed
+        )
+
+    def trials(self, points: np.ndarray) -> dict[Trial, list[tuple[int, str, int]]]:
+        """Each trial to run and the (point, algorithm, seed) it stands for (a point met twice
+        is one trial: a trial is fully determined by what it runs)."""
+        out: dict[Trial, list[tuple[int, str, int]]] = {}
+        for row, point in enumerate(points):
+            overrides = tuple(
+                (f"model.{name}", float(v)) for name, v in zip(self.names, point.tolist())
+            )
+            for algorithm in ALGORITHMS:
+                for seed in self.seeds:
+                    trial = Trial(algorithm, seed, self.arena, self.duration, overrides)
+                    out.setdefault(trial, []).append((row, algorithm, seed))
+        return out
+
+
+def design_of(
+    space: Mapping[str, Dimension],
+    names: Sequence[str] | None,
+    trajectories: int,
+    seeds: int,
+    arena: str,
+    duration: float,
+    seed: int = 1,
+) -> Design:
+    """The design over the varied dimensions of ``space`` (or the ``names`` of them)."""
+    varied = [d for d in space.values() if d.kind != "fixed"]
+    if names:
+        unknown = sorted(set(names) - {d.name for d in varied})
+        if unknown:
+            raise ValueError(f"not varied parameters of the model space: {', '.join(unknown)}")
+        varied = [d for d in varied if d.name in names]
+    if len(varied) < 2 or trajectories < 2 or seeds < 1:
+        raise ValueError("a Morris design needs 2 or more parameters, trajectories and a seed")
+    return Design(
+        [d.name for d in varied],
+        [[d.low, d.high] for d in varied],
+        trajectories,
+        seed,
+        list(range(1, seeds + 1)),
+        arena,
+        duration,
+    )
+
+
+class SampleStore:
+    """The finished trials of one design, one JSON line each after a line naming the design:
+    appended and flushed to disk as each finishes, read back to resume."""
+
+    def __init__(self, path: Path, design: Design):
+        self.path = path
+        self.records: dict[tuple[int, str, int], dict[str, Any]] = {}
+        header = {"design": design._asdict()}
+        if path.exists() and path.stat().st_size:
+            lines = path.read_text().splitlines()
+            if json.loads(lines[0]) != json.loads(json.dumps(header)):
+                raise ValueError(
+                    f"{path} holds the samples of another design; give another --out, or "
+                    "remove it to start again"
+                )
+            for line in lines[1:]:
+                if line.strip():  # a line cut short by a kill is dropped, and rerun
+                    try:
+                        r = json.loads(line)
+                    except json.JSONDecodeError:
+                        continue
+                    self.records[(r["point"], r["algorithm"], r["seed"])] = r["metrics"]
+        else:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(header) + "\n")
+
+    def add(self, keys: Iterable[tuple[int, str, int]], metrics: Mapping[str, Any]) -> None:
+        """A finished trial's kept metrics, for each (point, algorithm, seed) it stands for."""
+        kept = {k: metrics[k] for k in KEPT}
+        with self.path.open("a") as f:
+            for point, algorithm, seed in keys:
+                self.records[(point, algorithm, seed)] = kept
+                f.write(
+                    json.dumps({"point": point, "algorithm": algorithm, "seed": seed,
+                                "metrics": kept}) + "\n"
+                )  # fmt: skip
+            f.flush()
+            os.fsync(f.fileno())
+
+
+def run_design(
+    design: Design,
+    store: SampleStore,
+    jobs: int,
+    scheduler: str | None,
+    budget: int | None = None,
+) -> int:
+    """Run the design's trials the store lacks (at most ``budget`` of them), storing each as it
+    finishes; how many ran."""
+    todo = [
+        (trial, keys)
+        for trial, keys in design.trials(design.points()).items()
+        if not all(k in store.records for k in keys)
+    ]
+    todo = todo[:budget] if budget is not None else todo
+    keys_of = dict(todo)
+    with tqdm(total=len(todo), desc="profiles' trials", unit="trial") as bar:
+        for trial, metrics, _ in run_headless(list(keys_of), jobs, scheduler):
+            store.add(keys_of[trial], metrics)
+            bar.update()
+    return len(todo)
+
+
+def _mean(values: Sequence[float | None]) -> float:
+    known = [v for v in values if v is not None]
+    return float(np.mean(known)) if known else math.nan
+
+
+def _share(a: float, b: float) -> float:
+    """a's share of a + b (0.5 when both are 0: no difference)."""
+    return a / (a + b) if a + b > 0 else 0.5
+
+
+def profile_outputs(trials: Mapping[str, Sequence[Mapping[str, Any]]]) -> dict[str, float]:
+    """One profile's headline outputs (OUTPUTS) from its trials' kept metrics, by algorithm."""
+
+    def mean(algorithm: str, key: str) -> float:
+        return _mean([m[key] for m in trials[algorithm]])
+
+    def tgi_share(key: str) -> float:
+        return _share(mean("tgi", key), mean("boids", key))
+
+    tgi_stimulated, individual_stimulated = (
+        mean(a, "stimulated_fraction_followers") for a in ("tgi", "individual")
+    )
+    return {
+        "entanglement_share_close": tgi_share("entanglements"),
+        "entanglement_share_overlap": tgi_share("entanglements_overlapping"),
+        "autonomy_followers": mean("tgi", "autonomy_followers"),
+        "stimulated_ratio": tgi_stimulated / individual_stimulated
+        if individual_stimulated > 0
+        else math.nan,
+        "gathered_share": float(
+            np.mean([m["time_to_gathered_s"] is not None for m in trials["tgi"]])
+        ),
+        "closest_close_share": mean("tgi", "closest_pair_close_share"),
+    }  # fmt: skip
+
+
+def outputs(design: Design, store: SampleStore) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The points of the complete trajectories (every trial of each of their points stored)
+    and each output at them."""
+    points = design.points()
+    d = len(design.names)
+    complete = [
+        t
+        for t in range(design.trajectories)
+        if all(
+            (row, a, s) in store.records
+            for row in range(t * (d + 1), (t + 1) * (d + 1))
+            for a in ALGORITHMS
+            for s in design.seeds
+        )
+    ]
+    rows = [row for t in complete for row in range(t * (d + 1), (t + 1) * (d + 1))]
+    values = [
+        profile_outputs({a: [store.records[(row, a, s)] for s in design.seeds] for a in ALGORITHMS})
+        for row in rows
+    ]
+    return points[rows], {o.name: np.array([v[o.name] for v in values]) for o in OUTPUTS}
+
+
+def analyse(
+    design: Design, points: np.ndarray, values: Mapping[str, np.ndarray]
+) -> dict[str, dict[str, dict[str, float]]]:
+    """Morris indices of each output: {output: {parameter: {mu_star, mu_star_conf, sigma,
+    mu}}}, mu* scaled to the parameter's range as SALib gives it (the output's change over a
+    jump of 2/3 of the range)."""
+    result: dict[str, dict[str, dict[str, float]]] = {}
+    for name, y in values.items():
+        if not len(y) or not np.all(np.isfinite(y)):
+            continue  # an output some profile left undefined cannot be screened
+        si = morris_analysis.analyze(
+            design.problem, points, y, num_levels=LEVELS, seed=design.seed, print_to_console=False
+        )
+        result[name] = {
+            p: {
+                "mu_star": float(si["mu_star"][k]),
+                "mu_star_conf": float(si["mu_star_conf"][k]),
+                "sigma": float(si["sigma"][k]),
+                "mu": float(si["mu"][k]),
+            }
+            for k, p in enumerate(design.names)
+        }
+    return result
+
+
+def markdown(design: Design, complete: int, indices: Mapping[str, Any], made_by: str) -> str:
+    """DIR/morris.md: per output, the parameters ranked by mu*."""
+    lines = [
+        "# Which behaviours decide the findings: Morris screening",
+        "",
+        f"Made by `{made_by}` at {commit()}: {complete} of {design.trajectories} trajectories "
+        f"complete over {len(design.names)} model parameters (config/model_space.yaml), "
+        f"{len(design.seeds)} seed(s) per algorithm and profile, {design.arena} arena, "
+        f"{design.duration:g} s trials. mu*: the mean absolute change of the output over a "
+        "jump of two thirds of a parameter's range (95 % bootstrap interval); sigma: how much "
+        "that change depends on the other parameters (interactions, non-linearity).",
+        "",
+    ]
+    for output in OUTPUTS:
+        ranked = sorted(indices.get(output.name, {}).items(), key=lambda kv: -kv[1]["mu_star"])
+        lines += [f"## {output.label}", "", f"The paper: {output.paper}.", ""]
+        if not ranked:
+            lines += ["Not screened: no complete trajectory, or a profile left it undefined.", ""]
+            continue
+        lines += ["| parameter | mu* | 95 % | sigma | mu |", "|---|---:|---:|---:|---:|"]
+        lines += [
+            f"| `{p}` | {s['mu_star']:.3g} | +- {s['mu_star_conf']:.2g} | {s['sigma']:.3g} "
+            f"| {s['mu']:.3g} |"
+            for p, s in ranked[:10]
+        ]
+        lines += ["", f"![{output.name}](morris_{output.name}.png)", ""]
+    return "\n".join(lines)
+
+
+def figures(indices: Mapping[str, Any], out: Path) -> None:
+    """A mu*-sigma plot per output, the eight largest mu* named."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = {o.name: o.label for o in OUTPUTS}
+    for name, per_parameter in indices.items():
+        fig, ax = plt.subplots(figsize=(6.5, 5))
+        mu_star = np.array([s["mu_star"] for s in per_parameter.values()])
+        sigma = np.array([s["sigma"] for s in per_parameter.values()])
+        ax.scatter(mu_star, sigma, s=14)
+        for k in np.argsort(-mu_star)[:8]:
+            ax.annotate(list(per_parameter)[k], (mu_star[k], sigma[k]), fontsize=7)
+        ax.set_xlabel("mu* (mean |elementary effect|)")
+        ax.set_ylabel("sigma")
+        ax.set_title(labels[name], fontsize=9)
+        fig.tight_layout()
+        fig.savefig(out / f"morris_{name}.png", dpi=110)
+        plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run (or resume) the screening, then analyse what is stored."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    ap = argparse.ArgumentParser(prog="sensitivity", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--trajectories", type=int, required=True)
+    ap.add_argument("--seeds", type=int, default=2, help="trial seeds per algorithm and profile")
+    ap.add_argument("--parameters", help="only these varied parameters, comma-separated")
+    ap.add_argument("--arena", default="paper")
+    ap.add_argument("--duration", type=float, default=300.0, help="s per trial at most")
+    ap.add_argument("--jobs", type=int, default=2, help="local workers (0: in this process)")
+    ap.add_argument("--scheduler", help="tcp://HOST:PORT of a running Dask cluster")
+    ap.add_argument("--budget", type=int, help="run at most this many trials now (resumable)")
+    ap.add_argument("--design-seed", type=int, default=1)
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args(argv)
+    default = from_values(InsectModel, ARENA_SIM_DEFAULTS.load())
+    try:
+        design = design_of(
+            load_model_space(default),
+            [p.strip() for p in args.parameters.split(",")] if args.parameters else None,
+            args.trajectories,
+            args.seeds,
+            args.arena,
+            args.duration,
+            args.design_seed,
+        )
+        out = Path(args.out)
+        store = SampleStore(out / SAMPLES, design)
+    except ValueError as exc:
+        ap.error(str(exc))
+    run_design(design, store, args.jobs, args.scheduler, args.budget)
+    points, values = outputs(design, store)
+    complete = len(points) // (len(design.names) + 1)
+    indices = analyse(design, points, values) if complete else {}
+    (out / "morris.json").write_text(
+        json.dumps({"design": design._asdict(), "complete": complete, "indices": indices},
+                   indent=1) + "\n"
+    )  # fmt: skip
+    figures(indices, out)
+    page = markdown(design, complete, indices, " ".join(["sensitivity", *argv]))
+    (out / "morris.md").write_text(page + "\n")
+    print(f"sensitivity: {complete} of {design.trajectories} trajectories complete; {out}")
+
+
+if __name__ == "__main__":
+    main()

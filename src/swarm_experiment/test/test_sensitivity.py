@@ -1,0 +1,81 @@
+"""sensitivity: Morris screening over the model space, stored as it goes and resumed."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from swarm_experiment.sensitivity import (
+    SAMPLES,
+    Design,
+    SampleStore,
+    analyse,
+    main,
+    profile_outputs,
+)
+
+SHORT = ["--parameters", "respond_avoidance,neighbour_rest_gain,turn_noise", "--seeds", "1"]
+SHORT += ["--trajectories", "2", "--duration", "3", "--jobs", "0"]
+
+
+def test_morris_ranks_a_function_whose_ranking_is_known():
+    design = Design(["a", "b", "c", "d"], [[0.0, 1.0]] * 4, 20, 3, [1], "paper", 1.0)
+    x = design.points()
+    y = 8 * x[:, 0] + 4 * x[:, 1] ** 2 + 1 * x[:, 2] + 0 * x[:, 3] + x[:, 0] * x[:, 1]
+    indices = analyse(design, x, {"y": y})["y"]
+    assert sorted(indices, key=lambda p: -indices[p]["mu_star"]) == ["a", "b", "c", "d"]
+    assert indices["d"]["mu_star"] == 0.0 and indices["c"]["sigma"] < 1e-9  # linear: no spread
+    assert indices["b"]["sigma"] > 0.1  # the square and the product: effects that vary
+
+
+def metrics(entanglements: float, overlapping: float, stimulated: float, gathered: bool) -> dict:
+    return {
+        "entanglements": entanglements,
+        "entanglements_overlapping": overlapping,
+        "autonomy_followers": 1 - stimulated,
+        "stimulated_fraction_followers": stimulated,
+        "time_to_gathered_s": 100.0 if gathered else None,
+        "closest_pair_close_share": 0.25,
+    }
+
+
+def test_a_profiles_outputs_compare_its_algorithms_on_the_same_seeds():
+    out = profile_outputs(
+        {
+            "tgi": [metrics(1, 0, 0.2, True), metrics(3, 0, 0.4, False)],
+            "boids": [metrics(6, 0, 0.5, True), metrics(10, 0, 0.5, True)],
+            "individual": [metrics(0, 0, 0.6, True), metrics(0, 0, 0.6, True)],
+        }
+    )
+    assert out["entanglement_share_close"] == pytest.approx(2 / (2 + 8))
+    assert out["entanglement_share_overlap"] == 0.5  # none either way: no difference
+    assert out["autonomy_followers"] == pytest.approx(0.7)
+    assert out["stimulated_ratio"] == pytest.approx(0.3 / 0.6)
+    assert out["gathered_share"] == 0.5 and out["closest_close_share"] == 0.25
+
+
+def test_a_screening_killed_and_resumed_gives_what_an_uninterrupted_one_gives(tmp_path):
+    whole, parts = tmp_path / "whole", tmp_path / "parts"
+    main([*SHORT, "--out", str(whole)])
+    main([*SHORT, "--out", str(parts), "--budget", "10"])  # stopped after 10 of 24 trials
+    stopped = json.loads((parts / "morris.json").read_text())
+    assert stopped["complete"] < 2
+    with (parts / SAMPLES).open("a") as f:
+        f.write('{"point": 23, "algorithm": "tg')  # the line a kill cut short
+    main([*SHORT, "--out", str(parts)])  # resumed: the other 14 trials
+    a, b = (json.loads((d / "morris.json").read_text()) for d in (whole, parts))
+    assert a["complete"] == b["complete"] == 2
+    assert a["indices"] == b["indices"] and set(a["indices"]) >= {"autonomy_followers"}
+    page = (whole / "morris.md").read_text()
+    assert "2 of 2 trajectories complete over 3 model parameters" in page
+    assert (whole / "morris_autonomy_followers.png").stat().st_size > 1000
+
+
+def test_a_store_of_another_design_is_refused(tmp_path):
+    design = Design(["a", "b"], [[0.0, 1.0]] * 2, 2, 1, [1], "paper", 1.0)
+    SampleStore(tmp_path / SAMPLES, design)
+    with pytest.raises(ValueError, match="another design"):
+        SampleStore(tmp_path / SAMPLES, design._replace(trajectories=3))
+    assert np.isfinite(design.points()).all()
