@@ -35,19 +35,19 @@ import numpy as np
 os.environ.setdefault("ROS_DOMAIN_ID", "158")
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
-from geometry_msgs.msg import PoseStamped  # noqa: E402
+from geometry_msgs.msg import PoseStamped
 
-from arena_sim.base_station import BaseStation, BaseStationParams, UdpBaseStation  # noqa: E402
-from cyborg_common import mocap_frame  # noqa: E402
-from cyborg_common.mocap_frame import MocapLayout  # noqa: E402
-from cyborg_common.radio_protocol import StimulusCommand  # noqa: E402
-from cyborg_common.ros.qos import MOCAP, RELIABLE  # noqa: E402
-from cyborg_common.stamps import seconds  # noqa: E402
-from cyborg_msgs.msg import MocapFrame, PlanRound, StimulusRound, SwarmState  # noqa: E402
-from cyborg_test_common.graph_harness import Probe, wait_until  # noqa: E402
-from swarm_experiment.graph import BRIDGE, LEADER, PLANNERS, RADIO, TRACKER, node  # noqa: E402
-from swarm_experiment.processes import ProcessGraph  # noqa: E402
-from swarm_experiment.sim_run import free_udp_port  # noqa: E402
+from arena_sim.base_station import BaseStation, BaseStationParams, UdpBaseStation
+from cyborg_common import mocap_frame
+from cyborg_common.mocap_frame import MocapLayout
+from cyborg_common.radio_protocol import StimulusCommand
+from cyborg_common.ros.qos import MOCAP, RELIABLE
+from cyborg_common.stamps import seconds
+from cyborg_msgs.msg import MocapFrame, PlanRound, StimulusRound, SwarmState
+from cyborg_test_common.graph_harness import Probe, wait_until
+from swarm_experiment.graph import BRIDGE, LEADER, PLANNERS, RADIO, TRACKER, node
+from swarm_experiment.processes import ProcessGraph
+from swarm_experiment.sim_run import free_udp_port
 
 FRAME_PERIOD = 0.01  # s: 100 Hz mocap
 SPACING = 0.34  # m between grid neighbours: more than the free range (0.3 m), so all are steered
@@ -115,7 +115,7 @@ class World:
             self.frame_pub.publish(mocap_frame.fill_msg(MocapFrame(), shown, "world"))
         else:
             sec, nanosec = int(stamp), int((stamp % 1) * 1e9)
-            for pub, (x, y, yaw) in zip(self.pubs, self.poses):
+            for pub, (x, y, yaw) in zip(self.pubs, self.poses, strict=True):
                 msg = PoseStamped()
                 msg.header.frame_id = "world"
                 msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec

@@ -47,7 +47,7 @@ def stream(n: int, frames: int, seed: int = 1) -> tuple[PoseBlock, list[PoseFram
         PoseFrame(
             float(stamps[f]),
             f,
-            tuple(b for b, seen in zip(bodies, present[f]) if seen),
+            tuple(b for b, seen in zip(bodies, present[f], strict=True) if seen),
             position[f, present[f]],
             orientation[f, present[f]],
         )

@@ -33,16 +33,16 @@ from pathlib import Path
 os.environ.setdefault("ROS_DOMAIN_ID", "159")
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
-from rosgraph_msgs.msg import Clock  # noqa: E402
+from rosgraph_msgs.msg import Clock
 
-from arena_sim.arena import load_arena  # noqa: E402
-from cyborg_common.stamps import seconds  # noqa: E402
-from cyborg_test_common.graph_harness import Probe, wait_until  # noqa: E402
-from cyborg_test_common.proc_stats import cpu_seconds, rss_mb  # noqa: E402
-from swarm_bag.bag import Bag  # noqa: E402
-from swarm_experiment.graph import ARENA_SIM, BRIDGE, SimExperiment, sim_graph  # noqa: E402
-from swarm_experiment.processes import ProcessGraph  # noqa: E402
-from swarm_experiment.sim_run import free_udp_ports  # noqa: E402
+from arena_sim.arena import load_arena
+from cyborg_common.stamps import seconds
+from cyborg_test_common.graph_harness import Probe, wait_until
+from cyborg_test_common.proc_stats import cpu_seconds, rss_mb
+from swarm_bag.bag import Bag
+from swarm_experiment.graph import ARENA_SIM, BRIDGE, SimExperiment, sim_graph
+from swarm_experiment.processes import ProcessGraph
+from swarm_experiment.sim_run import free_udp_ports
 
 WARM_UP = 3.0  # s of wall time after the world starts before the window opens
 BRIDGED = re.compile(r"bridged (\d+) poses; dropped (\d+) poses")
@@ -66,7 +66,9 @@ def measure(n: int, window: float, work: Path) -> dict:
     clock = probe.subscribe("/clock", Clock, 10)
     try:
         with ProcessGraph(work / f"logs_{n}") as graph:
-            procs = dict(zip([s.name for s in nodes], graph.start_all(nodes[:-1], timeout=90)))
+            procs = dict(
+                zip([s.name for s in nodes], graph.start_all(nodes[:-1], timeout=90), strict=True)
+            )
             procs[ARENA_SIM] = graph.start_all(nodes[-1:], timeout=90)[0]
             procs[ARENA_SIM].wait_for_output("world started", timeout=90)
             wait_until(lambda: clock, 30, "/clock")

@@ -63,7 +63,7 @@ def profile(duration: float, seed: int) -> dict[str, float]:
         return call
 
     originals = [(owner, name, getattr(owner, name)) for owner, name, _ in TIMED]
-    for (owner, name, label), (_, _, f) in zip(TIMED, originals):
+    for (owner, name, label), (_, _, f) in zip(TIMED, originals, strict=True):
         setattr(owner, name, timed(f, label))
     try:
         t0 = time.perf_counter()

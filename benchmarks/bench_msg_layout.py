@@ -32,7 +32,7 @@ def nested_cycle(state: SwarmArrays) -> None:
     """The same cycle through a nested sequence (geometry_msgs/PoseArray)."""
     msg = PoseArray()
     poses = []
-    for x, y, h in zip(state.x.tolist(), state.y.tolist(), state.heading.tolist()):
+    for x, y, h in zip(state.x.tolist(), state.y.tolist(), state.heading.tolist(), strict=True):
         p = Pose()
         p.position.x, p.position.y = x, y
         p.orientation.z, p.orientation.w = np.sin(h / 2), np.cos(h / 2)

@@ -19,12 +19,12 @@ from pathlib import Path
 os.environ.setdefault("ROS_DOMAIN_ID", "157")
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 
-from cyborg_common.ros.qos import RELIABLE  # noqa: E402
-from cyborg_common.swarm_state import fill_msg  # noqa: E402
-from cyborg_msgs.msg import PlanRound, SwarmState  # noqa: E402
-from cyborg_test_common.graph_harness import Graph, Probe, wait_until  # noqa: E402
-from cyborg_test_common.proc_stats import cpu_seconds, proc_tree, rss_mb  # noqa: E402
-from cyborg_test_common.swarm_factory import swarm  # noqa: E402
+from cyborg_common.ros.qos import RELIABLE
+from cyborg_common.swarm_state import fill_msg
+from cyborg_msgs.msg import PlanRound, SwarmState
+from cyborg_test_common.graph_harness import Graph, Probe, wait_until
+from cyborg_test_common.proc_stats import cpu_seconds, proc_tree, rss_mb
+from cyborg_test_common.swarm_factory import swarm
 
 
 def plan_count(rounds: list[PlanRound]) -> int:

@@ -87,7 +87,7 @@ def _graph_scale(f: Figures) -> str:
         + _per_size(f, runs, lambda r: f"{r['cores_total']:g}")
         + "; busiest "
         + _per_size(
-            f, runs, lambda r: "{0} {1:g}".format(*max(r["cores"].items(), key=lambda kv: kv[1]))
+            f, runs, lambda r: "{} {:g}".format(*max(r["cores"].items(), key=lambda kv: kv[1]))
         )
         + "; recorder kept "
         + _per_size(f, runs, lambda r: f"{r['recorder_kept']:.0%}")

@@ -21,14 +21,27 @@ fail() { printf '[setup] FAILED at step "%s": %s\n' "$CURRENT_STEP" "$*" >&2; ex
 trap 'fail "command exited with status $? (line $LINENO); see the output above"' ERR
 CURRENT_STEP=start
 
+supported() { "$1" -c 'import sys; sys.exit(not (3,11) <= sys.version_info[:2] <= (3,13))' 2>/dev/null; }
+
 pick_python() {
-  # Jazzy targets Python 3.12 (Ubuntu 24.04); the PyPI wheels exist for 3.10 to 3.13.
-  local candidates=(python3.11 python3.12 python3.13 python3.10 python3)
+  # Jazzy targets Python 3.12 (Ubuntu 24.04); the PyPI wheels exist for 3.10 to 3.13, and pandas 3
+  # (SALib's) needs 3.11.
+  local candidates=(python3.11 python3.12 python3.13 python3)
   [[ -d "$ROS_SYSTEM" ]] && candidates=(/usr/bin/python3 python3.12 python3)
   [[ -n "${CYBORG_PYTHON:-}" ]] && candidates=("$CYBORG_PYTHON")
+  local py v root
   for py in "${candidates[@]}"; do
-    if command -v "$py" >/dev/null 2>&1 && "$py" -c 'import sys; sys.exit(not (3,10) <= sys.version_info[:2] <= (3,13))' 2>/dev/null; then
+    if command -v "$py" >/dev/null 2>&1 && supported "$py"; then
       command -v "$py"; return 0
+    fi
+    # pyenv installs a version's pythonX.Y without putting it on the PATH until it is selected
+    if [[ "$py" == python3.* ]] && command -v pyenv >/dev/null 2>&1; then
+      root="$(pyenv root)"
+      for v in $(pyenv versions --bare 2>/dev/null); do
+        if [[ "python${v%.*}" == "$py" && -x "$root/versions/$v/bin/$py" ]] && supported "$root/versions/$v/bin/$py"; then
+          echo "$root/versions/$v/bin/$py"; return 0
+        fi
+      done
     fi
   done
   return 1
@@ -83,7 +96,7 @@ if [[ $FORCE == 0 && -f "$STAMP" && "$(cat "$STAMP")" == "$HASH" ]]; then
 fi
 
 CURRENT_STEP="python"
-PY="$(pick_python)" || fail "no Python 3.10 to 3.13 found"
+PY="$(pick_python)" || fail "no Python 3.11 to 3.13 found"
 step "python: $PY ($("$PY" --version))"
 
 CURRENT_STEP="venv"

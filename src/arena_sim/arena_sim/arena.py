@@ -29,7 +29,7 @@ def _point(v: list) -> tuple[float, float]:
     return float(x), float(y)
 
 
-def load_arena(name: str | Path) -> "Arena":
+def load_arena(name: str | Path) -> Arena:
     """The arena ``name`` names: ``random:SEED`` (:mod:`arena_sim.generate`), a name in
     config/arenas/ or a YAML path; ValueError if there is none."""
     from .generate import generate, is_generated  # generate builds on this module's Arena
@@ -107,7 +107,7 @@ class Arena:
     # --- loading --------------------------------------------------------------------------------
 
     @classmethod
-    def load(cls, path: str | Path) -> "Arena":
+    def load(cls, path: str | Path) -> Arena:
         """The arena a YAML file of ``config/arenas/`` describes; ValueError naming what is
         wrong."""
         path = Path(path)
@@ -174,7 +174,7 @@ class Arena:
         path.write_text(yaml.safe_dump(doc))
         return path
 
-    def scaled(self, factor: float, grid_resolution: float | None = None) -> "Arena":
+    def scaled(self, factor: float, grid_resolution: float | None = None) -> Arena:
         """The same layout ``factor`` times larger (hill heights kept), for larger swarms at the
         same density: n insects want ``factor = sqrt(n / 20)`` of the paper's field.
         """

@@ -12,6 +12,7 @@ radio driver to the same station in memory (``swarm_experiment.headless``).
 
 from __future__ import annotations
 
+import contextlib
 import ipaddress
 import math
 import socket
@@ -214,7 +215,5 @@ class UdpBaseStation:
         return commands
 
     def _send(self, data: bytes) -> None:
-        try:
+        with contextlib.suppress(OSError):  # the driver went away: it sees missing acks then
             self.sock.sendto(data, self.driver)
-        except OSError:
-            pass  # the driver went away: it will see missing acks when it comes back

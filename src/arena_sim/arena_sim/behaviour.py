@@ -27,8 +27,8 @@ from .physics import InsectBodies
 __all__ = [
     "ENTANGLED",
     "OVERTURNED",
-    "REST",
     "RESPOND",
+    "REST",
     "WALK",
     "WEDGED",
     "Event",

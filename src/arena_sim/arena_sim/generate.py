@@ -43,7 +43,9 @@ def generate(name: str) -> Arena:
     try:
         seed = int(str(name)[len(PREFIX) :])
     except ValueError:
-        raise ValueError(f"a generated arena is 'random:SEED' with an integer seed, not {name!r}")
+        raise ValueError(
+            f"a generated arena is 'random:SEED' with an integer seed, not {name!r}"
+        ) from None
     rng = np.random.default_rng(seed)
     for _ in range(ATTEMPTS):
         arena = _draw(rng, f"random_{seed}")

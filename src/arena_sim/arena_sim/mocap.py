@@ -112,7 +112,7 @@ class MocapEmulator:
     ) -> list[MocapFrame]:
         """The frames with stamps in (t0, t1], interpolating the true poses between the two
         instants."""
-        last = int(math.floor(t1 / self.period + 1e-9))
+        last = math.floor(t1 / self.period + 1e-9)
         if last < self.next_index:
             return []
         numbers = np.arange(self.next_index, last + 1)
@@ -160,7 +160,7 @@ def quaternion(yaw: np.ndarray, flipped: np.ndarray) -> np.ndarray:
     for yaw of any shape (..., n) and flipped of shape (n,).
     """
     c, s = np.cos(yaw / 2), np.sin(yaw / 2)
-    q = np.zeros(yaw.shape + (4,))
+    q = np.zeros((*yaw.shape, 4))
     # q_yaw = (0, 0, s, c); q_yaw * q_roll(pi) with q_roll(pi) = (1, 0, 0, 0) is (c, s, 0, 0)
     q[..., 0] = np.where(flipped, c, 0.0)
     q[..., 1] = np.where(flipped, s, 0.0)

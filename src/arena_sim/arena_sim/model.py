@@ -200,7 +200,7 @@ class Individuals:
     response_factor: np.ndarray  # on the table's turn angle and run distance
 
     @classmethod
-    def draw(cls, model: InsectModel, n: int, rng: np.random.Generator) -> "Individuals":
+    def draw(cls, model: InsectModel, n: int, rng: np.random.Generator) -> Individuals:
         """Each of ``n`` insects' parameters, drawn once from ``rng``."""
         m = model
         speed = np.clip(
@@ -230,7 +230,7 @@ class Response:
     run_speed: float  # m/s
 
     @classmethod
-    def at(cls, model: InsectModel, amplitude: float) -> "Response":
+    def at(cls, model: InsectModel, amplitude: float) -> Response:
         """The population's mean response at ``amplitude`` V: the table's values interpolated
         linearly, held at its ends outside it."""
         m = model

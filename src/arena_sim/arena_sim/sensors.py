@@ -122,7 +122,7 @@ class OnboardSensors:
         return imus, rounds
 
     def _due(self, counter: str, rate: float, t1: float) -> list[float]:
-        last = int(math.floor(t1 * rate + 1e-9))
+        last = math.floor(t1 * rate + 1e-9)
         first = getattr(self, counter)
         setattr(self, counter, max(first, last + 1))
         return [k / rate for k in range(first, last + 1)]

@@ -333,7 +333,9 @@ def test_a_sand_slope_the_literature_says_they_walk_is_climbed_steeper_ones_slid
         factor, slip = on_slope(m, slope_at(deg), EAST)
         net[deg] = float(factor[0] + slip[0, 0])  # uphill progress per unit flat speed
     assert net[0] == 1.0 and net[15] > 0.4  # a 15 degree sand hill: climbed at half speed or so
-    assert all(net[a] > net[b] for a, b in zip((0, 10, 15, 20, 25), (10, 15, 20, 25, 30)))
+    assert all(
+        net[a] > net[b] for a, b in zip((0, 10, 15, 20, 25), (10, 15, 20, 25, 30), strict=True)
+    )
     assert net[25] < 0  # near the angle of repose the sand carries it down
     assert net[30] == net[40] == -1.0  # at and above it the slope fails: it slides
     # downhill and across: no climbing cost, only the slip down the fall line

@@ -5,6 +5,7 @@ move a simulated insect, /clock faster than wall time at real_time_factor 5.
 
 from __future__ import annotations
 
+import contextlib
 import socket
 import time
 
@@ -124,14 +125,12 @@ def test_mocap_rate_gaps_and_radio_path(graph, probe):
             )
             t_next = time.monotonic() + 1.0
             while time.monotonic() < t_next and running is None:
-                try:
+                with contextlib.suppress(socket.timeout):
                     acked |= {
                         f.body.acked_sequence
                         for f in decoder.feed(radio.recvfrom(65535)[0])
                         if isinstance(f.body, Ack)
                     }
-                except socket.timeout:
-                    pass
                 running = responding()
     assert acked >= {1}, "the base station acks every frame"
     assert running is not None, f"cyborg{target:02d} never responded to {seq} cercal pulses"

@@ -87,7 +87,7 @@ def test_ranges_have_their_noise_reach_and_losses(paper):
 
 def test_a_rock_between_two_cyborgs_makes_their_range_read_long(paper):
     rock = np.array(paper.rocks[0]).mean(axis=0)  # the line through the rock's centre crosses it
-    pos = np.array([rock - (0.4, 0.0), rock + (0.4, 0.0)])
+    pos = np.array([rock - (0.4, 0.0), rock + np.array([0.4, 0.0])])
     clear = np.array([[0.3, 0.3], [1.1, 0.3]])
     s = sensors(paper, uwb=UwbParams(2.0, 2.0, 0.01, 0.3, 0.0))
     _, blocked = run(s, pos, 500.0)
@@ -102,7 +102,7 @@ def test_anchors_are_ranged_by_index(paper):
     _, rounds = run(s, np.array([[0.3, 0.3]]), 10.0)
     r = rounds[0]
     assert r.to_anchor.all() and set(r.to_id) <= {0, 1}  # the third anchor is beyond reach
-    d = dict(zip(r.to_id, r.distance))
+    d = dict(zip(r.to_id, r.distance, strict=True))
     assert d[1] == pytest.approx(1.0, abs=0.4)
 
 

@@ -23,9 +23,10 @@ with the ack's time); one whose frame is refused or never acked is *unacknowledg
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass, replace
-from enum import Enum
+from enum import StrEnum
 from typing import ClassVar, Protocol
 
 from cyborg_common.config import Defaults
@@ -107,7 +108,7 @@ class DriverConfig:
             raise ValueError("link.reconnect_min must not exceed link.reconnect_max")
 
 
-class StopReason(str, Enum):
+class StopReason(StrEnum):
     """Why a STOP_ALL was sent."""
 
     ESTOP = "estop"
@@ -385,10 +386,8 @@ class RadioDriver:
     def _lose_transport(self, now: float, error: LinkError) -> None:
         self.last_error = str(error)
         if self.open:
-            try:
+            with contextlib.suppress(LinkError):
                 self.transport.close()
-            except LinkError:
-                pass
         if self.link_up:
             self.link_losses += 1
         self.open = False

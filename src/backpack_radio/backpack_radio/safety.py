@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from typing import ClassVar
 
 from cyborg_common.contract import MAX_AMPLITUDE_V
@@ -29,7 +29,7 @@ from cyborg_common.parameter import POSITIVE, UNIT_INTERVAL, Check, check_fields
 from cyborg_common.radio_protocol import wire_units
 
 
-class Refusal(str, Enum):
+class Refusal(StrEnum):
     """Why a command was refused."""
 
     ESTOP = "estop"

@@ -6,6 +6,7 @@ driver answers by reporting the link down and reconnecting with back-off.
 
 from __future__ import annotations
 
+import contextlib
 import socket
 
 import serial
@@ -36,10 +37,8 @@ class SerialTransport:
     def close(self) -> None:
         """Close the device."""
         if self._serial is not None:
-            try:
+            with contextlib.suppress(serial.SerialException, OSError):
                 self._serial.close()
-            except (serial.SerialException, OSError):
-                pass
             self._serial = None
 
     def write(self, data: bytes) -> None:

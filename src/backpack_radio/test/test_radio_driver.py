@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import pytest
@@ -111,7 +112,7 @@ def test_amplitude_is_clamped_and_counted():
 
 @pytest.mark.parametrize("limit", [2.6, 10.0, math.inf, math.nan, 0.0])
 def test_max_amplitude_cannot_be_raised_above_2_5_volts(limit):
-    with pytest.raises(ValueError, match="never raised above 2.5 V"):
+    with pytest.raises(ValueError, match=r"never raised above 2.5 V"):
         SafetyConfig(**{**SAFE.__dict__, "max_amplitude": limit})
 
 
@@ -328,7 +329,7 @@ def test_unplugged_device_is_reopened_with_back_off_and_resumes():
         d.tick(t)
         t = round(t + 0.05, 2)
     attempts = base.open_attempts[1:]  # the first was the start-up open
-    gaps = [round(b - a, 2) for a, b in zip(attempts, attempts[1:])]
+    gaps = [round(b - a, 2) for a, b in itertools.pairwise(attempts)]
     assert gaps == pytest.approx(
         [1.0, 2.0, 4.0], abs=0.051
     )  # 0.5 s at the loss, then doubling to the 4 s cap

@@ -17,8 +17,8 @@ import yaml
 from .cli import EXIT_USAGE, ErrorKinds
 
 __all__ = [
-    "LEADER_DEFAULTS",
     "CONFIG_ERRORS",
+    "LEADER_DEFAULTS",
     "ConfigError",
     "Defaults",
     "config_dir",

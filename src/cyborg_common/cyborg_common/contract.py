@@ -12,6 +12,7 @@ from enum import IntEnum
 __all__ = [
     "GOAL_AREA_RADIUS",
     "MAX_AMPLITUDE_V",
+    "STEERED_MODES",
     "ArenaEventKind",
     "Channel",
     "Condition",
@@ -19,7 +20,6 @@ __all__ = [
     "PlanMode",
     "Role",
     "StimulusKind",
-    "STEERED_MODES",
 ]
 
 MAX_AMPLITUDE_V = 2.5

@@ -8,7 +8,7 @@ the headless graph hands it over in memory. Primitive arrays on the wire, as in
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 
@@ -18,7 +18,7 @@ from .swarm_state import as_array
 __all__ = ["MocapLayout", "PoseBlock", "PoseFrame", "fill_msg", "from_msg"]
 
 
-class MocapLayout(str, Enum):
+class MocapLayout(StrEnum):
     """How a mocap source publishes: arena_sim's ``mocap.layout``, the bridge's ``input``."""
 
     FRAME = "frame"  # one cyborg_msgs/MocapFrame per frame, all bodies (multi-body drivers)
@@ -54,7 +54,7 @@ class PoseBlock:
     def __len__(self) -> int:
         return len(self.stamps)
 
-    def part(self, start: int, stop: int | None = None) -> "PoseBlock":
+    def part(self, start: int, stop: int | None = None) -> PoseBlock:
         """Its frames ``start`` to ``stop`` (the last, by default)."""
         frames = slice(start, stop)
         return PoseBlock(
@@ -66,7 +66,7 @@ class PoseBlock:
         )
 
     @classmethod
-    def of(cls, frame: PoseFrame) -> "PoseBlock":
+    def of(cls, frame: PoseFrame) -> PoseBlock:
         """A block of the one frame, every body it names present."""
         return cls(
             np.array([frame.stamp], dtype=np.float64),
@@ -77,7 +77,7 @@ class PoseBlock:
         )
 
     @classmethod
-    def of_frames(cls, frames: "list[PoseFrame]", bodies: tuple[str, ...]) -> "PoseBlock":
+    def of_frames(cls, frames: list[PoseFrame], bodies: tuple[str, ...]) -> PoseBlock:
         """The frames over ``bodies`` (each frame naming some of them, once each)."""
         column = {name: c for c, name in enumerate(bodies)}
         k, b = len(frames), len(bodies)

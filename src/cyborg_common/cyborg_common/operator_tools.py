@@ -16,6 +16,7 @@ subscriber acknowledged it; it exits 0 once the leader took it, 1 if it did not 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import time
 from collections.abc import Callable
@@ -160,8 +161,6 @@ def _goal(node: Node, args: argparse.Namespace) -> int:
     )
     if args.hold:
         print("goal: held (latched) until Ctrl-C")
-        try:
+        with contextlib.suppress(KeyboardInterrupt, ExternalShutdownException):
             rclpy.spin(node)
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
     return EXIT_OK if done else EXIT_FAILED

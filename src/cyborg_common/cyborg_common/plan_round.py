@@ -61,7 +61,9 @@ class PlanRound:
         """Each plan's cyborg, mode and target (m), in the round's order."""
         return [
             (int(cid), int(mode), (float(x), float(y)))
-            for cid, mode, x, y in zip(self.cyborg_id, self.mode, self.target_x, self.target_y)
+            for cid, mode, x, y in zip(
+                self.cyborg_id, self.mode, self.target_x, self.target_y, strict=True
+            )
         ]
 
     def __eq__(self, other: object) -> bool:

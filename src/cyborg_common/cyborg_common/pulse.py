@@ -73,7 +73,7 @@ def round_from_msg(msg) -> RoundPulses:
     columns = {name: list(getattr(msg, name)) for name in _ROUND_COLUMNS}
     equal_lengths("StimulusRound", columns)
     pulses, refused = [], []
-    for row in zip(*columns.values()):
+    for row in zip(*columns.values(), strict=True):
         cyborg_id, kind, *values = row
         reason = _refusal(kind, values)
         if reason is None:
@@ -86,5 +86,5 @@ def round_from_msg(msg) -> RoundPulses:
 def _refusal(kind: int, values: list[float]) -> str | None:
     if kind not in _KINDS:
         return f"unknown stimulus kind {kind}"
-    names = [name for name, value in zip(_VALUES, values) if not math.isfinite(value)]
+    names = [name for name, value in zip(_VALUES, values, strict=True) if not math.isfinite(value)]
     return f"non-finite {', '.join(names)}" if names else None

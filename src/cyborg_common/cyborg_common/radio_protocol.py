@@ -96,7 +96,7 @@ class StimulusCommand:
         )
 
     @classmethod
-    def unpack(cls, data: bytes) -> "StimulusCommand":
+    def unpack(cls, data: bytes) -> StimulusCommand:
         """The command its wire bytes describe."""
         b, c, a, d, f = cls.FORMAT.unpack(data)
         return cls(b, Channel(c), a, d, f)

@@ -8,7 +8,7 @@ import math
 def to_parts(t: float) -> tuple[int, int]:
     """(sec, nanosec) of ``t`` s; nanosec stays below 1e9 whatever the rounding."""
     sec = math.floor(t)
-    return int(sec), min(int(round((t - sec) * 1e9)), 999_999_999)
+    return int(sec), min(round((t - sec) * 1e9), 999_999_999)
 
 
 def seconds(stamp) -> float:

@@ -58,7 +58,7 @@ class SwarmArrays:
         return int(hits[0]) if len(hits) else None
 
     @classmethod
-    def empty(cls, n: int, stamp: float = 0.0, frame_id: str = "") -> "SwarmArrays":
+    def empty(cls, n: int, stamp: float = 0.0, frame_id: str = "") -> SwarmArrays:
         """A state of ``n`` cyborgs, untracked, at the origin (in no named frame unless given:
         the node that publishes it names its frame)."""
         cols = {f: np.zeros(n) for f in _FLOAT_FIELDS}
@@ -71,7 +71,7 @@ class SwarmArrays:
             **cols,
         )
 
-    def copy(self) -> "SwarmArrays":
+    def copy(self) -> SwarmArrays:
         """A copy that shares no array with this one."""
         new = replace(self)
         for f in fields(self):

@@ -85,5 +85,5 @@ def test_a_goal_is_taken_on_the_field_in_the_arena_frame_only():
     assert refusal is not None and "arena frame 'lab_field'" in refusal
     assert "outside the field" in (goal_refusal(frame, 1.0, 3.6, "lab_field") or "")
     assert "not finite" in (goal_refusal(frame, math.nan, 1.0) or "")
-    with pytest.raises(ValueError, match="arena_frame.name"):
+    with pytest.raises(ValueError, match=r"arena_frame.name"):
         arena_frame_from_values({**SWARM_DEFAULTS.load(), "arena_frame.name": "/arena"})

@@ -84,7 +84,7 @@ def test_a_parameter_file_reads_booleans_as_rcl_does(tmp_path):
 def test_a_boolean_where_a_string_belongs_is_refused_with_the_quoting_hint():
     with pytest.raises(ParameterError, match=r"must be a string .*unquoted y, n.*quote it"):
         conform("arena_frame.up", True, "z")
-    with pytest.raises(ValueError, match="must be one of .*quote it"):
+    with pytest.raises(ValueError, match=r"must be one of .*quote it"):
         ArenaFrame(bounds=(0, 1, 0, 1), origin=(0, 0, 0), yaw=0.0, up=True, name="arena")  # type: ignore[arg-type]
 
 
@@ -109,13 +109,13 @@ def test_parameter_facts_declare_build_and_check_a_core_from_one_declaration():
     assert (POSITIVE.bounds, LIMIT.bounds) == ((0.0, math.inf), (0, 2.5))
     values = {"core.rate": 20, "safety.limit": 0.5, "core.unrelated": 1, "rate": 99}
     assert from_values(Core, values, dt=0.05) == Core(20, 0.5, 0.05)
-    with pytest.raises(ValueError, match="parameters missing: safety.limit"):
+    with pytest.raises(ValueError, match=r"parameters missing: safety.limit"):
         from_values(Core, {"core.rate": 1.0})
     with pytest.raises(
         ValueError, match=re.escape("'safety.limit' = 3.0 is invalid: must be in (0, 2.5]")
     ):
         from_values(Core, {**values, "safety.limit": 3.0})
-    with pytest.raises(ValueError, match="'core.rate' = 'fast' is invalid: must be > 0"):
+    with pytest.raises(ValueError, match=r"'core.rate' = 'fast' is invalid: must be > 0"):
         Core("fast", 1.0)
 
 

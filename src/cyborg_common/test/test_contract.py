@@ -44,11 +44,11 @@ def test_every_contract_enum_is_checked():
 
 
 def test_steered_modes_are_the_modes_with_a_desired_motion():
-    assert contract.STEERED_MODES == {
+    assert {
         contract.PlanMode.MOVE_TOWARD_CROWD,
         contract.PlanMode.GO_TO_GOAL,
         contract.PlanMode.FLOCK,
-    }
+    } == contract.STEERED_MODES
 
 
 def test_each_stimulus_kind_goes_out_on_the_channel_that_evokes_its_motion():

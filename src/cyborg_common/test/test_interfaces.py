@@ -201,7 +201,7 @@ def test_swarm_arrays_round_trip_through_message():
 def test_swarm_state_with_unequal_arrays_is_refused():
     msg = sample_swarm_state()
     msg.x = msg.x[:-1]
-    with pytest.raises(ValueError, match="unequal length.*x"):
+    with pytest.raises(ValueError, match=r"unequal length.*x"):
         from_msg(msg)
 
 
@@ -237,7 +237,7 @@ def test_a_stimulus_round_refuses_a_bad_pulse_and_keeps_the_rest():
     msg.kind[0] = 7
     assert round_from_msg(msg) == ([SAMPLE_PULSES[1]], ["cyborg 19: unknown stimulus kind 7"])
     msg.speed = msg.speed[:1]
-    with pytest.raises(ValueError, match="unequal length.*speed"):
+    with pytest.raises(ValueError, match=r"unequal length.*speed"):
         round_from_msg(msg)
 
 

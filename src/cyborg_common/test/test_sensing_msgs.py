@@ -55,7 +55,7 @@ def test_speeds_and_ranges_round_trip_and_malformed_ones_are_refused():
         3.0, np.zeros(3), np.zeros(3), np.zeros(3), 1e-4, np.array([0.01, 0.0, 0.05]), 4e-6
     )
     speeds = cdr(fill_speeds_msg(StepSpeeds(), sample))
-    stamp, ids, speed, var = speeds_from_msg(speeds)
+    stamp, ids, speed, _var = speeds_from_msg(speeds)
     assert stamp == 3.0 and list(ids) == [0, 1, 2] and speed == pytest.approx([0.01, 0.0, 0.05])
     speeds.variance = [4e-6, math.nan, 4e-6]
     with pytest.raises(ValueError, match="variance"):

@@ -169,7 +169,7 @@ class PerBodyEstimator:
         (body, reason) of each dropped pose."""
         rejected = []
         for body, position, orientation in zip(
-            frame.body_names, frame.position.tolist(), frame.orientation.tolist()
+            frame.body_names, frame.position.tolist(), frame.orientation.tolist(), strict=True
         ):
             reason = self.add_pose(body, frame.stamp, receive_time, position, orientation, frame_id)
             if reason is not None:

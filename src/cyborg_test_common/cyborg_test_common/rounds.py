@@ -57,7 +57,7 @@ def plan_round_msg(
 ) -> PlanRound:
     """A round of ``plans``, each (cyborg id, mode, desired orientation in rad, target in m),
     with no desired velocity; unstamped."""
-    ids, modes, orientations, targets = zip(*plans)
+    ids, modes, orientations, targets = zip(*plans, strict=True)
     n = len(ids)
     target = np.array(targets, dtype=np.float64).reshape(n, 2)
     zeros = np.zeros(n)

@@ -44,7 +44,7 @@ class UdpBaseStation:
         while not self._stop.is_set():
             try:
                 data, peer = self.sock.recvfrom(65535)
-            except socket.timeout:
+            except TimeoutError:
                 continue
             for f in decoder.feed(data):
                 self.frames.append((time.monotonic(), f))

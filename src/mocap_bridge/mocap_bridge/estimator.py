@@ -279,7 +279,7 @@ class SwarmEstimator:
             return []
         return [
             (body, REASONS[code])
-            for body, code in zip(frame.body_names, codes[0].tolist())
+            for body, code in zip(frame.body_names, codes[0].tolist(), strict=True)
             if code != ACCEPTED
         ]
 
@@ -417,7 +417,7 @@ class SwarmEstimator:
             return None
         return BodyStats(
             int(self.accepted[row]),
-            {reason: int(c) for reason, c in zip(REASONS, self.rejected[row])},
+            {reason: int(c) for reason, c in zip(REASONS, self.rejected[row], strict=True)},
             int(self.clock_steps[row]),
             float(self.last_stamp[row]),
             float(self.last_receive[row]),

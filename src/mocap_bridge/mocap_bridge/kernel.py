@@ -13,14 +13,14 @@ vectorised routine, whose results differ from libm's in the last bit.
 from __future__ import annotations
 
 import math
-from enum import Enum
+from enum import StrEnum
 from typing import NamedTuple
 
 import numba
 import numpy as np
 
 
-class Rejection(str, Enum):
+class Rejection(StrEnum):
     """Why a pose was dropped."""
 
     NON_FINITE = "non_finite"  # NaN or infinite position or orientation
@@ -34,7 +34,7 @@ class Rejection(str, Enum):
     UNKNOWN_BODY = "unknown_body"  # not in the swarm definition
 
 
-REASONS = tuple(Rejection)
+REASONS: tuple[Rejection, ...] = tuple(Rejection)
 CODE = {reason: code for code, reason in enumerate(REASONS)}  # a pose's code: its reason's index
 ACCEPTED = -1  # the code of a kept pose
 ABSENT = -2  # the code of a body a frame of a block does not show

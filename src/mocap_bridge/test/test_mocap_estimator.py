@@ -35,7 +35,7 @@ def quat(yaw: float) -> tuple[float, float, float, float]:
 
 
 def feed(est, body, times, xs, ys, yaws, latency=0.002):
-    for t, x, y, yaw in zip(times, xs, ys, yaws):
+    for t, x, y, yaw in zip(times, xs, ys, yaws, strict=True):
         assert est.add_pose(body, t, t + latency, (x, y, 0.01), quat(yaw)) is None
 
 
@@ -393,7 +393,9 @@ def test_a_frame_at_once_gives_what_the_per_body_estimator_gave(seed):
 def test_poses_one_by_one_give_what_the_per_body_estimator_gave():
     fast, reference = SwarmEstimator(SWARM, P, ARENA), PerBodyEstimator(SWARM, P, ARENA)
     for frame, receive, frame_id in faulty_stream(7, frames=800):
-        for body, position, orientation in zip(frame.body_names, frame.position, frame.orientation):
+        for body, position, orientation in zip(
+            frame.body_names, frame.position, frame.orientation, strict=True
+        ):
             args = (body, frame.stamp, receive, tuple(position), tuple(orientation), frame_id)
             assert fast.add_pose(*args) is reference.add_pose(*args)
         if fast.seen_any:
@@ -427,7 +429,7 @@ def test_poses_are_placed_in_the_arena_frame_before_they_are_checked():
 
 
 def assert_identical(a: SwarmEstimator, b: SwarmEstimator) -> None:
-    for name, x, y in zip(BodyColumns._fields, a._body, b._body):
+    for name, x, y in zip(BodyColumns._fields, a._body, b._body, strict=True):
         assert x.shape == y.shape and np.array_equal(x, y, equal_nan=True), name
     assert np.array_equal(a.heading, b.heading) and a.unknown == b.unknown
 

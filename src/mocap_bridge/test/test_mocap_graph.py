@@ -3,6 +3,7 @@ state out; loss, re-acquisition, bad input dropped and counted."""
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 
@@ -46,7 +47,7 @@ def test_twenty_bodies_become_one_swarm_state_with_loss_and_reacquisition(graph,
             # the pose it holds was taken (feed time) shortly before it was received
             taken = (s.x[k] - (0.5 + 0.1 * k)) / (0.01 * (k + 1))
             assert 0 <= received - feed.t0 - taken < 0.5
-            x, y, yaw = truth(k, taken)
+            _x, y, yaw = truth(k, taken)
             assert s.y[k] == pytest.approx(y, abs=1e-6)
             assert s.heading[k] == pytest.approx(yaw, abs=1e-6)
         wait_until(
@@ -177,10 +178,10 @@ def test_frame_input_gives_a_state_per_frame_and_drops_a_malformed_frame_whole(g
     # one state per well-formed frame (best effort may lose a few), stamped on the bridge's
     # clock, rising
     assert len(set(numbers)) == len(numbers) and 150 not in numbers and len(numbers) >= 250
-    assert all(a.stamp < b.stamp for a, b in zip(received, received[1:]))
+    assert all(a.stamp < b.stamp for a, b in itertools.pairwise(received))
     last = received[-1]
     assert last.tracked.all() and 0 <= last.stamp - (t0 + 0.01 * numbers[-1]) < 5.0
-    x, y, yaw = truth(7, 0.01 * numbers[-1])
+    x, _y, yaw = truth(7, 0.01 * numbers[-1])
     assert last.x[7] == pytest.approx(x, abs=1e-9) and last.heading[7] == pytest.approx(yaw)
     assert bridge.stop() == 0
     assert "dropped a mocap frame: MocapFrame of 20 bodies needs 60 position" in bridge.output()

@@ -16,6 +16,7 @@ server can be asked first, :func:`natnet_server_answers` does, so that a wrong a
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import ipaddress
 import multiprocessing
@@ -163,10 +164,10 @@ def _serve(system: str, options: dict[str, str], pipe: Connection) -> None:
     (names, positions, orientations), or the reason it could not connect, until the parent
     goes."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
-    try:  # a parent killed outright leaves no process blocked in libmotioncapture behind
+    # a parent killed outright leaves no process blocked in libmotioncapture behind (not on
+    # Linux: the parent's close() is the only end)
+    with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL(None).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
-    except (OSError, AttributeError):  # not Linux: the parent's close() is the only end
-        pass
     try:
         source = SystemSource(system, options)
     except (ConnectionError, ValueError) as exc:

@@ -48,7 +48,7 @@ def test_the_mock_system_gives_every_body_as_a_frame_stamped_on_receipt():
     frame = frames[-1]
     assert frame.body_names == tuple(f"cyborg{k:02d}" for k in range(SIZE))
     np.testing.assert_allclose(frame.position[:, 0], 0.2 + 0.15 * np.arange(SIZE))
-    x, y, z, w = frame.orientation.T  # x, y, z, w, as the bridge takes them
+    _x, _y, z, w = frame.orientation.T  # x, y, z, w, as the bridge takes them
     np.testing.assert_allclose(2 * np.arctan2(z, w), 0.1 * np.arange(SIZE), atol=1e-6)
 
 
@@ -96,7 +96,7 @@ def test_an_optitrack_server_that_does_not_answer_is_an_error_in_seconds_not_a_h
         with pytest.raises(ConnectionError, match=f"no NatNet server answered at 127.0.0.1:{port}"):
             natnet_server_answers("127.0.0.1", port, timeout=0.3)
         assert time.monotonic() - start < 5.0
-    with pytest.raises(ValueError, match="must be an IP address, got 'motive.lab'"):
+    with pytest.raises(ValueError, match=r"must be an IP address, got 'motive.lab'"):
         SystemSource("optitrack", {"hostname": "motive.lab"})
     with pytest.raises(ValueError, match="port_command must be a port number"):
         SystemSource("optitrack", {"hostname": "127.0.0.1", "port_command": "fifteen"})

@@ -116,7 +116,7 @@ class OnboardLocaliserNode(Node):
                 values=[KeyValue(key=k, value=v) for k, v in counters.items()]
                 + [
                     KeyValue(key=f"sigma_m_{b}", value="inf" if np.isinf(s) else f"{s:.3f}")
-                    for b, s in zip(self.swarm.bodies, sigma)
+                    for b, s in zip(self.swarm.bodies, sigma, strict=True)
                 ],
             )
         )

@@ -102,7 +102,12 @@ def plan_inputs(plans: PlanRound, received: float) -> list[PlanInput]:
     return [
         PlanInput(int(cid), int(mode), float(o), (float(x), float(y)), received)
         for cid, mode, o, x, y in zip(
-            plans.cyborg_id, plans.mode, plans.desired_orientation, plans.target_x, plans.target_y
+            plans.cyborg_id,
+            plans.mode,
+            plans.desired_orientation,
+            plans.target_x,
+            plans.target_y,
+            strict=True,
         )
     ]
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import pytest
@@ -149,14 +150,14 @@ def test_paper_profile_gates_nothing_but_a_running_pulse():
     t = Tracker(P, [3])
     pulses = stream(t, 60.0)
     starts = [ts for ts, _ in pulses]
-    assert all(b - a == pytest.approx(0.5) for a, b in zip(starts, starts[1:]))
+    assert all(b - a == pytest.approx(0.5) for a, b in itertools.pairwise(starts))
     assert t.autonomy(3, 60.0) < 0.01
 
 
 def test_hardware_protection_adds_refractory_time():
     pulses = stream(Tracker(PROTECTED, [3]), 3.0)
     starts = [t for t, _ in pulses]
-    gaps = [b - a for a, b in zip(starts, starts[1:])]
+    gaps = [b - a for a, b in itertools.pairwise(starts)]
     assert all(g >= P.pulse_duration + P.refractory - 1e-9 for g in gaps)
     assert gaps[0] == pytest.approx(0.8)  # 0.5 s pulse + 0.3 s refractory, on the 10 Hz grid
 

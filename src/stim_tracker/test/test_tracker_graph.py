@@ -3,6 +3,7 @@ round's pulses in one message; a non-finite plan and a malformed round dropped a
 
 from __future__ import annotations
 
+import itertools
 import math
 from array import array
 
@@ -78,7 +79,7 @@ def test_plans_and_states_in_stimuli_out(graph, probe):
     assert len(rounds) < len(pulses_of(rounds))
     starts = [stamped.stamp for stamped in by_id[1]]
     # one pulse train at a time (the paper profile has no refractory time)
-    assert all(b - a >= 0.5 - 0.01 for a, b in zip(starts, starts[1:]))
+    assert all(b - a >= 0.5 - 0.01 for a, b in itertools.pairwise(starts))
 
     def dropped() -> dict[str, int] | None:
         for d in reversed(list(diags)):

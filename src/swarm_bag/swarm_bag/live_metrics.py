@@ -16,7 +16,7 @@ from scipy.spatial.distance import pdist
 
 from cyborg_common.config import Defaults
 
-__all__ = ["LIVE_VIEW_DEFAULTS", "LiveMetrics", "MetricsSnapshot", "UNKNOWN_DISTANCE"]
+__all__ = ["LIVE_VIEW_DEFAULTS", "UNKNOWN_DISTANCE", "LiveMetrics", "MetricsSnapshot"]
 
 LIVE_VIEW_DEFAULTS = Defaults("live_view.yaml", "live_view")  # the live view node's section
 
@@ -79,7 +79,7 @@ class LiveMetrics:
             return float(np.clip(1.0 - (self._stimulated[cid] - running) / elapsed, 0.0, 1.0))
 
         values = tuple(autonomy(cid) for cid in self.ids)
-        followers = [a for cid, a in zip(self.ids, values) if cid != self.leader_id]
+        followers = [a for cid, a in zip(self.ids, values, strict=True) if cid != self.leader_id]
         leader = values[self.ids.index(self.leader_id)] if self.leader_id in self.ids else 1.0
         return MetricsSnapshot(
             self.ids,

@@ -176,7 +176,9 @@ def reindex(directory: str | Path, typestore=None) -> Path:
     timed = [e for e in entries if e["message_count"]]
     starts = [e["starting_time"]["nanoseconds_since_epoch"] for e in timed]
     start = min(starts, default=0)
-    end = max((s + e["duration"]["nanoseconds"] for s, e in zip(starts, timed)), default=0)
+    end = max(
+        (s + e["duration"]["nanoseconds"] for s, e in zip(starts, timed, strict=True)), default=0
+    )
     info = {
         "version": 9,
         "storage_identifier": "mcap",

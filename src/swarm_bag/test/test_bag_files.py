@@ -8,7 +8,9 @@ as a YAML list with enum names instead of a string with numbers from 9).
 from __future__ import annotations
 
 import errno
+import functools
 import json
+import operator
 import resource
 import shutil
 import subprocess
@@ -108,7 +110,7 @@ def test_a_split_bag_lists_every_file_and_each_file_stands_alone(tmp_path):
     # each file is a complete MCAP on its own, with its topics' schemas, in the right time span
     per_file = [read_with_mcap(tmp_path / "run" / f["path"]) for f in meta["files"]]
     assert [len(msgs) for msgs in per_file] == [20, 40, 20]
-    assert sum(per_file, []) == [
+    assert functools.reduce(operator.iadd, per_file, []) == [
         (t, s, cdr(text)) for t, s, text in sorted(written, key=lambda w: w[1])
     ]
 
@@ -276,7 +278,7 @@ def test_a_bag_whose_files_are_missing_or_of_a_future_version_is_a_clear_error(t
     meta_path = tmp_path / "run" / "metadata.yaml"
     meta = yaml.safe_load(meta_path.read_text())
     (tmp_path / "run" / "run_1.mcap").unlink()
-    with pytest.raises(BagError, match="run_1.mcap"):
+    with pytest.raises(BagError, match=r"run_1.mcap"):
         Bag(tmp_path / "run")
     meta["rosbag2_bagfile_information"]["version"] = 10
     meta_path.write_text(yaml.safe_dump(meta))

@@ -447,7 +447,9 @@ def test_real_run_live_serves_the_lab_run_until_ctrl_c(graph, probe, tmp_path):
                     "30 /swarm/state messages",
                 )
             except TimeoutError as exc:  # say what the run's nodes said (their logs go to files)
-                raise TimeoutError(f"{exc} ({len(states)} came)\n{log_tails(tmp_path / 'run')}")
+                raise TimeoutError(
+                    f"{exc} ({len(states)} came)\n{log_tails(tmp_path / 'run')}"
+                ) from exc
             # the 3D scene of the lab run's estimates: the field, the goal, the cyborgs, targets
             client.advertised(("/swarm/live_scene",), 30)
             scene_channel = client.channels["/swarm/live_scene"]

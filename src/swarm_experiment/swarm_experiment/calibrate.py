@@ -94,7 +94,7 @@ def markdown(rows: list[dict], chosen: dict | None, seeds: int, made_at: str) ->
             f"{chosen['mean']:.3f} +- {chosen['sd']:.3f}, "
             + ("within the target." if within else "the nearest, outside the target.")
         )
-    return "\n".join(lines + ["", "![calibration](calibration.png)", ""])
+    return "\n".join([*lines, "", "![calibration](calibration.png)", ""])
 
 
 def apply(chosen: dict) -> Path:

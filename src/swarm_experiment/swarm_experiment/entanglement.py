@@ -176,7 +176,7 @@ def _episodes(
     for col in np.flatnonzero(entangled.any(axis=0)):
         starts = np.flatnonzero(edges[:, col] == 1)
         ends = np.flatnonzero(edges[:, col] == -1) - 1  # the last entangled state
-        for s, e in zip(starts, ends):
+        for s, e in zip(starts, ends, strict=True):
             start, end = float(times[s]), float(times[e])
             if end - start < MIN_EPISODE_S:
                 continue

@@ -9,11 +9,11 @@ from typing import Any
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from .arrival import ARRIVED_FRACTION  # noqa: E402
-from .metrics import (  # noqa: E402
+from .arrival import ARRIVED_FRACTION
+from .metrics import (
     GOAL_DISTANCES,
     Metrics,
     RunData,
@@ -265,7 +265,7 @@ def sweep(
     one line per algorithm."""
     fig, axes = plt.subplots(1, len(measures), figsize=(4 * len(measures), 3.5))
     x = np.arange(len(values))
-    for ax, key in zip(np.atleast_1d(axes), measures):
+    for ax, key in zip(np.atleast_1d(axes), measures, strict=True):
         for algorithm in next(iter(by_value.values())):
             mean = [by_value[str(v)][algorithm]["mean"][key] for v in values]
             std = [by_value[str(v)][algorithm]["std"][key] for v in values]

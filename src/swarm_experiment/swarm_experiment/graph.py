@@ -44,6 +44,7 @@ from tgi_planner.factory import ALGORITHMS, HOST_DEFAULTS
 __all__ = [
     "ARENA_SIM",
     "BRIDGE",
+    "KINDS",
     "LEADER",
     "LIVE_VIEW",
     "LOCALISER",
@@ -53,7 +54,6 @@ __all__ = [
     "RECORDER",
     "SENSING",
     "TRACKER",
-    "KINDS",
     "NodeKind",
     "NodeSpec",
     "SimExperiment",
@@ -64,11 +64,11 @@ __all__ = [
     "namespace_args",
     "node",
     "real_graph",
-    "sim_swarm",
     "recorded_values",
     "replan_graph",
     "ros_value",
     "sim_graph",
+    "sim_swarm",
 ]
 
 # node names: each is the node's own name, the label of its process and the stem of its log
@@ -214,7 +214,7 @@ class SimExperiment:
             raise ValueError(
                 "an experiment needs at least 2 cyborgs, a duration > 0 and a real-time factor > 0"
             )
-        self.loaded_arena  # a ValueError naming the known arenas if there is no such arena
+        _ = self.loaded_arena  # a ValueError naming the known arenas if there is no such arena
 
     @property
     def arena_spec(self) -> str:

@@ -255,7 +255,7 @@ def bouts(times: np.ndarray, x: np.ndarray, y: np.ndarray, tracked: np.ndarray) 
     starts = np.concatenate(([0], edges))
     ends = np.concatenate((edges, [len(times)])) - 1
     out = []
-    for k, (a, b) in enumerate(zip(starts, ends)):
+    for k, (a, b) in enumerate(zip(starts, ends, strict=True)):
         if k == 0 or k == len(starts) - 1 or state[a] < 0:
             continue
         if state[starts[k - 1]] < 0 or state[starts[k + 1]] < 0:

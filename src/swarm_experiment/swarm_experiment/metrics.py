@@ -50,15 +50,13 @@ class SplitMeasures(TypedDict):
     leader_group_fraction: float | None  # share of the swarm in the leader's group at the end
 
 
-OnboardMeasures = TypedDict(
-    "OnboardMeasures",
-    {
-        "position_error_mean_m": float | None,  # the onboard estimates' error while tracked
-        "position_error_p95_m": float | None,
-        "onboard_tracked": float | None,  # share of the estimates flagged tracked
-    },
-)
-"""With onboard sensing, how well the localisers did (all None in a mocap run)."""
+class OnboardMeasures(TypedDict):
+    """With onboard sensing, how well the localisers did (all None in a mocap run)."""
+
+    position_error_mean_m: float | None  # the onboard estimates' error while tracked
+    position_error_p95_m: float | None
+    onboard_tracked: float | None  # share of the estimates flagged tracked
+
 
 GoalShares = TypedDict(
     "GoalShares",
@@ -164,7 +162,7 @@ class Estimates:
         """From the onboard states' records; None for none (a mocap run)."""
         if not records:
             return None
-        times, errors, tracked = zip(*records)
+        times, errors, tracked = zip(*records, strict=True)
         return cls(np.array(times), np.array(errors), np.array(tracked, dtype=bool))
 
     def summary(self) -> OnboardMeasures:
@@ -229,7 +227,7 @@ def peak_duty(run: RunData, cyborg_id: int, window: float = DUTY_WINDOW_S) -> fl
     spans = stimulated_spans(run, cyborg_id)
     if not spans:
         return 0.0
-    starts, ends = (np.array(v) for v in zip(*spans))
+    starts, ends = (np.array(v) for v in zip(*spans, strict=True))
     done = np.concatenate(([0.0], np.cumsum(ends - starts)))  # stimulated before span k
 
     def stimulated_until(t: np.ndarray) -> np.ndarray:
@@ -362,12 +360,12 @@ def goal_stretches(run: RunData) -> list[GoalStretch]:
     reach = leader_in_region(run, leader_col)
     gathered = enough_in_area(np.mean(goal_distances(run) <= GOAL_AREA_RADIUS, axis=1))
     out = []
-    for start, end, point in zip(starts, ends, points):
+    for start, end, point in zip(starts, ends, points, strict=True):
         under = (run.times >= start) & (run.times < end)
         if not under.any():
             continue
 
-        def first(hit: np.ndarray) -> float | None:
+        def first(hit: np.ndarray, under: np.ndarray = under) -> float | None:
             k = np.flatnonzero(hit & under)
             return float(run.times[k[0]] - t0) if len(k) else None
 

@@ -22,7 +22,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from types import FrameType
 from typing import Any
@@ -80,7 +80,8 @@ class NodeProcess:
         self.argv, self.log_path, self.label = list(argv), log_path, label
         self.killed = False
         self.stopping = False  # stop() was called: its exit is expected
-        self._log = open(log_path, "wb")
+        # the node's log, open while it runs (closed by stop(), so no context manager here)
+        self._log = open(log_path, "wb")  # noqa: SIM115
         self.popen = subprocess.Popen(
             self.argv,
             stdout=self._log,
@@ -131,10 +132,8 @@ class NodeProcess:
 
     def signal(self, sig: int) -> None:
         """Send ``sig`` to its whole process group (``ros2 run`` forks the node)."""
-        try:
+        with suppress(ProcessLookupError):
             os.killpg(self.popen.pid, sig)
-        except ProcessLookupError:
-            pass
 
     def wait(self, timeout: float) -> int:
         """Its exit code once it exits (subprocess.TimeoutExpired after ``timeout`` s)."""
@@ -204,7 +203,7 @@ class ProcessGraph:
     ) -> list[NodeProcess]:
         """Start every node, then wait until each says it is up."""
         started = [self.start(spec) for spec in specs]
-        for spec, proc in zip(specs, started):
+        for spec, proc in zip(specs, started, strict=True):
             if spec.ready:
                 proc.wait_for_output(spec.ready, timeout)
         return started

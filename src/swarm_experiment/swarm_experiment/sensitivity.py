@@ -119,7 +119,8 @@ class Design(NamedTuple):
         out: dict[Trial, list[tuple[int, str, int]]] = {}
         for row, point in enumerate(points):
             overrides = tuple(
-                (f"model.{name}", float(v)) for name, v in zip(self.names, point.tolist())
+                (f"model.{name}", float(v))
+                for name, v in zip(self.names, point.tolist(), strict=True)
             )
             for algorithm in ALGORITHMS:
                 for seed in self.seeds:

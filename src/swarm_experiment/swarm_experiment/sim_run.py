@@ -169,7 +169,9 @@ def run_experiment(args: argparse.Namespace, argv: list[str] | None) -> int:
         others = [n for n in nodes if n.name != ARENA_SIM]
         started = graph.start_all(others)
         graph.start_all([n for n in nodes if n.name == ARENA_SIM])
-        wait_for_radio_link(next(p for p, n in zip(started, others) if n.name == RADIO))
+        wait_for_radio_link(
+            next(p for p, n in zip(started, others, strict=True) if n.name == RADIO)
+        )
         if not monitor(exp, logs / "monitor.log", args.quiet, graph, args.namespace):
             return EXIT_FAILED
     arena = exp.loaded_arena

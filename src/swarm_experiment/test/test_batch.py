@@ -173,7 +173,7 @@ def test_overrides_reach_every_node_that_has_the_parameter_and_no_other():
         by["swarm_planners"]["tgi.free_threshold"] == 7
         and "tgi.free_threshold" not in by["stim_tracker"]
     )
-    with pytest.raises(ValueError, match="no node of the graph has a parameter 'tgi.no_such'"):
+    with pytest.raises(ValueError, match=r"no node of the graph has a parameter 'tgi.no_such'"):
         with_overrides(nodes, [("tgi.no_such", 1)])
     assert parse_sweep("tracker.theta_threshold=0.5, 1.0") == (
         "tracker.theta_threshold",
@@ -189,24 +189,26 @@ def test_a_trial_on_a_worker_that_dies_is_run_again_and_gives_the_same_metrics()
     trial on another worker, and every trial's metrics are the one-process run's."""
     trials = [Trial("tgi", seed, "paper", 30.0) for seed in (1, 2, 3, 4)]
     alone = {t.seed: m for t, m, _ in run_headless(trials, 0, None)}
-    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster:
-        with Client(cluster) as client:
-            killed: list[str] = []
+    with (
+        LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster,
+        Client(cluster) as client,
+    ):
+        killed: list[str] = []
 
-            def kill_a_busy_worker() -> None:
-                # once a trial is running, kill the process running it
-                deadline = time.monotonic() + 60
-                while not killed and time.monotonic() < deadline:
-                    busy = [w for w, keys in client.processing().items() if keys]
-                    if busy:
-                        pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
-                        os.kill(pid, signal.SIGKILL)
-                        killed.append(busy[0])
+        def kill_a_busy_worker() -> None:
+            # once a trial is running, kill the process running it
+            deadline = time.monotonic() + 60
+            while not killed and time.monotonic() < deadline:
+                busy = [w for w, keys in client.processing().items() if keys]
+                if busy:
+                    pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
+                    os.kill(pid, signal.SIGKILL)
+                    killed.append(busy[0])
 
-            killer = threading.Thread(target=kill_a_busy_worker)
-            killer.start()
-            got = {t.seed: m for t, m, _ in run_headless(trials, 2, cluster.scheduler_address)}
-            killer.join()
+        killer = threading.Thread(target=kill_a_busy_worker)
+        killer.start()
+        got = {t.seed: m for t, m, _ in run_headless(trials, 2, cluster.scheduler_address)}
+        killer.join()
     assert killed, "no worker was killed"
     assert got == alone
 
@@ -234,8 +236,11 @@ def test_a_batch_over_generated_arenas_runs_each_seed_on_each_and_lists_what_did
             "random:1-2",
             "--duration",
             "20",
+            "--jobs",
+            "0",
+            "--out",
+            str(out),
         ]
-        + ["--jobs", "0", "--out", str(out)]
     )
     summary = json.loads((out / "summary.json").read_text())
     runs = summary["algorithms"]["individual"]["runs"]

@@ -29,7 +29,7 @@ def test_apply_sets_the_two_thresholds_and_keeps_the_rest(tmp_path, monkeypatch)
     path = apply(row(0.9, 0.0475, 0.26))
     after = path.read_text()
     assert "theta_threshold: 0.9 " in after and "v_threshold: 0.0475 " in after
-    changed = [a for a, b in zip(before.splitlines(), after.splitlines()) if a != b]
+    changed = [a for a, b in zip(before.splitlines(), after.splitlines(), strict=True) if a != b]
     assert len(changed) == 2 and len(before.splitlines()) == len(after.splitlines())
 
 
@@ -40,8 +40,20 @@ def test_a_small_search_writes_its_table_figure_and_choice_and_leaves_config_alo
     out = tmp_path / "cal"
     config = (ROOT / "config" / "stim_tracker.yaml").read_text()
     code = main(
-        ["--seeds", "1", "--theta", "1.2", "--v", "0.0425,0.05", "--duration", "150"]
-        + ["--jobs", "0", "--out", str(out)]
+        [
+            "--seeds",
+            "1",
+            "--theta",
+            "1.2",
+            "--v",
+            "0.0425,0.05",
+            "--duration",
+            "150",
+            "--jobs",
+            "0",
+            "--out",
+            str(out),
+        ]
     )
     summary = json.loads((out / "calibration.json").read_text())
     assert code == 0 and len(summary["grid"]) == 2 and summary["seeds"] == 1

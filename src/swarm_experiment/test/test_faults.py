@@ -142,7 +142,7 @@ def test_dead_nodes_are_noticed_restarted_and_stimulation_resumes(graph, probe):
     diags = probe.subscribe("/diagnostics", DiagnosticArray, RELIABLE)
     exp = SimExperiment(algorithm="individual", cyborgs=5, duration=600.0)
     nodes = sim_graph(exp, None, *free_udp_ports(2))
-    started = dict(zip((n.name for n in nodes), graph.start_all(nodes, timeout=60)))
+    started = dict(zip((n.name for n in nodes), graph.start_all(nodes, timeout=60), strict=True))
     failures: list[str] = []
     graph.supervise(on_failure=failures.append)
 

@@ -106,9 +106,9 @@ def test_a_params_file_applies_as_rcl_applies_it(tmp_path, section):
     optitrack = config_dir() / "mocap_optitrack.yaml"  # MocapFrame input, the bridge's default
     frames = real_graph("tgi", tmp_path / "bag", optitrack, tmp_path / "radio.yaml")
     assert leader_mocap_topic(next(n for n in frames if n.name == BRIDGE)) == "/mocap/frame"
-    assert [n.name for n in nodes][
-        0
-    ] == RADIO  # its limits load before anything can ask for a pulse
+    assert (
+        next(n.name for n in nodes) == RADIO
+    )  # its limits load before anything can ask for a pulse
 
 
 def test_a_node_section_beats_parameters_which_beat_the_wildcard_as_in_rclpy(tmp_path):
@@ -264,7 +264,7 @@ def test_replan_with_a_mocap_parameter_file_plays_the_topics_it_reads(tmp_path):
     assert param_file_topics(topics, f) == ["/lab/cyborg00/pose", "/lab/cyborg03/pose"]
     # the run's swarm over the file's: the bodies the replanning bridge then reads
     assert param_file_topics(topics, f, {"swarm.size": 2}) == ["/lab/cyborg00/pose"]
-    with pytest.raises(ValueError, match="read /lab/cyborg00/pose .* are /vrpn_mocap/cyborg00"):
+    with pytest.raises(ValueError, match=r"read /lab/cyborg00/pose .* are /vrpn_mocap/cyborg00"):
         param_file_topics({"/vrpn_mocap/cyborg00/pose": pose}, f)
     bridge = next(n for n in replan_graph("tgi", tmp_path / "b", {}, (f,)) if n.name == BRIDGE)
     assert bridge.values()["topic_pattern"] == "/lab/{body}/pose"

@@ -61,7 +61,9 @@ def test_bouts_drawn_from_known_exponentials_are_found_with_their_lengths():
     rng = np.random.default_rng(4)
     walks, rests = rng.exponential(20.0, 40), rng.exponential(10.0, 40)
     walks, rests = np.maximum(walks, 1.0), np.maximum(rests, 1.0)  # a bout lasts a second at least
-    segments = [s for w, r in zip(walks, rests) for s in ((w, 0.03, 0.0), (r, 0.0, 0.0))]
+    segments = [
+        s for w, r in zip(walks, rests, strict=True) for s in ((w, 0.03, 0.0), (r, 0.0, 0.0))
+    ]
     found = bouts(*track(segments))
     walking = [b.duration for b in found if b.walking]
     resting = [b.duration for b in found if not b.walking]

@@ -42,7 +42,7 @@ def test_each_graph_node_has_its_launch_entry():
         assert [(e["pkg"], e["exec"], e["name"]) for e in entries] == [
             (n.package, n.executable, n.name) for n in graph
         ], name
-        for entry, spec in zip(entries, graph):
+        for entry, spec in zip(entries, graph, strict=True):
             files = [p["from"] for p in entry.get("param", []) if "from" in p]
             assert len(files) == len(spec.params_files) + bool(common)
             assert not common or files[0].endswith(f"/launch/{SIM_SHARED}")

@@ -109,8 +109,16 @@ def test_sim_run_in_a_namespace_records_reports_and_replans_there(tmp_path):
 
     replan = tmp_path / "replan"
     r = subprocess.run(
-        ["bash", str(ROOT / "scripts/replay.sh"), str(out / "bag"), "--replan", "--rate", "4"]
-        + ["--out", str(replan)],
+        [
+            "bash",
+            str(ROOT / "scripts/replay.sh"),
+            str(out / "bag"),
+            "--replan",
+            "--rate",
+            "4",
+            "--out",
+            str(replan),
+        ],
         capture_output=True,
         text=True,
         timeout=180,

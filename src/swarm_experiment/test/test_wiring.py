@@ -95,7 +95,7 @@ def test_headless_and_message_wiring_decide_identical_pulses_through_a_marker_lo
         wired.run(TRIAL, stop_when_arrived=False)
         assert len(headless.record.pulses) > 100, algorithm
         assert decisions(headless.record.pulses) == decisions(wired.record.pulses), algorithm
-        for (_, a), (_, b) in zip(headless.record.pulses, wired.record.pulses):
+        for (_, a), (_, b) in zip(headless.record.pulses, wired.record.pulses, strict=True):
             assert abs(a.heading_error - b.heading_error) < 1e-6 and abs(a.speed - b.speed) < 1e-8
         assert headless.record.applied == wired.record.applied, algorithm
 
@@ -105,7 +105,7 @@ def test_the_nodes_scripted_marker_loss_reaches_the_headless_bridge():
     g.run(30.0, stop_when_arrived=False)
     run = g.run_data()
     leader = list(run.ids).index(run.leader_id)
-    lost = [t for t, seen in zip(run.times, run.tracked[:, leader]) if not seen]
+    lost = [t for t, seen in zip(run.times, run.tracked[:, leader], strict=True) if not seen]
     # untracked from the tracking timeout (0.5 s) after the loss until the marker is back at 26 s
     assert lost and 20.5 < min(lost) < 20.6 and 25.9 < max(lost) <= 26.0
 

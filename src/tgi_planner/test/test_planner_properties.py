@@ -65,7 +65,7 @@ def test_desired_orientation_is_unit_or_absent_and_targets_are_sensed(data):
     tgi = TGIFollowers(list(followers), 0, P).plan(s)
     boids = [BoidsFollower(cid, 0, B).plan(s) for cid in followers]
     for plans in (tgi, boids):
-        for cid, plan in zip(followers, plans):
+        for cid, plan in zip(followers, plans, strict=True):
             if plan.mode in STEERED_MODES:
                 assert math.isclose(math.hypot(*plan.desired_orientation), 1.0, rel_tol=1e-9)
                 assert np.all(np.isfinite(plan.desired_position))
@@ -114,7 +114,7 @@ def test_rotating_and_translating_the_swarm_rotates_the_plan(data, angle, dx, dy
     for cid in followers:
         assume(generic(s, cid))
     before, after = (TGIFollowers(followers, 0, P).plan(state) for state in (s, moved))
-    for a, b in zip(before, after):
+    for a, b in zip(before, after, strict=True):
         assert (a.mode, a.target_sector, a.target_cyborg_id) == (
             b.mode,
             b.target_sector,

@@ -39,7 +39,9 @@ class BothRules:
         plans = self.round.plan(state)
         expected = [follower.plan(state) for follower in self.reference]
         self.plans += plans
-        self.differences += [(state.stamp, a, b) for a, b in zip(expected, plans) if a != b]
+        self.differences += [
+            (state.stamp, a, b) for a, b in zip(expected, plans, strict=True) if a != b
+        ]
         return plans
 
 
@@ -129,7 +131,7 @@ def test_a_retuned_round_plans_as_one_built_with_its_values_and_keeps_its_rule()
     for state in states[:2]:  # the same memory of the leader
         fresh.plan(state)
     assert [live.plan(s) for s in states[2:]] == [fresh.plan(s) for s in states[2:]]
-    with pytest.raises(ValueError, match="tgi.cohesion cannot change while running"):
+    with pytest.raises(ValueError, match=r"tgi.cohesion cannot change while running"):
         live.retune(replace(retuned, cohesion="relay"))
     with pytest.raises(ValueError, match="dt cannot change"):
         live.retune(replace(retuned, dt=0.5))

@@ -35,11 +35,11 @@ class Neighbourhood:
     def __len__(self) -> int:
         return len(self.ids)
 
-    def within(self, radius: float) -> "Neighbourhood":
+    def within(self, radius: float) -> Neighbourhood:
         """The neighbours within ``radius`` (m)."""
         return self.subset(self.distances <= radius)
 
-    def subset(self, keep: np.ndarray) -> "Neighbourhood":
+    def subset(self, keep: np.ndarray) -> Neighbourhood:
         """The neighbours where ``keep`` is true."""
         return Neighbourhood(
             self.rows[keep],
