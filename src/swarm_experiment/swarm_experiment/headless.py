@@ -335,7 +335,13 @@ class HeadlessGraph:
         """What /radio/applied carries: the pulses the base station acknowledged, at the time the
         driver read the ack."""
         self.record.applied += [
-            AppliedPulse(t, s.pulse.cyborg_id, s.pulse.duration, int(s.pulse.kind))
+            AppliedPulse(
+                t,
+                s.pulse.cyborg_id,
+                s.pulse.duration,
+                int(s.pulse.kind),
+                float(np.float32(s.admitted.amplitude)),  # as the message's float32 holds it
+            )
             for s in self.driver.take_applied()
         ]
         self.driver.take_refused()  # /radio/refused: no metric reads it, so no record keeps it

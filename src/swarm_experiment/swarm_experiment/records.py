@@ -3,6 +3,7 @@ them (pure)."""
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -17,6 +18,7 @@ class AppliedPulse(NamedTuple):
     cyborg_id: int
     duration: float  # s
     kind: int  # cyborg_common.contract.StimulusKind
+    amplitude: float = math.nan  # V, as sent (after the safety clamp); NaN where not recorded
 
 
 class GoalChange(NamedTuple):

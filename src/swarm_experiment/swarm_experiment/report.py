@@ -145,6 +145,7 @@ def run_from_bag(
                     int(msg.cyborg_id),
                     float(msg.duration),
                     int(msg.kind),
+                    float(msg.amplitude),
                 )
             )
         elif rec.topic == events_topic:

@@ -62,7 +62,7 @@ def test_a_run_is_measured_over_its_declared_duration_not_the_shutdown_tail():
         )  # fmt: skip
 
     def pulse(t: float) -> SimpleNamespace:
-        return SimpleNamespace(header=stamped(t), cyborg_id=1, duration=0.5, kind=2)
+        return SimpleNamespace(header=stamped(t), cyborg_id=1, duration=0.5, kind=2, amplitude=2.0)
 
     messages = [("/swarm/state", state(0.5 + 0.5 * k)) for k in range(30)]  # 0.5 ... 15 s
     messages += [("/radio/applied", pulse(t)) for t in (3.0, 10.4, 12.0)]
