@@ -13,10 +13,12 @@ The criteria, stated once:
 - a response to a pulse: within :data:`RESPONSE_WINDOW_S` of its onset the walking insect starts
   a turn (faster than :data:`TURNING_RATE`, through at least :data:`MIN_TURN`) or a speed-up (to
   1.5 times its speed before the pulse, for :data:`MIN_FASTER_S`); its latency is the first;
-- the turn: from the first turning instant of that window on, while turning; its angle, its
-  rate (angle over time) and its radius of curvature (path over angle);
-- the run: from the turn's end (or the latency, without a turn) while moving faster than
-  :data:`MOVING_SPEED`, until the next pulse or :data:`RUN_LIMIT_S`; its distance and speed;
+- the turn: the stretch of turning that begins in that window, between the instants its rate is
+  half its peak; its angle, its rate (angle over time) and its radius of curvature (path over
+  angle);
+- the run: from the turn's end (or the latency, without a turn) while faster than halfway from
+  the speed before the pulse to the run's peak, until the next pulse or :data:`RUN_LIMIT_S`;
+  its distance and speed;
 - walking and resting bouts: stretches walking or not; the first and last of a track are cut
   by its ends and are not counted, nor any a lost marker cuts;
 - a meeting: two tracked insects' centres come within :data:`ANTENNAL_REACH_M` (after being
@@ -30,17 +32,23 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+if TYPE_CHECKING:  # a run's record, read only here (no import of the metrics at run time)
+    from .metrics import RunData
+
 __all__ = [
     "Bout",
+    "Estimate",
+    "LabMeasures",
     "Meeting",
     "Motion",
     "PulseResponse",
     "bootstrap_mean",
     "bouts",
+    "lab_measures",
     "meetings",
     "motion_of",
     "pulse_responses",
@@ -206,14 +214,20 @@ def pulse_responses(
         angle = rate = radius = math.nan
         run_start = s
         if turned:
+            # the turn between the instants its rate is half its peak (the smoothing spreads
+            # its start and end alike, so the angle and the run are not cut short)
             s = turned[0]
             e = min(_stretch(turning, s), limit)
+            rate_of = np.nan_to_num(np.abs(m.turn_rate[s : e + 1]))
+            if e > s:
+                fast = np.flatnonzero(rate_of >= max(TURNING_RATE, float(rate_of.max()) / 2))
+                s, e = s + int(fast[0]), s + int(fast[-1])
             angle = float(m.direction[e] - m.direction[s])
             span = times[e] - times[s]
             rate = abs(angle) / span if span > 0 else math.nan
             radius = _path(times, m.speed, s, e) / abs(angle) if angle else math.nan
             run_start = e
-        e = min(_stretch(moving, run_start), limit) if moving[run_start] else run_start
+        e = _run_end(m.speed, run_start, limit, speed_before)
         run = _path(times, m.speed, run_start, e)
         span = times[e] - times[run_start]
         out.append(
@@ -231,6 +245,20 @@ def pulse_responses(
             )
         )
     return out
+
+
+def _run_end(speed: np.ndarray, start: int, limit: int, before: float) -> int:
+    """The last sample of the evoked run from ``start``: while faster than halfway from the speed
+    before the pulse to the run's peak (and walking), at most to ``limit``."""
+    if limit <= start:
+        return start
+    peak = float(np.nanmax(speed[start : limit + 1]))
+    slower = np.flatnonzero(~(speed[start : limit + 1] > max((peak + before) / 2, MOVING_SPEED)))
+    return (
+        start + int(slower[0]) - 1
+        if len(slower) and slower[0] > 0
+        else (start if len(slower) else limit)
+    )
 
 
 def _turned(m: Motion, turning: np.ndarray, i: int) -> float:
@@ -313,3 +341,74 @@ def bootstrap_mean(
     draws = [statistic(rng.choice(v, len(v))) for _ in range(resamples)]
     low, high = np.percentile(draws, [2.5, 97.5])
     return (float(statistic(v)), float(low), float(high))
+
+
+class Estimate(NamedTuple):
+    """One behaviour's estimate over the events that show it."""
+
+    value: float  # NaN without events
+    low: float  # 95 % bootstrap interval
+    high: float
+    events: int  # how many it rests on
+
+
+def _estimate(
+    values: Sequence[float], statistic: Callable[[np.ndarray], float] = np.mean
+) -> Estimate:
+    known = [v for v in values if math.isfinite(v)]
+    return Estimate(*bootstrap_mean(known, statistic), len(known))
+
+
+class LabMeasures(NamedTuple):
+    """A run's insects, measured (each estimate over all its cyborgs' events)."""
+
+    responded: dict[int, Estimate]  # by StimulusKind: the share of pulses responded to
+    latency: Estimate  # s
+    turn_angle: Estimate  # rad, unsigned
+    turn_rate: Estimate  # rad/s
+    turn_radius: Estimate  # m
+    run_distance: Estimate  # m
+    run_speed: Estimate  # m/s
+    walk_bout: Estimate  # s
+    rest_bout: Estimate  # s
+    stopped_at_meeting: Estimate  # share of meetings
+    turned_away_at_meeting: Estimate
+    touched_at_meeting: Estimate
+
+
+def lab_measures(run: RunData) -> LabMeasures:
+    """Every behaviour of this module over a run's cyborgs: their tracks (the recorded swarm
+    states) and the pulses applied to them (each taken at the time its acknowledgement was
+    read: within a link tick of its onset)."""
+    responses: list[PulseResponse] = []
+    found: list[Bout] = []
+    met: list[Meeting] = []
+    columns = range(len(run.ids))
+    for c in columns:
+        cid = int(run.ids[c])
+        track = (run.times, run.x[:, c], run.y[:, c], run.tracked[:, c])
+        pulses = [(p.time, p.kind, p.amplitude) for p in run.applied if p.cyborg_id == cid]
+        responses += pulse_responses(*track, pulses)
+        found += bouts(*track)
+        for o in columns:
+            if o != c:
+                other = (run.x[:, o], run.y[:, o], run.tracked[:, o])
+                met += meetings(run.times, track[1:], other)
+    shown = [r for r in responses if r.responded]
+    return LabMeasures(
+        {
+            kind: _estimate([float(r.responded) for r in responses if r.kind == kind])
+            for kind in sorted({r.kind for r in responses})
+        },
+        _estimate([r.latency for r in shown]),
+        _estimate([abs(r.turn_angle) for r in shown]),
+        _estimate([r.turn_rate for r in shown]),
+        _estimate([r.turn_radius for r in shown]),
+        _estimate([r.run_distance for r in shown]),
+        _estimate([r.run_speed for r in shown]),
+        _estimate([b.duration for b in found if b.walking]),
+        _estimate([b.duration for b in found if not b.walking]),
+        _estimate([float(m.stopped) for m in met]),
+        _estimate([float(m.turned_away) for m in met]),
+        _estimate([float(m.touched) for m in met]),
+    )

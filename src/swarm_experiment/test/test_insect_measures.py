@@ -7,8 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from cyborg_common.contract import StimulusKind
-from swarm_experiment.insect_measures import bootstrap_mean, bouts, meetings, pulse_responses
+from cyborg_common.contract import Channel, StimulusKind
+from cyborg_test_common.arena_factory import engine
+from swarm_experiment.execution import run_trial
+from swarm_experiment.insect_measures import (
+    bootstrap_mean,
+    bouts,
+    lab_measures,
+    meetings,
+    pulse_responses,
+)
 
 RATE = 100.0  # Hz, a mocap's
 
@@ -108,3 +116,41 @@ def test_two_insects_meeting_head_on_stop_turn_away_or_touch(after_meeting, outc
     assert meeting.time == pytest.approx(10.0, abs=0.05)
     assert (meeting.stopped, meeting.turned_away, meeting.touched) == outcome
     assert meetings(times, other, (x, y, tracked)) == []  # the resting one was not walking
+
+
+def test_the_simulated_insects_responses_are_measured_as_the_model_makes_them():
+    """arena_sim's insect, pulsed on its left antenna at 2 V every 12 s, alike from pulse to
+    pulse: the model's table gives a 126 degree turn at 55.6 deg/s, then an 18.9 cm run (a third
+    of the way from its 1 V to its 4 V row)."""
+    e = engine(1, seed=2, name="open_field", scale=3.0, response_individual_sigma=0.0,
+               response_jitter=0.0)  # fmt: skip
+    e.place(0, 5.0, 5.0, 0.0)
+    times, xy, pulses = [], [], []
+    while e.t < 180.0:
+        if round(e.t / e.dt) % round(12.0 / e.dt) == round(6.0 / e.dt):
+            e.apply_stimulus(0, Channel.TURN_LEFT, 2.0, 0.5, 50.0)
+            pulses.append((e.t, int(StimulusKind.LEFT), 2.0))
+        e.step()
+        times.append(e.t)
+        xy.append(e.pos[0].copy())
+    x, y = np.array(xy).T
+    found = pulse_responses(np.array(times), x, y, np.ones(len(x), bool), pulses)
+    shown = [r for r in found if r.responded]
+    assert len(found) == 15 and len(shown) >= 9  # response_probability 0.85, some habituation
+    assert np.median([r.turn_angle for r in shown]) == pytest.approx(math.radians(126), rel=0.15)
+    assert np.median([r.turn_rate for r in shown]) == pytest.approx(math.radians(55.6), rel=0.15)
+    # the run after it: measured 16 % short of the table's 18.9 cm (0.159 m at seed 2), where the
+    # synthetic run of the test above is within 10 %; what the model's insect does that the
+    # measure misses is open (#39)
+    assert 0.1 < np.median([r.run_distance for r in shown]) < 0.189
+
+
+def test_a_simulated_runs_insects_are_all_measured():
+    """A minute of individual control: every kind of pulse, bouts and meetings are measured, each
+    estimate with its interval and the number of events it rests on."""
+    m = lab_measures(run_trial("individual", 3, "paper", 60.0, stop_when_arrived=False))
+    assert m.responded and all(
+        0.0 < e.value <= 1.0 and e.events >= 10 for e in m.responded.values()
+    )
+    for estimate in (m.latency, m.turn_angle, m.run_distance, m.stopped_at_meeting):
+        assert estimate.events > 0 and estimate.low <= estimate.value <= estimate.high
