@@ -233,6 +233,12 @@ class SwarmEstimator:
         self._frame_columns: dict[tuple[str, ...], _Columns] = {}
         self._all_present: dict[int, np.ndarray] = {}  # (1, b) all true, by b
         self.unknown: Counter[str] = Counter()
+        # the compiled rule, now (from numba's cache, a fraction of a second; compiled cold, a
+        # few seconds), not at the first pose a node receives: an empty block of its signature
+        self._take(
+            np.zeros(0), (), np.zeros((0, 0, 3)), np.zeros((0, 0, 4)), np.zeros((0, 0), bool),
+            np.zeros(0), None, None,
+        )  # fmt: skip
 
     def add_pose(
         self,
