@@ -67,7 +67,11 @@ def measure(n: int, window: float, work: Path) -> dict:
     try:
         with ProcessGraph(work / f"logs_{n}") as graph:
             procs = dict(
-                zip([s.name for s in nodes[:-1]], graph.start_all(nodes[:-1], timeout=90), strict=True)
+                zip(
+                    [s.name for s in nodes[:-1]],
+                    graph.start_all(nodes[:-1], timeout=90),
+                    strict=True,
+                )
             )
             procs[ARENA_SIM] = graph.start_all(nodes[-1:], timeout=90)[0]
             procs[ARENA_SIM].wait_for_output("world started", timeout=90)
