@@ -293,16 +293,22 @@ def analyse(
         si = morris_analysis.analyze(
             design.problem, points, y, num_levels=LEVELS, seed=design.seed, print_to_console=False
         )
+        one = len(y) <= len(design.names) + 1  # a single trajectory: no spread, no interval
         result[name] = {
             p: {
                 "mu_star": float(si["mu_star"][k]),
-                "mu_star_conf": float(si["mu_star_conf"][k]),
-                "sigma": float(si["sigma"][k]),
+                "mu_star_conf": None if one else float(si["mu_star_conf"][k]),
+                "sigma": None if one else float(si["sigma"][k]),
                 "mu": float(si["mu"][k]),
             }
             for k, p in enumerate(design.names)
         }
     return result
+
+
+def _shown(value: float | None, form: str) -> str:
+    """A figure, or n/a where one trajectory cannot give it."""
+    return "n/a" if value is None else form.format(value)
 
 
 def markdown(design: Design, complete: int, indices: Mapping[str, Any], made_by: str) -> str:
@@ -326,8 +332,8 @@ def markdown(design: Design, complete: int, indices: Mapping[str, Any], made_by:
             continue
         lines += ["| parameter | mu* | 95 % | sigma | mu |", "|---|---:|---:|---:|---:|"]
         lines += [
-            f"| `{p}` | {s['mu_star']:.3g} | +- {s['mu_star_conf']:.2g} | {s['sigma']:.3g} "
-            f"| {s['mu']:.3g} |"
+            f"| `{p}` | {s['mu_star']:.3g} | {_shown(s['mu_star_conf'], '+- {:.2g}')} "
+            f"| {_shown(s['sigma'], '{:.3g}')} | {s['mu']:.3g} |"
             for p, s in ranked[:10]
         ]
         lines += ["", f"![{output.name}](morris_{output.name}.png)", ""]
@@ -345,7 +351,7 @@ def figures(indices: Mapping[str, Any], out: Path) -> None:
     for name, per_parameter in indices.items():
         fig, ax = plt.subplots(figsize=(6.5, 5))
         mu_star = np.array([s["mu_star"] for s in per_parameter.values()])
-        sigma = np.array([s["sigma"] for s in per_parameter.values()])
+        sigma = np.array([s["sigma"] or 0.0 for s in per_parameter.values()])
         ax.scatter(mu_star, sigma, s=14)
         for k in np.argsort(-mu_star)[:8]:
             ax.annotate(list(per_parameter)[k], (mu_star[k], sigma[k]), fontsize=7)
