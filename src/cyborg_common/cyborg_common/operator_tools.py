@@ -36,7 +36,9 @@ from .topics import ESTOP, GOAL, GOAL_IN_FORCE, RECORDER_NODE
 __all__ = ["estop_main", "goal_main"]
 
 HISTORY_SETTLE_S = 0.3  # s the leader's newest goal in force must stay the newest
-RECORDER_LINGER_S = 1.0  # s the latched goal stays up at least, for a recorder discovered late
+# s the latched goal stays up at least, for a recorder discovered late (under load, a recorder was
+# discovered more than a second after the command started)
+RECORDER_LINGER_S = 3.0
 
 
 def _args(argv: list[str] | None) -> list[str]:
