@@ -282,11 +282,11 @@ def outputs(design: Design, store: SampleStore) -> tuple[np.ndarray, dict[str, n
 
 def analyse(
     design: Design, points: np.ndarray, values: Mapping[str, np.ndarray]
-) -> dict[str, dict[str, dict[str, float]]]:
+) -> dict[str, dict[str, dict[str, float | None]]]:
     """Morris indices of each output: {output: {parameter: {mu_star, mu_star_conf, sigma,
     mu}}}, mu* scaled to the parameter's range as SALib gives it (the output's change over a
     jump of 2/3 of the range)."""
-    result: dict[str, dict[str, dict[str, float]]] = {}
+    result: dict[str, dict[str, dict[str, float | None]]] = {}
     for name, y in values.items():
         if not len(y) or not np.all(np.isfinite(y)):
             continue  # an output some profile left undefined cannot be screened
