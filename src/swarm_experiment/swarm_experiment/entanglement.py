@@ -34,6 +34,7 @@ __all__ = [
     "capsules_overlap",
     "close_episodes",
     "overlap_episodes",
+    "pair_distances",
 ]
 
 CLOSE_DISTANCE_M = 0.06
@@ -76,13 +77,7 @@ def close_episodes(
     an episode: nothing is known of it); ``ids`` (n,) cyborg ids; ``pulses``: (t s, id) of each
     applied pulse. An episode still under way at the end counts if it lasted long enough.
     """
-    a, b = np.triu_indices(len(ids), 1)
-    close = (
-        (np.hypot(x[:, a] - x[:, b], y[:, a] - y[:, b]) < CLOSE_DISTANCE_M)
-        & tracked[:, a]
-        & tracked[:, b]
-    )
-    return _episodes(times, close, ids, pulses)
+    return _episodes(times, pair_distances(x, y, tracked)[2] < CLOSE_DISTANCE_M, ids, pulses)
 
 
 def overlap_episodes(
@@ -96,10 +91,8 @@ def overlap_episodes(
 ) -> list[Episode]:
     """Every episode of bodies overlapping (:func:`capsules_overlap`), in order of start; the
     arguments as :func:`close_episodes`'s, and ``heading`` (k, n) rad."""
-    a, b = np.triu_indices(len(ids), 1)
-    both = tracked[:, a] & tracked[:, b]
-    # only bodies whose markers are within a body length can overlap
-    near = both & (np.hypot(x[:, a] - x[:, b], y[:, a] - y[:, b]) < BODY_LENGTH_M)
+    a, b, distance = pair_distances(x, y, tracked)
+    near = distance < BODY_LENGTH_M  # only bodies whose markers are this near can overlap
     f, p = np.nonzero(near)
     overlapping = np.zeros_like(near)
     overlapping[f, p] = capsules_overlap(
@@ -109,6 +102,16 @@ def overlap_episodes(
         heading[f, b[p]],
     )
     return _episodes(times, overlapping, ids, pulses)
+
+
+def pair_distances(
+    x: np.ndarray, y: np.ndarray, tracked: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every pair (a, b) of columns, a < b (np.triu_indices), and their markers' distance at
+    each state ((k, p) m, inf where either is untracked)."""
+    a, b = np.triu_indices(x.shape[1], 1)
+    d = np.hypot(x[:, a] - x[:, b], y[:, a] - y[:, b])
+    return a, b, np.where(tracked[:, a] & tracked[:, b], d, np.inf)
 
 
 def capsules_overlap(

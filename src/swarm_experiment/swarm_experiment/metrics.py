@@ -23,7 +23,13 @@ from tgi_planner.factory import FOLLOWER_DEFAULTS
 from tgi_planner.neighbourhood import sensing_groups
 
 from .arrival import enough_in_area, in_goal
-from .entanglement import CLOSE_DISTANCE_M, Episode, close_episodes, overlap_episodes
+from .entanglement import (
+    CLOSE_DISTANCE_M,
+    Episode,
+    close_episodes,
+    overlap_episodes,
+    pair_distances,
+)
 from .records import AppliedPulse, GoalChange, OnboardEstimate, RecordedEvent
 
 SPLIT_RANGE_M = float(FOLLOWER_DEFAULTS.load()["tgi.sensing_range"])
@@ -253,18 +259,10 @@ def autonomy(run: RunData, cyborg_id: int, until: float | None = None) -> float:
     return 1.0 - stimulated_time(run, cyborg_id, until) / span if span > 0 else 1.0
 
 
-def _pairs(run: RunData) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every pair (a, b) of columns, a < b, and their distance at each state ((k, p) m, inf
-    where either is untracked)."""
-    a, b = np.triu_indices(len(run.ids), 1)
-    d = np.hypot(run.x[:, a] - run.x[:, b], run.y[:, a] - run.y[:, b])
-    return a, b, np.where(run.tracked[:, a] & run.tracked[:, b], d, np.inf)
-
-
 def closest_pairs(run: RunData) -> tuple[np.ndarray, np.ndarray]:
     """At each state, the smallest distance between two tracked cyborgs ((k,) m, inf if fewer
     than 2) and their ids ((k, 2), -1 then)."""
-    a, b, d = _pairs(run)
+    a, b, d = pair_distances(run.x, run.y, run.tracked)
     if not d.shape[1]:
         return np.full(len(run.times), np.inf), np.full((len(run.times), 2), -1)
     j = np.argmin(d, axis=1)
@@ -414,10 +412,14 @@ def time_to_gathered(run: RunData) -> float | None:
     return float(run.times[hits[0]] - run.times[0]) if len(hits) else None
 
 
+def _pulse_times(run: RunData) -> list[tuple[float, int]]:
+    """(t s, cyborg id) of each applied pulse: what an episode's stimulated flags read."""
+    return [(p.time, p.cyborg_id) for p in run.applied]
+
+
 def entanglement_episodes(run: RunData) -> list[Episode]:
     """The run's entanglements as markers under 6 cm (:mod:`.entanglement`)."""
-    pulses = [(p.time, p.cyborg_id) for p in run.applied]
-    return close_episodes(run.times, run.x, run.y, run.tracked, run.ids, pulses)
+    return close_episodes(run.times, run.x, run.y, run.tracked, run.ids, _pulse_times(run))
 
 
 def overlapping_episodes(run: RunData) -> list[Episode] | None:
@@ -425,8 +427,9 @@ def overlapping_episodes(run: RunData) -> list[Episode] | None:
     headings they are placed by."""
     if run.heading is None or run.heading.shape != run.x.shape:
         return None
-    pulses = [(p.time, p.cyborg_id) for p in run.applied]
-    return overlap_episodes(run.times, run.x, run.y, run.heading, run.tracked, run.ids, pulses)
+    return overlap_episodes(
+        run.times, run.x, run.y, run.heading, run.tracked, run.ids, _pulse_times(run)
+    )
 
 
 def closest_pair_close_share(run: RunData) -> float | None:
