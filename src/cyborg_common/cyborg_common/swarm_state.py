@@ -7,7 +7,7 @@ skips rosidl's per-element type check, and reading one back is a zero-copy ``np.
 from __future__ import annotations
 
 import array
-from collections.abc import Mapping, Sized
+from collections.abc import Mapping, Sequence, Sized
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
@@ -54,8 +54,16 @@ class SwarmArrays:
 
     def index_of(self, cyborg_id: int) -> int | None:
         """The row of ``cyborg_id``, or None if the state has no such cyborg."""
-        hits = np.flatnonzero(self.id == cyborg_id)
-        return int(hits[0]) if len(hits) else None
+        row = int(self.rows_of([cyborg_id])[0])
+        return None if row < 0 else row
+
+    def rows_of(self, cyborg_ids: Sequence[int]) -> np.ndarray:
+        """(k,) the (first) row of each of ``cyborg_ids``, -1 for one the state has not."""
+        ids = np.asarray(cyborg_ids, dtype=np.int64)
+        if len(self.id) == 0:
+            return np.full(len(ids), -1)
+        hits = self.id[None, :] == ids[:, None]
+        return np.where(hits.any(axis=1), hits.argmax(axis=1), -1)
 
     @classmethod
     def empty(cls, n: int, stamp: float = 0.0, frame_id: str = "") -> SwarmArrays:

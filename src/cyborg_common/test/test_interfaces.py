@@ -196,6 +196,14 @@ def test_swarm_arrays_round_trip_through_message():
     assert s.tracked.tolist() == [True, True, False, True, True]
     assert s.positions[4].tolist() == [1.75, -1.75]
     assert s.index_of(7) == 4 and s.index_of(99) is None
+    assert s.rows_of([7, 99, 0, 7]).tolist() == [4, -1, 0, 4]
+
+
+def test_rows_of_an_empty_state_or_a_repeated_id_are_defined():
+    assert SwarmArrays.empty(0).rows_of([3, 4]).tolist() == [-1, -1]
+    twice = SwarmArrays.empty(3)
+    twice.id[:] = [5, 6, 5]
+    assert twice.rows_of([5]).tolist() == [0] and twice.index_of(5) == 0
 
 
 def test_swarm_state_with_unequal_arrays_is_refused():

@@ -86,9 +86,9 @@ class TrackerParams:
             )
 
 
-@dataclass(frozen=True)
-class PlanInput:
-    """The part of one cyborg's plan (an entry of a cyborg_msgs/PlanRound) the tracker uses."""
+class PlanInput(NamedTuple):
+    """The part of one cyborg's plan (an entry of a cyborg_msgs/PlanRound) the tracker uses (a
+    tuple: a round makes one per cyborg at the control rate)."""
 
     cyborg_id: int
     mode: int
@@ -99,16 +99,10 @@ class PlanInput:
 
 def plan_inputs(plans: PlanRound, received: float) -> list[PlanInput]:
     """What the tracker takes of a planning round received at ``received`` (s)."""
+    columns = plans.cyborg_id, plans.mode, plans.desired_orientation, plans.target_x, plans.target_y
     return [
-        PlanInput(int(cid), int(mode), float(o), (float(x), float(y)), received)
-        for cid, mode, o, x, y in zip(
-            plans.cyborg_id,
-            plans.mode,
-            plans.desired_orientation,
-            plans.target_x,
-            plans.target_y,
-            strict=True,
-        )
+        PlanInput(cid, mode, o, (x, y), received)
+        for cid, mode, o, x, y in zip(*(c.tolist() for c in columns), strict=True)
     ]
 
 
@@ -169,17 +163,35 @@ class Tracker:
     ) -> Pulse | None:
         """The pulse to send now for one cyborg, on the newest state (received at
         ``state_received``) and its newest plan; None when it gets none."""
+        return self.decide_rows([cyborg_id], state, state_received, now)[0]
+
+    def decide_rows(
+        self,
+        cyborg_ids: Sequence[int],
+        state: SwarmArrays | None,
+        state_received: float,
+        now: float,
+    ) -> list[Pulse | None]:
+        """:meth:`decide` for each of ``cyborg_ids`` in turn (a pulse recorded before the next
+        is decided), the state's rows looked up once."""
         if self.started is None:
             self.started = now
-        if state is None or now - state_received > self.params.state_timeout:
-            return None
-        k = state.index_of(cyborg_id)
-        if k is None or cyborg_id not in self.counters:
-            return None
-        pulse = self._decide(cyborg_id, state, k, now)
-        if pulse is not None:
-            self._record(pulse, now)
-        return pulse
+        p = self.params
+        if state is None or now - state_received > p.state_timeout:
+            return [None] * len(cyborg_ids)
+        rows = state.rows_of(cyborg_ids).tolist()
+        # 1. never on stale data
+        stale = state.stamp - state.last_valid_pose_time > p.state_timeout
+        fresh = (state.tracked & ~stale).tolist()
+        decided: list[Pulse | None] = []
+        for cid, k in zip(cyborg_ids, rows, strict=True):
+            pulse = None
+            if k >= 0 and fresh[k] and cid in self.counters:
+                pulse = self._decide(cid, state, k, now)
+                if pulse is not None:
+                    self._record(pulse, now)
+            decided.append(pulse)
+        return decided
 
     def decide_round(
         self,
@@ -191,25 +203,20 @@ class Tracker:
         """A planning round as it arrives: its plans kept (:meth:`update_plan`), then the pulse
         of each cyborg it planned (:meth:`decide`), so a round is acted on at once."""
         dropped = [plan.cyborg_id for plan in plans if not self.update_plan(plan)]
-        decided = (
-            self.decide(plan.cyborg_id, state, state_received, now)
-            for plan in plans
-            if plan.cyborg_id not in dropped
-        )
+        ids = [plan.cyborg_id for plan in plans if plan.cyborg_id not in dropped]
+        decided = self.decide_rows(ids, state, state_received, now) if ids else []
         return RoundDecision([pulse for pulse in decided if pulse is not None], dropped)
 
     def step(self, state: SwarmArrays | None, state_received: float, now: float) -> list[Pulse]:
         """The pulses to send now for every cyborg of ``state`` (:meth:`decide` for each)."""
         if state is None:
             return []
-        decided = (self.decide(int(cid), state, state_received, now) for cid in state.id)
+        decided = self.decide_rows(state.id.tolist(), state, state_received, now)
         return [pulse for pulse in decided if pulse is not None]
 
     def _decide(self, cid: int, state: SwarmArrays, k: int, now: float) -> Pulse | None:
+        """The pulse for ``cid`` at row ``k`` of a state whose pose of it is fresh."""
         p = self.params
-        # 1. never on stale data
-        if not state.tracked[k] or state.stamp - state.last_valid_pose_time[k] > p.state_timeout:
-            return None
         # 2. a fresh plan with a desired motion
         plan = self.plans.get(cid)
         if plan is None or now - plan.received > p.plan_timeout or plan.mode not in STEERED_MODES:

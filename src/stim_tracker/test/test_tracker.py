@@ -257,3 +257,14 @@ def test_plan_inputs_read_each_row_of_a_round():
         PlanInput(4, GOAL, -math.pi / 2, (2.0, 1.0), 3.25),
         PlanInput(5, HOLD, 0.0, (0.0, 0.0), 3.25),
     ]
+
+
+def test_a_round_naming_a_cyborg_twice_acts_on_its_newest_plan_once():
+    t = Tracker(P, [1])
+    s = swarm([(1, 0.0, 0.0, 0.0, True, 0.05, 0.0)], stamp=10.0)
+    plans = [
+        PlanInput(1, FREE, 0.0, (1.0, 0.0), 10.0),
+        PlanInput(1, MTC, -math.pi / 2, (1.0, 0.0), 10.0),  # the newer: 90 deg to the right
+    ]
+    pulses, _ = t.decide_round(plans, s, state_received=10.0, now=10.0)
+    assert [(p.cyborg_id, p.kind) for p in pulses] == [(1, StimulusKind.RIGHT)]  # then busy

@@ -97,30 +97,39 @@ def round_of(plans: Sequence[Plan], stamp: float, frame_id: str) -> PlanRound:
     if len(algorithms) != 1:
         raise ValueError(f"a round is one algorithm's plans, got {sorted(algorithms) or 'none'}")
 
-    def column(value, dtype) -> np.ndarray:
-        return np.array([value(plan) for plan in plans], dtype)
+    def row(plan: Plan) -> tuple[float, ...]:
+        q_des, v_des = plan.desired_position, plan.desired_velocity
+        if q_des is None or v_des is None:
+            q_des = v_des = (0.0, 0.0)
+        return (
+            plan.cyborg_id,
+            int(plan.mode),
+            plan.weighted_neighbour_count,
+            plan.target_sector,
+            plan.target_cyborg_id,
+            *plan.message_target,
+            plan.message_orientation,
+            *q_des,
+            *v_des,
+        )
 
-    def desired(plan: Plan) -> tuple[float, float, float, float]:
-        if plan.desired_velocity is None or plan.desired_position is None:
-            return (0.0, 0.0, 0.0, 0.0)
-        return (*plan.desired_position, *plan.desired_velocity)
-
-    motion = column(desired, np.float64).reshape(len(plans), 4)
-    target = column(lambda p: p.message_target, np.float64).reshape(len(plans), 2)
+    # one conversion of every row, then each column in its message type
+    table = np.array([row(plan) for plan in plans], np.float64).reshape(len(plans), 12)
+    head = table[:, :5]  # the integer columns and m_i
     return PlanRound(
         stamp,
         frame_id,
         algorithms.pop(),
-        cyborg_id=column(lambda p: p.cyborg_id, np.uint16),
-        mode=column(lambda p: int(p.mode), np.uint8),
-        weighted_neighbour_count=column(lambda p: p.weighted_neighbour_count, np.float32),
-        target_sector=column(lambda p: p.target_sector, np.int16),
-        target_cyborg_id=column(lambda p: p.target_cyborg_id, np.int32),
-        target_x=target[:, 0],
-        target_y=target[:, 1],
-        desired_orientation=column(lambda p: p.message_orientation, np.float64),
-        desired_x=motion[:, 0],
-        desired_y=motion[:, 1],
-        desired_vx=motion[:, 2],
-        desired_vy=motion[:, 3],
+        cyborg_id=head[:, 0].astype(np.uint16),
+        mode=head[:, 1].astype(np.uint8),
+        weighted_neighbour_count=head[:, 2].astype(np.float32),
+        target_sector=head[:, 3].astype(np.int16),
+        target_cyborg_id=head[:, 4].astype(np.int32),
+        target_x=table[:, 5].copy(),
+        target_y=table[:, 6].copy(),
+        desired_orientation=table[:, 7].copy(),
+        desired_x=table[:, 8].copy(),
+        desired_y=table[:, 9].copy(),
+        desired_vx=table[:, 10].copy(),
+        desired_vy=table[:, 11].copy(),
     )
