@@ -16,7 +16,10 @@ stored trials here and each gives its stored metrics exactly (code made faster, 
 unchanged): the store is then this code's, the check recorded in it. The analysis uses every
 complete trajectory: DIR/morris.json (mu*, its bootstrap
 95 % interval, sigma and mu of each parameter for each headline output), DIR/morris.md and a
-mu*-sigma figure per output, DIR/morris_<output>.png.
+mu*-sigma figure per output, DIR/morris_<output>.png. From two complete trajectories on, the
+``--sobol K`` parameters of largest mu* of each output also get first- and total-order Sobol
+indices on a surrogate of the screened profiles, its held-out error beside them
+(:mod:`swarm_experiment.surrogate`; DIR/sobol_<output>.png).
 
 The simulator does not know which algorithm drives it; a profile is the same for all three.
 """
@@ -45,6 +48,7 @@ from cyborg_common.parameter import from_values
 from .comparison import ALGORITHMS
 from .execution import run_headless
 from .provenance import commit, trial_code_digest
+from .surrogate import fit_surrogate, sobol_indices
 from .trials import Trial
 
 __all__ = [
@@ -58,6 +62,7 @@ __all__ = [
     "rebase",
     "reversals",
     "run_design",
+    "sobol",
 ]
 
 LEVELS = 4  # Morris grid levels (SALib's default; p = 4 with a jump of p / (2 (p - 1)))
@@ -417,6 +422,40 @@ def analyse(
     return result
 
 
+def sobol(
+    design: Design,
+    points: np.ndarray,
+    values: Mapping[str, np.ndarray],
+    indices: Mapping[str, Mapping[str, Mapping[str, float | None]]],
+    top: int,
+) -> dict[str, dict[str, Any]]:
+    """For each screened output, Sobol indices of its ``top`` parameters of largest mu* on the
+    quadratic surrogate fitted to the complete trajectories' profiles (``points``, ``values``),
+    with the surrogate's held-out R^2 and RMSE (each trajectory left out in turn)."""
+    d = len(design.names)
+    groups = np.arange(len(points)) // (d + 1)
+    out: dict[str, dict[str, Any]] = {}
+    for name, per_parameter in indices.items():
+        chosen = sorted(per_parameter, key=lambda p: -(per_parameter[p]["mu_star"] or 0.0))[:top]
+        columns = [design.names.index(p) for p in chosen]
+        bounds = [design.bounds[j] for j in columns]
+        y = values[name]
+        try:
+            surrogate = fit_surrogate(chosen, bounds, points[:, columns], y, groups)
+        except ValueError as exc:  # too few profiles for the surface's terms
+            out[name] = {"error": str(exc)}
+            continue
+        found = sobol_indices(surrogate, points[:, columns], y, seed=design.seed)
+        r2 = surrogate.r2_held_out  # NaN for an output no profile changed
+        out[name] = {
+            "r2_held_out": r2 if math.isfinite(r2) else None,
+            "rmse_held_out": surrogate.rmse_held_out,
+            "profiles": surrogate.profiles,
+            "indices": {p: i._asdict() for p, i in found.items()},
+        }
+    return out
+
+
 class Reversal(NamedTuple):
     """One step of a trajectory (one parameter moved, the others held) across which a finding
     starts or stops holding."""
@@ -506,10 +545,12 @@ def markdown(
     made_by: str,
     found: Sequence[Reversal] = (),
     under_way: tuple[int, Sequence[Reversal]] = (0, ()),
+    sobol_found: Mapping[str, Any] | None = None,
 ) -> str:
-    """DIR/morris.md: per output, the parameters ranked by mu*; then the reversals; then, when
-    a trajectory is under way (``under_way``: its profiles done and their reversals), the
-    reversals of its steps so far (single elementary effects: no ranking)."""
+    """DIR/morris.md: per output, the parameters ranked by mu* and the Sobol indices of the
+    first of them (``sobol_found``, :func:`sobol`); then the reversals; then, when a trajectory
+    is under way (``under_way``: its profiles done and their reversals), the reversals of its
+    steps so far (single elementary effects: no ranking)."""
     lines = [
         "# Which behaviours decide the findings: Morris screening",
         "",
@@ -534,6 +575,7 @@ def markdown(
             for p, s in ranked[:10]
         ]
         lines += ["", f"![{output.name}](morris_{output.name}.png)", ""]
+        lines += sobol_table((sobol_found or {}).get(output.name), output.name)
     if complete:
         lines += reversal_table(found, complete * (len(design.names) + 1))
     done, partial = under_way
@@ -545,6 +587,30 @@ def markdown(
             "the trajectory under way so far",
         )
     return "\n".join(lines)
+
+
+def sobol_table(found: Mapping[str, Any] | None, output: str) -> list[str]:
+    """The page's Sobol table of one output (nothing before two complete trajectories)."""
+    if not found:
+        return []
+    if "error" in found:
+        return [f"No Sobol indices: {found['error']}.", ""]
+    r2 = _shown(found["r2_held_out"], "{:.2f}")
+    lines = [
+        f"Sobol indices of its {len(found['indices'])} largest, on a quadratic surrogate of the "
+        f"{found['profiles']} profiles (held out a trajectory at a time: R^2 "
+        f"{r2}, RMSE {found['rmse_held_out']:.3g}; the rest of the "
+        "variance is the other parameters' and the seeds'), 95 % intervals from refits:",
+        "",
+        "| parameter | first order | 95 % | total order | 95 % |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    lines += [
+        f"| `{p}` | {i['first']:.2f} | {i['first_low']:.2f} to {i['first_high']:.2f} | "
+        f"{i['total']:.2f} | {i['total_low']:.2f} to {i['total_high']:.2f} |"
+        for p, i in sorted(found["indices"].items(), key=lambda kv: -kv[1]["total"])
+    ]
+    return [*lines, "", f"![sobol {output}](sobol_{output}.png)", ""]
 
 
 def figures(indices: Mapping[str, Any], out: Path) -> None:
@@ -570,6 +636,38 @@ def figures(indices: Mapping[str, Any], out: Path) -> None:
         plt.close(fig)
 
 
+def sobol_figures(found: Mapping[str, Any], out: Path) -> None:
+    """Per output, the first- and total-order indices of its surrogate as bars, with their
+    95 % intervals."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = {o.name: o.label for o in OUTPUTS}
+    for name, one in found.items():
+        if "error" in one:
+            continue
+        names = list(one["indices"])
+        at = np.arange(len(names))
+        fig, ax = plt.subplots(figsize=(6.5, 3.8))
+        for shift, order, colour in ((-0.2, "first", "tab:blue"), (0.2, "total", "tab:orange")):
+            i = [one["indices"][p] for p in names]
+            value = np.array([x[order] for x in i])
+            spread = np.array([[v - x[f"{order}_low"], x[f"{order}_high"] - v]
+                               for v, x in zip(value, i, strict=True)]).T  # fmt: skip
+            ax.bar(at + shift, value, 0.4, yerr=np.maximum(spread, 0), label=f"{order} order",
+                   color=colour, capsize=3)  # fmt: skip
+        ax.set_xticks(at, names, rotation=20, ha="right", fontsize=7)
+        ax.set_ylabel("Sobol index")
+        r2 = _shown(one["r2_held_out"], "{:.2f}")
+        ax.set_title(f"{labels[name]} (surrogate's held-out R^2 {r2})", fontsize=9)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(out / f"sobol_{name}.png", dpi=110)
+        plt.close(fig)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Run (or resume) the screening, then analyse what is stored."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -588,6 +686,13 @@ def main(argv: list[str] | None = None) -> None:
         metavar="N",
         help="the store was made by other trial code: rerun N of its trials here and take it "
         "as this code's if each gives its stored metrics exactly",
+    )
+    ap.add_argument(
+        "--sobol",
+        type=int,
+        default=5,
+        metavar="K",
+        help="Sobol indices of each output's K parameters of largest mu* (0: none)",
     )
     ap.add_argument("--design-seed", type=int, default=1)
     ap.add_argument("--out", required=True)
@@ -614,16 +719,22 @@ def main(argv: list[str] | None = None) -> None:
     points, values = outputs(design, store)
     complete = len(points) // (len(design.names) + 1)
     indices = analyse(design, points, values) if complete else {}
+    found_sobol = (
+        sobol(design, points, values, indices, args.sobol) if complete >= 2 and args.sobol else {}
+    )
     found = reversals(design, points, values)
     partial_points, partial_values = outputs(design, store, under_way=True)
     under_way = (len(partial_points), reversals(design, partial_points, partial_values))
     kept = {"design": design._asdict(), "complete": complete, "indices": indices,
             "reversals": [r._asdict() for r in found],
             "under_way": {"profiles": under_way[0],
-                          "reversals": [r._asdict() for r in under_way[1]]}}  # fmt: skip
+                          "reversals": [r._asdict() for r in under_way[1]]},
+            "sobol": found_sobol}  # fmt: skip
     (out / "morris.json").write_text(json.dumps(kept, indent=1) + "\n")
     figures(indices, out)
-    page = markdown(design, complete, indices, " ".join(["sensitivity", *argv]), found, under_way)
+    sobol_figures(found_sobol, out)
+    made_by = " ".join(["sensitivity", *argv])
+    page = markdown(design, complete, indices, made_by, found, under_way, found_sobol)
     (out / "morris.md").write_text(page + "\n")
     print(f"sensitivity: {complete} of {design.trajectories} trajectories complete; {out}")
 

@@ -26,7 +26,7 @@ from swarm_experiment.sensitivity import (
 ROOT = Path(__file__).resolve().parents[3]
 
 SHORT = ["--parameters", "respond_avoidance,neighbour_rest_gain,turn_noise", "--seeds", "1"]
-SHORT += ["--trajectories", "2", "--duration", "3", "--jobs", "0"]
+SHORT += ["--trajectories", "2", "--duration", "3", "--jobs", "0", "--sobol", "2"]
 
 
 def test_morris_ranks_a_function_whose_ranking_is_known():
@@ -79,10 +79,15 @@ def test_a_screening_killed_and_resumed_gives_what_an_uninterrupted_one_gives(tm
     a, b = (json.loads((d / "morris.json").read_text()) for d in (whole, parts))
     assert a["complete"] == b["complete"] == 2
     assert a["indices"] == b["indices"] and set(a["indices"]) >= {"autonomy_followers"}
+    # each screened output's two largest get Sobol indices on the surrogate of the 8 profiles
+    assert a["sobol"] == b["sobol"] and set(a["sobol"]) == set(a["indices"])
+    assert all(len(s["indices"]) == 2 and s["profiles"] == 8 for s in a["sobol"].values())
     page = (whole / "morris.md").read_text()
     assert "2 of 2 trajectories complete over 3 model parameters" in page
     assert "under way" not in page and a["under_way"]["profiles"] == 0
     assert (whole / "morris_autonomy_followers.png").stat().st_size > 1000
+    assert (whole / "sobol_autonomy_followers.png").stat().st_size > 1000
+    assert "Sobol indices of its 2 largest, on a quadratic surrogate of the 8 profiles" in page
 
 
 def test_a_store_of_another_design_is_refused(tmp_path):
