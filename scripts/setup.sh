@@ -188,19 +188,25 @@ if ! (verify); then
   build --packages-select cyborg_msgs --cmake-force-configure
   (verify) || fail "cyborg_msgs does not import or executables are missing after a rebuild"
 fi
-step "compiling the bridge's pose rule (numba) into its cache, once for every node and trial"
+step "compiling the bridge's pose rule and the BOIDS round (numba) into their caches, once for every node and trial"
 (
   # shellcheck source=env.sh
   source "$ROOT/scripts/env.sh"
   python - <<'PY'
 from cyborg_common.arena_frame import arena_frame_from_values
 from cyborg_common.swarm import swarm_from_values
+from cyborg_common.swarm_state import SwarmArrays
 from mocap_bridge.estimator import estimator_from_values
 from swarm_experiment.graph import BRIDGE, SimExperiment, sim_graph
+from tgi_planner.boids import BoidsFollowers
+from tgi_planner.factory import FOLLOWER_DEFAULTS, build_followers
 
 values = next(s for s in sim_graph(SimExperiment()) if s.name == BRIDGE).values()
 estimator_from_values(values, swarm_from_values(values), arena_frame_from_values(values))
+boids = build_followers("boids", [1], swarm_from_values(values), FOLLOWER_DEFAULTS.load())
+assert isinstance(boids, BoidsFollowers)
+boids.plan(SwarmArrays.empty(2))
 PY
-) || fail "the bridge's pose rule does not compile"
+) || fail "the bridge's pose rule or the BOIDS round does not compile"
 echo "$HASH" > "$STAMP"
 step "done"

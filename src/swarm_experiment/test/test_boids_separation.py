@@ -10,7 +10,7 @@ from cyborg_common.contract import StimulusKind
 from cyborg_common.parameter import from_values
 from cyborg_test_common.swarm_factory import swarm
 from stim_tracker.tracker import DEFAULTS, Tracker, TrackerParams, plan_inputs
-from tgi_planner.boids import BoidsFollower, BoidsParams
+from tgi_planner.boids import BoidsFollowers, BoidsParams
 from tgi_planner.factory import FOLLOWER_DEFAULTS
 from tgi_planner.plan import round_of
 
@@ -23,7 +23,7 @@ def test_a_slow_separating_follower_gets_a_strong_accelerate_pulse():
     state = swarm([(3, 1.0, 1.0), (4, 1.05, 1.0)])
     state.heading[:] = state.moving_direction[:] = math.pi
     state.speed[:] = 0.0
-    plan = BoidsFollower(3, 0, boids).plan(state)
+    (plan,) = BoidsFollowers([3], 0, boids).plan(state)
     tracker = Tracker(tracker_params, [3])
     for plan_input in plan_inputs(round_of([plan], state.stamp, "world"), 0.0):
         tracker.update_plan(plan_input)

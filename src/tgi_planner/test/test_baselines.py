@@ -13,7 +13,7 @@ from cyborg_common.contract import PlanMode
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_test_common.planner_params import GOAL_PARAMS as G
 from cyborg_test_common.swarm_factory import swarm
-from tgi_planner.boids import BoidsFollower, BoidsParams
+from tgi_planner.boids import BoidsFollowers, BoidsParams
 from tgi_planner.conventional import GoalParams, GoalPlanner
 from tgi_planner.factory import FOLLOWER_DEFAULTS, OneByOne, build_followers, build_leader
 
@@ -186,8 +186,13 @@ B = BoidsParams(
 )
 
 
+def boids(params: BoidsParams, state):
+    """Follower 3's BOIDS plan on ``state``, the leader 0."""
+    return BoidsFollowers([3], 0, params).plan(state)[0]
+
+
 def test_boids_separation_acts_on_a_close_pair():
-    p = BoidsFollower(3, 0, B).plan(swarm([(3, 1.0, 1.0), (4, 1.08, 1.0)]))
+    p = boids(B, swarm([(3, 1.0, 1.0), (4, 1.08, 1.0)]))
     assert p.mode is PlanMode.FLOCK
     np.testing.assert_allclose(p.desired_velocity, (-0.075, 0.0))  # away, 1.5 x 0.05 m/s
     np.testing.assert_allclose(p.target_position, (0.0, 1.0))  # at the edge of its sensing range
@@ -197,32 +202,33 @@ def test_boids_separation_dominates_the_crowd_and_the_leader():
     """A touching pair with the leader and a crowd beyond the partner: separated, not steered
     on into the crowd (a weighted sum would point at the crowd here)."""
     crowd = [(k, 1.6 + 0.05 * k, 1.0) for k in range(5, 12)]
-    p = BoidsFollower(3, 0, B).plan(swarm([(3, 1.0, 1.0), (4, 1.05, 1.0), (0, 1.5, 1.0), *crowd]))
+    p = boids(B, swarm([(3, 1.0, 1.0), (4, 1.05, 1.0), (0, 1.5, 1.0), *crowd]))
     assert p.desired_velocity[0] < 0 and p.target_cyborg_id == -1
 
 
 def test_boids_with_zero_separation_weight_only_flocks():
     params = BoidsParams(**{**B.__dict__, "w_separation": 0.0})
-    p = BoidsFollower(3, 0, params).plan(swarm([(3, 1.0, 1.0), (4, 1.08, 1.0)]))
+    p = boids(params, swarm([(3, 1.0, 1.0), (4, 1.08, 1.0)]))
     assert p.desired_velocity[0] > 0  # cohesion toward the partner
 
 
 def test_boids_without_close_neighbours_gathers():
-    p = BoidsFollower(3, 0, B).plan(swarm([(3, 1.0, 1.0), (4, 1.5, 1.0)]))
+    p = boids(B, swarm([(3, 1.0, 1.0), (4, 1.5, 1.0)]))
     assert p.desired_velocity[0] > 0
 
 
 def test_boids_aligns_and_follows_the_leader():
-    p = BoidsFollower(3, 0, BoidsParams(**{**B.__dict__, "w_cohesion": 0.0, "w_leader": 0.0})).plan(
-        swarm([(3, 1.0, 1.0), (4, 1.5, 1.0, 0.0, True, 0.0, 0.03)])
+    p = boids(
+        BoidsParams(**{**B.__dict__, "w_cohesion": 0.0, "w_leader": 0.0}),
+        swarm([(3, 1.0, 1.0), (4, 1.5, 1.0, 0.0, True, 0.0, 0.03)]),
     )
     assert direction(p) == pytest.approx(90.0)
-    p = BoidsFollower(3, 0, B).plan(swarm([(3, 1.0, 1.0), (0, 1.0, 1.6)]))
+    p = boids(B, swarm([(3, 1.0, 1.0), (0, 1.0, 1.6)]))
     assert direction(p) == pytest.approx(90.0) and p.target_cyborg_id == 0
 
 
 def test_boids_alone_holds():
-    assert BoidsFollower(3, 0, B).plan(swarm([(3, 1.0, 1.0), (4, 3.0, 3.0)])).mode is PlanMode.HOLD
+    assert boids(B, swarm([(3, 1.0, 1.0), (4, 3.0, 3.0)])).mode is PlanMode.HOLD
 
 
 # --- individual control ------------------------------------------------------------------------

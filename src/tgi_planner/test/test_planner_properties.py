@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from cyborg_common.contract import STEERED_MODES
 from cyborg_common.swarm_state import SwarmArrays
-from tgi_planner.boids import BoidsFollower, BoidsParams
+from tgi_planner.boids import BoidsFollowers, BoidsParams
 from tgi_planner.neighbourhood import TWO_PI
 from tgi_planner.tgi import TGIFollowers, TGIParams
 
@@ -63,7 +63,7 @@ def test_desired_orientation_is_unit_or_absent_and_targets_are_sensed(data):
     s = build(data)
     followers = range(1, len(s))
     tgi = TGIFollowers(list(followers), 0, P).plan(s)
-    boids = [BoidsFollower(cid, 0, B).plan(s) for cid in followers]
+    boids = BoidsFollowers(list(followers), 0, B).plan(s)
     for plans in (tgi, boids):
         for cid, plan in zip(followers, plans, strict=True):
             if plan.mode in STEERED_MODES:

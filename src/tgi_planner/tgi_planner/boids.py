@@ -23,16 +23,18 @@ the crowd, not apart. There is no free motion: any neighbour in range means a de
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+import numba
 import numpy as np
 
 from cyborg_common.contract import PlanMode
 from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, check_fields, param
 from cyborg_common.swarm_state import SwarmArrays
 
-from .neighbourhood import MIN_TERM_DISTANCE, Neighbourhood, sense
+from .neighbourhood import MIN_TERM_DISTANCE
 from .plan import Plan, steer
 
 ALGORITHM = "boids"
@@ -63,64 +65,143 @@ class BoidsParams:
             raise ValueError(f"the control period dt must be > 0 s, got {self.dt}")
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    n = float(np.hypot(*v))
-    return v / n if n > 1e-12 else np.zeros(2)
+class BoidsFollowers:
+    """The BOIDS planners of a set of followers, planned together: one compiled pass over the
+    swarm state (:func:`_boids_round`) gives each follower's neighbours, separation, alignment,
+    cohesion and leader terms, then each steers (:func:`~tgi_planner.plan.steer`)."""
 
-
-class BoidsFollower:
-    """One follower under BOIDS: separation, alignment, cohesion and leader following."""
-
-    def __init__(self, cyborg_id: int, leader_id: int, params: BoidsParams):
-        self.cyborg_id = cyborg_id
+    def __init__(self, follower_ids: list[int], leader_id: int, params: BoidsParams):
+        self.follower_ids = list(follower_ids)
         self.leader_id = leader_id
         self.params = params
 
-    def plan(self, state: SwarmArrays) -> Plan:
-        """This follower's plan on ``state``."""
+    def plan(self, state: SwarmArrays) -> list[Plan]:
+        """Each follower's plan on ``state`` (in ``follower_ids`` order)."""
         p = self.params
-        i = state.index_of(self.cyborg_id)
-        if i is None or not state.tracked[i]:
-            return Plan(self.cyborg_id, PlanMode.HOLD, ALGORITHM)
-        n_i = sense(state, i, p.sensing_range, self.leader_id)
-        if len(n_i) == 0:
-            return Plan(self.cyborg_id, PlanMode.HOLD, ALGORITHM)
-        q_i = state.positions[i]
-        close = n_i.within(p.separation_range)
-        if len(close) and p.w_separation > 0:
-            d = np.maximum(close.distances, MIN_TERM_DISTANCE)
-            away = _unit(-np.sum(close.offsets / (d**2)[:, None], axis=0))
-            if np.any(away):
-                return self._flock(
-                    q_i, p.speed * p.w_separation * away, q_i + p.sensing_range * away, n_i, -1
+        rows = state.rows_of(self.follower_ids)
+        flock, count, v_des, target, to_leader = _boids_round(
+            rows,
+            state.x,
+            state.y,
+            state.vx,
+            state.vy,
+            state.tracked,
+            state.id == self.leader_id,
+            # floats, whatever the YAML wrote: one compiled signature for every run
+            tuple(map(float, (p.sensing_range, p.separation_range, p.w_separation, p.w_alignment))),
+            tuple(map(float, (p.w_cohesion, p.w_leader, p.speed))),
+        )
+        plans = []
+        for k, cyborg_id in enumerate(self.follower_ids):
+            if not flock[k]:
+                plans.append(Plan(cyborg_id, PlanMode.HOLD, ALGORITHM))
+                continue
+            i = int(rows[k])
+            plans.append(
+                steer(
+                    cyborg_id,
+                    PlanMode.FLOCK,
+                    ALGORITHM,
+                    np.array([state.x[i], state.y[i]]),
+                    v_des[k],
+                    p.dt,
+                    weighted_neighbour_count=float(count[k]),
+                    target_cyborg_id=self.leader_id if to_leader[k] else -1,
+                    target_position=(float(target[k, 0]), float(target[k, 1])),
                 )
-        alignment = _unit(np.array([state.vx[n_i.rows].mean(), state.vy[n_i.rows].mean()]))
-        centroid = n_i.offsets.mean(axis=0)
-        cohesion = _unit(centroid)
-        leader = n_i.offsets[n_i.is_leader]
-        following = _unit(leader[0]) if len(leader) else np.zeros(2)
-        v_des = p.speed * (
-            p.w_alignment * alignment + p.w_cohesion * cohesion + p.w_leader * following
-        )
-        target = q_i + (leader[0] if len(leader) else centroid)
-        return self._flock(q_i, v_des, target, n_i, self.leader_id if len(leader) else -1)
+            )
+        return plans
 
-    def _flock(
-        self,
-        q_i: np.ndarray,
-        v_des: np.ndarray,
-        target: np.ndarray,
-        n_i: Neighbourhood,
-        target_id: int,
-    ) -> Plan:
-        return steer(
-            self.cyborg_id,
-            PlanMode.FLOCK,
-            ALGORITHM,
-            q_i,
-            v_des,
-            self.params.dt,
-            weighted_neighbour_count=float(len(n_i)),
-            target_cyborg_id=target_id,
-            target_position=(float(target[0]), float(target[1])),
-        )
+
+@numba.njit(cache=True)
+def _unit(vx: float, vy: float) -> tuple[float, float]:
+    """(vx, vy) / |(vx, vy)|, or the zero vector for one shorter than 1e-12."""
+    n = math.hypot(vx, vy)
+    return (vx / n, vy / n) if n > 1e-12 else (0.0, 0.0)
+
+
+@numba.njit(cache=True)
+def _mean(values: np.ndarray, count: int) -> float:
+    """The mean of ``values[:count]``, summed as numpy sums a contiguous array: its identity 0.0
+    plus the pairwise sum (below 8 terms in turn from -0.0, else 8 running sums joined as a
+    tree, then the rest)."""
+    if count < 8:
+        total = -0.0
+        for j in range(count):
+            total += values[j]
+        return (0.0 + total) / count
+    r = values[:8].copy()
+    j = 8
+    while j < count - count % 8:
+        for b in range(8):
+            r[b] += values[j + b]
+        j += 8
+    total = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while j < count:
+        total += values[j]
+        j += 1
+    return (0.0 + total) / count
+
+
+@numba.njit(cache=True)
+def _boids_round(rows, x, y, vx, vy, tracked, is_leader, ranges, weights):
+    """Each follower's BOIDS terms at its ``rows`` of the state (-1: not in it), the arithmetic
+    as the rule reads (this module's docstring) and in numpy's order, so that every value is
+    the one the per-follower numpy code gave to the bit: whether it flocks (else it holds: not
+    tracked, or no neighbour), its neighbour count, V_des (m/s), its target (m) and whether
+    that is the leader."""
+    sensing_range, separation_range, w_separation, w_alignment = ranges
+    w_cohesion, w_leader, speed = weights
+    k, n = len(rows), len(x)
+    flock = np.zeros(k, dtype=np.bool_)
+    count = np.zeros(k, dtype=np.int64)
+    v_des = np.zeros((k, 2))
+    target = np.zeros((k, 2))
+    to_leader = np.zeros(k, dtype=np.bool_)
+    dx, dy, d = np.empty(n), np.empty(n), np.empty(n)
+    nvx, nvy = np.empty(n), np.empty(n)
+    for f in range(k):
+        i = rows[f]
+        if i < 0 or not tracked[i]:
+            continue
+        m, leader = 0, -1
+        for j in range(n):  # N_i in row order: tracked, 0 < d <= r_s
+            ox, oy = x[j] - x[i], y[j] - y[i]
+            dist = math.hypot(ox, oy)
+            if j != i and tracked[j] and 0.0 < dist <= sensing_range:
+                dx[m], dy[m], d[m], nvx[m], nvy[m] = ox, oy, dist, vx[j], vy[j]
+                if leader < 0 and is_leader[j]:
+                    leader = m
+                m += 1
+        if m == 0:
+            continue
+        flock[f], count[f] = True, m
+        if w_separation > 0:
+            sx, sy, close = 0.0, 0.0, 0
+            for j in range(m):
+                if d[j] <= separation_range:
+                    dd = max(d[j], MIN_TERM_DISTANCE)
+                    sx += dx[j] / (dd * dd)
+                    sy += dy[j] / (dd * dd)
+                    close += 1
+            ax, ay = _unit(-sx, -sy)
+            if close and (ax != 0.0 or ay != 0.0):
+                scale = speed * w_separation
+                v_des[f, 0], v_des[f, 1] = scale * ax, scale * ay
+                target[f, 0] = x[i] + sensing_range * ax
+                target[f, 1] = y[i] + sensing_range * ay
+                continue
+        alx, aly = _unit(_mean(nvx, m), _mean(nvy, m))
+        cx, cy = 0.0, 0.0
+        for j in range(m):
+            cx += dx[j]
+            cy += dy[j]
+        cx, cy = cx / m, cy / m
+        cox, coy = _unit(cx, cy)
+        fx, fy = _unit(dx[leader], dy[leader]) if leader >= 0 else (0.0, 0.0)
+        v_des[f, 0] = speed * (w_alignment * alx + w_cohesion * cox + w_leader * fx)
+        v_des[f, 1] = speed * (w_alignment * aly + w_cohesion * coy + w_leader * fy)
+        to_leader[f] = leader >= 0
+        target[f, 0] = x[i] + (dx[leader] if leader >= 0 else cx)
+        target[f, 1] = y[i] + (dy[leader] if leader >= 0 else cy)
+    return flock, count, v_des, target, to_leader

@@ -12,7 +12,7 @@ from cyborg_common.parameter import from_values
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays
 
-from .boids import BoidsFollower, BoidsParams
+from .boids import BoidsFollowers, BoidsParams
 from .conventional import GoalParams, GoalPlanner
 from .plan import Plan
 from .tgi import ALGORITHM as TGI
@@ -102,7 +102,7 @@ def build_followers(
             return TGIFollowers(follower_ids, swarm.leader_id, params, announcement, goal)
         if algorithm == "boids":
             boids = from_values(BoidsParams, values, dt=_dt(values))
-            return OneByOne([BoidsFollower(i, swarm.leader_id, boids) for i in follower_ids])
+            return BoidsFollowers(follower_ids, swarm.leader_id, boids)
         if algorithm == "individual":
             goal = from_values(GoalParams, values, dt=_dt(values))
             position = tuple(values["goal.position"])
