@@ -54,8 +54,8 @@ class SwarmArrays:
 
     def index_of(self, cyborg_id: int) -> int | None:
         """The row of ``cyborg_id``, or None if the state has no such cyborg."""
-        row = int(self.rows_of([cyborg_id])[0])
-        return None if row < 0 else row
+        hits = np.flatnonzero(self.id == cyborg_id)
+        return int(hits[0]) if len(hits) else None
 
     def rows_of(self, cyborg_ids: Sequence[int]) -> np.ndarray:
         """(k,) the (first) row of each of ``cyborg_ids``, -1 for one the state has not."""
