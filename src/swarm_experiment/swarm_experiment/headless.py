@@ -56,8 +56,8 @@ from cyborg_common.swarm_state import SwarmArrays
 from mocap_bridge.estimator import FrameStates, estimator_from_values
 from onboard_localiser.localiser import localiser_from_values
 from stim_tracker.tracker import plan_inputs, tracker_from_values
+from tgi_planner.conventional import GoalPlanners
 from tgi_planner.factory import (
-    OneByOne,
     PlanningRound,
     build_leader,
     hears_leader,
@@ -207,7 +207,7 @@ class HeadlessGraph:
         leader_values = spec[LEADER].values()
         follower_values = spec[PLANNERS].values()
         self.leader_round = PlanningRound(
-            OneByOne([build_leader(self.swarm.leader_id, leader_values)]),
+            GoalPlanners([build_leader(self.swarm.leader_id, leader_values)]),
             1.0 / leader_values["control_rate"],
         )
         # gather: the followers hear the leader's plans, a round late as over DDS (the leader's

@@ -14,8 +14,8 @@ from cyborg_common.swarm import SwarmDefinition
 from cyborg_test_common.planner_params import GOAL_PARAMS as G
 from cyborg_test_common.swarm_factory import swarm
 from tgi_planner.boids import BoidsFollowers, BoidsParams
-from tgi_planner.conventional import GoalParams, GoalPlanner
-from tgi_planner.factory import FOLLOWER_DEFAULTS, OneByOne, build_followers, build_leader
+from tgi_planner.conventional import GoalParams, GoalPlanner, GoalPlanners
+from tgi_planner.factory import FOLLOWER_DEFAULTS, build_followers, build_leader
 
 GOAL = (3.0, 1.0)
 
@@ -249,7 +249,7 @@ def test_individual_control_is_the_leaders_conventional_controller_with_its_para
     v = {**FOLLOWER_DEFAULTS.load(), "algorithm": "individual"}
     followers = build_followers("individual", [5], SwarmDefinition(size=20), v)
     leader = build_leader(0, LEADER_DEFAULTS.load())
-    assert isinstance(followers, OneByOne)
+    assert isinstance(followers, GoalPlanners)
     (follower,) = followers.planners
     assert isinstance(follower, GoalPlanner) and follower.params == leader.params
     assert followers.plan(swarm([(5, 1.0, 1.0)]))[0].algorithm == "individual"
@@ -270,3 +270,11 @@ def test_individual_control_escapes_a_stall_as_the_leader_does():
     # stuck at (1, 1) for 10 s: the 11th second steers 90 degrees off the goal direction
     assert direction(plans[0]) == pytest.approx(0.0)
     assert abs(direction(plans[-1])) == pytest.approx(90.0)
+
+
+def test_a_round_of_conventional_controllers_holds_those_it_cannot_see():
+    planners = GoalPlanners([GoalPlanner(k, G, GOAL, "individual") for k in (3, 4, 5)])
+    s = swarm([(3, 1.0, 1.0), (4, 1.0, 2.0, 0.0, False)])  # 4 untracked, 5 absent
+    assert [p.mode for p in planners.plan(s)] == [PlanMode.GO_TO_GOAL, PlanMode.HOLD, PlanMode.HOLD]
+    empty = swarm([])
+    assert [p.mode for p in planners.plan(empty)] == [PlanMode.HOLD] * 3

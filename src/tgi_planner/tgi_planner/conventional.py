@@ -183,16 +183,16 @@ class GoalPlanner:
 
     def plan(self, state: SwarmArrays) -> Plan:
         """The cyborg's plan on ``state``."""
+        return GoalPlanners([self]).plan(state)[0]
+
+    def plan_at(self, t: float, q: np.ndarray, distance: float) -> Plan:
+        """The cyborg's plan on a state stamped ``t`` (s) in which it is tracked at ``q`` (m),
+        ``distance`` (m) from its goal."""
         p = self.params
-        i = state.index_of(self.cyborg_id)
-        if i is None or not state.tracked[i]:
-            return Plan(self.cyborg_id, PlanMode.HOLD, self.algorithm)
-        t, q = state.stamp, state.positions[i]
         if t < self._last_t:  # time went backwards (a replay restarted): start over
             self.set_goal(tuple(self.goal))
         self._last_t = t
         to_goal = self.goal - q
-        distance = float(np.hypot(*to_goal))
         if distance <= p.goal_radius:
             # At the goal there is no obstacle to negotiate: no stall, no escape away from it
             # (and only here can an arrived cyborg hold: go_to asks the arrival).
@@ -247,3 +247,31 @@ class GoalPlanner:
             t - t0 >= self.params.stall_window
             and d0 - self._history[-1][1] < self.params.stall_progress
         )
+
+
+class GoalPlanners:
+    """The conventional controllers of a set of cyborgs (individual control, or the leader
+    alone), planned as one round: their rows of the state and their distances to their goals
+    looked up together, then each decides (:meth:`GoalPlanner.plan_at`); one untracked or absent
+    from the state holds."""
+
+    def __init__(self, planners: list[GoalPlanner]):
+        self.planners = planners
+        self._ids = [planner.cyborg_id for planner in planners]
+
+    def plan(self, state: SwarmArrays) -> list[Plan]:
+        """Each planner's plan on ``state``."""
+        rows = state.rows_of(self._ids)
+        seen = rows >= 0
+        seen[seen] = state.tracked[rows[seen]]
+        at = rows[seen]
+        q = np.column_stack((state.x[at], state.y[at]))
+        goals = [p.goal for p, s in zip(self.planners, seen, strict=True) if s]
+        to_goal = np.array(goals).reshape(-1, 2) - q
+        found = zip(q, np.hypot(to_goal[:, 0], to_goal[:, 1]).tolist(), strict=True)
+        return [
+            planner.plan_at(state.stamp, *next(found))
+            if seen[k]
+            else Plan(planner.cyborg_id, PlanMode.HOLD, planner.algorithm)
+            for k, planner in enumerate(self.planners)
+        ]

@@ -13,7 +13,7 @@ from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import SwarmArrays
 
 from .boids import BoidsFollowers, BoidsParams
-from .conventional import GoalParams, GoalPlanner
+from .conventional import GoalParams, GoalPlanner, GoalPlanners
 from .plan import Plan
 from .tgi import ALGORITHM as TGI
 from .tgi import COHESION, LeaderAnnouncement, TGIFollowers, TGIParams
@@ -48,29 +48,11 @@ HOST_DEFAULTS = Defaults(CONFIG, "swarm_planners")  # many followers in one proc
 STAMP_TOLERANCE = 1e-6  # s: a state one period newer by its stamp counts as one period newer
 
 
-class Planner(Protocol):
-    """Anything that plans one cyborg's motion on a swarm state."""
-
-    def plan(self, state: SwarmArrays) -> Plan:
-        """The cyborg's plan on ``state``."""
-
-
 class RoundPlanner(Protocol):
     """Anything that plans a set of cyborgs together on a swarm state: one round."""
 
     def plan(self, state: SwarmArrays) -> list[Plan]:
         """The cyborgs' plans on ``state``."""
-
-
-class OneByOne:
-    """Planners of one cyborg each, as a round planner: each plans in turn."""
-
-    def __init__(self, planners: list[Planner]):
-        self.planners = planners
-
-    def plan(self, state: SwarmArrays) -> list[Plan]:
-        """Each planner's plan on ``state``."""
-        return [planner.plan(state) for planner in self.planners]
 
 
 def _dt(values: dict[str, Any]) -> float:
@@ -106,7 +88,9 @@ def build_followers(
         if algorithm == "individual":
             goal = from_values(GoalParams, values, dt=_dt(values))
             position = tuple(values["goal.position"])
-            return OneByOne([GoalPlanner(i, goal, position, "individual") for i in follower_ids])
+            return GoalPlanners(
+                [GoalPlanner(i, goal, position, "individual") for i in follower_ids]
+            )
     except ValueError as exc:
         raise ConfigError(str(exc)) from exc
     raise ConfigError(f"algorithm must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")

@@ -41,14 +41,13 @@ from cyborg_common.topics import GOAL, GOAL_IN_FORCE, PLANS, STATE
 from cyborg_msgs.msg import PlanRound, SwarmState
 
 from .boids import BoidsParams
-from .conventional import GoalParams, GoalPlanner
+from .conventional import GoalParams, GoalPlanner, GoalPlanners
 from .factory import (
     ALGORITHMS,
     FOLLOWER_DEFAULTS,
     HOST_DEFAULTS,
     LEADER_DEFAULTS,
     TGI_RULES,
-    OneByOne,
     PlanningRound,
     RoundPlanner,
     build_followers,
@@ -244,7 +243,7 @@ class LeaderPlannerNode(PlanningNode):
             node, (*COMMON, GOAL_POSITION, *specs_of(GoalParams)), LEADER_DEFAULTS.load()
         )
         self.leader: GoalPlanner = build_leader(swarm.leader_id, values)
-        return OneByOne([self.leader]), values["control_rate"]
+        return GoalPlanners([self.leader]), values["control_rate"]
 
     def _on_goal(self, msg: PointStamped) -> None:
         refusal = goal_refusal(self.arena, msg.point.x, msg.point.y, msg.header.frame_id)
