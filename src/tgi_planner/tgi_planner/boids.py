@@ -35,7 +35,7 @@ from cyborg_common.parameter import NON_NEGATIVE, POSITIVE, check_fields, param
 from cyborg_common.swarm_state import SwarmArrays
 
 from .neighbourhood import MIN_TERM_DISTANCE
-from .plan import Plan, steer
+from .plan import Plan, steer_rows
 
 ALGORITHM = "boids"
 
@@ -91,26 +91,25 @@ class BoidsFollowers:
             tuple(map(float, (p.sensing_range, p.separation_range, p.w_separation, p.w_alignment))),
             tuple(map(float, (p.w_cohesion, p.w_leader, p.speed))),
         )
-        plans = []
-        for k, cyborg_id in enumerate(self.follower_ids):
-            if not flock[k]:
-                plans.append(Plan(cyborg_id, PlanMode.HOLD, ALGORITHM))
-                continue
-            i = int(rows[k])
-            plans.append(
-                steer(
-                    cyborg_id,
-                    PlanMode.FLOCK,
-                    ALGORITHM,
-                    np.array([state.x[i], state.y[i]]),
-                    v_des[k],
-                    p.dt,
-                    weighted_neighbour_count=float(count[k]),
-                    target_cyborg_id=self.leader_id if to_leader[k] else -1,
-                    target_position=(float(target[k, 0]), float(target[k, 1])),
-                )
+        ids = np.asarray(self.follower_ids)[flock].tolist()
+        at = rows[flock]
+        steered = iter(
+            steer_rows(
+                ids,
+                PlanMode.FLOCK,
+                ALGORITHM,
+                np.column_stack((state.x[at], state.y[at])),
+                v_des[flock],
+                p.dt,
+                count[flock].astype(float).tolist(),
+                target_cyborg_id=np.where(to_leader[flock], self.leader_id, -1).tolist(),
+                target_position=list(map(tuple, target[flock].tolist())),
             )
-        return plans
+        )
+        return [
+            next(steered) if flock[k] else Plan(cyborg_id, PlanMode.HOLD, ALGORITHM)
+            for k, cyborg_id in enumerate(self.follower_ids)
+        ]
 
 
 @numba.njit(cache=True)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -61,6 +62,14 @@ class Plan:
         return math.atan2(fy, fx)
 
 
+def moves(v_des: np.ndarray) -> np.ndarray:
+    """Whether each V_des (m/s, over the last axis: (2,) or (k, 2)) gives a direction to steer
+    in: finite, and at least MIN_DESIRED_SPEED."""
+    return np.isfinite(v_des).all(axis=-1) & (
+        np.hypot(v_des[..., 0], v_des[..., 1]) >= MIN_DESIRED_SPEED
+    )
+
+
 def steer(
     cyborg_id: int,
     mode: PlanMode,
@@ -71,7 +80,7 @@ def steer(
     **fields,
 ) -> Plan:
     """A plan with desired motion V_des from q_i (HOLD if V_des vanishes: no direction to steer)."""
-    if not np.all(np.isfinite(v_des)) or float(np.hypot(*v_des)) < MIN_DESIRED_SPEED:
+    if not moves(v_des):
         return Plan(
             cyborg_id,
             PlanMode.HOLD,
@@ -87,6 +96,40 @@ def steer(
         desired_position=(float(q_des[0]), float(q_des[1])),
         **fields,
     )
+
+
+def steer_rows(
+    cyborg_ids: Sequence[int],
+    mode: PlanMode,
+    algorithm: str,
+    q: np.ndarray,
+    v_des: np.ndarray,
+    dt: float,
+    weighted_neighbour_count: Sequence[float],
+    **columns: Sequence[Any],
+) -> list[Plan]:
+    """:func:`steer` for each of ``cyborg_ids`` at once: desired motion ``v_des`` (k, 2) from
+    ``q`` (k, 2), each row's further fields the k-th of each of ``columns``."""
+    steered = moves(v_des).tolist()
+    velocity, position = v_des.tolist(), (q + v_des * dt).tolist()
+    plans = []
+    for k, cyborg_id in enumerate(cyborg_ids):
+        m = weighted_neighbour_count[k]
+        if not steered[k]:
+            plans.append(Plan(cyborg_id, PlanMode.HOLD, algorithm, weighted_neighbour_count=m))
+            continue
+        plans.append(
+            Plan(
+                cyborg_id,
+                mode,
+                algorithm,
+                weighted_neighbour_count=m,
+                desired_velocity=tuple(velocity[k]),
+                desired_position=tuple(position[k]),
+                **{name: column[k] for name, column in columns.items()},
+            )
+        )
+    return plans
 
 
 def round_of(plans: Sequence[Plan], stamp: float, frame_id: str) -> PlanRound:

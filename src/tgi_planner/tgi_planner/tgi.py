@@ -75,7 +75,7 @@ from cyborg_common.swarm_state import SwarmArrays
 
 from .conventional import GoalParams, GoalPlanner
 from .neighbourhood import MIN_TERM_DISTANCE, TWO_PI, sensing_groups
-from .plan import Plan, steer
+from .plan import Plan, steer_rows
 
 ALGORITHM = "tgi"
 COHESION = {"paper": ALGORITHM, "relay": "tgi_relay", "gather": "tgi_gather"}
@@ -416,31 +416,31 @@ class TGIFollowers:
         d = np.maximum(distances, MIN_TERM_DISTANCE)
         f_r = -np.where(sensed[..., None], offsets / (d**2)[..., None], 0.0).sum(axis=1)
         v_des = f_m + p.k_r * f_r
+        toward = np.flatnonzero(decided.toward & ~self._called)
+        steered = iter(
+            steer_rows(
+                self.follower_ids[toward].tolist(),
+                PlanMode.MOVE_TOWARD_CROWD,
+                self.algorithm,
+                q[toward],
+                v_des[toward],
+                p.dt,
+                decided.m[toward].tolist(),
+                target_sector=decided.target_sector[toward].tolist(),
+                target_cyborg_id=decided.target_cyborg_id[toward].tolist(),
+                target_position=list(map(tuple, decided.target[toward].tolist())),
+                attraction=list(map(tuple, f_m[toward].tolist())),
+            )
+        )
         plans = []
         for k, cyborg_id in enumerate(self.follower_ids.tolist()):
             m_i = float(decided.m[k])
             if self._called[k]:
                 driven = self._drivers[k].plan(state)
                 plans.append(replace(driven, weighted_neighbour_count=m_i))
-                continue
-            if not decided.toward[k]:
+            elif decided.toward[k]:
+                plans.append(next(steered))
+            else:
                 mode = PlanMode(int(decided.mode[k]))
                 plans.append(Plan(cyborg_id, mode, self.algorithm, weighted_neighbour_count=m_i))
-                continue
-            target = decided.target[k]
-            plans.append(
-                steer(
-                    cyborg_id,
-                    PlanMode.MOVE_TOWARD_CROWD,
-                    self.algorithm,
-                    q[k],
-                    v_des[k],
-                    p.dt,
-                    weighted_neighbour_count=m_i,
-                    target_sector=int(decided.target_sector[k]),
-                    target_cyborg_id=int(decided.target_cyborg_id[k]),
-                    target_position=(float(target[0]), float(target[1])),
-                    attraction=(float(f_m[k, 0]), float(f_m[k, 1])),
-                )
-            )
         return plans
