@@ -11,7 +11,8 @@ what they determine (:mod:`swarm_experiment.model_fit`), and writes:
 - ``DIR/fit.md`` and ``DIR/fit.json``: every estimate beside the sourced default and its source
   (``config/model_space.yaml``), or why the bags do not determine it;
 - ``DIR/fit.png``: turned share against amplitude and against the model's responsiveness
-  (habituation), and the walking and resting bouts.
+  (habituation), the walking and resting bouts, and the turned share against the recent pulses
+  (habituation measured without the model; ``fit.md`` tables it by rest too).
 
 The arena (its walls' shelter and its ground's speed scale) is the one the first bag names, or
 ``--arena``; without one, neither is counted, and the report says so.
@@ -41,6 +42,7 @@ from cyborg_common.parameter import from_values
 from swarm_bag.bag import Bag
 
 from .errors import ERRORS
+from .insect_measures import RECENT_S
 from .model_fit import MIN_EVENTS, Fit, fit_runs
 from .provenance import commit
 from .report import recorded_arena, run_from_bag
@@ -76,12 +78,29 @@ def report(fit: Fit, sources: dict[str, str], arena: Arena | None, made_by: str)
             f"| `{v.name}` | {fitted} | {interval} | {v.events} | {_shown(v.default)} | "
             f"{sources.get(v.name, '')} | {v.basis} |"
         )
-    return "\n".join([*lines, "", "![the fit](fit.png)", ""])
+    lines += [
+        "",
+        "## Habituation, measured",
+        "",
+        "The share of measured antennal pulses turned to, by what came before each on the same "
+        f"insect (no model: the pulses in the {RECENT_S:g} s before it, and the rest since the "
+        "last), 95 % bootstrap intervals:",
+        "",
+    ]
+    for by, table in fit.habituation.items():
+        lines += [f"| {by} | turned | 95 % interval | pulses |", "|---|---:|---:|---:|"]
+        lines += [
+            f"| {label} | {_shown(e.value)} | {_shown(e.low)} to {_shown(e.high)} | {e.events} |"
+            for label, e in table.items()
+        ]
+        lines += [""] if table else ["| none measured | - | - | 0 |", ""]
+    return "\n".join([*lines, "![the fit](fit.png)", ""])
 
 
 def figure(fit: Fit, out: Path) -> None:
-    """Turned share against amplitude and against responsiveness; the bouts' lengths."""
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    """Turned share against amplitude and against responsiveness; the bouts' lengths; the
+    turned share against the recent pulses (habituation, measured)."""
+    fig, axes = plt.subplots(1, 4, figsize=(17, 3.8))
     r = np.array(fit.responses, dtype=float).reshape(-1, 3)
     for ax, column, label in ((axes[0], 0, "amplitude (V)"), (axes[1], 2, "responsiveness R(H)")):
         ax.set_xlabel(label)
@@ -109,6 +128,15 @@ def figure(fit: Fit, out: Path) -> None:
     axes[2].set_ylabel("bouts")
     if fit.bouts:
         axes[2].legend()
+    recent = fit.habituation.get("recent pulses", {})
+    for k, e in enumerate(recent.values()):
+        spread = [[max(e.value - e.low, 0.0)], [max(e.high - e.value, 0.0)]]
+        axes[3].errorbar([k], [e.value], yerr=spread, fmt="o", color="tab:blue", capsize=3)
+        axes[3].annotate(str(e.events), (k, e.value))
+    axes[3].set_xticks(range(len(recent)), list(recent))
+    axes[3].set_xlabel(f"pulses in the {RECENT_S:g} s before")
+    axes[3].set_ylabel("share of antennal pulses turned")
+    axes[3].set_ylim(0, 1)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)

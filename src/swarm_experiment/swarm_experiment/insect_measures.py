@@ -24,6 +24,9 @@ The criteria, stated once:
   run's peak, until the next pulse or :data:`RUN_LIMIT_S`; its distance and speed;
 - walking and resting bouts: stretches walking or not; the first and last of a track are cut
   by its ends and are not counted, nor any a lost marker cuts;
+- habituation, without a model: the share of measured pulses responded to, by how many pulses
+  the same insect had in the :data:`RECENT_S` before each (:data:`RECENT_PULSES`) and by the rest
+  since its last one (:data:`REST_S`);
 - a meeting: two tracked insects' centres come within :data:`ANTENNAL_REACH_M`, the other
   within :data:`AHEAD` of the one's direction of motion (after being :data:`TOUCH_M` further
   apart); for each one
@@ -49,12 +52,15 @@ __all__ = [
     "LabMeasures",
     "Meeting",
     "Motion",
+    "PulseHistory",
     "PulseResponse",
     "bootstrap_mean",
     "bouts",
+    "habituation",
     "lab_measures",
     "meetings",
     "motion_of",
+    "pulse_history",
     "pulse_responses",
 ]
 
@@ -76,6 +82,10 @@ TOUCH_M = 0.03  # m between centres: the bodies touch (a body's width)
 AHEAD = 1.2  # rad either side of the direction of motion: what the antennae reach (avoid_cone)
 MEETING_WINDOW_S = 3.0  # s after a meeting begins in which its outcome is read (at 3 cm/s, 9 cm)
 AWAY_TURN = math.radians(30.0)  # rad turned away from the other: a turn away
+RECENT_S = 60.0  # s before a pulse in which the insect's earlier pulses count as recent
+# the habituation table's bins: recent pulses (least, most) and s of rest since the last pulse
+RECENT_PULSES = ((0, 0), (1, 2), (3, 5), (6, math.inf))
+REST_S = ((0.0, 5.0), (5.0, 30.0), (30.0, 120.0), (120.0, math.inf))
 
 
 class Motion(NamedTuple):
@@ -109,6 +119,20 @@ class Meeting(NamedTuple):
     stopped: bool
     turned_away: bool
     touched: bool
+
+
+class PulseHistory(NamedTuple):
+    """What came before a pulse, on the same insect."""
+
+    recent: int  # its pulses in the RECENT_S before this one's onset
+    rest: float  # s since its last pulse's onset (inf for its first)
+
+
+def pulse_history(onsets: np.ndarray, time: float) -> PulseHistory:
+    """The history before a pulse at ``time`` (s) of an insect pulsed at ``onsets`` (sorted s)."""
+    before = int(np.searchsorted(onsets, time, side="left"))
+    recent = before - int(np.searchsorted(onsets, time - RECENT_S, side="left"))
+    return PulseHistory(recent, float(time - onsets[before - 1]) if before else math.inf)
 
 
 class Bout(NamedTuple):
@@ -372,6 +396,37 @@ def _estimate(
 ) -> Estimate:
     known = [v for v in values if math.isfinite(v)]
     return Estimate(*bootstrap_mean(known, statistic), len(known))
+
+
+def habituation(
+    responded: Sequence[bool], history: Sequence[PulseHistory]
+) -> dict[str, dict[str, Estimate]]:
+    """The share of pulses responded to (``responded``, each with its ``history``), by recent
+    pulses and by rest since the last: {"recent pulses": {bin: Estimate}, "rest since the last
+    pulse": {bin: Estimate}}, a bin without pulses left out."""
+
+    def label(low: float, high: float, unit: str) -> str:
+        if high == math.inf:
+            return f"{low:g}{unit} or more"
+        return f"{low:g}{unit}" if low == high else f"{low:g} to {high:g}{unit}"
+
+    def table(of: Callable[[PulseHistory], float], bins: Sequence[tuple[float, float]], unit: str,
+              upper_open: bool) -> dict[str, Estimate]:  # fmt: skip
+        out = {}
+        for low, high in bins:
+            inside = [
+                float(r)
+                for r, h in zip(responded, history, strict=True)
+                if low <= of(h) and (of(h) < high if upper_open else of(h) <= high)
+            ]
+            if inside:
+                out[label(low, high, unit)] = _estimate(inside)
+        return out
+
+    return {
+        "recent pulses": table(lambda h: h.recent, RECENT_PULSES, "", upper_open=False),
+        "rest since the last pulse": table(lambda h: h.rest, REST_S, " s", upper_open=True),
+    }
 
 
 class LabMeasures(NamedTuple):

@@ -61,10 +61,14 @@ from .insect_measures import (
     ANTENNAL_REACH_M,
     MEETING_WINDOW_S,
     Bout,
+    Estimate,
+    PulseHistory,
     PulseResponse,
     bouts,
+    habituation,
     meetings,
     motion_of,
+    pulse_history,
     pulse_responses,
 )
 from .metrics import RunData
@@ -177,7 +181,7 @@ def _bout_factor(gain: float, shelter: float) -> np.ndarray:
 
 def _cyborg(
     model: InsectModel, arena: Arena | None, run: RunData, c: int
-) -> tuple[list[_Pulse], _Undisturbed]:
+) -> tuple[list[_Pulse], list[tuple[bool, PulseHistory]], _Undisturbed]:
     cid = int(run.ids[c])
     times, x, y, tracked = run.times, run.x[:, c], run.y[:, c], run.tracked[:, c]
     given = sorted((p.time, p.kind, p.amplitude) for p in run.applied if p.cyborg_id == cid)
@@ -193,10 +197,13 @@ def _cyborg(
         if g >= SHAM_GAP_S
     ]
     sham_times = {t for t, _, _ in shams}
+    history = []  # every measured antennal pulse: turned or not, and what came before it
     for r in pulse_responses(times, x, y, tracked, sorted(given + shams)):
         if r.time in sham_times:
             pulses.append(_Pulse(r, math.nan, 1.0, sham=True))
             continue
+        if r.kind in ANTENNAL:
+            history.append((math.isfinite(r.turn_angle), pulse_history(onsets, r.time)))
         if r.time not in isolated:
             continue
         i = min(int(np.searchsorted(times, r.time)), len(times) - 1)
@@ -260,15 +267,21 @@ def _cyborg(
     def ends(chosen: np.ndarray) -> np.ndarray:
         return np.bincount(group[:-1][chosen], minlength=GROUPS)
 
-    return pulses, _Undisturbed(
-        exposure(known & ~walking),
-        exposure(known & walking & ~after_meeting),  # an end there is the meeting's
-        ends(rests_ended),
-        ends(walks_ended),
-        [m.stopped for m in met],
-        [int(group[i]) for i in at],
-        float(np.median(speeds)) if np.sum(dt[free]) >= FREE_WALK_S else math.nan,
-        _turn_lags(times, run.heading[:, c] if run.heading is not None else None, free, turn_scale),
+    return (
+        pulses,
+        history,
+        _Undisturbed(
+            exposure(known & ~walking),
+            exposure(known & walking & ~after_meeting),  # an end there is the meeting's
+            ends(rests_ended),
+            ends(walks_ended),
+            [m.stopped for m in met],
+            [int(group[i]) for i in at],
+            float(np.median(speeds)) if np.sum(dt[free]) >= FREE_WALK_S else math.nan,
+            _turn_lags(
+                times, run.heading[:, c] if run.heading is not None else None, free, turn_scale
+            ),
+        ),
     )
 
 
@@ -530,6 +543,8 @@ class Fit(NamedTuple):
     responses: list[tuple[float, bool, float]]  # isolated antennal pulses: (V, turned, R(H))
     bouts: list[Bout]  # every complete walking and resting bout
     pulses: int  # acknowledged pulses in the runs
+    # measured antennal pulses' turned share by recent pulses and by rest (insect_measures)
+    habituation: dict[str, dict[str, Estimate]]
 
 
 def fit_runs(runs: Sequence[RunData], default: InsectModel, arena: Arena | None = None) -> Fit:
@@ -537,12 +552,14 @@ def fit_runs(runs: Sequence[RunData], default: InsectModel, arena: Arena | None 
     recordings, on ``arena`` when it is known: its walls and ground), the others at
     ``default``."""
     pulses: list[_Pulse] = []
+    history: list[tuple[bool, PulseHistory]] = []
     parts: list[_Undisturbed] = []
     found: list[Bout] = []
     for run in runs:
         for c in range(len(run.ids)):
-            got, part = _cyborg(default, arena, run, c)
+            got, before, part = _cyborg(default, arena, run, c)
             pulses += got
+            history += before
             parts.append(part)
             found += bouts(run.times, run.x[:, c], run.y[:, c], run.tracked[:, c])
     fitted_bouts = _bouts(default, parts, arena is not None)
@@ -561,4 +578,5 @@ def fit_runs(runs: Sequence[RunData], default: InsectModel, arena: Arena | None 
         for p in pulses
         if not p.sham and p.response.kind in ANTENNAL
     ]
-    return Fit(values, responses, found, sum(len(r.applied) for r in runs))
+    turned = habituation([h[0] for h in history], [h[1] for h in history])
+    return Fit(values, responses, found, sum(len(r.applied) for r in runs), turned)

@@ -11,10 +11,13 @@ from cyborg_common.contract import Channel, StimulusKind
 from cyborg_test_common.arena_factory import engine
 from swarm_experiment.execution import run_trial
 from swarm_experiment.insect_measures import (
+    PulseHistory,
     bootstrap_mean,
     bouts,
+    habituation,
     lab_measures,
     meetings,
+    pulse_history,
     pulse_responses,
 )
 
@@ -155,3 +158,31 @@ def test_a_simulated_runs_insects_are_all_measured():
     )
     for estimate in (m.latency, m.turn_angle, m.run_distance, m.stopped_at_meeting):
         assert estimate.events > 0 and estimate.low <= estimate.value <= estimate.high
+
+
+def test_a_pulses_history_counts_its_recent_pulses_and_its_rest():
+    onsets = np.array([0.0, 10.0, 50.0, 65.0, 70.0])
+    assert pulse_history(onsets, 0.0) == PulseHistory(0, math.inf)  # the first
+    assert pulse_history(onsets, 70.0) == PulseHistory(3, 5.0)  # 10 s is 60 s back: counted
+    assert pulse_history(onsets, 200.0) == PulseHistory(0, 130.0)
+
+
+def test_habituation_shares_fall_with_recent_pulses_as_drawn():
+    """Pulses turned to with a probability that falls with the recent pulses (0.8, 0.6, 0.4,
+    0.2 in the four bins) and does not depend on the rest: each bin's share recovered within
+    its interval, the rest table flat."""
+    rng = np.random.default_rng(4)
+    recent = rng.integers(0, 10, 4000)
+    truth = np.select([recent == 0, recent <= 2, recent <= 5], [0.8, 0.6, 0.4], 0.2)
+    rest = rng.exponential(40.0, 4000)
+    turned = rng.random(4000) < truth
+    history = [PulseHistory(int(n), float(r)) for n, r in zip(recent, rest, strict=True)]
+    got = habituation(turned.tolist(), history)
+    shares = got["recent pulses"]
+    assert list(shares) == ["0", "1 to 2", "3 to 5", "6 or more"]
+    for (label, e), p in zip(shares.items(), (0.8, 0.6, 0.4, 0.2), strict=True):
+        assert e.low <= p <= e.high and abs(e.value - p) < 0.06, label
+        assert e.events == int(np.sum(truth == p))
+    by_rest = [e.value for e in got["rest since the last pulse"].values()]
+    assert len(by_rest) == 4 and np.ptp(by_rest) < 0.08
+    assert habituation([], []) == {"recent pulses": {}, "rest since the last pulse": {}}

@@ -237,6 +237,7 @@ def test_sim_run_records_every_contract_topic_and_reports(tmp_path):
     assert "arena dense_obstacles" in page and "nan" not in page.lower()
     assert all(math.isfinite(v) for v in profile.values())
     assert "`rest_bout_mean`" in page and (tmp_path / "f" / "fit.png").stat().st_size > 10_000
+    assert "## Habituation, measured" in page and "| recent pulses | turned |" in page
 
     # replanning the recorded mocap: fresh bridge, planners, tracker and a dry-run radio decide anew
     r = subprocess.run(
