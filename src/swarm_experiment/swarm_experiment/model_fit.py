@@ -157,19 +157,12 @@ def _neighbours(run: RunData, c: int) -> np.ndarray:
     return d
 
 
-def _groups(
-    model: InsectModel, arena: Arena | None, run: RunData, c: int, d: np.ndarray
-) -> np.ndarray:
-    """(k,) each sample's bout group for cyborg column ``c``: 2 x its neighbours within
-    ``avoid_range`` (``d``: :func:`_neighbours`; at most MAX_NEIGHBOURS) + 1 within
-    ``shelter_range`` of a wall or rock (when the arena is known)."""
+def _groups(model: InsectModel, d: np.ndarray, wall: np.ndarray) -> np.ndarray:
+    """(k,) each sample's bout group for one cyborg: 2 x its neighbours within ``avoid_range``
+    (``d``: :func:`_neighbours`; at most MAX_NEIGHBOURS) + 1 within ``shelter_range`` of a wall
+    or rock (``wall``: m to the nearest, inf where the arena or the position is not known)."""
     n = np.minimum((d < model.avoid_range).sum(axis=1), MAX_NEIGHBOURS)
-    sheltered = np.zeros(len(n), dtype=int)
-    if arena is not None:
-        p = np.column_stack((run.x[:, c], run.y[:, c]))
-        ok = np.isfinite(p).all(axis=1)
-        sheltered[ok] = arena.obstacle_distance(p[ok]) < model.shelter_range
-    return 2 * n + sheltered
+    return 2 * n + (wall < model.shelter_range)
 
 
 def _bout_factor(gain: float, shelter: float) -> np.ndarray:
@@ -222,7 +215,12 @@ def _cyborg(
     # entanglement's stillness is no rest, its start no end of a walk
     known = tracked & np.isfinite(speed) & ~disturbed & (d.min(axis=1) >= TOUCHING_M)
     walking = motion.walking
-    group = _groups(model, arena, run, c, d)
+    p = np.column_stack((x, y))
+    ok = np.isfinite(p).all(axis=1)
+    wall = np.full(len(p), math.inf)  # m to the nearest wall or rock (inf: not known)
+    if arena is not None:
+        wall[ok] = arena.obstacle_distance(p[ok])
+    group = _groups(model, d, wall)
     dt = np.diff(times, append=times[-1])
     both = known[:-1] & known[1:]
     rests_ended = both & ~walking[:-1] & walking[1:]
@@ -250,11 +248,8 @@ def _cyborg(
     free = known & walking & (d.min(axis=1) >= model.avoid_range)
     speed_scale, turn_scale = np.ones(len(times)), np.ones(len(times))
     if arena is not None:
-        p = np.column_stack((x, y))
-        ok = np.isfinite(p).all(axis=1)
         reach = model.body_length_max / 2 + model.antenna_reach + model.body_width
-        clear = np.zeros(len(p), dtype=bool)
-        clear[ok] = arena.obstacle_distance(p[ok]) > reach
+        clear = ok & (wall > reach)
         flat = np.zeros(len(p), dtype=bool)
         flat[ok] = np.hypot(*arena.terrain(p[ok])[1].T) < FLAT_GRADE
         free &= clear & flat
