@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -15,45 +14,17 @@ import pytest
 from cyborg_common.contract import PlanMode
 from cyborg_common.swarm_state import SwarmArrays
 from cyborg_test_common.boids_reference import BoidsFollower
-from swarm_experiment.graph import ARENA_SIM, SimExperiment, sim_graph
-from swarm_experiment.headless import HeadlessGraph
+from cyborg_test_common.round_oracle import BothRules, trial_beside
 from tgi_planner.boids import BoidsFollowers, BoidsParams
-from tgi_planner.plan import Plan
 
 
-class BothRules:
-    """The round, with the per-follower rule planning beside it on every state it is given."""
-
-    def __init__(self, round_: BoidsFollowers):
-        self.round = round_
-        self.reference = [
-            BoidsFollower(i, round_.leader_id, round_.params) for i in round_.follower_ids
-        ]
-        self.plans: list[Plan] = []
-        self.differences: list[tuple[float, Plan, Plan]] = []
-
-    def plan(self, state: SwarmArrays) -> list[Plan]:
-        plans = self.round.plan(state)
-        expected = [follower.plan(state) for follower in self.reference]
-        self.plans += plans
-        self.differences += [
-            (state.stamp, a, b) for a, b in zip(expected, plans, strict=True) if a != b
-        ]
-        return plans
+def per_follower(round_: BoidsFollowers) -> list[BoidsFollower]:
+    """The per-follower rule for each of the round's followers."""
+    return [BoidsFollower(i, round_.leader_id, round_.params) for i in round_.follower_ids]
 
 
 def test_a_trials_states_get_the_per_follower_rules_plans():
-    exp = SimExperiment(algorithm="boids", seed=3, duration=20.0)
-    nodes = [
-        replace(n, parameters={**n.parameters, "mocap.scripted_occlusions": "cyborg00@8+4"})
-        if n.name == ARENA_SIM
-        else n
-        for n in sim_graph(exp)
-    ]
-    run = HeadlessGraph(nodes, "boids", 3)
-    both = BothRules(run.follower_round.planners)
-    run.follower_round.planners = both
-    run.run(20.0, stop_when_arrived=False)
+    both = trial_beside("boids", 3, 20.0, per_follower)
     assert len(both.plans) == 19 * 200 and both.differences == []
     assert Counter(plan.mode for plan in both.plans)[PlanMode.FLOCK] > 0
 
@@ -73,7 +44,8 @@ PARAMS = BoidsParams(
 @pytest.mark.parametrize("n, spread", [(20, 0.6), (20, 0.15), (60, 0.3)])
 def test_random_swarms_get_the_per_follower_rules_plans(n, spread):
     rng = np.random.default_rng(n + int(100 * spread))
-    both = BothRules(BoidsFollowers(list(range(1, n)), 0, PARAMS))
+    round_ = BoidsFollowers(list(range(1, n)), 0, PARAMS)
+    both = BothRules(round_, per_follower(round_))
     targets = Counter()
     for k in range(60):
         s = SwarmArrays.empty(n, stamp=0.05 * k)

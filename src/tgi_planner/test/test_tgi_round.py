@@ -14,50 +14,22 @@ import pytest
 
 from cyborg_common.contract import PlanMode
 from cyborg_common.swarm_state import SwarmArrays
+from cyborg_test_common.round_oracle import BothRules, trial_beside
 from cyborg_test_common.tgi_reference import SensingGraph, TGIFollower
-from swarm_experiment.graph import ARENA_SIM, SimExperiment, sim_graph
-from swarm_experiment.headless import HeadlessGraph
-from tgi_planner.plan import Plan
 from tgi_planner.tgi import TGIFollowers, TGIParams
 
-LEADER_LOSS = "cyborg00@8+4"  # s: the leader's marker lost at 8 s for 4 s
 
-
-class BothRules:
-    """The round, with the per-follower rule planning beside it on every state it is given."""
-
-    def __init__(self, round_: TGIFollowers):
-        self.round = round_
-        graph = SensingGraph(round_.params.sensing_range)
-        self.reference = [
-            TGIFollower(int(i), round_.leader_id, round_.params, graph) for i in round_.follower_ids
-        ]
-        self.plans: list[Plan] = []
-        self.differences: list[tuple[float, Plan, Plan]] = []
-
-    def plan(self, state: SwarmArrays) -> list[Plan]:
-        plans = self.round.plan(state)
-        expected = [follower.plan(state) for follower in self.reference]
-        self.plans += plans
-        self.differences += [
-            (state.stamp, a, b) for a, b in zip(expected, plans, strict=True) if a != b
-        ]
-        return plans
+def per_follower(round_: TGIFollowers) -> list[TGIFollower]:
+    """The per-follower rule for each of the round's followers, sharing one sensing graph."""
+    graph = SensingGraph(round_.params.sensing_range)
+    return [
+        TGIFollower(int(i), round_.leader_id, round_.params, graph) for i in round_.follower_ids
+    ]
 
 
 @pytest.mark.parametrize("algorithm", ["tgi", "tgi_relay"])
 def test_a_trials_states_get_the_per_follower_rules_plans(algorithm):
-    exp = SimExperiment(algorithm=algorithm, seed=3, duration=20.0)
-    nodes = [
-        replace(n, parameters={**n.parameters, "mocap.scripted_occlusions": LEADER_LOSS})
-        if n.name == ARENA_SIM
-        else n
-        for n in sim_graph(exp)
-    ]
-    run = HeadlessGraph(nodes, algorithm, 3)
-    both = BothRules(run.follower_round.planners)
-    run.follower_round.planners = both
-    run.run(20.0, stop_when_arrived=False)
+    both = trial_beside(algorithm, 3, 20.0, per_follower)
     assert len(both.plans) == 19 * 200  # 19 followers, 20 s at the 10 Hz control rate
     assert both.differences == []
     modes = Counter(plan.mode for plan in both.plans)
@@ -98,7 +70,8 @@ PARAMS = TGIParams(
 def test_random_swarms_get_the_per_follower_rules_plans(cohesion, n, spread):
     rng = np.random.default_rng(n)
     params = replace(PARAMS, cohesion=cohesion)
-    both = BothRules(TGIFollowers(list(range(1, n)), 0, params))
+    round_ = TGIFollowers(list(range(1, n)), 0, params)
+    both = BothRules(round_, per_follower(round_))
     for k in range(60):
         both.plan(random_swarm(rng, n, 0.05 * k, spread))
     assert both.differences == []
