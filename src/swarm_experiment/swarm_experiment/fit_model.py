@@ -9,7 +9,9 @@ what they determine (:mod:`swarm_experiment.model_fit`), and writes:
 - ``DIR/arena_sim_lab.yaml``: the profile, only the values the bags determine, each with what
   it rests on; ``sim_run``, ``batch`` and ``calibrate`` take it as ``--model`` FILE;
 - ``DIR/fit.md`` and ``DIR/fit.json``: every estimate beside the sourced default and its source
-  (``config/model_space.yaml``), or why the bags do not determine it;
+  (``config/model_space.yaml``), or why the bags do not determine it; then, measured without the
+  model, habituation (the turned share by recent pulses and by rest) and the bodies' overlaps
+  with what came before each (a pulse, both walking);
 - ``DIR/fit.png``: turned share against amplitude and against the model's responsiveness
   (habituation), the walking and resting bouts, and the turned share against the recent pulses
   (habituation measured without the model; ``fit.md`` tables it by rest too).
@@ -41,6 +43,7 @@ from cyborg_common.cli import InputError, UsageError, run_cli
 from cyborg_common.parameter import from_values
 from swarm_bag.bag import Bag
 
+from .entanglement import MIN_EPISODE_S, STIMULATED_WITHIN_S
 from .errors import ERRORS
 from .insect_measures import RECENT_S
 from .model_fit import MIN_EVENTS, Fit, fit_runs
@@ -94,7 +97,31 @@ def report(fit: Fit, sources: dict[str, str], arena: Arena | None, made_by: str)
             for label, e in table.items()
         ]
         lines += [""] if table else ["| none measured | - | - | 0 |", ""]
-    return "\n".join([*lines, "![the fit](fit.png)", ""])
+    o = fit.overlaps
+    rate = o.episodes / o.insect_hours if o.insect_hours > 0 else math.nan
+    lines += [
+        "## Bodies overlapping, and what came before",
+        "",
+        f"{o.episodes} episodes of two bodies overlapping for at least {MIN_EPISODE_S:g} s (as "
+        f"the batch counts entanglements, Fig. 4b) in {o.insect_hours:.3g} insect-hours tracked: "
+        f"{_shown(rate)} an insect-hour"
+        + (
+            f"; {o.runs_without_headings} run(s) recorded no headings to place bodies by."
+            if o.runs_without_headings
+            else "."
+        ),
+        "",
+        "| before the overlap | share | 95 % interval | episodes |",
+        "|---|---:|---:|---:|",
+    ]
+    for label, e in (
+        (f"either insect pulsed in the {STIMULATED_WITHIN_S:g} s before", o.pulsed),
+        (f"both walking {MIN_EPISODE_S:g} s before", o.both_walking),
+    ):
+        lines.append(
+            f"| {label} | {_shown(e.value)} | {_shown(e.low)} to {_shown(e.high)} | {e.events} |"
+        )
+    return "\n".join([*lines, "", "![the fit](fit.png)", ""])
 
 
 def figure(fit: Fit, out: Path) -> None:

@@ -56,6 +56,7 @@ __all__ = [
     "PulseResponse",
     "bootstrap_mean",
     "bouts",
+    "estimate_of",
     "habituation",
     "lab_measures",
     "meetings",
@@ -391,9 +392,10 @@ class Estimate(NamedTuple):
     events: int  # how many it rests on
 
 
-def _estimate(
+def estimate_of(
     values: Sequence[float], statistic: Callable[[np.ndarray], float] = np.mean
 ) -> Estimate:
+    """The ``statistic`` of the finite ``values``, its bootstrap interval and their number."""
     known = [v for v in values if math.isfinite(v)]
     return Estimate(*bootstrap_mean(known, statistic), len(known))
 
@@ -420,7 +422,7 @@ def habituation(
                 if low <= of(h) and (of(h) < high if upper_open else of(h) <= high)
             ]
             if inside:
-                out[label(low, high, unit)] = _estimate(inside)
+                out[label(low, high, unit)] = estimate_of(inside)
         return out
 
     return {
@@ -468,18 +470,18 @@ def lab_measures(run: RunData) -> LabMeasures:
     shown = [r for r in responses if r.responded]
     return LabMeasures(
         {
-            kind: _estimate([float(r.responded) for r in responses if r.kind == kind])
+            kind: estimate_of([float(r.responded) for r in responses if r.kind == kind])
             for kind in sorted({r.kind for r in responses})
         },
-        _estimate([r.latency for r in shown]),
-        _estimate([abs(r.turn_angle) for r in shown]),
-        _estimate([r.turn_rate for r in shown]),
-        _estimate([r.turn_radius for r in shown]),
-        _estimate([r.run_distance for r in shown]),
-        _estimate([r.run_speed for r in shown]),
-        _estimate([b.duration for b in found if b.walking]),
-        _estimate([b.duration for b in found if not b.walking]),
-        _estimate([float(m.stopped) for m in met]),
-        _estimate([float(m.turned_away) for m in met]),
-        _estimate([float(m.touched) for m in met]),
+        estimate_of([r.latency for r in shown]),
+        estimate_of([abs(r.turn_angle) for r in shown]),
+        estimate_of([r.turn_rate for r in shown]),
+        estimate_of([r.turn_radius for r in shown]),
+        estimate_of([r.run_distance for r in shown]),
+        estimate_of([r.run_speed for r in shown]),
+        estimate_of([b.duration for b in found if b.walking]),
+        estimate_of([b.duration for b in found if not b.walking]),
+        estimate_of([float(m.stopped) for m in met]),
+        estimate_of([float(m.turned_away) for m in met]),
+        estimate_of([float(m.touched) for m in met]),
     )

@@ -57,6 +57,7 @@ from arena_sim.arena import Arena
 from arena_sim.model import InsectModel, Response
 from cyborg_common.contract import StimulusKind
 
+from .entanglement import MIN_EPISODE_S
 from .insect_measures import (
     ANTENNAL_REACH_M,
     MEETING_WINDOW_S,
@@ -65,13 +66,14 @@ from .insect_measures import (
     PulseHistory,
     PulseResponse,
     bouts,
+    estimate_of,
     habituation,
     meetings,
     motion_of,
     pulse_history,
     pulse_responses,
 )
-from .metrics import RunData
+from .metrics import RunData, overlapping_episodes
 
 __all__ = ["MIN_EVENTS", "TABLE_ROWS", "Fit", "FittedValue", "fit_runs"]
 
@@ -531,6 +533,40 @@ def _turning(model: InsectModel, parts: Sequence[_Undisturbed]) -> list[FittedVa
     return out
 
 
+class Overlaps(NamedTuple):
+    """The runs' episodes of bodies overlapping (the entanglements of Fig. 4b, as a batch counts
+    them) and what came before each: a pulse, and whether both insects were walking."""
+
+    episodes: int
+    insect_hours: float  # h of insects tracked, over all runs with headings
+    pulsed: Estimate  # share with either insect pulsed in the STIMULATED_WITHIN_S before
+    both_walking: Estimate  # share with both walking MIN_EPISODE_S before it began
+    runs_without_headings: int  # runs whose overlaps cannot be placed (no headings recorded)
+
+
+def overlaps(runs: Sequence[RunData]) -> Overlaps:
+    """The overlap episodes of ``runs`` and what preceded them."""
+    pulsed, walking, hours, blind = [], [], 0.0, 0
+    for run in runs:
+        found = overlapping_episodes(run)
+        if found is None:
+            blind += 1
+            continue
+        held = np.diff(run.times, append=run.times[-1])[:, None]
+        hours += float(np.sum(held * run.tracked)) / 3600.0
+        column = {int(cid): c for c, cid in enumerate(run.ids)}
+        moving = [
+            motion_of(run.times, run.x[:, c], run.y[:, c], run.tracked[:, c]).walking
+            for c in range(len(run.ids))
+        ]
+        for e in found:
+            pulsed.append(float(any(e.stimulated)))
+            i = int(np.searchsorted(run.times, e.start - MIN_EPISODE_S))
+            if 0 < i < len(run.times):
+                walking.append(float(all(moving[column[cid]][i] for cid in e.ids)))
+    return Overlaps(len(pulsed), hours, estimate_of(pulsed), estimate_of(walking), blind)
+
+
 class Fit(NamedTuple):
     """The fitted values and the events the figures show."""
 
@@ -540,6 +576,7 @@ class Fit(NamedTuple):
     pulses: int  # acknowledged pulses in the runs
     # measured antennal pulses' turned share by recent pulses and by rest (insect_measures)
     habituation: dict[str, dict[str, Estimate]]
+    overlaps: Overlaps
 
 
 def fit_runs(runs: Sequence[RunData], default: InsectModel, arena: Arena | None = None) -> Fit:
@@ -574,4 +611,5 @@ def fit_runs(runs: Sequence[RunData], default: InsectModel, arena: Arena | None 
         if not p.sham and p.response.kind in ANTENNAL
     ]
     turned = habituation([h[0] for h in history], [h[1] for h in history])
-    return Fit(values, responses, found, sum(len(r.applied) for r in runs), turned)
+    pulses_applied = sum(len(r.applied) for r in runs)
+    return Fit(values, responses, found, pulses_applied, turned, overlaps(runs))

@@ -21,6 +21,7 @@ import pytest
 from arena_sim.model import InsectModel
 from arena_sim.model_profile import load_profile
 from arena_sim.world import DEFAULTS
+from cyborg_common.contract import StimulusKind
 from cyborg_common.parameter import from_values
 from cyborg_test_common import FIXTURES
 from cyborg_test_common.arena_factory import arena
@@ -30,6 +31,8 @@ from swarm_experiment.fit_model import PROFILE, main
 from swarm_experiment.fit_validation import matches
 from swarm_experiment.metrics import RunData
 from swarm_experiment.model_fit import fit_runs
+from swarm_experiment.model_fit import overlaps as fitted_overlaps
+from swarm_experiment.records import AppliedPulse
 
 DEFAULT = from_values(InsectModel, DEFAULTS.load())
 LONGER_WALKS = {"run_distance_low": 0.156 * 1.3, "run_distance_high": 0.256 * 1.3}
@@ -173,3 +176,29 @@ def test_a_prediction_matches_within_one_standard_deviation_of_the_original_tria
     assert matches(original, np.array([2.9, 3.1]))
     assert not matches(original, np.array([3.2, 3.2]))
     assert matches(original, np.array([])) is None
+
+
+def test_bodies_overlapping_are_counted_with_what_came_before_each():
+    """One insect walks onto another that has stopped and lies on it for 3 s, is pulled off, and
+    after a pulse lies on it again; a third walks alone: two episodes, the second preceded by
+    the pulse, neither by both walking."""
+    t = np.arange(0.0, 20.0, 0.1)
+    n = len(t)
+    x = np.column_stack((np.zeros(n), np.full(n, 0.5), np.full(n, 2.0)))
+    y = np.column_stack((np.zeros(n), np.zeros(n), np.linspace(0, 0.5, n)))
+    x[:, 0] = np.minimum(t * 0.05, 0.5)  # reaches the other at 10 s, walking
+    x[:, 1] = np.where(t < 5.0, 0.3 + t * 0.04, 0.5)  # walks until it stops there
+    apart = ((t > 12.0) & (t < 14.0)) | (t > 16.5)
+    x[apart, 0] = 0.3  # pulled apart, then together again from 14 s
+    tracked = np.ones((n, 3), dtype=bool)
+    heading = np.zeros((n, 3))
+    run = RunData("tgi", 1, np.arange(3), 0, t, x, y, tracked, (0.0, 0.0, 0.1), heading=heading)
+    run.applied.append(AppliedPulse(13.5, 1, 0.5, int(StimulusKind.LEFT), 2.0))
+    o = fitted_overlaps([run])
+    assert o.episodes == 2 and o.insect_hours == pytest.approx(3 * 19.9 / 3600, rel=0.01)
+    assert (o.pulsed.value, o.pulsed.events) == (0.5, 2)
+    assert (o.both_walking.value, o.both_walking.events) == (0.0, 2)
+    assert o.runs_without_headings == 0
+    blind = fitted_overlaps([replace(run, heading=None)])
+    assert blind.episodes == 0 and blind.runs_without_headings == 1
+    assert math.isnan(blind.pulsed.value)
