@@ -57,17 +57,23 @@ from arena_sim.arena import Arena
 from arena_sim.model import InsectModel, Response
 from cyborg_common.contract import StimulusKind
 
+from .entanglement import MIN_EPISODE_S
 from .insect_measures import (
     ANTENNAL_REACH_M,
     MEETING_WINDOW_S,
     Bout,
+    Estimate,
+    PulseHistory,
     PulseResponse,
     bouts,
+    estimate_of,
+    habituation,
     meetings,
     motion_of,
+    pulse_history,
     pulse_responses,
 )
-from .metrics import RunData
+from .metrics import RunData, overlapping_episodes
 
 __all__ = ["MIN_EVENTS", "TABLE_ROWS", "Fit", "FittedValue", "fit_runs"]
 
@@ -153,19 +159,12 @@ def _neighbours(run: RunData, c: int) -> np.ndarray:
     return d
 
 
-def _groups(
-    model: InsectModel, arena: Arena | None, run: RunData, c: int, d: np.ndarray
-) -> np.ndarray:
-    """(k,) each sample's bout group for cyborg column ``c``: 2 x its neighbours within
-    ``avoid_range`` (``d``: :func:`_neighbours`; at most MAX_NEIGHBOURS) + 1 within
-    ``shelter_range`` of a wall or rock (when the arena is known)."""
+def _groups(model: InsectModel, d: np.ndarray, wall: np.ndarray) -> np.ndarray:
+    """(k,) each sample's bout group for one cyborg: 2 x its neighbours within ``avoid_range``
+    (``d``: :func:`_neighbours`; at most MAX_NEIGHBOURS) + 1 within ``shelter_range`` of a wall
+    or rock (``wall``: m to the nearest, inf where the arena or the position is not known)."""
     n = np.minimum((d < model.avoid_range).sum(axis=1), MAX_NEIGHBOURS)
-    sheltered = np.zeros(len(n), dtype=int)
-    if arena is not None:
-        p = np.column_stack((run.x[:, c], run.y[:, c]))
-        ok = np.isfinite(p).all(axis=1)
-        sheltered[ok] = arena.obstacle_distance(p[ok]) < model.shelter_range
-    return 2 * n + sheltered
+    return 2 * n + (wall < model.shelter_range)
 
 
 def _bout_factor(gain: float, shelter: float) -> np.ndarray:
@@ -177,7 +176,7 @@ def _bout_factor(gain: float, shelter: float) -> np.ndarray:
 
 def _cyborg(
     model: InsectModel, arena: Arena | None, run: RunData, c: int
-) -> tuple[list[_Pulse], _Undisturbed]:
+) -> tuple[list[_Pulse], list[tuple[bool, PulseHistory]], _Undisturbed]:
     cid = int(run.ids[c])
     times, x, y, tracked = run.times, run.x[:, c], run.y[:, c], run.tracked[:, c]
     given = sorted((p.time, p.kind, p.amplitude) for p in run.applied if p.cyborg_id == cid)
@@ -193,10 +192,13 @@ def _cyborg(
         if g >= SHAM_GAP_S
     ]
     sham_times = {t for t, _, _ in shams}
+    history = []  # every measured antennal pulse: turned or not, and what came before it
     for r in pulse_responses(times, x, y, tracked, sorted(given + shams)):
         if r.time in sham_times:
             pulses.append(_Pulse(r, math.nan, 1.0, sham=True))
             continue
+        if r.kind in ANTENNAL:
+            history.append((math.isfinite(r.turn_angle), pulse_history(onsets, r.time)))
         if r.time not in isolated:
             continue
         i = min(int(np.searchsorted(times, r.time)), len(times) - 1)
@@ -215,7 +217,12 @@ def _cyborg(
     # entanglement's stillness is no rest, its start no end of a walk
     known = tracked & np.isfinite(speed) & ~disturbed & (d.min(axis=1) >= TOUCHING_M)
     walking = motion.walking
-    group = _groups(model, arena, run, c, d)
+    p = np.column_stack((x, y))
+    ok = np.isfinite(p).all(axis=1)
+    wall = np.full(len(p), math.inf)  # m to the nearest wall or rock (inf: not known)
+    if arena is not None:
+        wall[ok] = arena.obstacle_distance(p[ok])
+    group = _groups(model, d, wall)
     dt = np.diff(times, append=times[-1])
     both = known[:-1] & known[1:]
     rests_ended = both & ~walking[:-1] & walking[1:]
@@ -243,11 +250,8 @@ def _cyborg(
     free = known & walking & (d.min(axis=1) >= model.avoid_range)
     speed_scale, turn_scale = np.ones(len(times)), np.ones(len(times))
     if arena is not None:
-        p = np.column_stack((x, y))
-        ok = np.isfinite(p).all(axis=1)
         reach = model.body_length_max / 2 + model.antenna_reach + model.body_width
-        clear = np.zeros(len(p), dtype=bool)
-        clear[ok] = arena.obstacle_distance(p[ok]) > reach
+        clear = ok & (wall > reach)
         flat = np.zeros(len(p), dtype=bool)
         flat[ok] = np.hypot(*arena.terrain(p[ok])[1].T) < FLAT_GRADE
         free &= clear & flat
@@ -260,15 +264,21 @@ def _cyborg(
     def ends(chosen: np.ndarray) -> np.ndarray:
         return np.bincount(group[:-1][chosen], minlength=GROUPS)
 
-    return pulses, _Undisturbed(
-        exposure(known & ~walking),
-        exposure(known & walking & ~after_meeting),  # an end there is the meeting's
-        ends(rests_ended),
-        ends(walks_ended),
-        [m.stopped for m in met],
-        [int(group[i]) for i in at],
-        float(np.median(speeds)) if np.sum(dt[free]) >= FREE_WALK_S else math.nan,
-        _turn_lags(times, run.heading[:, c] if run.heading is not None else None, free, turn_scale),
+    return (
+        pulses,
+        history,
+        _Undisturbed(
+            exposure(known & ~walking),
+            exposure(known & walking & ~after_meeting),  # an end there is the meeting's
+            ends(rests_ended),
+            ends(walks_ended),
+            [m.stopped for m in met],
+            [int(group[i]) for i in at],
+            float(np.median(speeds)) if np.sum(dt[free]) >= FREE_WALK_S else math.nan,
+            _turn_lags(
+                times, run.heading[:, c] if run.heading is not None else None, free, turn_scale
+            ),
+        ),
     )
 
 
@@ -523,6 +533,40 @@ def _turning(model: InsectModel, parts: Sequence[_Undisturbed]) -> list[FittedVa
     return out
 
 
+class Overlaps(NamedTuple):
+    """The runs' episodes of bodies overlapping (the entanglements of Fig. 4b, as a batch counts
+    them) and what came before each: a pulse, and whether both insects were walking."""
+
+    episodes: int
+    insect_hours: float  # h of insects tracked, over all runs with headings
+    pulsed: Estimate  # share with either insect pulsed in the STIMULATED_WITHIN_S before
+    both_walking: Estimate  # share with both walking MIN_EPISODE_S before it began
+    runs_without_headings: int  # runs whose overlaps cannot be placed (no headings recorded)
+
+
+def overlaps(runs: Sequence[RunData]) -> Overlaps:
+    """The overlap episodes of ``runs`` and what preceded them."""
+    pulsed, walking, hours, blind = [], [], 0.0, 0
+    for run in runs:
+        found = overlapping_episodes(run)
+        if found is None:
+            blind += 1
+            continue
+        held = np.diff(run.times, append=run.times[-1])[:, None]
+        hours += float(np.sum(held * run.tracked)) / 3600.0
+        column = {int(cid): c for c, cid in enumerate(run.ids)}
+        moving = [
+            motion_of(run.times, run.x[:, c], run.y[:, c], run.tracked[:, c]).walking
+            for c in range(len(run.ids))
+        ]
+        for e in found:
+            pulsed.append(float(any(e.stimulated)))
+            i = int(np.searchsorted(run.times, e.start - MIN_EPISODE_S))
+            if 0 < i < len(run.times):
+                walking.append(float(all(moving[column[cid]][i] for cid in e.ids)))
+    return Overlaps(len(pulsed), hours, estimate_of(pulsed), estimate_of(walking), blind)
+
+
 class Fit(NamedTuple):
     """The fitted values and the events the figures show."""
 
@@ -530,6 +574,9 @@ class Fit(NamedTuple):
     responses: list[tuple[float, bool, float]]  # isolated antennal pulses: (V, turned, R(H))
     bouts: list[Bout]  # every complete walking and resting bout
     pulses: int  # acknowledged pulses in the runs
+    # measured antennal pulses' turned share by recent pulses and by rest (insect_measures)
+    habituation: dict[str, dict[str, Estimate]]
+    overlaps: Overlaps
 
 
 def fit_runs(runs: Sequence[RunData], default: InsectModel, arena: Arena | None = None) -> Fit:
@@ -537,12 +584,14 @@ def fit_runs(runs: Sequence[RunData], default: InsectModel, arena: Arena | None 
     recordings, on ``arena`` when it is known: its walls and ground), the others at
     ``default``."""
     pulses: list[_Pulse] = []
+    history: list[tuple[bool, PulseHistory]] = []
     parts: list[_Undisturbed] = []
     found: list[Bout] = []
     for run in runs:
         for c in range(len(run.ids)):
-            got, part = _cyborg(default, arena, run, c)
+            got, before, part = _cyborg(default, arena, run, c)
             pulses += got
+            history += before
             parts.append(part)
             found += bouts(run.times, run.x[:, c], run.y[:, c], run.tracked[:, c])
     fitted_bouts = _bouts(default, parts, arena is not None)
@@ -561,4 +610,6 @@ def fit_runs(runs: Sequence[RunData], default: InsectModel, arena: Arena | None 
         for p in pulses
         if not p.sham and p.response.kind in ANTENNAL
     ]
-    return Fit(values, responses, found, sum(len(r.applied) for r in runs))
+    turned = habituation([h[0] for h in history], [h[1] for h in history])
+    pulses_applied = sum(len(r.applied) for r in runs)
+    return Fit(values, responses, found, pulses_applied, turned, overlaps(runs))
