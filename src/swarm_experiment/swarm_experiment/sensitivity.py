@@ -58,6 +58,7 @@ __all__ = [
     "SampleStore",
     "analyse",
     "main",
+    "noise_floor",
     "outputs",
     "rebase",
     "reversals",
@@ -396,6 +397,33 @@ def outputs(
     return points[rows], {o.name: np.array([v[o.name] for v in values]) for o in OUTPUTS}
 
 
+def noise_floor(design: Design, store: SampleStore, rows: Sequence[int]) -> dict[str, float]:
+    """For each output, the mu* that the seeds' noise alone would give: each profile's outputs
+    on one seed at a time give the variance of its mean over the seeds; an elementary effect is
+    the difference of two such means over a jump of 2/3 of the range, and the mean |N(0, sd)| is
+    sd sqrt(2 / pi). NaN with one seed or where an output is undefined. A parameter whose mu*
+    is near it is not told apart from the seeds' noise."""
+    if len(design.seeds) < 2:
+        return {o.name: math.nan for o in OUTPUTS}
+    per_seed = [
+        [
+            profile_outputs({a: [store.records[(row, a, s)]] for a in ALGORITHMS})
+            for s in design.seeds
+        ]
+        for row in rows
+    ]
+    jump = LEVELS / (2 * (LEVELS - 1))  # of the unit range, SALib's
+    out = {}
+    for o in OUTPUTS:
+        y = np.array([[one[o.name] for one in seeds] for seeds in per_seed], dtype=float)
+        if not len(y) or not np.all(np.isfinite(y)):
+            out[o.name] = math.nan
+            continue
+        variance_of_mean = float(np.mean(np.var(y, axis=1, ddof=1))) / len(design.seeds)
+        out[o.name] = math.sqrt(2 * variance_of_mean) / jump * math.sqrt(2 / math.pi)
+    return out
+
+
 def analyse(
     design: Design, points: np.ndarray, values: Mapping[str, np.ndarray]
 ) -> dict[str, dict[str, dict[str, float | None]]]:
@@ -546,9 +574,11 @@ def markdown(
     found: Sequence[Reversal] = (),
     under_way: tuple[int, Sequence[Reversal]] = (0, ()),
     sobol_found: Mapping[str, Any] | None = None,
+    floor: Mapping[str, float] | None = None,
 ) -> str:
     """DIR/morris.md: per output, the parameters ranked by mu* and the Sobol indices of the
-    first of them (``sobol_found``, :func:`sobol`); then the reversals; then, when a trajectory
+    first of them (``sobol_found``, :func:`sobol`), beside the seeds' noise floor (``floor``,
+    :func:`noise_floor`); then the reversals; then, when a trajectory
     is under way (``under_way``: its profiles done and their reversals), the reversals of its
     steps so far (single elementary effects: no ranking)."""
     lines = [
@@ -574,6 +604,13 @@ def markdown(
             f"| {_shown(s['sigma'], '{:.3g}')} | {s['mu']:.3g} |"
             for p, s in ranked[:10]
         ]
+        noise = (floor or {}).get(output.name, math.nan)
+        if math.isfinite(noise):
+            lines += [
+                "",
+                f"The seeds' noise alone gives mu* about {noise:.3g} (from each profile's "
+                f"{len(design.seeds)} seeds): a parameter near it is not told apart from noise.",
+            ]
         lines += ["", f"![{output.name}](morris_{output.name}.png)", ""]
         lines += sobol_table((sobol_found or {}).get(output.name), output.name)
     if complete:
@@ -613,8 +650,8 @@ def sobol_table(found: Mapping[str, Any] | None, output: str) -> list[str]:
     return [*lines, "", f"![sobol {output}](sobol_{output}.png)", ""]
 
 
-def figures(indices: Mapping[str, Any], out: Path) -> None:
-    """A mu*-sigma plot per output, the eight largest mu* named."""
+def figures(indices: Mapping[str, Any], out: Path, floor: Mapping[str, float]) -> None:
+    """A mu*-sigma plot per output, the eight largest mu* named, the seeds' noise floor drawn."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -628,6 +665,9 @@ def figures(indices: Mapping[str, Any], out: Path) -> None:
         ax.scatter(mu_star, sigma, s=14)
         for k in np.argsort(-mu_star)[:8]:
             ax.annotate(list(per_parameter)[k], (mu_star[k], sigma[k]), fontsize=7)
+        if math.isfinite(floor.get(name, math.nan)):
+            ax.axvline(floor[name], color="grey", linestyle="--", label="the seeds' noise alone")
+            ax.legend(fontsize=7)
         ax.set_xlabel("mu* (mean |elementary effect|)")
         ax.set_ylabel("sigma")
         ax.set_title(labels[name], fontsize=9)
@@ -723,18 +763,22 @@ def main(argv: list[str] | None = None) -> None:
         sobol(design, points, values, indices, args.sobol) if complete >= 2 and args.sobol else {}
     )
     found = reversals(design, points, values)
+    done = [r for r in range(len(design.points())) if _done(design, store, r)]
+    floor = noise_floor(design, store, done)
+    floor_kept = {k: v if math.isfinite(v) else None for k, v in floor.items()}
     partial_points, partial_values = outputs(design, store, under_way=True)
     under_way = (len(partial_points), reversals(design, partial_points, partial_values))
     kept = {"design": design._asdict(), "complete": complete, "indices": indices,
             "reversals": [r._asdict() for r in found],
             "under_way": {"profiles": under_way[0],
                           "reversals": [r._asdict() for r in under_way[1]]},
-            "sobol": found_sobol}  # fmt: skip
+            "sobol": found_sobol,
+            "noise_floor": floor_kept}  # fmt: skip
     (out / "morris.json").write_text(json.dumps(kept, indent=1) + "\n")
-    figures(indices, out)
+    figures(indices, out, floor)
     sobol_figures(found_sobol, out)
     made_by = " ".join(["sensitivity", *argv])
-    page = markdown(design, complete, indices, made_by, found, under_way, found_sobol)
+    page = markdown(design, complete, indices, made_by, found, under_way, found_sobol, floor)
     (out / "morris.md").write_text(page + "\n")
     print(f"sensitivity: {complete} of {design.trajectories} trajectories complete; {out}")
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import shutil
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from swarm_experiment.sensitivity import (
     analyse,
     design_of,
     main,
+    noise_floor,
     profile_outputs,
     reversals,
 )
@@ -160,3 +162,24 @@ def test_a_store_of_other_trial_code_is_taken_only_when_its_trials_rerun_as_stor
             samples, sensitivity.Design(**json.loads(lines[0])["design"]), 8, 0, None
         )
     assert json.loads(samples.read_text().splitlines()[0])["design"]["simulator"] == "0" * 16
+
+
+def test_the_noise_floor_is_the_mu_star_the_seeds_spread_alone_gives(tmp_path):
+    """Profiles whose TGI autonomy differs only by seed (sd 0.05 on one seed): the floor is what
+    the mean of two seeds, differenced over a jump of 2/3, gives as a mean absolute value."""
+    design = Design(["a", "b"], [[0.0, 1.0]] * 2, 2, 1, [1, 2], "paper", 1.0)
+    store = SampleStore(tmp_path / SAMPLES, design)
+    rng = np.random.default_rng(5)
+    rows = range(600)  # more profiles than the design has: the floor reads only the records
+    for row in rows:
+        for seed in (1, 2):
+            for algorithm in ("tgi", "boids", "individual"):
+                m = metrics(5, 1, 0.3, True)
+                m["autonomy_followers"] = 0.7 + rng.normal(0, 0.05)
+                store.records[(row, algorithm, seed)] = m
+    floor = noise_floor(design, store, rows)
+    sd = math.sqrt(2 * 0.05**2 / 2) / (2 / 3)
+    assert floor["autonomy_followers"] == pytest.approx(sd * math.sqrt(2 / math.pi), rel=0.1)
+    assert floor["entanglement_share_close"] == 0.0  # the same on every seed
+    one = noise_floor(design._replace(seeds=[1]), store, rows)
+    assert all(math.isnan(v) for v in one.values())
