@@ -57,6 +57,7 @@ __all__ = [
     "Reversal",
     "SampleStore",
     "analyse",
+    "holding",
     "main",
     "noise_floor",
     "outputs",
@@ -397,6 +398,24 @@ def outputs(
     return points[rows], {o.name: np.array([v[o.name] for v in values]) for o in OUTPUTS}
 
 
+def holding(values: Mapping[str, np.ndarray]) -> dict[str, dict[str, float]]:
+    """For each output defined at every profile of ``values``: at how many its paper's finding
+    holds, of how many, and its lowest, median and highest value."""
+    out = {}
+    for o in OUTPUTS:
+        y = values.get(o.name)
+        if y is None or not len(y) or not np.all(np.isfinite(y)):
+            continue
+        out[o.name] = {
+            "holds": float(sum(o.holds(float(v)) for v in y)),
+            "profiles": float(len(y)),
+            "lowest": float(np.min(y)),
+            "median": float(np.median(y)),
+            "highest": float(np.max(y)),
+        }
+    return out
+
+
 def noise_floor(design: Design, store: SampleStore, rows: Sequence[int]) -> dict[str, float]:
     """For each output, the mu* that the seeds' noise alone would give: each profile's outputs
     on one seed at a time give the variance of its mean over the seeds; an elementary effect is
@@ -575,10 +594,12 @@ def markdown(
     under_way: tuple[int, Sequence[Reversal]] = (0, ()),
     sobol_found: Mapping[str, Any] | None = None,
     floor: Mapping[str, float] | None = None,
+    spread: Mapping[str, Mapping[str, float]] | None = None,
 ) -> str:
     """DIR/morris.md: per output, the parameters ranked by mu* and the Sobol indices of the
     first of them (``sobol_found``, :func:`sobol`), beside the seeds' noise floor (``floor``,
-    :func:`noise_floor`); then the reversals; then, when a trajectory
+    :func:`noise_floor`), after where each finding holds over the screened profiles
+    (``spread``, :func:`holding`); then the reversals; then, when a trajectory
     is under way (``under_way``: its profiles done and their reversals), the reversals of its
     steps so far (single elementary effects: no ranking)."""
     lines = [
@@ -592,6 +613,25 @@ def markdown(
         "that change depends on the other parameters (interactions, non-linearity).",
         "",
     ]
+    if spread:
+        lines += [
+            "## Where the findings hold over the screened profiles",
+            "",
+            "Each profile of the complete trajectories is a point of the whole model space "
+            "(every range at once); a finding that holds in none of them is one no combination "
+            "of the screened values reproduces.",
+            "",
+            "| output | the paper's finding (here) | profiles where it holds | lowest | median "
+            "| highest |",
+            "|---|---|---:|---:|---:|---:|",
+        ]
+        lines += [
+            f"| {o.label} | {o.finding} | {int(s['holds'])} of {int(s['profiles'])} | "
+            f"{s['lowest']:.3g} | {s['median']:.3g} | {s['highest']:.3g} |"
+            for o in OUTPUTS
+            if (s := spread.get(o.name))
+        ]
+        lines.append("")
     for output in OUTPUTS:
         ranked = sorted(indices.get(output.name, {}).items(), key=lambda kv: -kv[1]["mu_star"])
         lines += [f"## {output.label}", "", f"The paper: {output.paper}.", ""]
@@ -647,6 +687,13 @@ def sobol_table(found: Mapping[str, Any] | None, output: str) -> list[str]:
         f"{i['total']:.2f} | {i['total_low']:.2f} to {i['total_high']:.2f} |"
         for p, i in sorted(found["indices"].items(), key=lambda kv: -kv[1]["total"])
     ]
+    if found["r2_held_out"] is not None and found["r2_held_out"] <= 0:
+        lines += [
+            "",
+            "The surrogate predicts the trajectories it was not fitted to no better than their "
+            "mean: these indices describe its surface, not the simulator, and do not show that "
+            "these parameters decide the output.",
+        ]
     return [*lines, "", f"![sobol {output}](sobol_{output}.png)", ""]
 
 
@@ -766,6 +813,7 @@ def main(argv: list[str] | None = None) -> None:
     done = [r for r in range(len(design.points())) if _done(design, store, r)]
     floor = noise_floor(design, store, done)
     floor_kept = {k: v if math.isfinite(v) else None for k, v in floor.items()}
+    spread = holding(values)
     partial_points, partial_values = outputs(design, store, under_way=True)
     under_way = (len(partial_points), reversals(design, partial_points, partial_values))
     kept = {"design": design._asdict(), "complete": complete, "indices": indices,
@@ -773,12 +821,14 @@ def main(argv: list[str] | None = None) -> None:
             "under_way": {"profiles": under_way[0],
                           "reversals": [r._asdict() for r in under_way[1]]},
             "sobol": found_sobol,
-            "noise_floor": floor_kept}  # fmt: skip
+            "noise_floor": floor_kept, "holding": spread}  # fmt: skip
     (out / "morris.json").write_text(json.dumps(kept, indent=1) + "\n")
     figures(indices, out, floor)
     sobol_figures(found_sobol, out)
     made_by = " ".join(["sensitivity", *argv])
-    page = markdown(design, complete, indices, made_by, found, under_way, found_sobol, floor)
+    page = markdown(
+        design, complete, indices, made_by, found, under_way, found_sobol, floor, spread
+    )
     (out / "morris.md").write_text(page + "\n")
     print(f"sensitivity: {complete} of {design.trajectories} trajectories complete; {out}")
 

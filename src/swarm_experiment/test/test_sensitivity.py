@@ -19,6 +19,7 @@ from swarm_experiment.sensitivity import (
     SampleStore,
     analyse,
     design_of,
+    holding,
     main,
     noise_floor,
     profile_outputs,
@@ -183,3 +184,17 @@ def test_the_noise_floor_is_the_mu_star_the_seeds_spread_alone_gives(tmp_path):
     assert floor["entanglement_share_close"] == 0.0  # the same on every seed
     one = noise_floor(design._replace(seeds=[1]), store, rows)
     assert all(math.isnan(v) for v in one.values())
+
+
+def test_where_a_finding_holds_is_counted_over_the_profiles():
+    spread = holding(
+        {
+            "entanglement_share_close": np.array([0.1, 0.2, 0.5]),  # holds under 0.13: once
+            "autonomy_followers": np.array([0.4, np.nan, 0.6]),  # undefined once: not counted
+        }
+    )
+    assert spread == {
+        "entanglement_share_close": {
+            "holds": 1.0, "profiles": 3.0, "lowest": 0.1, "median": 0.2, "highest": 0.5
+        }
+    }  # fmt: skip
