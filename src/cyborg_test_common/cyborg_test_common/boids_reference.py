@@ -9,8 +9,9 @@ import numpy as np
 
 from cyborg_common.contract import PlanMode
 from cyborg_common.swarm_state import SwarmArrays
+from cyborg_test_common.neighbourhood_reference import Neighbourhood, sense
 from tgi_planner.boids import ALGORITHM, BoidsParams
-from tgi_planner.neighbourhood import MIN_TERM_DISTANCE, Neighbourhood, sense
+from tgi_planner.neighbourhood import MIN_TERM_DISTANCE
 from tgi_planner.plan import Plan, steer
 
 

@@ -12,13 +12,8 @@ import numpy as np
 
 from cyborg_common.contract import PlanMode
 from cyborg_common.swarm_state import SwarmArrays
-from tgi_planner.neighbourhood import (
-    MIN_TERM_DISTANCE,
-    TWO_PI,
-    Neighbourhood,
-    sense,
-    sensing_groups,
-)
+from cyborg_test_common.neighbourhood_reference import Neighbourhood, sense
+from tgi_planner.neighbourhood import MIN_TERM_DISTANCE, TWO_PI, sensing_groups
 from tgi_planner.plan import Plan, steer
 from tgi_planner.tgi import COHESION, TGIParams
 

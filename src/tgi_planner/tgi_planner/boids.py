@@ -68,7 +68,8 @@ class BoidsParams:
 class BoidsFollowers:
     """The BOIDS planners of a set of followers, planned together: one compiled pass over the
     swarm state (:func:`_boids_round`) gives each follower's neighbours, separation, alignment,
-    cohesion and leader terms, then each steers (:func:`~tgi_planner.plan.steer`)."""
+    cohesion and leader terms, then the moving ones steer together
+    (:func:`~tgi_planner.plan.steer_rows`)."""
 
     def __init__(self, follower_ids: list[int], leader_id: int, params: BoidsParams):
         self.follower_ids = list(follower_ids)

@@ -1,74 +1,25 @@
-"""What follower i senses: the cyborgs within its sensing range, relative to itself.
+"""What the followers sense, and the sensing graph it makes.
 
 Decentralised sensing on top of a central measurement: from the swarm state a follower keeps
 only the tracked cyborgs j with 0 < |q_j - q_i| <= r (the paper's N_i for r = r_s, M_i for
 r = r_free). Untracked cyborgs are left out: their positions are stale. Coincident cyborgs
-(distance 0) are left out as in the paper's definition, so no rule divides by zero.
+(distance 0) are left out as in the paper's definition, so no rule divides by zero. The rounds
+(:mod:`tgi_planner.tgi`, :mod:`tgi_planner.boids`) apply this over all followers at once; one
+follower's neighbourhood, as the per-follower rules sensed it, is the test oracles'
+(``cyborg_test_common.neighbourhood_reference``).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
-
-from cyborg_common.swarm_state import SwarmArrays
 
 TWO_PI = 2.0 * math.pi
 # m: 1/d terms (TGI repulsion, BOIDS separation) use at least this distance. Two insects' centres
 # cannot be closer than about a centimetre, so this only keeps mocap noise or a bad pose from
 # making a term infinite.
 MIN_TERM_DISTANCE = 1e-3
-
-
-@dataclass(frozen=True)
-class Neighbourhood:
-    """The cyborgs a follower senses, relative to it."""
-
-    rows: np.ndarray  # indices of the neighbours in the swarm state's arrays
-    ids: np.ndarray  # ids of the neighbours
-    offsets: np.ndarray  # (k, 2) m, q_j - q_i
-    distances: np.ndarray  # (k,) m
-    is_leader: np.ndarray  # (k,) bool
-
-    def __len__(self) -> int:
-        return len(self.ids)
-
-    def within(self, radius: float) -> Neighbourhood:
-        """The neighbours within ``radius`` (m)."""
-        return self.subset(self.distances <= radius)
-
-    def subset(self, keep: np.ndarray) -> Neighbourhood:
-        """The neighbours where ``keep`` is true."""
-        return Neighbourhood(
-            self.rows[keep],
-            self.ids[keep],
-            self.offsets[keep],
-            self.distances[keep],
-            self.is_leader[keep],
-        )
-
-    def relative_bearings(self, heading: float) -> np.ndarray:
-        """Bearing of each neighbour from i, counter-clockwise from i's heading, in [0, 2 pi)."""
-        absolute = np.arctan2(self.offsets[:, 1], self.offsets[:, 0])
-        return np.mod(absolute - heading, TWO_PI)
-
-
-def sense(state: SwarmArrays, index: int, sensing_range: float, leader_id: int) -> Neighbourhood:
-    """Tracked cyborgs other than ``index`` with 0 < distance <= ``sensing_range`` (m)."""
-    offsets = state.positions - state.positions[index]
-    distances = np.hypot(offsets[:, 0], offsets[:, 1])
-    keep = state.tracked & (distances > 0.0) & (distances <= sensing_range)
-    keep[index] = False
-    rows = np.flatnonzero(keep)
-    return Neighbourhood(
-        rows,
-        state.id[rows].astype(int),
-        offsets[rows],
-        distances[rows],
-        state.id[rows] == leader_id,
-    )
 
 
 def sensing_groups(positions: np.ndarray, tracked: np.ndarray, sensing_range: float) -> np.ndarray:
