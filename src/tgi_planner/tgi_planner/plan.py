@@ -79,23 +79,11 @@ def steer(
     dt: float,
     **fields,
 ) -> Plan:
-    """A plan with desired motion V_des from q_i (HOLD if V_des vanishes: no direction to steer)."""
-    if not moves(v_des):
-        return Plan(
-            cyborg_id,
-            PlanMode.HOLD,
-            algorithm,
-            **{k: v for k, v in fields.items() if k == "weighted_neighbour_count"},
-        )
-    q_des = q_i + v_des * dt
-    return Plan(
-        cyborg_id,
-        mode,
-        algorithm,
-        desired_velocity=(float(v_des[0]), float(v_des[1])),
-        desired_position=(float(q_des[0]), float(q_des[1])),
-        **fields,
-    )
+    """A plan with desired motion V_des from q_i (HOLD if V_des vanishes: no direction to steer):
+    :func:`steer_rows` of one row."""
+    count = fields.pop("weighted_neighbour_count", 0.0)
+    one = {name: [value] for name, value in fields.items()}
+    return steer_rows([cyborg_id], mode, algorithm, q_i[None], v_des[None], dt, [count], **one)[0]
 
 
 def steer_rows(
@@ -108,8 +96,9 @@ def steer_rows(
     weighted_neighbour_count: Sequence[float],
     **columns: Sequence[Any],
 ) -> list[Plan]:
-    """:func:`steer` for each of ``cyborg_ids`` at once: desired motion ``v_des`` (k, 2) from
-    ``q`` (k, 2), each row's further fields the k-th of each of ``columns``."""
+    """A plan for each of ``cyborg_ids`` with desired motion ``v_des`` (k, 2) from ``q`` (k, 2),
+    each row's further fields the k-th of each of ``columns``; HOLD, keeping only its
+    ``weighted_neighbour_count``, for a row whose V_des vanishes (:func:`moves`)."""
     steered = moves(v_des).tolist()
     velocity, position = v_des.tolist(), (q + v_des * dt).tolist()
     plans = []
