@@ -32,6 +32,15 @@ class Row:
     measure_b: str
     ratio: bool  # the paper states a ratio (a / b), not two levels
 
+    def samples(self, summary: BatchSummary) -> tuple[np.ndarray, np.ndarray]:
+        """The row's two samples over the batch's runs (each run that has the measure)."""
+        return _values(summary, self.a, self.measure), _values(summary, self.b, self.measure_b)
+
+    def ratio_of(self, summary: BatchSummary) -> float | None:
+        """The ratio of the two samples' means (None where the row states none or b's is 0)."""
+        a, b = self.samples(summary)
+        return float(a.mean() / b.mean()) if self.ratio and len(a) and len(b) and b.mean() else None
+
 
 ROWS = (
     Row(
@@ -129,8 +138,8 @@ def comparison_markdown(summary: BatchSummary) -> str:
         "|---|---|---|---:|---:|",
     ]
     for row in ROWS:
-        a, b = _values(summary, row.a, row.measure), _values(summary, row.b, row.measure_b)
-        ratio = f"{a.mean() / b.mean():.2f}" if row.ratio and len(b) and b.mean() else ""
+        a, b = row.samples(summary)
+        ratio = "" if (r := row.ratio_of(summary)) is None else f"{r:.2f}"
         p = mannwhitneyu(a, b, alternative="two-sided").pvalue if len(a) and len(b) else np.nan
         lines.append(
             f"| {row.label} | {row.paper} | {_level(a)} vs {_level(b)} | {ratio} | {p:.2g} |"

@@ -11,6 +11,7 @@ import logging
 import subprocess
 import time
 from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +23,7 @@ from .headless import HeadlessGraph
 from .metrics import Metrics, RunData, arrived_by, compute_metrics, path_of
 from .trials import Trial, with_overrides
 
-__all__ = ["graph_trial", "headless_trial", "run_headless", "run_trial"]
+__all__ = ["cluster_of", "graph_trial", "headless_trial", "run_headless", "run_trial"]
 
 RETRIES = 2  # a trial whose worker fails or is lost runs again at most this often
 NO_WORKER_TIMEOUT = 120.0  # s the cluster may have no worker at all before the batch gives up
@@ -109,6 +110,26 @@ def graph_trial(trial: Trial, out: Path) -> tuple[Metrics, RunData | None]:
     return metrics, kept_record(trial, metrics, run)
 
 
+@contextmanager
+def cluster_of(jobs: int, scheduler: str | None) -> Iterator[str | None]:
+    """The address trials are sent to for the context: ``scheduler``, or that of a local cluster
+    of ``jobs`` worker processes started for it (None with ``jobs`` 0: run in this process). A
+    command that runs many small batches keeps one cluster for all of them."""
+    if scheduler or jobs <= 0:
+        yield scheduler
+        return
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(
+        n_workers=jobs,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
+    ) as cluster:
+        yield cluster.scheduler_address
+
+
 def run_headless(
     trials: Sequence[Trial], jobs: int, scheduler: str | None
 ) -> Iterator[tuple[Trial, Metrics, RunData | None]]:
@@ -116,39 +137,29 @@ def run_headless(
     cluster at ``scheduler``, on a local cluster of ``jobs`` workers, or (``jobs`` 0) in this
     process. A cluster left without any worker for ``NO_WORKER_TIMEOUT`` s is a RuntimeError,
     not a wait without end."""
-    if jobs <= 0 and not scheduler:
-        for trial in trials:
-            yield trial, *headless_trial(trial)
-        return
-    from dask.distributed import Client, LocalCluster, wait
+    with cluster_of(jobs, scheduler) as address:
+        if address is None:
+            for trial in trials:
+                yield trial, *headless_trial(trial)
+            return
+        from dask.distributed import Client, wait
 
-    cluster = (
-        None
-        if scheduler
-        else LocalCluster(
-            n_workers=jobs,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
-    )
-    with Client(scheduler or cluster) as client:
-        futures = {client.submit(headless_trial, t, retries=RETRIES, pure=False): t for t in trials}
-        pending, seen_worker = set(futures), time.monotonic()
-        while pending:
-            try:
-                done, pending = wait(pending, timeout=WAIT_POLL, return_when="FIRST_COMPLETED")
-            except TimeoutError:
-                if client.scheduler_info()["workers"]:
-                    seen_worker = time.monotonic()
-                elif time.monotonic() - seen_worker > NO_WORKER_TIMEOUT:
-                    raise RuntimeError(
-                        f"the Dask cluster has had no worker for {NO_WORKER_TIMEOUT:g} s; "
-                        f"{len(pending)} trials did not run"
-                    ) from None
-                continue
-            for future in done:
-                yield futures[future], *future.result()
-    if cluster is not None:
-        cluster.close()
+        with Client(address) as client:
+            futures = {
+                client.submit(headless_trial, t, retries=RETRIES, pure=False): t for t in trials
+            }
+            pending, seen_worker = set(futures), time.monotonic()
+            while pending:
+                try:
+                    done, pending = wait(pending, timeout=WAIT_POLL, return_when="FIRST_COMPLETED")
+                except TimeoutError:
+                    if client.scheduler_info()["workers"]:
+                        seen_worker = time.monotonic()
+                    elif time.monotonic() - seen_worker > NO_WORKER_TIMEOUT:
+                        raise RuntimeError(
+                            f"the Dask cluster has had no worker for {NO_WORKER_TIMEOUT:g} s; "
+                            f"{len(pending)} trials did not run"
+                        ) from None
+                    continue
+                for future in done:
+                    yield futures[future], *future.result()

@@ -1,4 +1,8 @@
-"""The declared calibration's search (#38 item 4; ``config/fit_paper.yaml``), pure of ROS.
+"""paper_fit: the declared calibration of the insect model on the paper's figures (#38 item 4).
+
+    paper_fit [--declaration FILE] [--simulated] [--evaluations N] [--jobs J]
+              [--scheduler tcp://HOST:PORT] --out DIR
+    paper_fit --held-out BATCH [--beside BATCH] --out DIR
 
 The declaration fixes what may move, what is aimed at and when a profile is accepted; this module
 is its method: optuna's TPE sampler over the chosen parameters' ranges, minimising the declared
@@ -10,21 +14,67 @@ explores on from the same evaluations, not along the same draws).
 
 Before it is pointed at the paper it must recover known values from a simulated "paper": a
 profile chosen inside the ranges, its own figures taken as the targets
-(``src/swarm_experiment/test/test_paper_fit.py`` does so on a toy model).
+(``src/swarm_experiment/test/test_paper_fit.py`` does so on a toy model; ``--simulated`` does
+so on the simulator, with the declaration's ``simulated`` profile).
+
+The command moves the parameters the declaration's rule picks from the screening's ranking
+(``docs/sensitivity/morris.json``), within their ``config/model_space.yaml`` ranges; each
+evaluation is a batch of the declared seeds on the declared arena, on one Dask cluster for the
+whole search. It writes DIR/fit.json (every evaluation), DIR/fit.md and DIR/corner.png (every
+evaluation in each pair of parameters; the accepted ones, those with every target within its
+tolerance, stand for the posterior), and, when the best evaluation is accepted, the profile the
+declaration names (``config/arena_sim_paper_fit.yaml``, for ``--model paper_fit``). With
+``--held-out`` it reads a batch run with that profile and writes DIR/held_out.md: each held-out
+finding, reproduced or not, beside the sourced default's batch.
 """
 
 from __future__ import annotations
 
+import argparse
+import json
 import logging
+import math
+import sys
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
+import numpy as np
 import optuna
+import yaml
 from optuna.storages import JournalStorage
 from optuna.storages.journal import JournalFileBackend
 
-__all__ = ["Bound", "Found", "Target", "accepted", "discrepancy", "load_targets", "search"]
+from arena_sim.model import InsectModel
+from arena_sim.model_profile import profile_yaml
+from arena_sim.model_space import Dimension, load_model_space
+from arena_sim.world import DEFAULTS as ARENA_SIM_DEFAULTS
+from cyborg_common.cli import EXIT_FAILED, EXIT_OK
+from cyborg_common.config import config_dir
+from cyborg_common.parameter import from_values
+
+from .comparison import ROWS
+from .execution import cluster_of, run_headless
+from .metrics import Metrics
+from .provenance import commit
+from .summary import BatchSummary, summarise
+from .trials import Trial
+
+__all__ = [
+    "Bound",
+    "Evaluation",
+    "Found",
+    "Target",
+    "accepted",
+    "batch_figures",
+    "chosen_bounds",
+    "discrepancy",
+    "evaluations",
+    "held_out",
+    "load_targets",
+    "main",
+    "search",
+]
 
 STUDY = "paper_fit"
 FIGURES = "figures"  # the user attribute that keeps an evaluation's figures
@@ -57,18 +107,18 @@ class Found(NamedTuple):
 
 
 def load_targets(declared: Mapping[str, object]) -> list[Target]:
-    """The targets of a parsed ``config/fit_paper.yaml``, each named by its metric or model
-    test; ValueError for one without a value or a positive tolerance."""
+    """The targets of a parsed ``config/fit_paper.yaml``, each named by its metric; ValueError
+    for one without a metric and its algorithm, a value or a positive tolerance."""
     out = []
     for t in declared.get("targets", []) or []:  # type: ignore[attr-defined]
-        name = t.get("metric") or t.get("model_test")
-        value, tolerance = t.get("value"), t.get("tolerance")
+        name, value, tolerance = t.get("metric"), t.get("value"), t.get("tolerance")
         if (
             not name
+            or not t.get("algorithm")
             or not isinstance(value, (int, float))
             or not isinstance(tolerance, (int, float))
         ):
-            raise ValueError(f"a target needs a metric or model_test, a value and a tolerance: {t}")
+            raise ValueError(f"a target needs a metric, its algorithm, value and tolerance: {t}")
         if tolerance <= 0:
             raise ValueError(f"target {name}: its tolerance must be positive")
         out.append(Target(str(name), float(value), float(tolerance)))
@@ -147,3 +197,393 @@ def search(
         accepted(figures, targets),
         len(done),
     )
+
+
+class Evaluation(NamedTuple):
+    """One finished evaluation of a search's store."""
+
+    values: dict[str, float]
+    figures: dict[str, float]
+    discrepancy: float
+
+
+def evaluations(store: Path) -> list[Evaluation]:
+    """The finished evaluations of the search stored at ``store``, in the order they ran."""
+    study = optuna.load_study(
+        study_name=STUDY, storage=JournalStorage(JournalFileBackend(str(store)))
+    )
+    return [
+        Evaluation(dict(t.params), dict(t.user_attrs[FIGURES]), float(t.value))
+        for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+        if t.value is not None
+    ]
+
+
+def chosen_bounds(
+    parameters: Mapping[str, Any],
+    ranking: Mapping[str, Mapping[str, Mapping[str, float]]],
+    space: Mapping[str, Dimension],
+    targets: Sequence[Target],
+) -> list[Bound]:
+    """What the declaration's ``parameters`` let the search move: for each target the screening
+    measured (``ranking``: mu* by output and parameter, as morris.json keeps it), its
+    ``per_target`` parameters of the declared kinds with the largest mu*, in their model-space
+    ranges; ValueError for another rule, or when no target was screened."""
+    if parameters.get("rule") != "top_mu_star":
+        raise ValueError(f"unknown parameter rule {parameters.get('rule')!r} (top_mu_star)")
+    per_target, kinds = int(parameters["per_target"]), set(parameters["kinds"])
+    names: list[str] = []
+    for target in targets:
+        ranked = sorted(
+            (n for n in ranking.get(target.name, {}) if space[n].kind in kinds),
+            key=lambda n: -ranking[target.name][n]["mu_star"],
+        )
+        names += [n for n in ranked[:per_target] if n not in names]
+    if not names:
+        raise ValueError("no target is an output of the screening: nothing to move")
+    return [Bound(n, space[n].low, space[n].high) for n in names]
+
+
+def batch_figures(
+    measured: Mapping[str, str],
+    seeds: Sequence[int],
+    arena: str,
+    duration: float,
+    scheduler: str | None,
+) -> Callable[[Mapping[str, float]], dict[str, float]]:
+    """An evaluation: model values -> each ``measured`` metric's mean over a batch of its
+    algorithm (metric -> algorithm) on ``seeds``, run on ``scheduler`` (None: in this process);
+    NaN where no trial has the metric."""
+    algorithms = sorted(set(measured.values()))
+
+    def evaluate(values: Mapping[str, float]) -> dict[str, float]:
+        profile = tuple((f"model.{n}", float(v)) for n, v in sorted(values.items()))
+        trials = [Trial(a, s, arena, duration, profile=profile) for a in algorithms for s in seeds]
+        runs: dict[str, list[Metrics]] = {a: [] for a in algorithms}
+        for trial, metrics, _ in run_headless(trials, 0, scheduler):
+            runs[trial.algorithm].append(metrics)
+        means = summarise(runs, len(seeds))["algorithms"]  # type: ignore[arg-type]
+        return {
+            m: math.nan if (v := means[a]["mean"].get(m)) is None else float(v)
+            for m, a in measured.items()
+        }
+
+    return evaluate
+
+
+def _holds(condition: Sequence[Any], value: float | None) -> bool | None:
+    """Whether a held-out condition ("<" v, ">=" v, "between" lo hi) holds (None: no value)."""
+    if value is None or not math.isfinite(value):
+        return None
+    op, *limits = condition
+    if op == "<":
+        return value < limits[0]
+    if op == ">=":
+        return value >= limits[0]
+    if op == "between":
+        return limits[0] <= value <= limits[1]
+    raise ValueError(f"unknown held-out condition {op!r}")
+
+
+def held_out(declared: Mapping[str, Any], summary: BatchSummary) -> list[dict[str, Any]]:
+    """Each held-out finding with a condition: the batch's figure and whether the finding holds
+    in it (None: the batch has no figure for it)."""
+    rows = {r.label: r for r in ROWS}
+    out = []
+    for entry in declared.get("held_out", []):
+        if "holds" not in entry:
+            continue
+        if "comparison_row" in entry:
+            value = rows[entry["comparison_row"]].ratio_of(summary)
+        else:
+            value = summary["algorithms"][entry["algorithm"]]["mean"].get(entry["metric"])
+        out.append(
+            {
+                "what": entry["what"],
+                "finding": entry["finding"],
+                "value": value,
+                "holds": _holds(entry["holds"], value),
+            }
+        )
+    return out
+
+
+def _shown(value: float | None) -> str:
+    return "n/a" if value is None or not math.isfinite(value) else f"{value:.3g}"
+
+
+def fit_markdown(
+    bounds: Sequence[Bound],
+    targets: Sequence[Target],
+    found: Found,
+    done: Sequence[Evaluation],
+    default: InsectModel,
+    made_by: str,
+    known: Mapping[str, float] | None,
+    profile: Path | None,
+    declaration: Path,
+) -> str:
+    """The fit's page: what moved, what it aimed at, the best evaluation and the accepted span."""
+    kept = [e for e in done if accepted(e.figures, targets)]
+    title = "a simulated paper (the method's check)" if known else "the paper's figures"
+    lines = [
+        f"# The declared calibration on {title}",
+        "",
+        f"`{made_by}` at commit {commit()}, declared in `{declaration.name}`: "
+        f"{found.evaluations} evaluations, {len(kept)} accepted (every target within its "
+        "tolerance). The accepted evaluations stand for the posterior: their span of each "
+        "parameter is what the targets determine of it.",
+        "",
+        "| target | aimed at | tolerance | best evaluation |",
+        "|---|---:|---:|---:|",
+        *(
+            f"| {t.name} | {t.value:.3g} | {t.tolerance:g} | {_shown(found.figures.get(t.name))} |"
+            for t in targets
+        ),
+        "",
+        "| parameter | range | default | "
+        + ("known | " if known else "")
+        + "best | accepted span |",
+        "|---|---|---:|" + ("---:|" if known else "") + "---:|---|",
+    ]
+    for b in bounds:
+        span = [e.values[b.name] for e in kept]
+        shown = f"{min(span):.3g} to {max(span):.3g}" if span else "none accepted"
+        beside = f" {known[b.name]:.3g} |" if known else ""
+        lines.append(
+            f"| {b.name} | {b.low:g} to {b.high:g} | {getattr(default, b.name):g} |{beside} "
+            f"{found.values[b.name]:.3g} | {shown} |"
+        )
+    lines.append("")
+    if known:
+        inside = [
+            b.name
+            for b in bounds
+            if kept
+            and min(e.values[b.name] for e in kept)
+            <= known[b.name]
+            <= max(e.values[b.name] for e in kept)
+        ]
+        lines.append(
+            f"The known profile's figures were {'matched' if found.accepted else 'not matched'}; "
+            f"its value lies inside the accepted span for {len(inside)} of {len(bounds)} "
+            f"parameters ({', '.join(inside) or 'none'})."
+        )
+    elif profile is not None:
+        lines.append(
+            f"Accepted: the best evaluation is the profile `{profile.name}` (`--model paper_fit`)."
+        )
+    else:
+        lines.append(
+            "Not accepted: no evaluation had every target within its tolerance, so no "
+            "profile was written."
+        )
+    return "\n".join([*lines, "", "![every evaluation](corner.png)", ""])
+
+
+def corner(
+    bounds: Sequence[Bound],
+    targets: Sequence[Target],
+    done: Sequence[Evaluation],
+    out: Path,
+    known: Mapping[str, float] | None,
+) -> None:
+    """Every evaluation in each pair of parameters, coloured by its discrepancy, the accepted
+    ones ringed; on the diagonal the accepted values' histogram (the known profile marked)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = len(bounds)
+    fig, axes = plt.subplots(n, n, figsize=(2.2 * n, 2.2 * n), squeeze=False)
+    values = np.array([[e.values[b.name] for b in bounds] for e in done]).reshape(-1, n)
+    miss = np.log10(1.0 + np.array([e.discrepancy for e in done]))
+    ok = np.array([accepted(e.figures, targets) for e in done], dtype=bool)
+    for i, bi in enumerate(bounds):
+        for j, bj in enumerate(bounds):
+            ax = axes[i][j]
+            if j > i:
+                ax.axis("off")
+                continue
+            if i == j:
+                ax.hist(values[ok, i], bins=10, range=(bi.low, bi.high), color="tab:green")
+                if known:
+                    ax.axvline(known[bi.name], color="black")
+            else:
+                ax.scatter(values[:, j], values[:, i], c=miss, s=8, cmap="viridis_r")
+                ax.scatter(
+                    values[ok, j], values[ok, i], s=30, facecolors="none", edgecolors="tab:red"
+                )
+                if known:
+                    ax.plot(known[bj.name], known[bi.name], "k+", markersize=10)
+                ax.set_ylim(bi.low, bi.high)
+            ax.set_xlim(bj.low, bj.high)
+            ax.tick_params(labelsize=6)
+            if i == n - 1:
+                ax.set_xlabel(bj.name, fontsize=7)
+            if j == 0 and i:
+                ax.set_ylabel(bi.name, fontsize=7)
+    fig.suptitle("every evaluation (colour: log10(1 + discrepancy)); accepted ringed", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+
+
+def held_out_markdown(
+    checked: Sequence[dict[str, Any]], beside: Sequence[dict[str, Any]], made_by: str
+) -> str:
+    """The posterior-predictive check at the profile: each held-out finding, as it comes out."""
+    lines = [
+        "# The fitted profile's predictions of what the fit never saw",
+        "",
+        f"`{made_by}` at commit {commit()}: each held-out finding of `config/fit_paper.yaml` in a "
+        "batch run with the fitted profile, beside the sourced default's batch. None was fitted.",
+        "",
+        "| held-out finding | paper | sourced default | fitted profile | holds |",
+        "|---|---|---:|---:|---|",
+    ]
+    for c, b in zip(checked, beside, strict=True):
+        holds = {True: "yes", False: "no", None: "n/a"}[c["holds"]]
+        lines.append(
+            f"| {c['what']} | {c['finding']} | {_shown(b['value'])} | {_shown(c['value'])} "
+            f"| {holds} |"
+        )
+    return "\n".join([*lines, ""])
+
+
+def _declared(path: Path) -> dict[str, Any]:
+    try:
+        declared = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValueError(f"cannot read the declaration {path}: {exc}") from exc
+    if not isinstance(declared, dict):
+        raise ValueError(f"{path} is not a declaration")
+    return declared
+
+
+def _summary(batch: Path) -> BatchSummary:
+    try:
+        summary: BatchSummary = json.loads((batch / "summary.json").read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{batch} holds no batch summary: {exc}") from exc
+    return summary
+
+
+def run_fit(declared: Mapping[str, Any], args: argparse.Namespace, made_by: str) -> int:
+    """The search (or the simulated paper's), its page and, when accepted, the profile."""
+    default = from_values(InsectModel, ARENA_SIM_DEFAULTS.load())
+    targets = load_targets(declared)
+    screening = Path(declared["parameters"]["screening"])
+    ranking = json.loads(
+        (screening if screening.is_absolute() else config_dir().parent / screening).read_text()
+    )["indices"]
+    bounds = chosen_bounds(declared["parameters"], ranking, load_model_space(default), targets)
+    method = declared["method"]
+    measured = {str(t["metric"]): str(t["algorithm"]) for t in declared["targets"]}
+    args.out.mkdir(parents=True, exist_ok=True)
+    with cluster_of(args.jobs, args.scheduler) as address:
+        evaluate = batch_figures(
+            measured, list(method["seeds"]), method["arena"], float(method["duration"]), address
+        )
+        known = None
+        evaluations_asked = args.evaluations or int(method["trials"])
+        if args.simulated:
+            at = float(declared["simulated"]["at"])
+            known = {b.name: b.low + at * (b.high - b.low) for b in bounds}
+            kept = args.out / "simulated_paper.json"
+            if kept.exists() and json.loads(kept.read_text())["values"] == known:
+                figures = json.loads(kept.read_text())["figures"]
+            else:
+                figures = evaluate(known)
+                kept.write_text(json.dumps({"values": known, "figures": figures}, indent=1) + "\n")
+            targets = [Target(t.name, figures[t.name], t.tolerance) for t in targets]
+            evaluations_asked = args.evaluations or int(declared["simulated"]["trials"])
+        found = search(evaluate, bounds, targets, evaluations_asked, args.out / "fit.journal")
+    done = evaluations(args.out / "fit.journal")
+    profile = None
+    if found.accepted and not args.simulated:
+        profile = config_dir().parent / declared["profile"]
+        comments = {
+            f"model.{n}": f"fitted by paper_fit (config/fit_paper.yaml); default "
+            f"{getattr(default, n):g}"
+            for n in found.values
+        }
+        header = f"# {made_by}, at {commit()}: the declared fit's accepted profile (fit.md)\n"
+        profile.write_text(
+            header + profile_yaml({f"model.{n}": v for n, v in found.values.items()}, comments)
+        )
+    (args.out / "fit.json").write_text(
+        json.dumps(
+            {
+                "made_by": made_by,
+                "bounds": [b._asdict() for b in bounds],
+                "targets": [t._asdict() for t in targets],
+                "known": known,
+                "best": found._asdict(),
+                "evaluations": [e._asdict() for e in done],
+            },
+            indent=1,
+        )
+        + "\n"
+    )
+    (args.out / "fit.md").write_text(
+        fit_markdown(
+            bounds, targets, found, done, default, made_by, known, profile, args.declaration
+        )
+    )
+    corner(bounds, targets, done, args.out / "corner.png", known)
+    print(
+        f"paper_fit: {found.evaluations} evaluations, best discrepancy {found.discrepancy:.3g}, "
+        f"{'accepted' if found.accepted else 'not accepted'}; {args.out / 'fit.md'}"
+    )
+    return EXIT_OK if found.accepted else EXIT_FAILED
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the declared fit, or check a fitted profile's batch; the exit code."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    ap = argparse.ArgumentParser(prog="paper_fit", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--declaration", type=Path, default=config_dir() / "fit_paper.yaml")
+    ap.add_argument(
+        "--simulated",
+        action="store_true",
+        help="recover the declaration's simulated paper instead of the paper",
+    )
+    ap.add_argument("--evaluations", type=int, help="this many (default: the declaration's)")
+    ap.add_argument("--jobs", type=int, default=2, help="local workers (0: in this process)")
+    ap.add_argument("--scheduler", help="tcp://HOST:PORT of a running Dask cluster")
+    ap.add_argument(
+        "--held-out",
+        type=Path,
+        metavar="BATCH",
+        help="instead: check the held-out findings in a batch run with the profile",
+    )
+    ap.add_argument(
+        "--beside",
+        type=Path,
+        default=Path("docs/comparison"),
+        metavar="BATCH",
+        help="with --held-out: the sourced default's batch",
+    )
+    ap.add_argument("--out", type=Path, required=True)
+    args = ap.parse_args(argv)
+    made_by = " ".join(["paper_fit", *argv])
+    try:
+        declared = _declared(args.declaration)
+        if args.held_out is None:
+            return run_fit(declared, args, made_by)
+        checked = held_out(declared, _summary(args.held_out))
+        beside = held_out(declared, _summary(args.beside))
+    except (ValueError, KeyError) as exc:
+        ap.error(str(exc))
+    args.out.mkdir(parents=True, exist_ok=True)
+    page = held_out_markdown(checked, beside, made_by)
+    (args.out / "held_out.md").write_text(page)
+    (args.out / "held_out.json").write_text(json.dumps(checked, indent=1) + "\n")
+    print(page)
+    return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -27,6 +27,6 @@ def test_the_declaration_names_only_rows_metrics_and_results_that_exist():
             assert entry["metric"] in metrics and entry["algorithm"] in ("tgi", "boids")
         assert set(entry.get("results", [])) <= names
     assert set(DECLARED["parameters"]["kinds"]) <= set(KINDS) - {"fixed"}
-    targets = {e.get("metric") or e.get("model_test") for e in DECLARED["targets"]}
+    targets = {e["metric"] for e in DECLARED["targets"]}
     held_out = {e.get("metric") or e.get("comparison_row") for e in DECLARED["held_out"]}
     assert targets.isdisjoint(held_out)  # nothing is both fitted and held out
