@@ -56,7 +56,7 @@ from cyborg_common.parameter import from_values
 from .comparison import ROWS
 from .execution import cluster_of, run_headless
 from .metrics import Metrics
-from .provenance import commit
+from .provenance import commit, workspace
 from .summary import BatchSummary, summarise
 from .trials import Trial
 
@@ -474,10 +474,7 @@ def run_fit(declared: Mapping[str, Any], args: argparse.Namespace, made_by: str)
     """The search (or the simulated paper's), its page and, when accepted, the profile."""
     default = from_values(InsectModel, ARENA_SIM_DEFAULTS.load())
     targets = load_targets(declared)
-    screening = Path(declared["parameters"]["screening"])
-    ranking = json.loads(
-        (screening if screening.is_absolute() else config_dir().parent / screening).read_text()
-    )["indices"]
+    ranking = json.loads((workspace() / declared["parameters"]["screening"]).read_text())["indices"]
     bounds = chosen_bounds(declared["parameters"], ranking, load_model_space(default), targets)
     method = declared["method"]
     measured = {str(t["metric"]): str(t["algorithm"]) for t in declared["targets"]}
@@ -503,7 +500,7 @@ def run_fit(declared: Mapping[str, Any], args: argparse.Namespace, made_by: str)
     done = evaluations(args.out / "fit.journal")
     profile = None
     if found.accepted and not args.simulated:
-        profile = config_dir().parent / declared["profile"]
+        profile = workspace() / declared["profile"]
         comments = {
             f"model.{n}": f"fitted by paper_fit (config/fit_paper.yaml); default "
             f"{getattr(default, n):g}"

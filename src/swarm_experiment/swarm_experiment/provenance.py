@@ -9,7 +9,7 @@ import subprocess
 from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["commit", "provenance", "trial_code_digest"]
+__all__ = ["commit", "provenance", "trial_code_digest", "workspace"]
 
 
 CODE = ("src", "config", "scripts")
@@ -30,14 +30,16 @@ TRIAL_MODULES = ("arrival", "entanglement", "execution", "graph", "headless", "m
 """What a headless trial runs: these packages and swarm_experiment's modules, with config/."""
 
 
-def _workspace() -> Path:
+def workspace() -> Path:
+    """The repository commands run in (CYBORG_WS, which scripts/env.sh sets; else this source
+    tree's): where a declaration's relative paths point."""
     return Path(os.environ.get("CYBORG_WS", Path(__file__).resolve().parents[3]))
 
 
 def trial_code_digest() -> str:
     """A digest (16 hex digits) of the code and configuration a headless trial runs: stored
     results made under another digest may come out otherwise now."""
-    root = _workspace()
+    root = workspace()
     files = [p for pkg in TRIAL_PACKAGES for p in (root / "src" / pkg / pkg).rglob("*.py")]
     files += [root / "src/swarm_experiment/swarm_experiment" / f"{m}.py" for m in TRIAL_MODULES]
     files += [p for p in (root / "config").rglob("*") if p.is_file()]
@@ -50,7 +52,7 @@ def trial_code_digest() -> str:
 def commit() -> str:
     """The workspace's commit (12 hex digits), with ``-dirty`` when the code or configuration
     differs from it; 'unknown' outside a git checkout."""
-    root = _workspace()
+    root = workspace()
 
     def git(*args: str) -> str | None:
         try:

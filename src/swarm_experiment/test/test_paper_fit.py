@@ -144,11 +144,11 @@ def test_each_held_out_finding_is_read_from_a_batch_as_its_comparison_states_it(
 
 
 def short_declaration(tmp_path: Path, tolerance: float) -> Path:
-    """The committed declaration on short trials of one seed, its profile written under tmp."""
+    """The committed declaration (its screening found in the workspace) on short trials of one
+    seed, its profile written under tmp."""
     declared = yaml.safe_load((config_dir() / "fit_paper.yaml").read_text())
     declared["targets"][0]["tolerance"] = tolerance
     declared["method"].update(seeds=[1], duration=4.0)
-    declared["parameters"]["screening"] = str(ROOT / "docs/sensitivity/morris.json")
     declared["profile"] = str(tmp_path / "arena_sim_fitted.yaml")
     path = tmp_path / "fit_paper.yaml"
     path.write_text(yaml.safe_dump(declared))
