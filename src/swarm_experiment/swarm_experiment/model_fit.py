@@ -19,12 +19,14 @@ and inverts arena_sim's model of it, with the model's other values at the ``defa
 - ``rest_bout_mean``, ``walk_bout_mean``, ``neighbour_rest_gain``, ``shelter_rest_factor``: the
   joint maximum likelihood of the model's bout hazards (a rest ends at 1 / (mean x f), a walk
   at f / mean, f = (1 + gain x neighbours within ``avoid_range``) x the shelter's factor within
-  ``shelter_range`` of a wall or rock), over the samples no pulse disturbs
-  (:data:`UNDISTURBED_S` after one) grouped by neighbours and shelter, without the stops that
-  follow a meeting (those are the next estimate's); the gain is fitted where 20 bouts end among
+  ``shelter_range`` of a wall or rock), over the samples no pulse disturbs (:data:`UNDISTURBED_S`
+  after one, and :data:`LEAD_S` before it, where the centred windows of the measured motion
+  already hold its response) grouped by neighbours and shelter, without the stops that follow a
+  meeting (those are the next estimate's); the gain is fitted where 20 bouts end among
   neighbours, the factor where 20 end in shelter (the arena known);
 - ``contact_stop_probability``: the share of undisturbed meetings of walking insects after which
-  they stopped, less the walk-to-rest chance over the same window: (share - q) / (1 - q).
+  they stopped a body length or more apart (still while touching, an insect is blocked or
+  climbed), less the walk-to-rest chance over the same window: (share - q) / (1 - q).
 
 - ``walk_speed_median``, ``walk_speed_sigma``: each insect's median speed over the samples it
   walks freely (undisturbed, no neighbour within ``avoid_range``, its antennae clear of walls
@@ -61,8 +63,12 @@ from .entanglement import MIN_EPISODE_S
 from .insect_measures import (
     ANTENNAL_REACH_M,
     MEETING_WINDOW_S,
+    SMOOTHING_S,
+    TURN_SMOOTHING_S,
+    WALKING_SMOOTHING_S,
     Bout,
     Estimate,
+    Meeting,
     PulseHistory,
     PulseResponse,
     bouts,
@@ -79,6 +85,9 @@ __all__ = ["MIN_EVENTS", "TABLE_ROWS", "Fit", "FittedValue", "fit_runs"]
 
 MIN_EVENTS = 20  # events an estimate needs before it replaces the default
 UNDISTURBED_S = 10.0  # s after a pulse in which an insect's bouts and meetings are not its own
+# s before a pulse whose measured motion already holds the response: the motion is fitted over
+# windows centred on each sample, so a response's start shows half a window early
+LEAD_S = max(SMOOTHING_S, TURN_SMOOTHING_S, WALKING_SMOOTHING_S) / 2
 ISOLATION_S = 8.0  # s without another pulse either side: a response measured whole (its walk)
 TOUCHING_M = 0.0625  # m between centres: within a body length, two may be entangled
 SHAM_GAP_S = 10.0  # s between pulses that hold a sham onset midway (5 s clear of each)
@@ -206,10 +215,11 @@ def _cyborg(
         if arena is not None and np.isfinite([x[i], y[i]]).all():
             ground = float(arena.ground_scales(np.array([[x[i], y[i]]]))[0][0])
         pulses.append(_Pulse(r, r_of[r.time], ground))
-    # the samples no pulse disturbs: UNDISTURBED_S after each is the response's and its aftermath
+    # the samples no pulse disturbs: UNDISTURBED_S after each is the response's and its aftermath,
+    # and LEAD_S before it the measured motion already shows it
     disturbed = np.zeros(len(times), dtype=bool)
     for t in onsets:
-        disturbed |= (times >= t) & (times < t + UNDISTURBED_S)
+        disturbed |= (times >= t - LEAD_S) & (times < t + UNDISTURBED_S)
     motion = motion_of(times, x, y, tracked)
     speed = motion.speed
     d = _neighbours(run, c)
@@ -228,7 +238,7 @@ def _cyborg(
     rests_ended = both & ~walking[:-1] & walking[1:]
     walks_ended = both & walking[:-1] & ~walking[1:]
     met = [
-        m
+        (m, o)
         for o in range(len(run.ids))
         if o != c
         for m in meetings(
@@ -241,12 +251,19 @@ def _cyborg(
 
     # a stop after any meeting is the meeting's outcome, not the end of a walking bout
     after_meeting = np.zeros(len(times), dtype=bool)
-    for m in met:
+    for m, _ in met:
         after_meeting |= (times >= m.time) & (times <= m.time + MEETING_WINDOW_S)
     walks_ended &= ~after_meeting[1:]
-    at_sample = {m: min(int(np.searchsorted(times, m.time)), len(times) - 1) for m in met}
-    met = [m for m in met if known[at_sample[m]] and alone_before(at_sample[m])]
-    at = [at_sample[m] for m in met]
+    at_sample = {m: min(int(np.searchsorted(times, m.time)), len(times) - 1) for m, _ in met}
+    met = [(m, o) for m, o in met if known[at_sample[m]] and alone_before(at_sample[m])]
+    at = [at_sample[m] for m, _ in met]
+
+    def stopped_apart(m: Meeting, o: int) -> bool:
+        # still while touching the other is being blocked or climbed, as for the bouts: a stop
+        # is stillness a body length or more apart
+        w = (times >= m.time) & (times <= m.time + MEETING_WINDOW_S)
+        return bool((w & ~walking & (d[:, o] >= TOUCHING_M)).any())
+
     free = known & walking & (d.min(axis=1) >= model.avoid_range)
     speed_scale, turn_scale = np.ones(len(times)), np.ones(len(times))
     if arena is not None:
@@ -272,7 +289,7 @@ def _cyborg(
             exposure(known & walking & ~after_meeting),  # an end there is the meeting's
             ends(rests_ended),
             ends(walks_ended),
-            [m.stopped for m in met],
+            [stopped_apart(m, o) for m, o in met],
             [int(group[i]) for i in at],
             float(np.median(speeds)) if np.sum(dt[free]) >= FREE_WALK_S else math.nan,
             _turn_lags(

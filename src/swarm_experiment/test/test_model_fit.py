@@ -150,7 +150,7 @@ def test_the_loop_closed_on_a_batch_fits_its_trials_reruns_it_and_sets_them_side
     from swarm_experiment.batch import main as batch
 
     origin = tmp_path / "batch"
-    batch(["--trials", "2", "--algorithms", "tgi", "--duration", "40", "--jobs", "0",
+    batch(["--trials", "2", "--algorithms", "tgi", "--duration", "60", "--jobs", "0",
            "--out", str(origin)])  # fmt: skip
     out = tmp_path / "validation"
     assert main(["--batch", str(origin), "--out", str(out), "--jobs", "0"]) == 0
@@ -202,3 +202,23 @@ def test_bodies_overlapping_are_counted_with_what_came_before_each():
     blind = fitted_overlaps([replace(run, heading=None)])
     assert blind.episodes == 0 and blind.runs_without_headings == 1
     assert math.isnan(blind.pulsed.value)
+
+
+def test_a_rest_a_pulse_ends_is_not_counted_as_ending_by_itself():
+    # Four insects rest, and only pulses end their rests: each pulse is followed 0.05 s later by
+    # a 5 s walk. The motion is measured over centred windows, so the walk shows half a window
+    # before it starts; were that counted as undisturbed, every pulse would end a rest.
+    n, dt = 4, 0.1
+    times = np.arange(0.0, 600.0, dt)
+    pulses = [AppliedPulse(t, cid, 0.2, int(StimulusKind.ACCELERATE), 2.0)
+              for cid in range(n) for t in np.arange(20.0 + 3 * cid, 590.0, 30.0)]  # fmt: skip
+    speed = np.zeros((len(times), n))
+    for p in pulses:
+        speed[(times >= p.time + 0.05) & (times < p.time + 5.05), p.cyborg_id] = 0.03
+    x = np.cumsum(speed * dt, axis=0) + np.arange(n) * 2.0
+    y = np.zeros_like(x) + np.random.default_rng(1).normal(0, 0.001, x.shape)
+    x += np.random.default_rng(2).normal(0, 0.001, x.shape)
+    run = RunData("tgi", 1, np.arange(n), 0, times, x, y, np.ones_like(x, dtype=bool),
+                  (0.0, 0.0, 0.1), applied=pulses)  # fmt: skip
+    got = fitted(fit_runs([run], DEFAULT))["rest_bout_mean"]
+    assert got.events == 0 and got.value is None, got  # no rest ended undisturbed
