@@ -213,6 +213,12 @@ class RunData:
         return float(self.times[-1] - self.times[0]) if len(self.times) > 1 else 0.0
 
 
+def last_at_each_time(times: np.ndarray) -> np.ndarray:
+    """(m,) bool over sorted ``times``: the last sample at each distinct time (a bridge stamps a
+    physics step's mocap frames alike, so a run can hold several states at one time)."""
+    return np.append(times[1:] != times[:-1], True) if len(times) else np.zeros(0, dtype=bool)
+
+
 def stimulated_spans(run: RunData, cyborg_id: int) -> list[tuple[float, float]]:
     """The union of the cyborg's pulse intervals (s), disjoint and in order."""
     merged: list[tuple[float, float]] = []

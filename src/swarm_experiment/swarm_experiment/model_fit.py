@@ -79,7 +79,7 @@ from .insect_measures import (
     pulse_history,
     pulse_responses,
 )
-from .metrics import RunData, overlapping_episodes
+from .metrics import RunData, last_at_each_time, overlapping_episodes
 
 __all__ = ["MIN_EVENTS", "TABLE_ROWS", "Fit", "FittedValue", "fit_runs"]
 
@@ -304,12 +304,12 @@ def _turn_lags(
 ) -> np.ndarray:
     """(len(TURN_LAGS_S), 3): for each lag, the sum of w_k w_k+L, its count and L (s); w is the
     heading's turn rate (rad/s, over the ground's turning scale ``scale``) from one state to the
-    next (the last state at each time: a bridge stamps a step's frames alike), both free, and
+    next (:func:`~swarm_experiment.metrics.last_at_each_time`), both free, and
     L the lag in whole steps of at least 2 nearest :data:`TURN_LAGS_S`, on an even time step."""
     out = np.zeros((len(TURN_LAGS_S), 3))
     if heading is None or len(times) < 2:
         return out
-    last = np.append(times[1:] != times[:-1], True)
+    last = last_at_each_time(times)
     t, h, ok, scale = times[last], heading[last], free[last], scale[last]
     if len(t) < 8:
         return out

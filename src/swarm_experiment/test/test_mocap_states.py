@@ -17,7 +17,7 @@ from swarm_bag.bag import Bag
 from swarm_bag.types import typestore
 from swarm_bag.writer import BagWriter
 from swarm_experiment.execution import run_trial
-from swarm_experiment.metrics import RunData
+from swarm_experiment.metrics import RunData, last_at_each_time
 from swarm_experiment.model_fit import fit_runs
 from swarm_experiment.report import run_from_bag
 
@@ -73,7 +73,7 @@ def write_lab_bag(path, run: RunData) -> None:
 def at_step_times(run: RunData) -> RunData:
     """The run's last state at each of its distinct times (the headless graph records the
     mocap frames of a physics step under the step's time): a marker at 20 Hz."""
-    last = np.flatnonzero(np.diff(run.times, append=np.inf) > 0)
+    last = last_at_each_time(run.times)
     assert run.heading is not None
     return replace(
         run,
