@@ -10,8 +10,8 @@ what they determine (:mod:`swarm_experiment.model_fit`), and writes:
   it rests on; ``sim_run``, ``batch`` and ``calibrate`` take it as ``--model`` FILE;
 - ``DIR/fit.md`` and ``DIR/fit.json``: every estimate beside the sourced default and its source
   (``config/model_space.yaml``), or why the bags do not determine it; then, measured without the
-  model, habituation (the turned share by recent pulses and by rest) and the bodies' overlaps
-  with what came before each (a pulse, both walking);
+  model, habituation (the turned share by recent pulses and by rest), the bodies' overlaps
+  with what came before each (a pulse, both walking) and the walking near walls and rocks;
 - ``DIR/fit.png``: turned share against amplitude and against the model's responsiveness
   (habituation), the walking and resting bouts, and the turned share against the recent pulses
   (habituation measured without the model; ``fit.md`` tables it by rest too).
@@ -45,7 +45,7 @@ from swarm_bag.bag import Bag
 
 from .entanglement import MIN_EPISODE_S, STIMULATED_WITHIN_S
 from .errors import ERRORS
-from .insect_measures import RECENT_S
+from .insect_measures import ALONG, RECENT_S, WALL_NEAR_M
 from .model_fit import MIN_EVENTS, Fit, fit_runs
 from .provenance import commit
 from .report import recorded_arena, run_from_bag
@@ -117,6 +117,26 @@ def report(fit: Fit, sources: dict[str, str], arena: Arena | None, made_by: str)
     for label, e in (
         (f"either insect pulsed in the {STIMULATED_WITHIN_S:g} s before", o.pulsed),
         (f"both walking {MIN_EPISODE_S:g} s before", o.both_walking),
+    ):
+        lines.append(
+            f"| {label} | {_shown(e.value)} | {_shown(e.low)} to {_shown(e.high)} | {e.events} |"
+        )
+    w = fit.walls
+    lines += [
+        "",
+        "## Walking near walls and rocks, measured",
+        "",
+        f"Undisturbed walking with the centre within {WALL_NEAR_M * 100:g} cm of a wall or rock "
+        f"(no model; the arena known): each visit, and the share of it moving within "
+        f"{math.degrees(ALONG):g} deg of the surface's tangent.",
+        "",
+        "| measure | value | 95 % interval | events |",
+        "|---|---:|---:|---:|",
+    ]
+    for label, e in (
+        ("a visit lasts (s)", w.visit),
+        ("share of a visit moving along the surface", w.along),
+        ("share of an insect's walking time near walls and rocks (insects)", w.near_share),
     ):
         lines.append(
             f"| {label} | {_shown(e.value)} | {_shown(e.low)} to {_shown(e.high)} | {e.events} |"

@@ -32,7 +32,12 @@ The criteria, stated once:
   apart); for each one
   walking then, within :data:`MEETING_WINDOW_S`: it stopped (walking no more), it turned away
   (its direction of motion :data:`AWAY_TURN` further from the other's bearing), and whether the
-  two touched (centres within :data:`TOUCH_M`).
+  two touched (centres within :data:`TOUCH_M`);
+- near walls: a visit is a stretch of walking with the centre within :data:`WALL_NEAR_M` of a
+  wall or rock (the arena's distance and outward normal at each sample); its duration, and the
+  share of it moving along the surface (within :data:`ALONG` of its tangent); and the share of
+  an insect's walking time spent that near (thigmotaxis). Visits cut by the track's ends or a
+  lost marker are left out.
 """
 
 from __future__ import annotations
@@ -54,6 +59,7 @@ __all__ = [
     "Motion",
     "PulseHistory",
     "PulseResponse",
+    "WallVisit",
     "bootstrap_mean",
     "bouts",
     "estimate_of",
@@ -63,6 +69,7 @@ __all__ = [
     "motion_of",
     "pulse_history",
     "pulse_responses",
+    "wall_visits",
 ]
 
 SMOOTHING_S = 0.5  # s of track the velocity is fitted over (1 mm noise: about 1 mm/s left)
@@ -83,6 +90,8 @@ TOUCH_M = 0.03  # m between centres: the bodies touch (a body's width)
 AHEAD = 1.2  # rad either side of the direction of motion: what the antennae reach (avoid_cone)
 MEETING_WINDOW_S = 3.0  # s after a meeting begins in which its outcome is read (at 3 cm/s, 9 cm)
 AWAY_TURN = math.radians(30.0)  # rad turned away from the other: a turn away
+WALL_NEAR_M = 0.05  # m from the centre to a wall or rock: body or antennae at its surface
+ALONG = math.radians(30.0)  # rad either side of a surface's tangent: walking along it
 RECENT_S = 60.0  # s before a pulse in which the insect's earlier pulses count as recent
 # the habituation table's bins: recent pulses (least, most) and s of rest since the last pulse
 RECENT_PULSES = ((0, 0), (1, 2), (3, 5), (6, math.inf))
@@ -120,6 +129,14 @@ class Meeting(NamedTuple):
     stopped: bool
     turned_away: bool
     touched: bool
+
+
+class WallVisit(NamedTuple):
+    """One stretch of walking near a wall or rock."""
+
+    time: float  # s, when it began
+    duration: float  # s
+    along: float  # share of its samples moving along the surface
 
 
 class PulseHistory(NamedTuple):
@@ -364,6 +381,40 @@ def meetings(
             )
         )
     return out
+
+
+def wall_visits(
+    times: np.ndarray,
+    track: tuple[np.ndarray, np.ndarray, np.ndarray],
+    wall_distance: np.ndarray,
+    wall_normal: np.ndarray,
+    motion: Motion | None = None,
+) -> tuple[list[WallVisit], float, float]:
+    """The track's complete visits to walls and rocks (the module's criteria), and its walking
+    time (s) near them and in all: ``track`` is (x, y, tracked), ``wall_distance`` (k,) m from
+    the centre to the nearest wall or rock and ``wall_normal`` (k, 2) its unit normal pointing
+    away (NaN where not known); ``motion``: the track's :func:`motion_of`, when it is known."""
+    x, y, tracked = track
+    m = motion or motion_of(times, x, y, tracked)
+    known = tracked & np.isfinite(m.speed) & np.isfinite(wall_distance)
+    walking = known & m.walking
+    dt = np.diff(times, append=times[-1]) if len(times) else times
+    with np.errstate(invalid="ignore"):
+        near = walking & (wall_distance < WALL_NEAR_M)
+        # along the surface: the motion's component across it (on the normal) is small
+        across = np.abs(
+            np.cos(m.direction) * wall_normal[:, 0] + np.sin(m.direction) * wall_normal[:, 1]
+        )
+    state = np.where(known, near.astype(int), -1)
+    edges = np.flatnonzero(np.diff(state)) + 1
+    starts, ends = np.concatenate(([0], edges)), np.concatenate((edges, [len(times)]))
+    out = []
+    for a, b in zip(starts, ends, strict=True):
+        if state[a] != 1 or a == 0 or b == len(times) or state[a - 1] < 0 or state[b] < 0:
+            continue  # not a visit, or cut by the track's ends or a lost marker
+        out.append(WallVisit(float(times[a]), float(times[b] - times[a]),
+                             float(np.mean(across[a:b] < math.sin(ALONG)))))  # fmt: skip
+    return out, float(np.sum(dt[near])), float(np.sum(dt[walking]))
 
 
 def bootstrap_mean(

@@ -71,6 +71,7 @@ from .insect_measures import (
     Meeting,
     PulseHistory,
     PulseResponse,
+    WallVisit,
     bouts,
     estimate_of,
     habituation,
@@ -78,10 +79,11 @@ from .insect_measures import (
     motion_of,
     pulse_history,
     pulse_responses,
+    wall_visits,
 )
 from .metrics import RunData, last_at_each_time, overlapping_episodes
 
-__all__ = ["MIN_EVENTS", "TABLE_ROWS", "Fit", "FittedValue", "fit_runs"]
+__all__ = ["MIN_EVENTS", "TABLE_ROWS", "Fit", "FittedValue", "Walls", "fit_runs", "walls"]
 
 MIN_EVENTS = 20  # events an estimate needs before it replaces the default
 UNDISTURBED_S = 10.0  # s after a pulse in which an insect's bouts and meetings are not its own
@@ -138,6 +140,8 @@ class _Undisturbed(NamedTuple):
     meeting_group: list[int]  # the group at each of them
     walk_speed: float  # m/s, the median free walking speed over the ground's scale (NaN: too few)
     turn_lags: np.ndarray  # (len(TURN_LAGS_S), 3): sum of w_k w_k+L, its count, L (s); free walking
+    wall_visits: list[WallVisit]  # undisturbed walking near walls and rocks (the arena known)
+    walking_near_walls: tuple[float, float]  # s of undisturbed walking near them, and in all
 
 
 def _bootstrap(
@@ -230,8 +234,14 @@ def _cyborg(
     p = np.column_stack((x, y))
     ok = np.isfinite(p).all(axis=1)
     wall = np.full(len(p), math.inf)  # m to the nearest wall or rock (inf: not known)
+    normal = np.full((len(p), 2), math.nan)
     if arena is not None:
         wall[ok] = arena.obstacle_distance(p[ok])
+        normal[ok] = arena.obstacle_normal(p[ok])
+    visits, near_s, walking_s = wall_visits(
+        times, (x, y, tracked & ~disturbed), np.where(np.isfinite(normal[:, 0]), wall, math.nan),
+        normal, motion,
+    )  # fmt: skip
     group = _groups(model, d, wall)
     dt = np.diff(times, append=times[-1])
     both = known[:-1] & known[1:]
@@ -295,6 +305,8 @@ def _cyborg(
             _turn_lags(
                 times, run.heading[:, c] if run.heading is not None else None, free, turn_scale
             ),
+            visits,
+            (near_s, walking_s),
         ),
     )
 
@@ -584,6 +596,25 @@ def overlaps(runs: Sequence[RunData]) -> Overlaps:
     return Overlaps(len(pulsed), hours, estimate_of(pulsed), estimate_of(walking), blind)
 
 
+class Walls(NamedTuple):
+    """Undisturbed walking near walls and rocks, measured without the model (the arena known)."""
+
+    visit: Estimate  # s a visit lasts
+    along: Estimate  # share of a visit moving along the surface
+    near_share: Estimate  # share of an insect's walking time near them, over the insects
+
+
+def walls(parts: Sequence[_Undisturbed]) -> Walls:
+    """The visits and walking times of ``parts`` (each insect's), estimated."""
+    visits = [v for p in parts for v in p.wall_visits]
+    shares = [near / total for near, total in (p.walking_near_walls for p in parts) if total > 0]
+    return Walls(
+        estimate_of([v.duration for v in visits]),
+        estimate_of([v.along for v in visits]),
+        estimate_of(shares),
+    )
+
+
 class Fit(NamedTuple):
     """The fitted values and the events the figures show."""
 
@@ -594,6 +625,7 @@ class Fit(NamedTuple):
     # measured antennal pulses' turned share by recent pulses and by rest (insect_measures)
     habituation: dict[str, dict[str, Estimate]]
     overlaps: Overlaps
+    walls: Walls
 
 
 def fit_runs(runs: Sequence[RunData], default: InsectModel, arena: Arena | None = None) -> Fit:
@@ -629,4 +661,4 @@ def fit_runs(runs: Sequence[RunData], default: InsectModel, arena: Arena | None 
     ]
     turned = habituation([h[0] for h in history], [h[1] for h in history])
     pulses_applied = sum(len(r.applied) for r in runs)
-    return Fit(values, responses, found, pulses_applied, turned, overlaps(runs))
+    return Fit(values, responses, found, pulses_applied, turned, overlaps(runs), walls(parts))

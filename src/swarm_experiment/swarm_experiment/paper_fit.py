@@ -332,7 +332,9 @@ def fit_markdown(
         f"`{made_by}` at commit {commit()}, declared in `{declaration.name}`: "
         f"{found.evaluations} evaluations, {len(kept)} accepted (every target within its "
         "tolerance). The accepted evaluations stand for the posterior: their span of each "
-        "parameter is what the targets determine of it.",
+        "parameter is what the targets allow of it (their density follows the search's "
+        "sampling, not a posterior density); a span over most of the range means the targets "
+        "do not determine that parameter.",
         "",
         "| target | aimed at | tolerance | best evaluation |",
         "|---|---:|---:|---:|",
@@ -343,16 +345,17 @@ def fit_markdown(
         "",
         "| parameter | range | default | "
         + ("known | " if known else "")
-        + "best | accepted span |",
-        "|---|---|---:|" + ("---:|" if known else "") + "---:|---|",
+        + "best | accepted span | its share of the range |",
+        "|---|---|---:|" + ("---:|" if known else "") + "---:|---|---:|",
     ]
     for b in bounds:
         span = [e.values[b.name] for e in kept]
         shown = f"{min(span):.3g} to {max(span):.3g}" if span else "none accepted"
+        share = f"{(max(span) - min(span)) / (b.high - b.low):.0%}" if span else "-"
         beside = f" {known[b.name]:.3g} |" if known else ""
         lines.append(
             f"| {b.name} | {b.low:g} to {b.high:g} | {getattr(default, b.name):g} |{beside} "
-            f"{found.values[b.name]:.3g} | {shown} |"
+            f"{found.values[b.name]:.3g} | {shown} | {share} |"
         )
     lines.append("")
     if known:

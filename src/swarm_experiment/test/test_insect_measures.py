@@ -19,6 +19,7 @@ from swarm_experiment.insect_measures import (
     meetings,
     pulse_history,
     pulse_responses,
+    wall_visits,
 )
 
 RATE = 100.0  # Hz, a mocap's
@@ -186,3 +187,43 @@ def test_habituation_shares_fall_with_recent_pulses_as_drawn():
     by_rest = [e.value for e in got["rest since the last pulse"].values()]
     assert len(by_rest) == 4 and np.ptp(by_rest) < 0.08
     assert habituation([], []) == {"recent pulses": {}, "rest since the last pulse": {}}
+
+
+def wall_at(distance: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A wall parallel to the x axis below the track, ``distance`` (k,) m away at each sample
+    (a short wall, or none near, where it is far): the distance and its normal, pointing +y."""
+    return distance, np.column_stack((np.zeros(len(distance)), np.ones(len(distance))))
+
+
+def test_a_walk_along_a_wall_is_one_visit_moving_along_it():
+    # 30 s at 3 cm/s along x, passing 2 cm from a wall from 10 to 20 s (elsewhere 20 cm)
+    times, x, y, tracked = track([(30.0, 0.03, 0.0)])
+    near = np.where((times >= 10.0) & (times < 20.0), 0.02, 0.2)
+    visits, near_s, walking_s = wall_visits(times, (x, y, tracked), *wall_at(near))
+    assert len(visits) == 1
+    assert visits[0].time == pytest.approx(10.0, abs=0.02)
+    assert visits[0].duration == pytest.approx(10.0, abs=0.05)
+    assert visits[0].along == pytest.approx(1.0)
+    assert near_s == pytest.approx(10.0, abs=0.05) and walking_s == pytest.approx(30.0, abs=1.0)
+
+
+def test_walking_straight_at_a_wall_and_back_is_a_visit_across_it():
+    # toward a wall along y = 0 (heading -y) into its 5 cm, a half turn in place, and away again
+    times, x, y, tracked = track([(8.0, 0.03, 0.0), (1.0, 0.0, math.pi), (8.0, 0.03, 0.0)])
+    x, y = y, 0.28 - x  # from 28 cm to 4 cm of it, and back
+    visits, _, _ = wall_visits(times, (x, y, tracked), *wall_at(np.abs(y)))
+    assert visits and all(v.along < 0.35 for v in visits)
+
+
+def test_visits_cut_by_the_tracks_end_or_a_lost_marker_are_left_out():
+    times, x, y, tracked = track([(30.0, 0.03, 0.0)])
+    to_the_end = np.where(times >= 20.0, 0.02, 0.2)  # near the wall until the track ends
+    assert wall_visits(times, (x, y, tracked), *wall_at(to_the_end))[0] == []
+    middle = np.where((times >= 10.0) & (times < 20.0), 0.02, 0.2)
+    lost = tracked & ~((times >= 14.0) & (times < 15.0))
+    assert wall_visits(times, (x, y, lost), *wall_at(middle))[0] == []
+    unknown = np.full(len(times), np.nan)  # no arena: nothing near anything
+    visits, near_s, walking_s = wall_visits(
+        times, (x, y, tracked), unknown, np.column_stack((unknown, unknown))
+    )
+    assert (visits, near_s, walking_s) == ([], 0.0, 0.0)
