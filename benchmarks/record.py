@@ -132,6 +132,19 @@ BENCHMARKS: dict[str, Benchmark] = {
             else ""
         ),
     ),
+    "batch": Benchmark(
+        (PYTHON, "benchmarks/bench_batch.py"),
+        "scripts/batch.sh end to end: 2 TGI trials (jobs 0), the 30-trial comparison (2 workers)",
+        lambda f: (
+            f"2 trials: {f['batch']['real_time_factor']:g}x real time "
+            f"({f['batch']['wall_s']:g} s); comparison: {f['comparison']['wall_s']:g} s"
+        ),
+        "60x; 60 s (#37)",
+        lambda f: (
+            "the 2-trial batch's time: "
+            + ", ".join(f"{k} {v:.0%}" for k, v in f["batch"]["share"].items())
+        ),
+    ),
     "estimator": Benchmark(
         (PYTHON, "benchmarks/bench_estimator.py"),
         "the bridge's estimator, us per mocap frame",

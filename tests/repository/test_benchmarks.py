@@ -57,6 +57,20 @@ def test_bench_headless():
     assert sum(profile.values()) == pytest.approx(1.0, abs=0.01) and min(profile.values()) >= 0
 
 
+def test_bench_batch():
+    result = run(
+        [sys.executable, str(BENCH / "bench_batch.py"), "--trials", "1", "--duration", "3",
+         "--comparison-trials", "1"]
+    )  # fmt: skip
+    batch = result["batch"]
+    assert batch["trials"] == 1 and batch["simulated_s"] == pytest.approx(3.0, abs=0.1)
+    assert batch["real_time_factor"] == pytest.approx(
+        batch["simulated_s"] / batch["wall_s"], abs=0.01
+    )
+    assert sum(batch["share"].values()) == pytest.approx(1.0, abs=0.01)
+    assert result["comparison"]["trials"] == 3 and result["comparison"]["wall_s"] > 0
+
+
 def test_bench_estimator():
     result = run(
         [sys.executable, str(BENCH / "bench_estimator.py"), "--bodies", "20", "--frames", "200"]
