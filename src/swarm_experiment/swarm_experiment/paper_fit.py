@@ -49,7 +49,7 @@ from arena_sim.model import InsectModel
 from arena_sim.model_profile import profile_yaml
 from arena_sim.model_space import Dimension, load_model_space
 from arena_sim.world import DEFAULTS as ARENA_SIM_DEFAULTS
-from cyborg_common.cli import EXIT_FAILED, EXIT_OK
+from cyborg_common.cli import EXIT_OK
 from cyborg_common.config import config_dir
 from cyborg_common.parameter import from_values
 
@@ -537,7 +537,7 @@ def run_fit(declared: Mapping[str, Any], args: argparse.Namespace, made_by: str)
         f"paper_fit: {found.evaluations} evaluations, best discrepancy {found.discrepancy:.3g}, "
         f"{'accepted' if found.accepted else 'not accepted'}; {args.out / 'fit.md'}"
     )
-    return EXIT_OK if found.accepted else EXIT_FAILED
+    return EXIT_OK  # not accepted is the fit's outcome, on its page, not the command's failure
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -191,10 +191,11 @@ def test_a_fit_not_accepted_writes_no_profile_and_says_so(tmp_path):
                 str(out),
             ]
         )
-        == 1
+        == 0
     )
-    assert not (tmp_path / "arena_sim_fitted.yaml").exists()
+    assert not (tmp_path / "arena_sim_fitted.yaml").exists()  # the outcome is on the page
     assert "no profile was written" in (out / "fit.md").read_text()
+    assert json.loads((out / "fit.json").read_text())["best"]["accepted"] is False
 
 
 def test_the_simulated_paper_aims_at_its_known_profiles_own_figures(tmp_path):
