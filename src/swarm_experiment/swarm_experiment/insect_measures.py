@@ -34,10 +34,10 @@ The criteria, stated once:
   (its direction of motion :data:`AWAY_TURN` further from the other's bearing), and whether the
   two touched (centres within :data:`TOUCH_M`);
 - near walls: a visit is a stretch of walking with the centre within :data:`WALL_NEAR_M` of a
-  wall or rock (the arena's distance and outward normal at each sample); its duration, and the
-  share of it moving along the surface (within :data:`ALONG` of its tangent); and the share of
-  an insect's walking time spent that near (thigmotaxis). Visits cut by the track's ends or a
-  lost marker are left out.
+  wall or rock (until :data:`TOUCH_M` further; the arena's distance and outward normal at each
+  sample); its duration, and the share of it moving along the surface (within :data:`ALONG` of
+  its tangent); and the share of an insect's walking time spent that near (thigmotaxis). Visits
+  cut by the track's ends or a lost marker are left out.
 """
 
 from __future__ import annotations
@@ -400,7 +400,11 @@ def wall_visits(
     walking = known & m.walking
     dt = np.diff(times, append=times[-1]) if len(times) else times
     with np.errstate(invalid="ignore"):
-        near = walking & (wall_distance < WALL_NEAR_M)
+        # from within WALL_NEAR_M until a body's width further (a walk along a wall at about that
+        # distance does not flicker in and out)
+        near = walking & _latched(
+            wall_distance < WALL_NEAR_M, wall_distance > WALL_NEAR_M + TOUCH_M
+        )
         # along the surface: the motion's component across it (on the normal) is small
         across = np.abs(
             np.cos(m.direction) * wall_normal[:, 0] + np.sin(m.direction) * wall_normal[:, 1]

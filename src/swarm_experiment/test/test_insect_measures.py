@@ -207,6 +207,15 @@ def test_a_walk_along_a_wall_is_one_visit_moving_along_it():
     assert near_s == pytest.approx(10.0, abs=0.05) and walking_s == pytest.approx(30.0, abs=1.0)
 
 
+def test_a_walk_along_a_wall_at_the_visits_distance_is_one_visit():
+    # along a wall 4.5 to 5.5 cm away, wavering across the 5 cm line every second
+    times, x, y, tracked = track([(30.0, 0.03, 0.0)])
+    wavering = 0.05 + 0.005 * np.sin(2 * np.pi * times)
+    near = np.where((times >= 10.0) & (times < 20.0), wavering, 0.2)
+    visits, _, _ = wall_visits(times, (x, y, tracked), *wall_at(near))
+    assert len(visits) == 1 and visits[0].duration == pytest.approx(10.0, abs=0.3)
+
+
 def test_walking_straight_at_a_wall_and_back_is_a_visit_across_it():
     # toward a wall along y = 0 (heading -y) into its 5 cm, a half turn in place, and away again
     times, x, y, tracked = track([(8.0, 0.03, 0.0), (1.0, 0.0, math.pi), (8.0, 0.03, 0.0)])
