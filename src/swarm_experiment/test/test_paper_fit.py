@@ -155,14 +155,19 @@ def short_declaration(tmp_path: Path, tolerance: float) -> Path:
     return path
 
 
+def fit(declaration: Path, out: Path, evaluations: int, *extra: str) -> int:
+    """paper_fit's exit code, on short trials in this process."""
+    argv = ["--declaration", str(declaration), "--jobs", "0", "--out", str(out), *extra]
+    return main([*argv, "--evaluations", str(evaluations)])
+
+
 def test_the_fit_runs_batches_resumes_and_writes_an_accepted_profile(tmp_path):
     declaration = short_declaration(tmp_path, tolerance=1.0)  # any autonomy is accepted
-    argv = ["--declaration", str(declaration), "--jobs", "0", "--out", str(tmp_path / "fit")]
-    assert main([*argv, "--evaluations", "2"]) == 0
-    assert main([*argv, "--evaluations", "3"]) == 0  # one more, from the stored two
-    fit = json.loads((tmp_path / "fit/fit.json").read_text())
-    assert len(fit["evaluations"]) == 3
-    assert [b["name"] for b in fit["bounds"]] == [
+    assert fit(declaration, tmp_path / "fit", 2) == 0
+    assert fit(declaration, tmp_path / "fit", 3) == 0  # one more, from the stored two
+    found = json.loads((tmp_path / "fit/fit.json").read_text())
+    assert len(found["evaluations"]) == 3
+    assert [b["name"] for b in found["bounds"]] == [
         "avoid_slowdown",
         "habituation_half",
         "response_probability",
@@ -170,7 +175,7 @@ def test_the_fit_runs_batches_resumes_and_writes_an_accepted_profile(tmp_path):
         "rest_bout_mean",
     ]
     profile = load_profile(str(tmp_path / "arena_sim_fitted.yaml"))
-    assert profile == {f"model.{k}": v for k, v in fit["best"]["values"].items()}
+    assert profile == {f"model.{k}": v for k, v in found["best"]["values"].items()}
     assert (tmp_path / "fit/corner.png").stat().st_size
     assert "Accepted: the best evaluation is the profile" in (tmp_path / "fit/fit.md").read_text()
 
@@ -178,21 +183,7 @@ def test_the_fit_runs_batches_resumes_and_writes_an_accepted_profile(tmp_path):
 def test_a_fit_not_accepted_writes_no_profile_and_says_so(tmp_path):
     declaration = short_declaration(tmp_path, tolerance=1e-9)
     out = tmp_path / "fit"
-    assert (
-        main(
-            [
-                "--declaration",
-                str(declaration),
-                "--jobs",
-                "0",
-                "--evaluations",
-                "1",
-                "--out",
-                str(out),
-            ]
-        )
-        == 0
-    )
+    assert fit(declaration, out, 1) == 0
     assert not (tmp_path / "arena_sim_fitted.yaml").exists()  # the outcome is on the page
     assert "no profile was written" in (out / "fit.md").read_text()
     assert json.loads((out / "fit.json").read_text())["best"]["accepted"] is False
@@ -201,24 +192,9 @@ def test_a_fit_not_accepted_writes_no_profile_and_says_so(tmp_path):
 def test_the_simulated_paper_aims_at_its_known_profiles_own_figures(tmp_path):
     declaration = short_declaration(tmp_path, tolerance=1.0)
     out = tmp_path / "simulated"
-    assert (
-        main(
-            [
-                "--declaration",
-                str(declaration),
-                "--simulated",
-                "--jobs",
-                "0",
-                "--evaluations",
-                "1",
-                "--out",
-                str(out),
-            ]
-        )
-        == 0
-    )
+    assert fit(declaration, out, 1, "--simulated") == 0
     kept = json.loads((out / "simulated_paper.json").read_text())
-    fit = json.loads((out / "fit.json").read_text())
+    found = json.loads((out / "fit.json").read_text())
     assert kept["values"]["avoid_slowdown"] == pytest.approx(0.2 + 0.3 * (1.0 - 0.2))
-    assert fit["targets"][0]["value"] == kept["figures"]["autonomy_followers"]
+    assert found["targets"][0]["value"] == kept["figures"]["autonomy_followers"]
     assert not (tmp_path / "arena_sim_fitted.yaml").exists()  # a check writes no profile
