@@ -129,24 +129,6 @@ RESULTS = (
         "scripts/paper_fit.sh --out docs/paper_fit",
         "fit.md",
     ),
-    Result(
-        "paper_fit_calibration",
-        "The tracker calibrated for the fitted profile, as for the default",
-        "scripts/calibrate.sh --model paper_fit --out docs/paper_fit_calibration",
-        "calibration.md",
-    ),
-    Result(
-        "paper_fit_heldout",
-        "The paper's comparison under the fitted profile",
-        "scripts/batch.sh --trials 10 --algorithms tgi,boids,individual --model paper_fit "
-        "--out docs/paper_fit_heldout",
-    ),
-    Result(
-        "paper_fit_check",
-        "What the fitted profile predicts of the findings it was not fitted to",
-        "scripts/paper_fit.sh --held-out docs/paper_fit_heldout --out docs/paper_fit_check",
-        "held_out.md",
-    ),
 )
 """Every result of docs/, in the order the page shows them."""
 
