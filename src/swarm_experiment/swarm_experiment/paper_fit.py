@@ -56,7 +56,7 @@ from cyborg_common.parameter import from_values
 from .comparison import ROWS
 from .execution import cluster_of, run_headless
 from .metrics import Metrics
-from .provenance import commit, workspace
+from .provenance import commit, trial_code_digest, workspace
 from .summary import BatchSummary, summarise
 from .trials import Trial
 
@@ -78,6 +78,7 @@ __all__ = [
 
 STUDY = "paper_fit"
 FIGURES = "figures"  # the user attribute that keeps an evaluation's figures
+SIMULATOR = "simulator"  # the study's: the trial code its evaluations ran on
 
 
 class Bound(NamedTuple):
@@ -151,10 +152,13 @@ def search(
     evaluations: int,
     store: Path,
     seed: int = 1,
+    simulator: str = "",
 ) -> Found:
     """Run ``evaluate`` (parameter values -> figures) until ``store`` holds ``evaluations``
     finished ones, and the best of them. An evaluation that raises is stored as failed and the
-    search goes on."""
+    search goes on. ``simulator`` names the code the evaluations run on (the trial code's
+    digest): a store made by another is refused, so no search mixes two simulators' figures; one
+    that names none yet takes this one's."""
     if not bounds or not targets or evaluations < 1:
         raise ValueError("a search needs parameters, targets and at least one evaluation")
     for b in bounds:
@@ -169,6 +173,14 @@ def search(
         direction="minimize",
         load_if_exists=True,
     )
+    made_by = study.user_attrs.get(SIMULATOR)
+    if made_by is None:
+        study.set_user_attr(SIMULATOR, simulator)
+    elif made_by != simulator:
+        raise ValueError(
+            f"{store} holds evaluations made by other trial code ({made_by}, here {simulator}); "
+            "give another --out, or remove it to start again"
+        )
 
     def objective(trial: optuna.Trial) -> float:
         values = {b.name: trial.suggest_float(b.name, b.low, b.high) for b in bounds}
@@ -499,7 +511,14 @@ def run_fit(declared: Mapping[str, Any], args: argparse.Namespace, made_by: str)
                 kept.write_text(json.dumps({"values": known, "figures": figures}, indent=1) + "\n")
             targets = [Target(t.name, figures[t.name], t.tolerance) for t in targets]
             evaluations_asked = args.evaluations or int(declared["simulated"]["trials"])
-        found = search(evaluate, bounds, targets, evaluations_asked, args.out / "fit.journal")
+        found = search(
+            evaluate,
+            bounds,
+            targets,
+            evaluations_asked,
+            args.out / "fit.journal",
+            simulator=trial_code_digest(),
+        )
     done = evaluations(args.out / "fit.journal")
     profile = None
     if found.accepted and not args.simulated:

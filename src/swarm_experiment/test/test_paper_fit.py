@@ -64,6 +64,14 @@ def test_a_killed_search_goes_on_from_its_stored_evaluations(tmp_path):
     assert resumed.discrepancy <= first.discrepancy
 
 
+def test_a_store_of_another_simulator_is_refused(tmp_path):
+    store = tmp_path / "fit.journal"
+    search(toy, BOUNDS, paper(), 3, store, simulator="code a")
+    assert search(toy, BOUNDS, paper(), 4, store, simulator="code a").evaluations == 4
+    with pytest.raises(ValueError, match="other trial code"):
+        search(toy, BOUNDS, paper(), 5, store, simulator="code b")
+
+
 def test_an_evaluation_that_fails_is_stored_as_failed_and_the_search_goes_on(tmp_path):
     def flaky(values):
         if values["a"] > 0.8:
