@@ -65,18 +65,18 @@ def main() -> None:
         for seed in range(1, args.trials + 1):
             headless_trial(Trial("tgi", seed, "paper", args.duration))
         trials = time.perf_counter() - start
+        # the parts are timed apart, so on a loaded machine they need not add up to the wall
+        parts = {
+            "start-up and imports": start_up,
+            "trials": trials,
+            "the rest (figures, pages, set-up)": max(wall - start_up - trials, 0.0),
+        }
         figures["batch"] = {
             "trials": args.trials,
-            "wall_s": round(wall, 2),
-            "simulated_s": round(simulated, 1),
+            "wall_s": round(wall, 3),
+            "simulated_s": round(simulated, 3),
             "real_time_factor": round(simulated / wall, 2),
-            "share": {
-                "start-up and imports": round(start_up / wall, 3),
-                "trials": round(trials / wall, 3),
-                "the rest (figures, pages, set-up)": round(
-                    max(wall - start_up - trials, 0) / wall, 3
-                ),
-            },
+            "share": {k: round(v / sum(parts.values()), 3) for k, v in parts.items()},
         }
         print(f"batch of {args.trials}: {wall:.1f} s wall, {simulated / wall:.1f}x", flush=True)
         if args.comparison_trials:

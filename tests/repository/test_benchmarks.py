@@ -64,9 +64,9 @@ def test_bench_batch():
     )  # fmt: skip
     batch = result["batch"]
     assert batch["trials"] == 1 and batch["simulated_s"] == pytest.approx(3.0, abs=0.1)
-    assert batch["real_time_factor"] == pytest.approx(
-        batch["simulated_s"] / batch["wall_s"], abs=0.01
-    )
+    # each figure is rounded as printed (the simulated seconds to 0.1 s): within a few per cent
+    rtf = batch["simulated_s"] / batch["wall_s"]
+    assert batch["real_time_factor"] == pytest.approx(rtf, rel=0.05)
     assert sum(batch["share"].values()) == pytest.approx(1.0, abs=0.01)
     assert result["comparison"]["trials"] == 3 and result["comparison"]["wall_s"] > 0
 
