@@ -323,25 +323,28 @@ def _lasts(times: np.ndarray, flags: np.ndarray, i: int) -> float:
     return float(times[_stretch(flags, i)] - times[i])
 
 
+def _complete_stretches(state: np.ndarray) -> list[tuple[int, int]]:
+    """(first, after last) sample of each stretch of one known ``state`` (>= 0; -1: not known)
+    that is complete: a change of state, or of knowing it, ends a stretch, and one cut by the
+    track's ends or by not knowing (a lost marker) has no known length."""
+    edges = np.flatnonzero(np.diff(state)) + 1
+    starts, ends = np.concatenate(([0], edges)), np.concatenate((edges, [len(state)]))
+    return [
+        (int(a), int(b))
+        for a, b in zip(starts, ends, strict=True)
+        if a > 0 and b < len(state) and min(state[a - 1], state[a], state[b]) >= 0
+    ]
+
+
 def bouts(times: np.ndarray, x: np.ndarray, y: np.ndarray, tracked: np.ndarray) -> list[Bout]:
     """The track's complete walking and resting bouts (the first and the last, cut by the
     track's ends, and any that a lost marker cuts are left out)."""
     m = motion_of(times, x, y, tracked)
-    known = np.isfinite(m.speed) & tracked
-    walking = m.walking
-    # a change of state, or of knowing it, ends a stretch
-    state = np.where(known, walking.astype(int), -1)
-    edges = np.flatnonzero(np.diff(state)) + 1
-    starts = np.concatenate(([0], edges))
-    ends = np.concatenate((edges, [len(times)])) - 1
-    out = []
-    for k, (a, b) in enumerate(zip(starts, ends, strict=True)):
-        if k == 0 or k == len(starts) - 1 or state[a] < 0:
-            continue
-        if state[starts[k - 1]] < 0 or state[starts[k + 1]] < 0:
-            continue  # cut by a lost marker: its length is not known
-        out.append(Bout(float(times[a]), float(times[b + 1] - times[a]), bool(state[a])))
-    return out
+    state = np.where(np.isfinite(m.speed) & tracked, m.walking.astype(int), -1)
+    return [
+        Bout(float(times[a]), float(times[b] - times[a]), bool(state[a]))
+        for a, b in _complete_stretches(state)
+    ]
 
 
 def meetings(
@@ -393,7 +396,8 @@ def wall_visits(
     """The track's complete visits to walls and rocks (the module's criteria), and its walking
     time (s) near them and in all: ``track`` is (x, y, tracked), ``wall_distance`` (k,) m from
     the centre to the nearest wall or rock and ``wall_normal`` (k, 2) its unit normal pointing
-    away (NaN where not known); ``motion``: the track's :func:`motion_of`, when it is known."""
+    away (the distance not finite where neither is known); ``motion``: the track's
+    :func:`motion_of`, when it is known."""
     x, y, tracked = track
     m = motion or motion_of(times, x, y, tracked)
     known = tracked & np.isfinite(m.speed) & np.isfinite(wall_distance)
@@ -410,15 +414,16 @@ def wall_visits(
             np.cos(m.direction) * wall_normal[:, 0] + np.sin(m.direction) * wall_normal[:, 1]
         )
     state = np.where(known, near.astype(int), -1)
-    edges = np.flatnonzero(np.diff(state)) + 1
-    starts, ends = np.concatenate(([0], edges)), np.concatenate((edges, [len(times)]))
-    out = []
-    for a, b in zip(starts, ends, strict=True):
-        if state[a] != 1 or a == 0 or b == len(times) or state[a - 1] < 0 or state[b] < 0:
-            continue  # not a visit, or cut by the track's ends or a lost marker
-        out.append(WallVisit(float(times[a]), float(times[b] - times[a]),
-                             float(np.mean(across[a:b] < math.sin(ALONG)))))  # fmt: skip
-    return out, float(np.sum(dt[near])), float(np.sum(dt[walking]))
+    visits = [
+        WallVisit(
+            float(times[a]),
+            float(times[b] - times[a]),
+            float(np.mean(across[a:b] < math.sin(ALONG))),
+        )
+        for a, b in _complete_stretches(state)
+        if state[a] == 1
+    ]
+    return visits, float(np.sum(dt[near])), float(np.sum(dt[walking]))
 
 
 def bootstrap_mean(

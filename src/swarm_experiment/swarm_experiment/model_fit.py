@@ -239,9 +239,8 @@ def _cyborg(
         wall[ok] = arena.obstacle_distance(p[ok])
         normal[ok] = arena.obstacle_normal(p[ok])
     visits, near_s, walking_s = wall_visits(
-        times, (x, y, tracked & ~disturbed), np.where(np.isfinite(normal[:, 0]), wall, math.nan),
-        normal, motion,
-    )  # fmt: skip
+        times, (x, y, tracked & ~disturbed), wall, normal, motion
+    )
     group = _groups(model, d, wall)
     dt = np.diff(times, append=times[-1])
     both = known[:-1] & known[1:]
