@@ -95,6 +95,7 @@ class Target(NamedTuple):
     name: str
     value: float
     tolerance: float
+    algorithm: str = ""  # whose batch measures it (a declared target's metric)
 
 
 class Found(NamedTuple):
@@ -122,7 +123,7 @@ def load_targets(declared: Mapping[str, object]) -> list[Target]:
             raise ValueError(f"a target needs a metric, its algorithm, value and tolerance: {t}")
         if tolerance <= 0:
             raise ValueError(f"target {name}: its tolerance must be positive")
-        out.append(Target(str(name), float(value), float(tolerance)))
+        out.append(Target(str(name), float(value), float(tolerance), str(t["algorithm"])))
     return out
 
 
@@ -166,13 +167,14 @@ def search(
             raise ValueError(f"{b.name}: its range must have low < high")
     optuna.logging.set_verbosity(logging.WARNING)
     store.parent.mkdir(parents=True, exist_ok=True)
-    study = optuna.create_study(
-        study_name=STUDY,
-        storage=JournalStorage(JournalFileBackend(str(store))),
-        sampler=optuna.samplers.TPESampler(seed=seed),
-        direction="minimize",
-        load_if_exists=True,
-    )
+    storage = JournalStorage(JournalFileBackend(str(store)))
+    sampler = optuna.samplers.TPESampler(seed=seed)
+    try:  # a stored search is loaded, not created again (that would append to its store)
+        study = optuna.load_study(study_name=STUDY, storage=storage, sampler=sampler)
+    except KeyError:
+        study = optuna.create_study(
+            study_name=STUDY, storage=storage, sampler=sampler, direction="minimize"
+        )
     made_by = study.user_attrs.get(SIMULATOR)
     if made_by is None:
         study.set_user_attr(SIMULATOR, simulator)
@@ -337,6 +339,7 @@ def fit_markdown(
 ) -> str:
     """The fit's page: what moved, what it aimed at, the best evaluation and the accepted span."""
     kept = [e for e in done if accepted(e.figures, targets)]
+    spans = {b.name: [e.values[b.name] for e in kept] for b in bounds}
     title = "a simulated paper (the method's check)" if known else "the paper's figures"
     lines = [
         f"# The declared calibration on {title}",
@@ -361,7 +364,7 @@ def fit_markdown(
         "|---|---|---:|" + ("---:|" if known else "") + "---:|---|---:|",
     ]
     for b in bounds:
-        span = [e.values[b.name] for e in kept]
+        span = spans[b.name]
         shown = f"{min(span):.3g} to {max(span):.3g}" if span else "none accepted"
         share = f"{(max(span) - min(span)) / (b.high - b.low):.0%}" if span else "-"
         beside = f" {known[b.name]:.3g} |" if known else ""
@@ -371,14 +374,7 @@ def fit_markdown(
         )
     lines.append("")
     if known:
-        inside = [
-            b.name
-            for b in bounds
-            if kept
-            and min(e.values[b.name] for e in kept)
-            <= known[b.name]
-            <= max(e.values[b.name] for e in kept)
-        ]
+        inside = [n for n, span in spans.items() if span and min(span) <= known[n] <= max(span)]
         lines.append(
             f"The known profile's figures were {'matched' if found.accepted else 'not matched'}; "
             f"its value lies inside the accepted span for {len(inside)} of {len(bounds)} "
@@ -492,7 +488,7 @@ def run_fit(declared: Mapping[str, Any], args: argparse.Namespace, made_by: str)
     ranking = json.loads((workspace() / declared["parameters"]["screening"]).read_text())["indices"]
     bounds = chosen_bounds(declared["parameters"], ranking, load_model_space(default), targets)
     method = declared["method"]
-    measured = {str(t["metric"]): str(t["algorithm"]) for t in declared["targets"]}
+    measured = {t.name: t.algorithm for t in targets}
     args.out.mkdir(parents=True, exist_ok=True)
     with cluster_of(args.jobs, args.scheduler) as address:
         evaluate = batch_figures(
@@ -504,12 +500,13 @@ def run_fit(declared: Mapping[str, Any], args: argparse.Namespace, made_by: str)
             at = float(declared["simulated"]["at"])
             known = {b.name: b.low + at * (b.high - b.low) for b in bounds}
             kept = args.out / "simulated_paper.json"
-            if kept.exists() and json.loads(kept.read_text())["values"] == known:
-                figures = json.loads(kept.read_text())["figures"]
+            stored = json.loads(kept.read_text()) if kept.exists() else {}
+            if stored.get("values") == known:
+                figures = stored["figures"]
             else:
                 figures = evaluate(known)
                 kept.write_text(json.dumps({"values": known, "figures": figures}, indent=1) + "\n")
-            targets = [Target(t.name, figures[t.name], t.tolerance) for t in targets]
+            targets = [t._replace(value=figures[t.name]) for t in targets]
             evaluations_asked = args.evaluations or int(declared["simulated"]["trials"])
         found = search(
             evaluate,
@@ -581,7 +578,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--beside",
         type=Path,
-        default=Path("docs/comparison"),
+        default=workspace() / "docs/comparison",
         metavar="BATCH",
         help="with --held-out: the sourced default's batch",
     )
