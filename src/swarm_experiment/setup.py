@@ -27,6 +27,7 @@ setup(
             "sensitivity = swarm_experiment.sensitivity:main",
             "fit_model = swarm_experiment.fit_model:main",
             "paper_fit = swarm_experiment.paper_fit:main",
+            "entanglement_causes = swarm_experiment.entanglement_causes:main",
             "report = swarm_experiment.report:main",
             "monitor = swarm_experiment.monitor:main",
             "launch_files = swarm_experiment.launch_files:main",

@@ -19,8 +19,6 @@ profile's, and whether the prediction matches (:data:`ACCEPTANCE`).
 from __future__ import annotations
 
 import json
-import shlex
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -28,18 +26,16 @@ import numpy as np
 from arena_sim.arena import load_arena
 from arena_sim.model import InsectModel
 from arena_sim.world import DEFAULTS as ARENA_SIM_DEFAULTS
-from cyborg_common.cli import InputError, UsageError
 from cyborg_common.parameter import from_values
 
 from . import batch
 from .comparison import ROWS, _level, _values
-from .execution import run_headless
 from .fit_model import write_fit
-from .metrics import RunData, measure
+from .metrics import measure
 from .model_fit import fit_runs
 from .provenance import commit
+from .reproduced import reproduced
 from .summary import BatchSummary
-from .trials import parse_arenas, plan_trials
 
 __all__ = ["ACCEPTANCE", "matches", "validate", "validation_markdown"]
 
@@ -113,53 +109,9 @@ def validation_markdown(
     return "\n".join(lines)
 
 
-def _same(a: dict, b: dict) -> bool:
-    return json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
-
-
 def validate(batch_dir: Path, out: Path, jobs: int, argv: list[str]) -> None:
     """Fit ``batch_dir``'s trials, rerun the batch with the fit, write ``out``'s pages."""
-    try:
-        original: BatchSummary = json.loads((batch_dir / "summary.json").read_text())
-        command = original["made_by"]["command"]
-    except (OSError, ValueError, KeyError) as exc:
-        raise InputError(
-            f"{batch_dir} holds no batch's summary.json with its command: {exc}"
-        ) from None
-    words = shlex.split(command)
-    try:
-        args = batch.parser().parse_args(words[1:])
-    except SystemExit:
-        raise InputError(f"{batch_dir}'s command is no batch command: {command}") from None
-    if args.sweep or args.model or args.graph or "," in args.sensing:
-        raise UsageError(
-            "fit_model --batch takes a batch of the sourced model, without a sweep, --model, "
-            "--graph or two sensings"
-        )
-    arenas = parse_arenas(args.arenas) if args.arenas else [args.arena]
-    algorithms = [a.strip() for a in args.algorithms.split(",") if a.strip()]
-    seeds = [args.seed0 + k for k in range(args.trials)]
-    trials = [
-        replace(t, keep_run=True)  # every record whole: all of them are fitted
-        for t in plan_trials(algorithms, [args.sensing], arenas, seeds, args.duration)
-    ]
-    committed = {
-        (algorithm, r["arena"], r["seed"]): r
-        for algorithm, s in original["algorithms"].items()
-        for r in s["runs"]
-    }
-    runs: list[RunData] = []
-    for trial, metrics, run in run_headless(trials, jobs, None):
-        record = committed.get((trial.algorithm, trial.arena, trial.seed))
-        if record is None or not _same(
-            {**metrics, "arena": trial.arena, "sensing": trial.sensing}, dict(record)
-        ):
-            raise InputError(
-                f"{batch_dir} does not reproduce at {commit()}: {trial.algorithm} seed "
-                f"{trial.seed} on {trial.arena} gives other metrics; run its command again first"
-            )
-        assert run is not None  # keep_run: the whole record
-        runs.append(run)
+    original, words, arenas, runs = reproduced(batch_dir, jobs, "fit_model --batch")
     default = from_values(InsectModel, ARENA_SIM_DEFAULTS.load())
     arena = load_arena(arenas[0]) if len(set(arenas)) == 1 else None
     made_by = " ".join(["fit_model", *argv])

@@ -118,6 +118,12 @@ RESULTS = (
         "morris.md",
     ),
     Result(
+        "entanglement_causes",
+        "What precedes an entanglement: the comparison's trials against the paper's two claims",
+        "scripts/entanglement_causes.sh --batch docs/comparison --out docs/entanglement_causes",
+        "causes.md",
+    ),
+    Result(
         "paper_fit_simulated",
         "The declared fit's method, checked first on a simulated paper of known values",
         "scripts/paper_fit.sh --simulated --out docs/paper_fit_simulated",
