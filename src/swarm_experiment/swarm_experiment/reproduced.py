@@ -69,8 +69,8 @@ def reproduced(batch_dir: Path, jobs: int, what: str) -> Reproduced:
         for algorithm, s in original["algorithms"].items()
         for r in s["runs"]
     }
-    runs: list[RunData] = []
-    for trial, metrics, run in run_headless(trials, jobs, None):
+    runs: list[RunData | None] = [None] * len(trials)
+    for trial, metrics, run in run_headless(trials, jobs, None):  # in the order they finish
         record = committed.get((trial.algorithm, trial.arena, trial.seed))
         if record is None or not _same(
             {**metrics, "arena": trial.arena, "sensing": trial.sensing}, dict(record)
@@ -80,5 +80,5 @@ def reproduced(batch_dir: Path, jobs: int, what: str) -> Reproduced:
                 f"{trial.seed} on {trial.arena} gives other metrics; run its command again first"
             )
         assert run is not None  # keep_run: the whole record
-        runs.append(run)
-    return Reproduced(original, words, arenas, runs)
+        runs[trials.index(trial)] = run
+    return Reproduced(original, words, arenas, [r for r in runs if r is not None])
