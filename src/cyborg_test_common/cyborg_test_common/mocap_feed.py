@@ -1,5 +1,7 @@
 """A vrpn-style mocap feed for graph tests: a PoseStamped per body at 100 Hz, stamped on the
-test's wall clock, with silence, one-off bad messages and stamp offsets to inject."""
+test's wall clock, in phase (one stamp a frame) or out of phase (each body at its own time in the
+period, as many drivers send them), with silence, one-off bad messages and stamp offsets to
+inject."""
 
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ from cyborg_common.ros.qos import MOCAP
 from cyborg_common.stamps import to_parts
 
 N = 20  # bodies, cyborg00 .. cyborg19
+PERIOD_S = 0.01  # 100 Hz
 
 
 def truth(k: int, t: float) -> tuple[float, float, float]:
@@ -22,7 +25,8 @@ def truth(k: int, t: float) -> tuple[float, float, float]:
 
 class MocapFeed:
     """Publishes PoseStamped for every body at 100 Hz (stamps on the test's clock) on its own
-    thread."""
+    thread; ``out_of_phase``: the bodies one after another across the period, each stamped when
+    it is sent."""
 
     def __init__(
         self,
@@ -30,8 +34,10 @@ class MocapFeed:
         pattern: str = "/mocap/{body}/pose",
         frame_id: str = "world",
         body_name_format: str = "cyborg{id:02d}",
+        out_of_phase: bool = False,
     ):
         self.frame_id = frame_id
+        self.out_of_phase = out_of_phase
         self.pubs = [
             probe.publisher(pattern.format(body=body_name_format.format(id=k)), PoseStamped, MOCAP)
             for k in range(N)
@@ -45,13 +51,18 @@ class MocapFeed:
         self._thread.start()
 
     def _run(self) -> None:
-        while not self._stop.wait(0.01):
-            now = time.time()
+        spacing = PERIOD_S / N if self.out_of_phase else 0.0  # s between two bodies' sends
+        while not self._stop.wait(0.0 if spacing else PERIOD_S):
+            begun = time.time()
             for k, pub in enumerate(self.pubs):
+                if spacing:
+                    time.sleep(max(0.0, begun + k * spacing - time.time()))
                 if k in self.silent:
                     continue
-                msg = self.bad.pop(k, None) or self.pose(k, now)
+                msg = self.bad.pop(k, None) or self.pose(k, time.time() if spacing else begun)
                 pub.publish(msg)
+            if spacing:
+                time.sleep(max(0.0, begun + PERIOD_S - time.time()))
 
     def pose(self, k: int, now: float) -> PoseStamped:
         x, y, yaw = truth(k, now - self.t0)

@@ -429,6 +429,15 @@ class SwarmEstimator:
             float(self.last_receive[row]),
         )
 
+    def row(self, body: str) -> int | None:
+        """``body``'s row in the estimator's arrays (the swarm's order); None for a body the
+        swarm does not define."""
+        return self._row.get(body)
+
+    def tracked(self, now: float) -> np.ndarray:
+        """(n,) bool: a valid pose of each body arrived within the tracking timeout of ``now``."""
+        return (self.accepted > 0) & (now - self.last_receive <= self.params.tracking_timeout)
+
     def is_tracked(self, body: str, now: float) -> bool:
         """Whether a valid pose of ``body`` arrived within the tracking timeout of ``now``."""
         return bool(now - self.last_receive[self._row[body]] <= self.params.tracking_timeout)
@@ -465,7 +474,7 @@ class SwarmEstimator:
         s = SwarmArrays.empty(self.swarm.size, stamp=self.newest_receive, frame_id=self.arena.name)
         s.role[:] = self._role
         seen = self.accepted > 0
-        s.tracked[:] = seen & (now - self.last_receive <= self.params.tracking_timeout)
+        s.tracked[:] = self.tracked(now)
         s.last_valid_pose_time[:] = np.where(seen, self.last_receive, 0.0)
         s.x[:], s.y[:] = self.position[:, 0], self.position[:, 1]
         s.heading[:] = self.heading

@@ -7,8 +7,8 @@ drivers); a frame whose arrays do not match its body names is dropped whole and 
 ``poses``: one PoseStamped subscription per body on ``topic_pattern`` (vrpn_mocap, Vicon).
 
 Publishes at ``publish_rate`` or, with ``publish_on_frame``, once per mocap frame: as each
-MocapFrame arrives, or, from per-body poses, when every tracked body has reported the newest
-stamp, or when a newer frame begins first.
+MocapFrame arrives, or, from per-body poses, once a round of them is complete
+(:mod:`.pose_rounds`: every tracked body reported, in phase or not).
 """
 
 from __future__ import annotations
@@ -40,6 +40,7 @@ from cyborg_common.topics import DIAGNOSTICS, STATE
 from cyborg_msgs.msg import MocapFrame, SwarmState
 
 from .estimator import DEFAULTS, BridgeParams, Rejection, SwarmEstimator, estimator_from_values
+from .pose_rounds import PoseRounds
 
 SPECS = (
     ParamSpec(
@@ -95,9 +96,7 @@ class MocapBridge(Node):
         self.on_frame = values["publish_on_frame"]
         self.malformed_frames = 0
         self._last_warned: dict[tuple[str, str], float] = {}
-        self._frame_stamp = -math.inf
-        self._frame_bodies: set[str] = set()
-        self._frame_published = True
+        self.rounds = PoseRounds(self.swarm.size)
 
         self.state_pub = self.create_publisher(SwarmState, STATE, RELIABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, RELIABLE)
@@ -126,22 +125,24 @@ class MocapBridge(Node):
 
     def _on_pose(self, body: str, msg: PoseStamped) -> None:
         stamp, position, orientation = pose_of(msg)
-        frame_id = msg.header.frame_id
-        if self.on_frame and stamp > self._frame_stamp and not self._frame_published:
-            # A newer frame begins before the last one completed: publish what the last one had,
-            # before this pose enters the estimate (bodies' topics may deliver out of order).
-            self._publish()
-            self._frame_published = True
+        row = self.estimator.row(body)
+        if self.on_frame and row is not None and self.rounds.before(row):
+            self._publish()  # its next frame began: the round's state before this pose enters
         steps = int(self.estimator.clock_steps.sum())
-        reason = self.estimator.add_pose(body, stamp, self._now(), position, orientation, frame_id)
+        reason = self.estimator.add_pose(
+            body, stamp, self._now(), position, orientation, msg.header.frame_id
+        )
         if reason is not None:
             self._warn(body, reason)
             return
         if self.estimator.clock_steps.sum() != steps:
             self.get_logger().warning(f"the mocap clock stepped back: {body} re-acquired")
-            self._frame_stamp = -math.inf  # frames are told apart on the new clock from now on
-        if self.on_frame:
-            self._frame_step(body, stamp)
+        if (
+            self.on_frame
+            and row is not None
+            and self.rounds.after(row, self.estimator.tracked(self._now()))
+        ):
+            self._publish()
 
     def _on_frame(self, msg: MocapFrame) -> None:
         try:
@@ -157,19 +158,6 @@ class MocapBridge(Node):
             self._warn(body, reason)
         if self.on_frame:
             self._publish()  # a frame message is complete by definition
-
-    def _frame_step(self, body: str, stamp: float) -> None:
-        if stamp > self._frame_stamp:
-            self._frame_stamp, self._frame_bodies, self._frame_published = stamp, set(), False
-        if stamp < self._frame_stamp or self._frame_published:
-            return  # a late pose of an older frame, or this frame is out already
-        self._frame_bodies.add(body)
-        now = self._now()
-        if self._frame_bodies >= {
-            b for b in self.swarm.bodies if self.estimator.is_tracked(b, now)
-        }:
-            self._publish()
-            self._frame_published = True
 
     def _publish(self) -> None:
         if not self.estimator.seen_any:

@@ -108,7 +108,10 @@ def test_twenty_bodies_become_one_swarm_state_with_loss_and_reacquisition(graph,
     assert "dropped a pose of cyborg05: zero_pose" in bridge.output()
 
 
-def test_publish_on_frame_gives_one_state_per_mocap_frame(graph, probe):
+@pytest.mark.parametrize("out_of_phase", [False, True], ids=["in_phase", "out_of_phase"])
+def test_publish_on_frame_gives_one_state_per_mocap_frame(graph, probe, out_of_phase):
+    """One state a frame whether the bodies share a frame's stamp or each report at its own
+    time in the period (not one state a pose: 2000 a second)."""
     states = probe.subscribe("/swarm/state", SwarmState, RELIABLE)
     graph.run(
         "mocap_bridge",
@@ -119,7 +122,7 @@ def test_publish_on_frame_gives_one_state_per_mocap_frame(graph, probe):
         "-p",
         "input:=poses",
     )
-    feed = MocapFeed(probe)
+    feed = MocapFeed(probe, out_of_phase=out_of_phase)
     try:
         wait_until(
             lambda: len(states) > 5 and from_msg(states[-1]).tracked.all(), 30, "all tracked"

@@ -7,7 +7,6 @@ taken every :data:`STATE_PERIOD_S`, as the bridge publishes them to the planners
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -17,6 +16,7 @@ from cyborg_common.mocap_frame import from_msg as frame_from_msg
 from cyborg_common.swarm import swarm_from_values
 from cyborg_common.swarm_state import SwarmArrays
 from mocap_bridge.estimator import estimator_from_values
+from mocap_bridge.pose_rounds import PoseRounds
 from swarm_bag.bag import Bag
 
 from .graph import BRIDGE, node
@@ -71,15 +71,15 @@ def mocap_states(bag: Bag, swarm: Mapping[str, Any] | None = None) -> list[Swarm
     mocap of the swarm's bodies."""
     values = node(BRIDGE, swarm).values()
     topics = {name: t.msgtype for name, t in bag.topics.items()}
-    source, wanted = mocap_source(topics, swarm_from_values(values).bodies)
+    definition = swarm_from_values(values)
+    source, wanted = mocap_source(topics, definition.bodies)
     values = {**values, **source}
-    estimator = estimator_from_values(
-        values, swarm_from_values(values), arena_frame_from_values(values)
-    )
+    estimator = estimator_from_values(values, definition, arena_frame_from_values(values))
     pattern = values.get("topic_pattern", "")
     head, _, tail = pattern.partition("{body}")
     states: list[SwarmArrays] = []
-    due, frame_stamp = None, -math.inf
+    rounds = PoseRounds(definition.size)
+    due: float | None = None
     for rec in bag.records(wanted):
         received = rec.timestamp * 1e-9
         msg = bag.deserialize(rec)
@@ -89,17 +89,20 @@ def mocap_states(bag: Bag, swarm: Mapping[str, Any] | None = None) -> list[Swarm
                 complete = True  # a frame message holds its whole frame
             else:
                 stamp, position, orientation = pose_of(msg)
-                if stamp > frame_stamp and due is not None and received >= due:
-                    # a newer frame begins: the state of the frames before it, as the node
-                    # publishes what a frame had before the next one's poses enter
+                body = rec.topic.removeprefix(head).removesuffix(tail)
+                row = estimator.row(body)
+                if row is not None and rounds.before(row) and due is not None and received >= due:
+                    # the round's state before the body's next pose enters, as the node does
                     states.append(estimator.snapshot(received))
                     due = max(due + STATE_PERIOD_S, received)
-                frame_stamp = max(frame_stamp, stamp)
-                body = rec.topic.removeprefix(head).removesuffix(tail)
-                estimator.add_pose(
+                refused = estimator.add_pose(
                     body, stamp, received, position, orientation, msg.header.frame_id
                 )
-                complete = False
+                complete = (
+                    refused is None
+                    and row is not None
+                    and rounds.after(row, estimator.tracked(received))
+                )
         except ValueError:
             continue  # a malformed frame: refused whole, as the bridge refuses it
         if complete and due is not None and received >= due:
