@@ -5,18 +5,23 @@ The graph is the real one (mocap_bridge, swarm_planners, leader_planner, stim_tr
 backpack_radio, each a process over Fast DDS on loopback), on wall time. This script is the
 world around it: it publishes the mocap at 100 Hz, stamped with the wall time of its frame (with
 ``--layout frame``, arena_sim's: one MocapFrame per frame; with ``poses``, a vrpn-style driver's:
-a PoseStamped per body), and it is the radio base station (arena_sim's, on UDP loopback),
-stamping each stimulus frame as it arrives. The cyborgs stand on a grid wider than the free
-range, each facing away from the crowd, so every one is steered again and again (TGI's
-move-toward-crowd).
+a PoseStamped per body, all at a frame's instant or, with ``--out-of-phase``, each body at its own
+time across the period, as many drivers send them), and it is the radio base station
+(arena_sim's, on UDP loopback), stamping each stimulus frame as it arrives. The cyborgs stand on
+a grid wider than the free range, each facing away from the crowd, so every one is steered again
+and again (TGI's move-toward-crowd).
 
 A stimulus on /swarm/stimulus carries the stamp of the state it was decided on, which carries the
 newest mocap frame's stamp; the same stamp on /swarm/state and /swarm/plans gives each hop:
 bridge (frame -> state), planner (state -> plan), tracker (plan -> stimulus), radio (stimulus ->
 radio frame). The hop times are when this process received each message, which is when the
-next node did too, give or take a DDS delivery.
+next node did too, give or take a DDS delivery. From each pose's arrival: the state carries, for
+each cyborg, when the bridge received the pose it holds (``last_valid_pose_time``, the bridge's
+wall clock), so each radio frame is also traced from its own cyborg's pose; in phase that is the
+frame's arrival, out of phase it adds the wait for the period's later bodies.
 
     python benchmarks/bench_control_latency.py [--sizes 20,100] [--seconds 20] [--layout frame]
+        [--out-of-phase]
 """
 
 from __future__ import annotations
@@ -42,7 +47,8 @@ from cyborg_common import mocap_frame
 from cyborg_common.mocap_frame import MocapLayout
 from cyborg_common.radio_protocol import StimulusCommand
 from cyborg_common.ros.qos import MOCAP, RELIABLE
-from cyborg_common.stamps import seconds
+from cyborg_common.stamps import seconds, to_parts
+from cyborg_common.swarm_state import from_msg
 from cyborg_msgs.msg import MocapFrame, PlanRound, StimulusRound, SwarmState
 from cyborg_test_common.graph_harness import Probe, wait_until
 from swarm_experiment.graph import BRIDGE, LEADER, PLANNERS, RADIO, TRACKER, node
@@ -68,9 +74,10 @@ def grid(n: int) -> list[tuple[float, float, float]]:
 class World:
     """The mocap feed (100 Hz, wall-clock stamps) and the base station, each on its own thread."""
 
-    def __init__(self, probe: Probe, n: int, layout: MocapLayout):
+    def __init__(self, probe: Probe, n: int, layout: MocapLayout, out_of_phase: bool = False):
         self.poses = grid(n)
         self.layout = layout
+        self.spacing = FRAME_PERIOD / n if out_of_phase else 0.0  # s between bodies' sends
         if layout is MocapLayout.FRAME:
             self.frame_pub = probe.publisher("/mocap/frame", MocapFrame, MOCAP)
             self.names = tuple(f"cyborg{k:02d}" for k in range(n))
@@ -114,8 +121,10 @@ class World:
             )
             self.frame_pub.publish(mocap_frame.fill_msg(MocapFrame(), shown, "world"))
         else:
-            sec, nanosec = int(stamp), int((stamp % 1) * 1e9)
-            for pub, (x, y, yaw) in zip(self.pubs, self.poses, strict=True):
+            for k, (pub, (x, y, yaw)) in enumerate(zip(self.pubs, self.poses, strict=True)):
+                if self.spacing:
+                    time.sleep(max(0.0, stamp + k * self.spacing - time.time()))
+                sec, nanosec = to_parts(time.time() if self.spacing else stamp)
                 msg = PoseStamped()
                 msg.header.frame_id = "world"
                 msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
@@ -154,13 +163,15 @@ def stamped(probe: Probe, topic: str, msg_type: type) -> list[tuple[float, objec
     return out
 
 
-def measure(n: int, seconds_: float, layout: MocapLayout, log_dir: Path) -> dict:
+def measure(
+    n: int, seconds_: float, layout: MocapLayout, log_dir: Path, out_of_phase: bool = False
+) -> dict:
     """Latency figures for ``n`` cyborgs over ``seconds_`` s of steady stimulation."""
     probe = Probe("latency_bench")
     states = stamped(probe, "/swarm/state", SwarmState)
     plans = stamped(probe, "/swarm/plans", PlanRound)
     stimuli = stamped(probe, "/swarm/stimulus", StimulusRound)
-    world = World(probe, n, layout)
+    world = World(probe, n, layout, out_of_phase)
     size = {"swarm.size": n}
     nodes = [
         node(BRIDGE, {**size, "input": layout.value}),
@@ -197,9 +208,14 @@ def measure(n: int, seconds_: float, layout: MocapLayout, log_dir: Path) -> dict
 def trace(n, states, plans, stimuli, radio, start: float, end: float) -> dict:
     """Pair each radio command with the stimulus it carries, that with the state it was decided
     on (the newest the tracker had) and with the plan it acted on (the cyborg's newest)."""
-    state_at = {}
+    state_at, pose_arrival = {}, {}  # stamp -> when received; (stamp, cyborg) -> its pose's
     for t, m in states:
-        state_at.setdefault(seconds(m.header.stamp), t)
+        stamp = seconds(m.header.stamp)
+        if stamp not in state_at:
+            state_at[stamp] = t
+            s = from_msg(m)
+            for cid, arrived in zip(s.id.tolist(), s.last_valid_pose_time.tolist(), strict=True):
+                pose_arrival[stamp, cid] = arrived
     plans_of: dict[int, list[tuple[float, float]]] = defaultdict(
         list
     )  # cyborg -> (received, stamp)
@@ -229,6 +245,7 @@ def trace(n, states, plans, stimuli, radio, start: float, end: float) -> dict:
         s = state_at[stamp]
         rows.append(
             (
+                r - pose_arrival[stamp, cid],
                 r - stamp,
                 s - stamp,
                 plan_received - state_at[plan_stamp],
@@ -236,7 +253,7 @@ def trace(n, states, plans, stimuli, radio, start: float, end: float) -> dict:
                 r - received,
             )
         )
-    a = np.array(rows) * 1000 if rows else np.zeros((0, 5))
+    a = np.array(rows) * 1000 if rows else np.zeros((0, 6))
 
     def pct(col: np.ndarray, q: float) -> float:
         return round(float(np.percentile(col, q)), 2) if len(col) else math.nan
@@ -246,11 +263,15 @@ def trace(n, states, plans, stimuli, radio, start: float, end: float) -> dict:
         "cyborgs": n,
         "samples": len(rows),
         "unpaired_stimuli": unpaired,
-        "p50_ms": pct(a[:, 0], 50),
-        "p95_ms": pct(a[:, 0], 95),
-        "p99_ms": pct(a[:, 0], 99),
-        "hops_p50_ms": {h: pct(a[:, k + 1], 50) for k, h in enumerate(hops)},
-        "hops_p99_ms": {h: pct(a[:, k + 1], 99) for k, h in enumerate(hops)},
+        # from the newest pose of the state the stimulus was decided on (the frame's arrival)
+        "p50_ms": pct(a[:, 1], 50),
+        "p95_ms": pct(a[:, 1], 95),
+        "p99_ms": pct(a[:, 1], 99),
+        # from the arrival of the cyborg's own pose in that state
+        "pose_p50_ms": pct(a[:, 0], 50),
+        "pose_p99_ms": pct(a[:, 0], 99),
+        "hops_p50_ms": {h: pct(a[:, k + 2], 50) for k, h in enumerate(hops)},
+        "hops_p99_ms": {h: pct(a[:, k + 2], 99) for k, h in enumerate(hops)},
     }
 
 
@@ -265,20 +286,36 @@ def main() -> None:
         default=MocapLayout.FRAME.value,
         help="the mocap as arena_sim publishes it (frame) or as vrpn_mocap does (poses)",
     )
+    ap.add_argument(
+        "--out-of-phase",
+        action="store_true",
+        help="with poses: each body at its own time across the period, not all at once",
+    )
     args = ap.parse_args()
+    if args.out_of_phase and args.layout != MocapLayout.POSES.value:
+        ap.error("--out-of-phase is for --layout poses")
     layout = MocapLayout(args.layout)
     log_dir = Path(os.environ.get("TMPDIR", "/tmp")) / "bench_control_latency"
     results = {}
     for n in map(int, args.sizes.split(",")):
-        r = results[str(n)] = measure(n, args.seconds, layout, log_dir)
+        r = results[str(n)] = measure(n, args.seconds, layout, log_dir, args.out_of_phase)
         print(
             f"{n:>4} cyborgs ({layout.value}): p50 {r['p50_ms']} ms, p95 {r['p95_ms']} ms, "
-            f"p99 {r['p99_ms']} ms "
+            f"p99 {r['p99_ms']} ms; from each cyborg's pose p50 {r['pose_p50_ms']} ms, "
+            f"p99 {r['pose_p99_ms']} ms "
             f"({r['samples']} frames traced, mocap at {r['mocap_frames_per_s']} Hz); hops p50 "
             + ", ".join(f"{h} {v} ms" for h, v in r["hops_p50_ms"].items()),
             flush=True,
         )
-    print(json.dumps({"control_latency": results, "layout": layout.value}))
+    print(
+        json.dumps(
+            {
+                "control_latency": results,
+                "layout": layout.value,
+                "out_of_phase": args.out_of_phase,
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -66,8 +66,18 @@ def _sizes(figures: Figures, key: str) -> str:
 
 
 def _latency(f: Figures) -> str:
-    """bench_control_latency's figures: p99 and p50 per size."""
+    """bench_control_latency's figures: p99 and p50 per size, out of phase from each pose."""
     runs = "control_latency"
+    if f.get("out_of_phase"):
+        return (
+            f"{_sizes(f, runs)} cyborgs, poses out of phase, from each cyborg's pose: p99 "
+            + _per_size(f, runs, lambda r: f"{r['pose_p99_ms']:g}")
+            + " ms (p50 "
+            + _per_size(f, runs, lambda r: f"{r['pose_p50_ms']:g}")
+            + " ms); from the frame's last pose: p99 "
+            + _per_size(f, runs, lambda r: f"{r['p99_ms']:g}")
+            + " ms"
+        )
     return (
         f"{_sizes(f, runs)} cyborgs, {f['layout']}: p99 "
         + _per_size(f, runs, lambda r: f"{r['p99_ms']:g}")
@@ -163,6 +173,12 @@ BENCHMARKS: dict[str, Benchmark] = {
     "control_latency_poses": Benchmark(
         (PYTHON, "benchmarks/bench_control_latency.py", "--layout", "poses"),
         "the same with a PoseStamped per body",
+        _latency,
+        "10 / 25 ms at 20 / 100 cyborgs",
+    ),
+    "control_latency_poses_out_of_phase": Benchmark(
+        (PYTHON, "benchmarks/bench_control_latency.py", "--layout", "poses", "--out-of-phase"),
+        "the same with each body's pose at its own time in the period",
         _latency,
         "10 / 25 ms at 20 / 100 cyborgs",
     ),

@@ -105,7 +105,9 @@ def test_bench_planner_hosting():
 
 
 @pytest.mark.graph
-@pytest.mark.parametrize("layout", ["frame", "poses"])
+@pytest.mark.parametrize(
+    "layout", [["frame"], ["poses"], ["poses", "--out-of-phase"]], ids=" ".join
+)
 def test_bench_control_latency(layout):
     result = run(
         [
@@ -116,12 +118,14 @@ def test_bench_control_latency(layout):
             "--seconds",
             "3",
             "--layout",
-            layout,
+            *layout,
         ]
     )
-    assert result["layout"] == layout
+    assert result["layout"] == layout[0] and result["out_of_phase"] == (len(layout) > 1)
     r = result["control_latency"]["6"]
     assert r["samples"] > 5 and 0 < r["p50_ms"] <= r["p95_ms"] <= r["p99_ms"] < 1000
+    # a cyborg's own pose is never newer than the state's newest
+    assert r["p50_ms"] <= r["pose_p50_ms"] <= r["pose_p99_ms"] < 1000
     assert set(r["hops_p50_ms"]) == {"bridge", "planner", "tracker", "radio"}
     assert r["mocap_frames_per_s"] > 50
 
