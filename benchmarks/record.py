@@ -87,6 +87,21 @@ def _latency(f: Figures) -> str:
     )
 
 
+def _latency_hops(f: Figures) -> str:
+    """What bounds a latency: each hop's p50 per size, and out of phase the wait for the
+    period's later bodies (from each cyborg's pose less from the frame's last, p50)."""
+    parts = []
+    for n, r in f["control_latency"].items():
+        hops = ", ".join(f"{h} {v:g}" for h, v in r["hops_p50_ms"].items())
+        wait = (
+            f", the period's later bodies {r['pose_p50_ms'] - r['p50_ms']:.2f}"
+            if f.get("out_of_phase") and "pose_p50_ms" in r
+            else ""
+        )
+        parts.append(f"{n}: {hops}{wait}")
+    return "each hop's p50 (ms) at " + "; ".join(parts)
+
+
 def _graph_scale(f: Figures) -> str:
     """bench_graph_scale's: real time, load, the busiest node, what was kept and taken."""
     runs = "graph_scale"
@@ -169,18 +184,21 @@ BENCHMARKS: dict[str, Benchmark] = {
         "mocap frame to radio frame, wall clock (MocapFrame input)",
         _latency,
         "10 / 25 ms at 20 / 100 cyborgs",
+        _latency_hops,
     ),
     "control_latency_poses": Benchmark(
         (PYTHON, "benchmarks/bench_control_latency.py", "--layout", "poses"),
         "the same with a PoseStamped per body",
         _latency,
         "10 / 25 ms at 20 / 100 cyborgs",
+        _latency_hops,
     ),
     "control_latency_poses_out_of_phase": Benchmark(
         (PYTHON, "benchmarks/bench_control_latency.py", "--layout", "poses", "--out-of-phase"),
         "the same with each body's pose at its own time in the period",
         _latency,
         "10 / 25 ms at 20 / 100 cyborgs",
+        _latency_hops,
     ),
     "graph_scale": Benchmark(
         (PYTHON, "benchmarks/bench_graph_scale.py", "--sizes", "20,100,200"),
