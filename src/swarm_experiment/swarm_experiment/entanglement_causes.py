@@ -154,7 +154,7 @@ def causes(run: RunData) -> Causes:
     )
 
 
-def _per_trial(v: Sequence[float]) -> str:
+def _per_trial(v: Sequence[float] | np.ndarray) -> str:
     a = np.asarray(v, dtype=float)
     return f"{a.mean():.3g} +- {a.std():.2g}" if len(a) else "n/a"
 
