@@ -7,7 +7,9 @@ p-value (scipy.stats), the test for two small samples that assumes no distributi
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.stats import mannwhitneyu
@@ -15,9 +17,23 @@ from scipy.stats import mannwhitneyu
 from .metrics import measure
 from .summary import BatchSummary
 
-__all__ = ["ALGORITHMS", "ROWS", "comparison_markdown"]
+__all__ = ["ALGORITHMS", "ROWS", "comparison_markdown", "finding_holds"]
 
 ALGORITHMS = ("tgi", "boids", "individual")
+
+
+def finding_holds(condition: Sequence[Any], value: float) -> bool:
+    """Whether a finding's condition holds at ``value``: ("<", v), (">=", v) or ("between", lo,
+    hi); ValueError for another (the screening's outputs and the declared fit's held-out
+    findings are judged by this one rule)."""
+    op, *limits = condition
+    if op == "<":
+        return value < limits[0]
+    if op == ">=":
+        return value >= limits[0]
+    if op == "between":
+        return limits[0] <= value <= limits[1]
+    raise ValueError(f"unknown finding condition {op!r}")
 
 
 @dataclass(frozen=True)

@@ -53,7 +53,7 @@ from cyborg_common.cli import EXIT_OK
 from cyborg_common.config import config_dir
 from cyborg_common.parameter import from_values
 
-from .comparison import ROWS
+from .comparison import ROWS, finding_holds
 from .execution import cluster_of, run_headless
 from .metrics import Metrics
 from .provenance import commit, trial_code_digest, workspace
@@ -286,17 +286,11 @@ def batch_figures(
 
 
 def _holds(condition: Sequence[Any], value: float | None) -> bool | None:
-    """Whether a held-out condition ("<" v, ">=" v, "between" lo hi) holds (None: no value)."""
+    """Whether a held-out condition holds (:func:`~.comparison.finding_holds`; None: no
+    value)."""
     if value is None or not math.isfinite(value):
         return None
-    op, *limits = condition
-    if op == "<":
-        return value < limits[0]
-    if op == ">=":
-        return value >= limits[0]
-    if op == "between":
-        return limits[0] <= value <= limits[1]
-    raise ValueError(f"unknown held-out condition {op!r}")
+    return finding_holds(condition, value)
 
 
 def held_out(declared: Mapping[str, Any], summary: BatchSummary) -> list[dict[str, Any]]:

@@ -45,7 +45,7 @@ from arena_sim.model_space import Dimension, load_model_space
 from arena_sim.world import DEFAULTS as ARENA_SIM_DEFAULTS
 from cyborg_common.parameter import from_values
 
-from .comparison import ALGORITHMS
+from .comparison import ALGORITHMS, finding_holds
 from .execution import run_headless
 from .provenance import commit, trial_code_digest
 from .surrogate import fit_surrogate, sobol_indices
@@ -91,7 +91,7 @@ class Output(NamedTuple):
 
     def holds(self, value: float) -> bool:
         """Whether the paper's finding holds at ``value`` of this output."""
-        return value < self.threshold if self.holds_when == "<" else value >= self.threshold
+        return finding_holds((self.holds_when, self.threshold), value)
 
     @property
     def finding(self) -> str:

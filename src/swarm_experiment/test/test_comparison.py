@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from swarm_experiment.comparison import comparison_markdown
+import pytest
+
+from swarm_experiment.comparison import comparison_markdown, finding_holds
 
 
 def summary(values: dict[str, dict[str, list[float]]], gathered: float = 1.0) -> dict:
@@ -75,3 +77,12 @@ def test_the_gathered_trials_are_counted_and_a_partial_batch_has_no_table():
     partial = batch()
     del partial["algorithms"]["boids"]
     assert comparison_markdown(partial) == ""
+
+
+def test_a_findings_condition_is_judged_one_way_for_the_screening_and_the_fit():
+    assert finding_holds(("<", 0.15), 0.14) and not finding_holds(("<", 0.15), 0.15)
+    assert finding_holds((">=", 1.0), 1.0) and not finding_holds((">=", 1.0), 0.9)
+    assert finding_holds(("between", 0.35, 0.65), 0.65)
+    assert not finding_holds(("between", 0.35, 0.65), 0.3)
+    with pytest.raises(ValueError, match="unknown finding condition"):
+        finding_holds(("~", 1.0), 1.0)
