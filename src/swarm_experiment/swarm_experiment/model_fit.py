@@ -269,9 +269,10 @@ def _cyborg(
 
     def stopped_apart(m: Meeting, o: int) -> bool:
         # still while touching the other is being blocked or climbed, as for the bouts: a stop
-        # is stillness a body length or more apart
-        w = (times >= m.time) & (times <= m.time + MEETING_WINDOW_S)
-        return bool((w & ~walking & (d[:, o] >= TOUCHING_M)).any())
+        # is stillness a body length or more apart (times sorted: the window is a slice)
+        a = int(np.searchsorted(times, m.time, side="left"))
+        b = int(np.searchsorted(times, m.time + MEETING_WINDOW_S, side="right"))
+        return bool((~walking[a:b] & (d[a:b, o] >= TOUCHING_M)).any())
 
     free = known & walking & (d.min(axis=1) >= model.avoid_range)
     speed_scale, turn_scale = np.ones(len(times)), np.ones(len(times))
