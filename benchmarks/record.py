@@ -66,25 +66,27 @@ def _sizes(figures: Figures, key: str) -> str:
 
 
 def _latency(f: Figures) -> str:
-    """bench_control_latency's figures: p99 and p50 per size, out of phase from each pose."""
+    """bench_control_latency's figures: p99 and p50 per size (out of phase: from each cyborg's
+    pose, then from the frame's last)."""
     runs = "control_latency"
+
+    def p99_p50(prefix: str) -> str:
+        return (
+            "p99 "
+            + _per_size(f, runs, lambda r: f"{r[prefix + 'p99_ms']:g}")
+            + " ms (p50 "
+            + _per_size(f, runs, lambda r: f"{r[prefix + 'p50_ms']:g}")
+            + " ms)"
+        )
+
     if f.get("out_of_phase"):
         return (
-            f"{_sizes(f, runs)} cyborgs, poses out of phase, from each cyborg's pose: p99 "
-            + _per_size(f, runs, lambda r: f"{r['pose_p99_ms']:g}")
-            + " ms (p50 "
-            + _per_size(f, runs, lambda r: f"{r['pose_p50_ms']:g}")
-            + " ms); from the frame's last pose: p99 "
-            + _per_size(f, runs, lambda r: f"{r['p99_ms']:g}")
-            + " ms"
+            f"{_sizes(f, runs)} cyborgs, poses out of phase, from each cyborg's pose: "
+            + p99_p50("pose_")
+            + "; from the frame's last pose: "
+            + p99_p50("")
         )
-    return (
-        f"{_sizes(f, runs)} cyborgs, {f['layout']}: p99 "
-        + _per_size(f, runs, lambda r: f"{r['p99_ms']:g}")
-        + " ms (p50 "
-        + _per_size(f, runs, lambda r: f"{r['p50_ms']:g}")
-        + " ms)"
-    )
+    return f"{_sizes(f, runs)} cyborgs, {f['layout']}: " + p99_p50("")
 
 
 def _latency_hops(f: Figures) -> str:
