@@ -1,14 +1,17 @@
 """What precedes an entanglement: each pulse in contact's outcome on tracks with known answers,
-the episodes by onset state agreeing with a trial's own metrics, and inputs without swarm
-states refused."""
+the episodes by onset state agreeing with a trial's own metrics, a lab's bag of per-body poses
+giving what its run gives, and inputs without swarm states refused."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
+import pytest
 
 from cyborg_test_common import FIXTURES
+from cyborg_test_common.lab_bag import at_step_times, write_lab_bag
 from swarm_experiment.entanglement import Episode
 from swarm_experiment.entanglement_causes import (
     ALREADY_OVERLAPPING,
@@ -66,8 +69,14 @@ def test_a_pulse_in_contact_ends_separated_overlapped_still_close_or_while_overl
     assert contact_outcomes(TIMES, nearest_neighbour(x, y, tracked), ids, [(0.0, 8)], []) == []
 
 
-def test_a_trials_episodes_by_onset_state_add_up_to_its_metrics():
-    run = run_trial("boids", 2, "paper", 60.0, stop_when_arrived=False)
+@pytest.fixture(scope="module")
+def boids_run():
+    """A minute of BOIDS, its marker at 20 Hz (a lab's mocap, as a bag holds it)."""
+    return at_step_times(run_trial("boids", 2, "paper", 60.0, stop_when_arrived=False))
+
+
+def test_a_trials_episodes_by_onset_state_add_up_to_its_metrics(boids_run):
+    run = boids_run
     metrics = compute_metrics(run)
     c = causes(run)
     assert sum(c.close) == metrics["entanglements"] > 0
@@ -75,6 +84,19 @@ def test_a_trials_episodes_by_onset_state_add_up_to_its_metrics():
     assert c.overlapping is not None and sum(c.overlapping) == metrics["entanglements_overlapping"]
     assert c.follower_pulses == sum(1 for p in run.applied if p.cyborg_id != run.leader_id)
     assert 0 < sum(c.contact.values()) <= c.follower_pulses
+
+
+def test_a_labs_bag_of_poses_and_pulses_gives_what_its_run_gives(tmp_path, boids_run):
+    """A lab's recording (per-body poses, no /swarm/state) read through the bridge's rule."""
+    write_lab_bag(tmp_path / "lab", boids_run)
+    assert main([str(tmp_path / "lab"), "--out", str(tmp_path / "causes")]) == 0
+    (read,) = json.loads((tmp_path / "causes" / "causes.json").read_text())["algorithms"].values()
+    own = causes(boids_run)
+    assert read[0]["close"] == list(own.close) and read[0]["overlapping"] == list(own.overlapping)
+    assert read[0]["follower_pulses"] == own.follower_pulses
+    # states rebuilt by the estimator from the poses: a pulse or two may fall otherwise
+    in_contact = sum(own.contact.values())
+    assert abs(sum(read[0]["contact"].values()) - in_contact) <= 0.05 * in_contact
 
 
 def test_the_page_sets_what_the_safety_finding_asks_beside_each_count():
