@@ -14,6 +14,7 @@
   <exec_depend>arena_sim</exec_depend>
   <exec_depend>mocap_bridge</exec_depend>
   <exec_depend>tgi_planner</exec_depend>
+  <exec_depend>swarm_bag</exec_depend>
   <exec_depend>swarm_experiment</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

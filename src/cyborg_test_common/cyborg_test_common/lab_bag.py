@@ -36,7 +36,7 @@ def write_lab_bag(path, run: RunData) -> None:
     assert run.heading is not None
     pulses = sorted(run.applied)
     for i, s in enumerate(run.times):
-        for k in np.flatnonzero(run.tracked[i]):
+        for k in np.flatnonzero(run.tracked[i]).tolist():
             h = float(run.heading[i, k])
             pose = t["geometry_msgs/msg/Pose"](
                 position=t["geometry_msgs/msg/Point"](x=run.x[i, k], y=run.y[i, k], z=0.02),
