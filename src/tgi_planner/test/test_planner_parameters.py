@@ -5,11 +5,14 @@ value, a read-only value and a raised safety limit refused with the reason."""
 from __future__ import annotations
 
 import math
+import time
+from collections.abc import Callable
 
 import pytest
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
+from rclpy.task import Future
 
 from cyborg_common.config import load_defaults
 from cyborg_common.contract import PlanMode
@@ -24,6 +27,8 @@ from tgi_planner.factory import build_followers
 
 pytestmark = pytest.mark.graph
 WATCHED = 5  # the follower in the middle of the crowd
+ANSWER_S = 20.0  # s a parameter service has to answer
+RETRY_S = 5.0  # s before a request is asked again
 
 
 def crowd(stamp: float):
@@ -35,13 +40,24 @@ def crowd(stamp: float):
     return swarm(cyborgs, stamp=stamp)
 
 
-def call(probe, future, what: str):
-    wait_until(future.done, 20, what)
-    return future.result()
+def call(request: Callable[[], Future], what: str):
+    """The answer to ``request()``, asked again each RETRY_S s until one comes, for at most
+    ANSWER_S s: a service can be available before it has matched this client's reader of its
+    answers, and Fast DDS then drops the answer ("failed to send response (timeout)", seen under
+    load). Every request here may be asked twice."""
+    deadline = time.monotonic() + ANSWER_S
+    while True:
+        future = request()
+        try:
+            wait_until(future.done, min(RETRY_S, max(deadline - time.monotonic(), 0.1)), what)
+            return future.result()
+        except TimeoutError:
+            if time.monotonic() > deadline:
+                raise
 
 
-def set_one(probe, client: AsyncParameterClient, name: str, value) -> SetParametersResult:
-    response = call(probe, client.set_parameters([Parameter(name, value=value)]), f"set {name}")
+def set_one(client: AsyncParameterClient, name: str, value) -> SetParametersResult:
+    response = call(lambda: client.set_parameters([Parameter(name, value=value)]), f"set {name}")
     return response.results[0]
 
 
@@ -59,7 +75,7 @@ def test_tgi_is_retuned_while_it_runs_and_the_rest_is_refused_with_the_reason(gr
 
     # what `ros2 param describe` shows: the range of each check, and what is read-only
     names = ["tgi.free_range", "tgi.free_threshold", "control_rate", "algorithm"]
-    described = call(probe, planners.describe_parameters(names), "descriptors").descriptors
+    described = call(lambda: planners.describe_parameters(names), "descriptors").descriptors
     free_range, threshold, rate, algorithm = described
     assert (free_range.floating_point_range[0].from_value, free_range.read_only) == (0.0, False)
     assert math.isinf(free_range.floating_point_range[0].to_value)
@@ -79,7 +95,7 @@ def test_tgi_is_retuned_while_it_runs_and_the_rest_is_refused_with_the_reason(gr
     # a threshold that flips its rule: free motion when m_i > M
     count = before.weighted_neighbour_count
     retuned = int(count) if before.mode == PlanMode.FREE_MOTION else int(count) - 1
-    result = set_one(probe, planners, "tgi.free_threshold", retuned)
+    result = set_one(planners, "tgi.free_threshold", retuned)
     assert result.successful, result.reason
     since = stamp[0]
     after = wait_until(lambda: watched_after(since), 30, "a plan after the set", poll=0.05)
@@ -96,16 +112,16 @@ def test_tgi_is_retuned_while_it_runs_and_the_rest_is_refused_with_the_reason(gr
         "control_rate": (5.0, "read-only"),
     }
     for name, (value, why) in refused.items():
-        result = set_one(probe, planners, name, value)
+        result = set_one(planners, name, value)
         assert not result.successful and why in result.reason, (name, result.reason)
-    kept = call(probe, planners.get_parameters(["tgi.free_threshold"]), "get").values[0]
+    kept = call(lambda: planners.get_parameters(["tgi.free_threshold"]), "get").values[0]
     assert kept.integer_value == retuned
     # the safety limits cannot be raised while running, the tracker's cap neither; its
     # thresholds and amplitudes within them can change
-    result = set_one(probe, radio, "safety.max_amplitude", 5.0)
+    result = set_one(radio, "safety.max_amplitude", 5.0)
     assert not result.successful and "read-only" in result.reason, result.reason
-    result = set_one(probe, tracker, "tracker.max_amplitude", 2.5)
+    result = set_one(tracker, "tracker.max_amplitude", 2.5)
     assert not result.successful and "read-only" in result.reason, result.reason
-    assert set_one(probe, tracker, "tracker.steer_amplitude", 1.5).successful
-    result = set_one(probe, tracker, "tracker.theta_threshold", 4.0)  # beyond pi
+    assert set_one(tracker, "tracker.steer_amplitude", 1.5).successful
+    result = set_one(tracker, "tracker.theta_threshold", 4.0)  # beyond pi
     assert not result.successful
