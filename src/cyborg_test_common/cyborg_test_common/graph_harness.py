@@ -13,6 +13,8 @@
 from __future__ import annotations
 
 import threading
+import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +24,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
+from rclpy.task import Future
 
 from swarm_experiment.processes import NodeProcess, ProcessGraph, wait_until
 
@@ -40,6 +43,25 @@ __all__ = [
 
 ROS2_RUN = ROOT / "scripts" / "ros2_run.sh"
 STOP_TIMEOUT = 10.0  # s a test's node may take to exit on SIGINT
+
+
+ASK_AGAIN_S = 5.0  # s before a service request is asked again (:func:`answer`)
+
+
+def answer(request: Callable[[], Future], what: str, timeout: float = 20.0) -> Any:
+    """The answer to ``request()`` (a service call), asked again each :data:`ASK_AGAIN_S` s
+    until one comes, for at most ``timeout`` s: a service can be available before it has matched
+    the client's reader of its answers, and Fast DDS then drops the answer ("failed to send
+    response (timeout)", seen on a fresh clone). Only for requests that may be asked twice."""
+    deadline = time.monotonic() + timeout
+    while True:
+        future = request()
+        try:
+            wait_until(future.done, min(ASK_AGAIN_S, max(deadline - time.monotonic(), 0.1)), what)
+            return future.result()
+        except TimeoutError:
+            if time.monotonic() > deadline:
+                raise
 
 
 def radio_params(directory: Path, **params: Any) -> Path:

@@ -11,7 +11,7 @@ from rcl_interfaces.srv import GetParameters
 
 from cyborg_common.arena_frame import arena_frame_from_values
 from cyborg_common.config import config_dir
-from cyborg_test_common.graph_harness import wait_until
+from cyborg_test_common.graph_harness import answer
 from swarm_experiment.graph import (
     ARENA_SIM,
     BRIDGE,
@@ -136,9 +136,8 @@ def test_a_node_runs_with_the_values_the_graph_says(graph, probe, tmp_path):
     client = probe.node.create_client(GetParameters, "/mocap_bridge/get_parameters")
     assert client.wait_for_service(timeout_sec=30), "the bridge's parameter service"
     names = ["publish_rate", "tracking_timeout", "max_speed"]
-    future = client.call_async(GetParameters.Request(names=names))
-    wait_until(future.done, 30, "the bridge's parameters")
-    running = [value.double_value for value in future.result().values]
+    got = answer(lambda: client.call_async(GetParameters.Request(names=names)), "its parameters")
+    running = [value.double_value for value in got.values]
     assert running == [spec.values()[name] for name in names] == [7.0, 0.4, 0.6]
 
 

@@ -5,14 +5,11 @@ value, a read-only value and a raised safety limit refused with the reason."""
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable
 
 import pytest
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-from rclpy.task import Future
 
 from cyborg_common.config import load_defaults
 from cyborg_common.contract import PlanMode
@@ -20,15 +17,13 @@ from cyborg_common.ros.qos import RELIABLE
 from cyborg_common.swarm import SwarmDefinition
 from cyborg_common.swarm_state import fill_msg
 from cyborg_msgs.msg import PlanRound, SwarmState
-from cyborg_test_common.graph_harness import wait_until
+from cyborg_test_common.graph_harness import answer, wait_until
 from cyborg_test_common.rounds import plans_of
 from cyborg_test_common.swarm_factory import swarm
 from tgi_planner.factory import build_followers
 
 pytestmark = pytest.mark.graph
 WATCHED = 5  # the follower in the middle of the crowd
-ANSWER_S = 20.0  # s a parameter service has to answer
-RETRY_S = 5.0  # s before a request is asked again
 
 
 def crowd(stamp: float):
@@ -40,24 +35,8 @@ def crowd(stamp: float):
     return swarm(cyborgs, stamp=stamp)
 
 
-def call(request: Callable[[], Future], what: str):
-    """The answer to ``request()``, asked again each RETRY_S s until one comes, for at most
-    ANSWER_S s: a service can be available before it has matched this client's reader of its
-    answers, and Fast DDS then drops the answer ("failed to send response (timeout)", seen under
-    load). Every request here may be asked twice."""
-    deadline = time.monotonic() + ANSWER_S
-    while True:
-        future = request()
-        try:
-            wait_until(future.done, min(RETRY_S, max(deadline - time.monotonic(), 0.1)), what)
-            return future.result()
-        except TimeoutError:
-            if time.monotonic() > deadline:
-                raise
-
-
 def set_one(client: AsyncParameterClient, name: str, value) -> SetParametersResult:
-    response = call(lambda: client.set_parameters([Parameter(name, value=value)]), f"set {name}")
+    response = answer(lambda: client.set_parameters([Parameter(name, value=value)]), f"set {name}")
     return response.results[0]
 
 
@@ -75,7 +54,7 @@ def test_tgi_is_retuned_while_it_runs_and_the_rest_is_refused_with_the_reason(gr
 
     # what `ros2 param describe` shows: the range of each check, and what is read-only
     names = ["tgi.free_range", "tgi.free_threshold", "control_rate", "algorithm"]
-    described = call(lambda: planners.describe_parameters(names), "descriptors").descriptors
+    described = answer(lambda: planners.describe_parameters(names), "descriptors").descriptors
     free_range, threshold, rate, algorithm = described
     assert (free_range.floating_point_range[0].from_value, free_range.read_only) == (0.0, False)
     assert math.isinf(free_range.floating_point_range[0].to_value)
@@ -114,7 +93,7 @@ def test_tgi_is_retuned_while_it_runs_and_the_rest_is_refused_with_the_reason(gr
     for name, (value, why) in refused.items():
         result = set_one(planners, name, value)
         assert not result.successful and why in result.reason, (name, result.reason)
-    kept = call(lambda: planners.get_parameters(["tgi.free_threshold"]), "get").values[0]
+    kept = answer(lambda: planners.get_parameters(["tgi.free_threshold"]), "get").values[0]
     assert kept.integer_value == retuned
     # the safety limits cannot be raised while running, the tracker's cap neither; its
     # thresholds and amplitudes within them can change
