@@ -72,6 +72,10 @@ SPECS = (
 WARN_EVERY = 5.0  # s between warnings for one body and reason
 
 
+def _nothing() -> None:
+    """No state is due by the round (the bridge publishes at publish_rate instead)."""
+
+
 def declare_bridge(node: Node) -> tuple[SwarmDefinition, SwarmEstimator, dict[str, Any]]:
     """The bridge's parameters declared on ``node`` (the bridge, or the pre-flight check that
     judges a feed as the bridge would): the swarm, the estimator and the values."""
@@ -125,24 +129,22 @@ class MocapBridge(Node):
 
     def _on_pose(self, body: str, msg: PoseStamped) -> None:
         stamp, position, orientation = pose_of(msg)
-        row = self.estimator.row(body)
-        if self.on_frame and row is not None and self.rounds.before(row):
-            self._publish()  # its next frame began: the round's state before this pose enters
         steps = int(self.estimator.clock_steps.sum())
-        reason = self.estimator.add_pose(
-            body, stamp, self._now(), position, orientation, msg.header.frame_id
+        reason = self.rounds.add_pose(
+            self.estimator,
+            body,
+            stamp,
+            self._now(),
+            position,
+            orientation,
+            msg.header.frame_id,
+            self._publish if self.on_frame else _nothing,
         )
         if reason is not None:
             self._warn(body, reason)
             return
         if self.estimator.clock_steps.sum() != steps:
             self.get_logger().warning(f"the mocap clock stepped back: {body} re-acquired")
-        if (
-            self.on_frame
-            and row is not None
-            and self.rounds.after(row, self.estimator.tracked(self._now()))
-        ):
-            self._publish()
 
     def _on_frame(self, msg: MocapFrame) -> None:
         try:

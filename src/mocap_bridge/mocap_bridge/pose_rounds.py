@@ -13,7 +13,11 @@ report.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+
 import numpy as np
+
+from .estimator import Rejection, SwarmEstimator
 
 __all__ = ["PoseRounds"]
 
@@ -42,3 +46,27 @@ class PoseRounds:
         if due:
             self._reported[:] = False
         return due
+
+    def add_pose(
+        self,
+        estimator: SwarmEstimator,
+        body: str,
+        stamp: float,
+        receive_time: float,
+        position: Sequence[float],
+        orientation: Sequence[float],
+        frame_id: str | None,
+        state_due: Callable[[], None],
+    ) -> Rejection | None:
+        """``estimator.add_pose`` of one pose (its arguments) within the round: ``state_due()``
+        is called for the round's state before the pose enters, when its body reported in the
+        round already, and after, when the pose completes the round; why the pose was dropped,
+        or None. What the node and a bag's reading of poses (swarm_experiment.mocap_states)
+        both do."""
+        row = estimator.row(body)
+        if row is not None and self.before(row):
+            state_due()
+        reason = estimator.add_pose(body, stamp, receive_time, position, orientation, frame_id)
+        if reason is None and row is not None and self.after(row, estimator.tracked(receive_time)):
+            state_due()
+        return reason

@@ -80,34 +80,35 @@ def mocap_states(bag: Bag, swarm: Mapping[str, Any] | None = None) -> list[Swarm
     states: list[SwarmArrays] = []
     rounds = PoseRounds(definition.size)
     due: float | None = None
+    received = 0.0  # s, the current record's time
+
+    def state_due() -> None:  # a state every STATE_PERIOD_S, as the bridge's are recorded
+        nonlocal due
+        if due is not None and received >= due:
+            states.append(estimator.snapshot(received))
+            due = max(due + STATE_PERIOD_S, received)
+
     for rec in bag.records(wanted):
         received = rec.timestamp * 1e-9
         msg = bag.deserialize(rec)
         try:
             if rec.msgtype == FRAME_TYPE:
                 estimator.add_frame(frame_from_msg(msg), received, msg.header.frame_id)
-                complete = True  # a frame message holds its whole frame
+                state_due()  # a frame message holds its whole frame
             else:
                 stamp, position, orientation = pose_of(msg)
-                body = rec.topic.removeprefix(head).removesuffix(tail)
-                row = estimator.row(body)
-                if row is not None and rounds.before(row) and due is not None and received >= due:
-                    # the round's state before the body's next pose enters, as the node does
-                    states.append(estimator.snapshot(received))
-                    due = max(due + STATE_PERIOD_S, received)
-                refused = estimator.add_pose(
-                    body, stamp, received, position, orientation, msg.header.frame_id
-                )
-                complete = (
-                    refused is None
-                    and row is not None
-                    and rounds.after(row, estimator.tracked(received))
+                rounds.add_pose(
+                    estimator,
+                    rec.topic.removeprefix(head).removesuffix(tail),
+                    stamp,
+                    received,
+                    position,
+                    orientation,
+                    msg.header.frame_id,
+                    state_due,
                 )
         except ValueError:
             continue  # a malformed frame: refused whole, as the bridge refuses it
-        if complete and due is not None and received >= due:
-            states.append(estimator.snapshot(received))
-            due = max(due + STATE_PERIOD_S, received)
         if due is None and estimator.seen_any:
             due = received + STATE_PERIOD_S
     return states
