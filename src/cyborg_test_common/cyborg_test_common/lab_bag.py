@@ -5,13 +5,12 @@ PoseStamped topic per body, as vrpn_mocap publishes them, and the acknowledged p
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 
 from swarm_bag.types import typestore
 from swarm_bag.writer import BagWriter
-from swarm_experiment.metrics import RunData, last_at_each_time
+from swarm_experiment.metrics import RunData, last_at_each_time, states_at
 
 __all__ = ["at_step_times", "write_lab_bag"]
 
@@ -67,13 +66,4 @@ def write_lab_bag(path, run: RunData) -> None:
 def at_step_times(run: RunData) -> RunData:
     """The run's last state at each of its distinct times (the headless graph records the
     mocap frames of a physics step under the step's time): a marker at 20 Hz."""
-    last = last_at_each_time(run.times)
-    assert run.heading is not None
-    return replace(
-        run,
-        times=run.times[last],
-        x=run.x[last],
-        y=run.y[last],
-        tracked=run.tracked[last],
-        heading=run.heading[last],
-    )
+    return states_at(run, last_at_each_time(run.times))

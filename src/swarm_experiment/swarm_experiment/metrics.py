@@ -213,6 +213,19 @@ class RunData:
         return float(self.times[-1] - self.times[0]) if len(self.times) > 1 else 0.0
 
 
+def states_at(run: RunData, keep: np.ndarray) -> RunData:
+    """The run with only the states ``keep`` selects (indices or a mask over its times); its
+    pulses, events and estimates as they are."""
+    return replace(
+        run,
+        times=run.times[keep],
+        x=run.x[keep],
+        y=run.y[keep],
+        tracked=run.tracked[keep],
+        heading=None if run.heading is None else run.heading[keep],
+    )
+
+
 def last_at_each_time(times: np.ndarray) -> np.ndarray:
     """(m,) bool over sorted ``times``: the last sample at each distinct time (a bridge stamps a
     physics step's mocap frames alike, so a run can hold several states at one time)."""
@@ -459,17 +472,7 @@ def path_of(run: RunData, period: float = PATH_PERIOD_S) -> RunData:
         return replace(run, applied=[], events=[], estimates=None)
     bins = np.floor((run.times - run.times[0]) / period)
     keep = np.union1d(np.unique(bins, return_index=True)[1], [len(run.times) - 1])
-    return replace(
-        run,
-        times=run.times[keep],
-        x=run.x[keep],
-        y=run.y[keep],
-        tracked=run.tracked[keep],
-        heading=None if run.heading is None else run.heading[keep],
-        applied=[],
-        events=[],
-        estimates=None,
-    )
+    return replace(states_at(run, keep), applied=[], events=[], estimates=None)
 
 
 def arrived_by(metrics: Metrics) -> bool:
