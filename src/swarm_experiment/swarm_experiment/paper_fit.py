@@ -273,9 +273,11 @@ def batch_figures(
     def evaluate(values: Mapping[str, float]) -> dict[str, float]:
         profile = tuple((f"model.{n}", float(v)) for n, v in sorted(values.items()))
         trials = [Trial(a, s, arena, duration, profile=profile) for a in algorithms for s in seeds]
+        done = {trial: metrics for trial, metrics, _ in run_headless(trials, 0, scheduler)}
+        # in the planned order, not the workers': a mean's rounding must not depend on it
         runs: dict[str, list[Metrics]] = {a: [] for a in algorithms}
-        for trial, metrics, _ in run_headless(trials, 0, scheduler):
-            runs[trial.algorithm].append(metrics)
+        for trial in trials:
+            runs[trial.algorithm].append(done[trial])
         means = summarise(runs, len(seeds))["algorithms"]  # type: ignore[arg-type]
         return {
             m: math.nan if (v := means[a]["mean"].get(m)) is None else float(v)
