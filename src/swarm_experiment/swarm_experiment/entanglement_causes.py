@@ -39,6 +39,7 @@ import numpy as np
 from cyborg_common.cli import InputError, run_cli
 from swarm_bag.bag import Bag
 
+from .comparison import _level
 from .entanglement import CLOSE_DISTANCE_M, STIMULATED_WITHIN_S, Episode
 from .errors import ERRORS
 from .metrics import RunData, entanglement_episodes, overlapping_episodes
@@ -155,8 +156,7 @@ def causes(run: RunData) -> Causes:
 
 
 def _per_trial(v: Sequence[float] | np.ndarray) -> str:
-    a = np.asarray(v, dtype=float)
-    return f"{a.mean():.3g} +- {a.std():.2g}" if len(a) else "n/a"
+    return _level(np.asarray(v, dtype=float))  # as the comparison's table writes a level
 
 
 def _pooled(parts: np.ndarray, wholes: np.ndarray) -> str:
